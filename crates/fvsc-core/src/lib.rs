@@ -1,0 +1,7 @@
+#![no_std]
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+mod real;
+
+pub use real::Real;

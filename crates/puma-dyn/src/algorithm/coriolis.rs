@@ -1,0 +1,49 @@
+//! The Coriolis matrix `C(q, q̇)` of the Christoffel symbols, with `Ṁ − 2C` skew-symmetric.
+
+use nalgebra::DMatrix;
+
+use crate::algorithm::check_data;
+use crate::algorithm::kinematics::joint_placements;
+use crate::algorithm::rnea::rnea_passes;
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::Model;
+
+/// Coriolis/centrifugal matrix `C(q, q̇)` (`nv × nv`) built from the Christoffel symbols of the
+/// first kind, `C_ij = Σ_k Γ_ijk q̇_k`, `Γ_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)`; then
+/// `C q̇` is the velocity product of RNEA and `Ṁ − 2C` is skew-symmetric.
+///
+/// Computed exactly, without differentiation: the velocity term `h(x) = rnea(q, x, 0) − g(q)`
+/// is a quadratic form whose symmetric coefficients are the Christoffel symbols, so by
+/// polarisation `C e_j = ½[h(q̇ + e_j) − h(q̇) − h(e_j)]` (nv + 1 velocity-only RNEA passes).
+/// Rigid body only (the Robotics Toolbox's `coriolis` sees no friction either).
+///
+/// Arguments: `q`, `v` of length `model.nv()`. Result in `data.c`.
+pub fn coriolis_matrix<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64]) -> Result<&'a DMatrix<f64>> {
+    check_data(model, data)?;
+    model.check_vector("q", q)?;
+    model.check_vector("v", v)?;
+    let n = model.nv();
+    joint_placements(model, data, q);
+    let mut h_v = core::mem::take(&mut data.scratch_a);
+    let mut x = core::mem::take(&mut data.scratch_b);
+    let mut h_e = core::mem::take(&mut data.scratch_c);
+    rnea_passes(model, data, Some(v), None, false);
+    h_v.copy_from_slice(data.tau.as_slice());
+    for j in 0..n {
+        x.fill(0.0);
+        x[j] = 1.0;
+        rnea_passes(model, data, Some(&x), None, false);
+        h_e.copy_from_slice(data.tau.as_slice());
+        x.copy_from_slice(v);
+        x[j] += 1.0;
+        rnea_passes(model, data, Some(&x), None, false);
+        for i in 0..n {
+            data.c[(i, j)] = 0.5 * (data.tau[i] - h_v[i] - h_e[i]);
+        }
+    }
+    data.scratch_a = h_v;
+    data.scratch_b = x;
+    data.scratch_c = h_e;
+    Ok(&data.c)
+}

@@ -1,0 +1,46 @@
+//! Forward kinematics: every joint frame and every link frame in the world.
+
+use crate::algorithm::check_data;
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::{joint_transform, Model};
+use crate::spatial::Se3;
+
+/// Joint placements `liMi` and `oMi` for configuration `q` (unchecked).
+#[inline]
+pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    for i in 0..model.nv() {
+        let li = model.placements[i].compose(&joint_transform(model.kinds[i], &model.axes[i], q[i]));
+        data.li_m_i[i] = li;
+        data.o_m_i[i] = match model.parents[i] {
+            Some(p) => data.o_m_i[p].compose(&li),
+            None => li,
+        };
+    }
+}
+
+/// Forward kinematics: fills `data.li_m_i`, `data.o_m_i` (every joint frame) and `data.o_m_f`
+/// (every frame: one per URDF link) for `q` (length `model.nv()`), and returns the frame
+/// placements.
+pub fn forward_kinematics<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [Se3]> {
+    check_data(model, data)?;
+    model.check_vector("q", q)?;
+    joint_placements(model, data, q);
+    update_frames(model, data);
+    Ok(&data.o_m_f)
+}
+
+pub(crate) fn update_frames(model: &Model, data: &mut Data) {
+    for (k, f) in model.frames.iter().enumerate() {
+        data.o_m_f[k] = match f.parent {
+            Some(j) => data.o_m_i[j].compose(&f.placement),
+            None => f.placement,
+        };
+    }
+}
+
+/// The world placement of the end-effector frame at `q` (length `model.nv()`).
+pub fn end_effector_placement(model: &Model, data: &mut Data, q: &[f64]) -> Result<Se3> {
+    let frames = forward_kinematics(model, data, q)?;
+    Ok(frames[model.end_effector()])
+}

@@ -1,0 +1,45 @@
+//! The algorithms, one per file. Each takes `(&Model, &mut Data, ...)`, checks the sizes and
+//! finiteness of its arguments on entry, writes into `Data` and returns a reference to its result.
+
+pub mod aba;
+pub mod cholesky;
+pub mod coriolis;
+pub mod crba;
+pub mod jacobian;
+pub mod kinematics;
+pub mod rnea;
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::model::{JointKind, Model};
+use crate::spatial::Motion;
+
+/// Checks that `data` was made for `model`.
+pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
+    if data.nv() != model.nv() {
+        return Err(Error::SizeMismatch { what: "data (dof)", expected: model.nv(), got: data.nv() });
+    }
+    if data.o_m_f.len() != model.frames().len() {
+        return Err(Error::SizeMismatch { what: "data (frames)", expected: model.frames().len(), got: data.o_m_f.len() });
+    }
+    Ok(())
+}
+
+/// The joint's motion subspace `S` times `x`, in the joint frame.
+#[inline]
+pub(crate) fn motion_subspace(model: &Model, i: usize, x: f64) -> Motion {
+    let ax = model.axes[i] * x;
+    match model.kinds[i] {
+        JointKind::Revolute => Motion { linear: nalgebra::Vector3::zeros(), angular: ax },
+        JointKind::Prismatic => Motion { linear: ax, angular: nalgebra::Vector3::zeros() },
+    }
+}
+
+/// `Sᵀ f` for the joint's motion subspace.
+#[inline]
+pub(crate) fn project_force(model: &Model, i: usize, f: &crate::spatial::Force) -> f64 {
+    match model.kinds[i] {
+        JointKind::Revolute => model.axes[i].dot(&f.angular),
+        JointKind::Prismatic => model.axes[i].dot(&f.linear),
+    }
+}

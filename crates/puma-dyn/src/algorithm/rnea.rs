@@ -1,0 +1,106 @@
+//! Recursive Newton-Euler: inverse dynamics τ(q, q̇, q̈), gravity g(q), nonlinear effects.
+
+use nalgebra::DVector;
+
+use crate::algorithm::kinematics::joint_placements;
+use crate::algorithm::{check_data, motion_subspace, project_force};
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::Model;
+use crate::spatial::Motion;
+
+/// The rigid-body RNEA passes over the kinematics already in `data.li_m_i`, writing the joint
+/// torques into `data.tau`. `v` and `a` of `None` are zero; `with_gravity` adds `-g` as the
+/// base acceleration.
+pub(crate) fn rnea_passes(model: &Model, data: &mut Data, v: Option<&[f64]>, a: Option<&[f64]>, with_gravity: bool) {
+    let n = model.nv();
+    let a0 = Motion {
+        linear: if with_gravity { -model.gravity } else { nalgebra::Vector3::zeros() },
+        angular: nalgebra::Vector3::zeros(),
+    };
+    for i in 0..n {
+        let li = &data.li_m_i[i];
+        let (vp, ap) = match model.parents[i] {
+            Some(p) => (li.act_inv_motion(&data.v[p]), li.act_inv_motion(&data.a[p])),
+            None => (Motion::zero(), li.act_inv_motion(&a0)),
+        };
+        let (vi, ai) = match v {
+            Some(v) => {
+                let sv = motion_subspace(model, i, v[i]);
+                let vi = vp + sv;
+                let mut ai = ap + vi.cross_motion(&sv);
+                if let Some(a) = a {
+                    ai = ai + motion_subspace(model, i, a[i]);
+                }
+                (vi, ai)
+            }
+            None => {
+                let ai = match a {
+                    Some(a) => ap + motion_subspace(model, i, a[i]),
+                    None => ap,
+                };
+                (vp, ai)
+            }
+        };
+        let inertia = &model.inertias[i];
+        let mut f = inertia.mul_motion(&ai);
+        if v.is_some() {
+            f += vi.cross_force(&inertia.mul_motion(&vi));
+        }
+        data.v[i] = vi;
+        data.a[i] = ai;
+        data.f[i] = f;
+    }
+    for i in (0..n).rev() {
+        data.tau[i] = project_force(model, i, &data.f[i]);
+        if let Some(p) = model.parents[i] {
+            let fp = data.li_m_i[i].act_force(&data.f[i]);
+            data.f[p] += fp;
+        }
+    }
+}
+
+/// Inverse dynamics `τ = M(q)q̈ + C(q,q̇)q̇ + g(q) + τ_act(q̇, q̈)`.
+///
+/// Arguments: `q`, `v` (= q̇), `a` (= q̈), each of length `model.nv()` and finite.
+/// Includes the actuator terms (armature·q̈ + viscous·q̇ + Coulomb(q̇)); use
+/// [`Model::rigid`] for the rigid body alone. Result in `data.tau`.
+pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    model.check_vector("q", q)?;
+    model.check_vector("v", v)?;
+    model.check_vector("a", a)?;
+    joint_placements(model, data, q);
+    rnea_passes(model, data, Some(v), Some(a), true);
+    for (i, act) in model.actuators.iter().enumerate() {
+        data.tau[i] += act.armature * a[i] + act.friction(v[i]);
+    }
+    Ok(&data.tau)
+}
+
+/// Generalized gravity `g(q)` (length `model.nv()`), rigid body only (no actuator term acts
+/// at rest). Result in `data.g`.
+pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    model.check_vector("q", q)?;
+    joint_placements(model, data, q);
+    rnea_passes(model, data, None, None, true);
+    data.g.copy_from(&data.tau);
+    Ok(&data.g)
+}
+
+/// Nonlinear effects `N(q, q̇) = C(q,q̇)q̇ + g(q) + friction(q̇)` — the paper's `N` of eq. 1,
+/// i.e. `rnea(q, q̇, 0)`. Includes viscous and Coulomb friction (not armature, which needs q̈).
+/// Result in `data.nle`.
+pub fn nonlinear_effects<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64]) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    model.check_vector("q", q)?;
+    model.check_vector("v", v)?;
+    joint_placements(model, data, q);
+    rnea_passes(model, data, Some(v), None, true);
+    for (i, act) in model.actuators.iter().enumerate() {
+        data.tau[i] += act.friction(v[i]);
+    }
+    data.nle.copy_from(&data.tau);
+    Ok(&data.nle)
+}

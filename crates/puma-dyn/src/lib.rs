@@ -1,0 +1,25 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod algorithm;
+mod data;
+mod error;
+mod model;
+mod puma560;
+pub mod spatial;
+mod urdf;
+
+pub use algorithm::aba::aba;
+pub use algorithm::cholesky::forward_dynamics;
+pub use algorithm::coriolis::coriolis_matrix;
+pub use algorithm::crba::crba;
+pub use algorithm::jacobian::{frame_jacobian, jacobian};
+pub use algorithm::kinematics::{end_effector_placement, forward_kinematics};
+pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
+pub use data::Data;
+pub use error::{Error, Result};
+pub use model::{Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder};
+pub use nalgebra;
+pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
+pub use spatial::{Force, Inertia, Motion, Se3};
+pub use urdf::{model_from_urdf_file, model_from_urdf_str};

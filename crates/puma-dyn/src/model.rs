@@ -1,0 +1,577 @@
+//! The immutable description of an arm: joints, bodies, frames, actuators, gravity.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::error::{Error, Result};
+use crate::spatial::{rotation_axis_angle, Inertia, Se3};
+
+/// How a one-degree-of-freedom joint moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum JointKind {
+    /// Rotation about the joint axis (URDF `revolute` and `continuous`).
+    Revolute,
+    /// Translation along the joint axis (URDF `prismatic`).
+    Prismatic,
+}
+
+/// Position, velocity and effort limits of a joint; `±inf` where there is none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit (rad or m).
+    pub lower: f64,
+    /// Upper position limit (rad or m).
+    pub upper: f64,
+    /// Velocity limit (rad/s or m/s).
+    pub velocity: f64,
+    /// Effort limit (N m or N).
+    pub effort: f64,
+}
+
+impl Default for JointLimits {
+    fn default() -> Self {
+        Self {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
+    }
+}
+
+/// Actuator terms of one joint, referred to the joint side of the gearbox.
+///
+/// The torque they add is `armature·q̈ + viscous·q̇ + coulomb(q̇)`, with
+/// `coulomb(q̇) = coulomb_positive` for `q̇ > 0`, `coulomb_negative` (≤ 0) for `q̇ < 0` and `0` at
+/// `q̇ = 0` — the Robotics Toolbox convention. For a motor of rotor inertia `Jm`, viscous friction
+/// `B`, Coulomb friction `Tc⁺`/`Tc⁻` behind a gear ratio `G`:
+/// `armature = G²·Jm`, `viscous = G²·B`, `coulomb_± = |G|·Tc±` (see [`Actuator::from_motor`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Actuator {
+    /// Reflected rotor inertia (kg m², or kg for prismatic joints).
+    pub armature: f64,
+    /// Viscous friction coefficient (N m s/rad).
+    pub viscous: f64,
+    /// Coulomb friction for positive velocity (N m, ≥ 0).
+    pub coulomb_positive: f64,
+    /// Coulomb friction for negative velocity (N m, ≤ 0).
+    pub coulomb_negative: f64,
+}
+
+impl Actuator {
+    /// From motor-side parameters: rotor inertia `jm`, viscous friction `b`, Coulomb friction
+    /// `tc_pos ≥ 0` and `tc_neg ≤ 0`, gear ratio `g` (sign allowed, as in the Robotics Toolbox).
+    pub fn from_motor(jm: f64, g: f64, b: f64, tc_pos: f64, tc_neg: f64) -> Self {
+        Self {
+            armature: g * g * jm,
+            viscous: g * g * b,
+            coulomb_positive: g.abs() * tc_pos,
+            coulomb_negative: g.abs() * tc_neg,
+        }
+    }
+
+    /// Friction torque (viscous + Coulomb) at joint velocity `qd`.
+    #[inline]
+    pub fn friction(&self, qd: f64) -> f64 {
+        let coulomb = if qd > 0.0 {
+            self.coulomb_positive
+        } else if qd < 0.0 {
+            self.coulomb_negative
+        } else {
+            0.0
+        };
+        self.viscous * qd + coulomb
+    }
+
+    /// Whether every term is zero.
+    pub fn is_zero(&self) -> bool {
+        *self == Actuator::default()
+    }
+
+    fn validate(&self, joint: &str) -> Result<()> {
+        let fields = [
+            ("armature", self.armature),
+            ("viscous", self.viscous),
+            ("coulomb_positive", self.coulomb_positive),
+            ("coulomb_negative", self.coulomb_negative),
+        ];
+        for (field, value) in fields {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { what: format!("joint {joint:?} actuator {field}"), value });
+            }
+        }
+        let bad = |field, value| Err(Error::BadActuator { joint: joint.to_string(), field, value });
+        if self.armature < 0.0 {
+            return bad("armature", self.armature);
+        }
+        if self.viscous < 0.0 {
+            return bad("viscous", self.viscous);
+        }
+        if self.coulomb_positive < 0.0 {
+            return bad("coulomb_positive", self.coulomb_positive);
+        }
+        if self.coulomb_negative > 0.0 {
+            return bad("coulomb_negative", self.coulomb_negative);
+        }
+        Ok(())
+    }
+}
+
+/// A named frame rigidly attached to a joint's body (or to the fixed base).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Its name (the URDF link name for link frames).
+    pub name: String,
+    /// The joint whose body carries it; `None` for the fixed base.
+    pub parent: Option<usize>,
+    /// Its placement in the parent joint's frame (or in the world for the base).
+    pub placement: Se3,
+}
+
+/// One joint and the body it moves, as given to [`ModelBuilder::add_joint`].
+#[derive(Clone, Debug)]
+pub struct JointSpec {
+    /// Joint name (unique).
+    pub name: String,
+    /// The parent joint, `None` when attached to the fixed base. Must be an existing joint.
+    pub parent: Option<usize>,
+    /// Placement of the joint frame in the parent joint's frame (at `q = 0`).
+    pub placement: Se3,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Motion axis in the joint frame (any non-zero length; normalised on entry).
+    pub axis: Vector3<f64>,
+    /// Inertia of the moved body, about and in the joint frame.
+    pub inertia: Inertia,
+    /// Name of the moved body (the URDF child link).
+    pub body_name: String,
+    /// Limits.
+    pub limits: JointLimits,
+    /// Actuator terms.
+    pub actuator: Actuator,
+}
+
+/// A report from [`Model::physical_consistency`]: a body whose principal moments about its
+/// centre of mass violate the triangle inequality (`I₁ + I₂ ≥ I₃`), which no real distribution
+/// of mass satisfies. Reported, not rejected: published parameter sets do this.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConsistencyIssue {
+    /// The body (joint child link) concerned.
+    pub body: String,
+    /// Its principal moments about the centre of mass, ascending.
+    pub principal_moments: [f64; 3],
+}
+
+/// The fixed description of a kinematic tree of one-DOF joints on a fixed base.
+///
+/// Joints are numbered in topological order (`parent(i) < i`); `nq == nv == dof`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub(crate) name: String,
+    pub(crate) joint_names: Vec<String>,
+    pub(crate) body_names: Vec<String>,
+    pub(crate) parents: Vec<Option<usize>>,
+    pub(crate) placements: Vec<Se3>,
+    pub(crate) kinds: Vec<JointKind>,
+    pub(crate) axes: Vec<Vector3<f64>>,
+    pub(crate) inertias: Vec<Inertia>,
+    pub(crate) limits: Vec<JointLimits>,
+    pub(crate) actuators: Vec<Actuator>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) end_effector: usize,
+    pub(crate) gravity: Vector3<f64>,
+}
+
+/// Builds a [`Model`] joint by joint, validating each entry.
+#[derive(Clone, Debug)]
+pub struct ModelBuilder {
+    model: Model,
+}
+
+pub(crate) fn check_finite(what: impl Fn() -> String, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(Error::NonFinite { what: what(), value }),
+        None => Ok(()),
+    }
+}
+
+fn check_se3(what: impl Fn() -> String, m: &Se3) -> Result<()> {
+    check_finite(&what, m.rotation.as_slice())?;
+    check_finite(what, m.translation.as_slice())
+}
+
+/// Checks mass and the rotational inertia about the centre of mass of a body.
+pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<()> {
+    if !mass.is_finite() || mass < 0.0 {
+        return Err(Error::BadMass { link: link.to_string(), value: mass });
+    }
+    check_finite(|| format!("link {link:?} inertia"), i_com.as_slice())?;
+    let sym = (i_com + i_com.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(sym).eigenvalues;
+    let min = eig.min();
+    let scale = 1.0 + eig.abs().max();
+    if min < -1e-12 * scale {
+        return Err(Error::BadInertia { link: link.to_string(), eigenvalue: min });
+    }
+    Ok(())
+}
+
+impl ModelBuilder {
+    /// An empty model named `name` with gravity `[0, 0, -9.81]`.
+    pub fn new(name: impl Into<String>) -> Self {
+        Self {
+            model: Model {
+                name: name.into(),
+                joint_names: Vec::new(),
+                body_names: Vec::new(),
+                parents: Vec::new(),
+                placements: Vec::new(),
+                kinds: Vec::new(),
+                axes: Vec::new(),
+                inertias: Vec::new(),
+                limits: Vec::new(),
+                actuators: Vec::new(),
+                frames: Vec::new(),
+                end_effector: 0,
+                gravity: Vector3::new(0.0, 0.0, -9.81),
+            },
+        }
+    }
+
+    /// Adds a joint and its body; returns the joint index.
+    pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize> {
+        let m = &mut self.model;
+        let n = m.joint_names.len();
+        if m.joint_names.iter().any(|j| *j == spec.name) {
+            return Err(Error::DuplicateJoint { name: spec.name });
+        }
+        if let Some(p) = spec.parent {
+            if p >= n {
+                return Err(Error::IndexOutOfRange { what: "parent joint", index: p, len: n });
+            }
+        }
+        let name = &spec.name;
+        check_se3(|| format!("joint {name:?} placement"), &spec.placement)?;
+        check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
+        let norm = spec.axis.norm();
+        if norm < 1e-12 {
+            return Err(Error::ZeroAxis { joint: spec.name, axis: [spec.axis.x, spec.axis.y, spec.axis.z] });
+        }
+        let inertia = spec.inertia;
+        check_finite(|| format!("body {:?} inertia", spec.body_name), &[inertia.mass])?;
+        check_finite(|| format!("body {:?} inertia", spec.body_name), inertia.first_moment.as_slice())?;
+        check_finite(|| format!("body {:?} inertia", spec.body_name), inertia.rotational.as_slice())?;
+        check_body(&spec.body_name, inertia.mass, &inertia.rotational_about_com())?;
+        let l = spec.limits;
+        for (field, v) in [("lower/upper", l.lower), ("lower/upper", l.upper), ("velocity", l.velocity), ("effort", l.effort)] {
+            if v.is_nan() {
+                return Err(Error::NonFinite { what: format!("joint {name:?} limit {field}"), value: v });
+            }
+        }
+        if l.lower > l.upper {
+            return Err(Error::BadLimit { joint: spec.name, field: "lower/upper", value: l.lower });
+        }
+        if l.velocity < 0.0 {
+            return Err(Error::BadLimit { joint: spec.name, field: "velocity", value: l.velocity });
+        }
+        if l.effort < 0.0 {
+            return Err(Error::BadLimit { joint: spec.name, field: "effort", value: l.effort });
+        }
+        spec.actuator.validate(&spec.name)?;
+        m.joint_names.push(spec.name);
+        m.body_names.push(spec.body_name);
+        m.parents.push(spec.parent);
+        m.placements.push(spec.placement);
+        m.kinds.push(spec.kind);
+        m.axes.push(spec.axis / norm);
+        m.inertias.push(inertia);
+        m.limits.push(l);
+        m.actuators.push(spec.actuator);
+        Ok(n)
+    }
+
+    /// Adds `inertia` (in joint `joint`'s frame) to that joint's body; `joint` must exist.
+    pub(crate) fn add_inertia(&mut self, joint: usize, inertia: Inertia) {
+        self.model.inertias[joint] += inertia;
+    }
+
+    /// Adds a named frame on joint `parent`'s body (or on the base); returns the frame index.
+    pub fn add_frame(&mut self, name: impl Into<String>, parent: Option<usize>, placement: Se3) -> Result<usize> {
+        let name = name.into();
+        let n = self.model.joint_names.len();
+        if let Some(p) = parent {
+            if p >= n {
+                return Err(Error::IndexOutOfRange { what: "parent joint", index: p, len: n });
+            }
+        }
+        check_se3(|| format!("frame {name:?} placement"), &placement)?;
+        self.model.frames.push(Frame { name, parent, placement });
+        Ok(self.model.frames.len() - 1)
+    }
+
+    /// Sets the gravity vector (m/s², world frame).
+    pub fn gravity(&mut self, g: Vector3<f64>) -> Result<&mut Self> {
+        check_finite(|| "gravity".to_string(), g.as_slice())?;
+        self.model.gravity = g;
+        Ok(self)
+    }
+
+    /// Finishes the model. The end effector defaults to the last frame on the deepest joint
+    /// chain (see [`Model::set_end_effector`]); with no frames one is made per body.
+    pub fn build(mut self) -> Model {
+        let m = &mut self.model;
+        if m.frames.is_empty() {
+            for i in 0..m.joint_names.len() {
+                m.frames.push(Frame { name: m.body_names[i].clone(), parent: Some(i), placement: Se3::identity() });
+            }
+        }
+        m.end_effector = m.default_end_effector();
+        self.model
+    }
+}
+
+/// The transform of a joint at position `q`: rotation about, or translation along, `axis`.
+#[inline]
+pub(crate) fn joint_transform(kind: JointKind, axis: &Vector3<f64>, q: f64) -> Se3 {
+    match kind {
+        JointKind::Revolute => Se3::new(rotation_axis_angle(axis, q), Vector3::zeros()),
+        JointKind::Prismatic => Se3::new(Matrix3::identity(), axis * q),
+    }
+}
+
+impl Model {
+    /// Model name (the URDF robot name).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Number of degrees of freedom (`nq == nv`).
+    pub fn nv(&self) -> usize {
+        self.joint_names.len()
+    }
+    /// Number of position coordinates (equal to [`Model::nv`]: every joint has one DOF).
+    pub fn nq(&self) -> usize {
+        self.nv()
+    }
+    /// Joint names, in index order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+    /// Names of the bodies the joints move (the URDF child links).
+    pub fn body_names(&self) -> &[String] {
+        &self.body_names
+    }
+    /// Index of the joint named `name`.
+    pub fn joint_index(&self, name: &str) -> Result<usize> {
+        self.joint_names.iter().position(|j| j == name).ok_or_else(|| Error::UnknownJoint { name: name.to_string() })
+    }
+    /// Parent joint of every joint (`None`: the base).
+    pub fn parents(&self) -> &[Option<usize>] {
+        &self.parents
+    }
+    /// Joint placements in the parent joint frame at `q = 0`.
+    pub fn placements(&self) -> &[Se3] {
+        &self.placements
+    }
+    /// Joint kinds.
+    pub fn kinds(&self) -> &[JointKind] {
+        &self.kinds
+    }
+    /// Unit joint axes, in the joint frames.
+    pub fn axes(&self) -> &[Vector3<f64>] {
+        &self.axes
+    }
+    /// Body inertias (fixed children merged), about and in each joint frame.
+    pub fn inertias(&self) -> &[Inertia] {
+        &self.inertias
+    }
+    /// Joint limits.
+    pub fn limits(&self) -> &[JointLimits] {
+        &self.limits
+    }
+    /// Actuator terms.
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.actuators
+    }
+    /// Frames (one per URDF link, plus any added).
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+    /// Index of the frame named `name`.
+    pub fn frame_index(&self, name: &str) -> Result<usize> {
+        self.frames.iter().position(|f| f.name == name).ok_or_else(|| Error::UnknownFrame { name: name.to_string() })
+    }
+    /// The end-effector frame index.
+    pub fn end_effector(&self) -> usize {
+        self.end_effector
+    }
+    /// Chooses the end-effector frame by name.
+    pub fn set_end_effector(&mut self, frame: &str) -> Result<()> {
+        self.end_effector = self.frame_index(frame)?;
+        Ok(())
+    }
+    /// Gravity (m/s², world frame).
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+    /// Sets gravity (m/s², world frame).
+    pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<()> {
+        check_finite(|| "gravity".to_string(), g.as_slice())?;
+        self.gravity = g;
+        Ok(())
+    }
+    /// Replaces joint `joint`'s actuator terms.
+    pub fn set_actuator(&mut self, joint: usize, actuator: Actuator) -> Result<()> {
+        let len = self.nv();
+        if joint >= len {
+            return Err(Error::IndexOutOfRange { what: "joint", index: joint, len });
+        }
+        actuator.validate(&self.joint_names[joint])?;
+        self.actuators[joint] = actuator;
+        Ok(())
+    }
+    /// Whether any actuator term is non-zero.
+    pub fn has_actuators(&self) -> bool {
+        self.actuators.iter().any(|a| !a.is_zero())
+    }
+    /// The same model with every actuator term removed: rigid-body dynamics only.
+    pub fn rigid(&self) -> Model {
+        let mut m = self.clone();
+        m.actuators.iter_mut().for_each(|a| *a = Actuator::default());
+        m
+    }
+
+    fn chain_depth(&self, joint: Option<usize>) -> usize {
+        let mut d = 0;
+        let mut j = joint;
+        while let Some(i) = j {
+            d += 1;
+            j = self.parents[i];
+        }
+        d
+    }
+
+    fn default_end_effector(&self) -> usize {
+        let mut best = 0;
+        let mut depth = 0;
+        for (k, f) in self.frames.iter().enumerate() {
+            let d = self.chain_depth(f.parent);
+            if d >= depth {
+                depth = d;
+                best = k;
+            }
+        }
+        best
+    }
+
+    /// A reduced model with the listed joints held at the given positions: each locked joint
+    /// becomes rigid, its body merges into its parent's, its children hang from the parent, and
+    /// its actuator terms are dropped. Frames are kept (re-attached). Gravity and the end
+    /// effector carry over.
+    pub fn locked(&self, joints: &[(usize, f64)]) -> Result<Model> {
+        let n = self.nv();
+        let mut value = vec![None; n];
+        for &(j, v) in joints {
+            if j >= n {
+                return Err(Error::IndexOutOfRange { what: "joint", index: j, len: n });
+            }
+            if !v.is_finite() {
+                return Err(Error::NonFinite { what: format!("locked value of joint {:?}", self.joint_names[j]), value: v });
+            }
+            value[j] = Some(v);
+        }
+        // For each old joint: the new joint whose body carries it, and its offset from that frame.
+        let mut carrier: Vec<Option<usize>> = vec![None; n];
+        let mut offset: Vec<Se3> = vec![Se3::identity(); n];
+        let mut out = ModelBuilder::new(self.name.clone());
+        out.model.gravity = self.gravity;
+        let lift = |parent: Option<usize>, carrier: &[Option<usize>], offset: &[Se3]| match parent {
+            Some(p) => (carrier[p], offset[p]),
+            None => (None, Se3::identity()),
+        };
+        for i in 0..n {
+            let (new_parent, off) = lift(self.parents[i], &carrier, &offset);
+            let placement = off.compose(&self.placements[i]);
+            match value[i] {
+                Some(v) => {
+                    let fixed = placement.compose(&joint_transform(self.kinds[i], &self.axes[i], v));
+                    carrier[i] = new_parent;
+                    offset[i] = fixed;
+                    if let Some(p) = new_parent {
+                        let moved = self.inertias[i].transformed(&fixed);
+                        out.model.inertias[p] += moved;
+                    }
+                }
+                None => {
+                    let idx = out.add_joint(JointSpec {
+                        name: self.joint_names[i].clone(),
+                        parent: new_parent,
+                        placement,
+                        kind: self.kinds[i],
+                        axis: self.axes[i],
+                        inertia: self.inertias[i],
+                        body_name: self.body_names[i].clone(),
+                        limits: self.limits[i],
+                        actuator: self.actuators[i],
+                    })?;
+                    carrier[i] = Some(idx);
+                    offset[i] = Se3::identity();
+                }
+            }
+        }
+        for f in &self.frames {
+            let (parent, off) = lift(f.parent, &carrier, &offset);
+            out.model.frames.push(Frame { name: f.name.clone(), parent, placement: off.compose(&f.placement) });
+        }
+        let ee = self.end_effector;
+        let mut model = out.model;
+        model.end_effector = ee;
+        Ok(model)
+    }
+
+    /// [`Model::locked`] by joint name.
+    pub fn locked_by_name(&self, joints: &[(&str, f64)]) -> Result<Model> {
+        let idx: Result<Vec<(usize, f64)>> = joints.iter().map(|(n, v)| Ok((self.joint_index(n)?, *v))).collect();
+        self.locked(&idx?)
+    }
+
+    /// The same model carrying a payload rigidly attached to the end-effector frame: `mass`
+    /// (kg), centre of mass `com` and rotational inertia `inertia` about it, both in the
+    /// end-effector frame.
+    pub fn with_payload(&self, mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Result<Model> {
+        check_finite(|| "payload com".to_string(), com.as_slice())?;
+        check_body("payload", mass, &inertia)?;
+        let frame = &self.frames[self.end_effector];
+        let joint = frame.parent.ok_or_else(|| Error::EndEffectorOnBase { frame: frame.name.clone() })?;
+        let mut m = self.clone();
+        m.inertias[joint] += Inertia::from_com(mass, com, inertia).transformed(&frame.placement);
+        Ok(m)
+    }
+
+    /// Bodies whose principal moments violate the triangle inequality (see
+    /// [`ConsistencyIssue`]). Massless bodies with a single non-zero moment (a pure rotor, as
+    /// PUMA 560 link 1) are reported too.
+    pub fn physical_consistency(&self) -> Vec<ConsistencyIssue> {
+        let mut out = Vec::new();
+        for (i, inertia) in self.inertias.iter().enumerate() {
+            let ic = inertia.rotational_about_com();
+            let mut e: Vec<f64> = SymmetricEigen::new((ic + ic.transpose()) * 0.5).eigenvalues.iter().copied().collect();
+            e.sort_by(f64::total_cmp);
+            let tol = 1e-9 * (1.0 + e[2].abs());
+            if e[0] + e[1] < e[2] - tol {
+                out.push(ConsistencyIssue { body: self.body_names[i].clone(), principal_moments: [e[0], e[1], e[2]] });
+            }
+        }
+        out
+    }
+
+    /// Checks a configuration-sized argument.
+    pub(crate) fn check_vector(&self, what: &'static str, x: &[f64]) -> Result<()> {
+        if x.len() != self.nv() {
+            return Err(Error::SizeMismatch { what, expected: self.nv(), got: x.len() });
+        }
+        if let Some((i, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFinite { what: format!("{what}[{i}]"), value });
+        }
+        Ok(())
+    }
+}
