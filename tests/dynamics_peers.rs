@@ -4,7 +4,10 @@
 mod common;
 
 use common::*;
-use puma_dyn::{aba, coriolis_matrix, crba, forward_kinematics, frame_jacobian, gravity, model_from_urdf_file, nonlinear_effects, rnea, Data, Model};
+use puma_dyn::{
+    aba, coriolis_matrix, crba, forward_kinematics, frame_jacobian, gravity, model_from_urdf_file,
+    nonlinear_effects, rnea, Data, Model,
+};
 
 const PIN_TOL: f64 = 1e-10;
 
@@ -16,7 +19,12 @@ struct Perm {
 impl Perm {
     fn new(model: &Model, pin_names: &[String]) -> Self {
         assert_eq!(model.nv(), pin_names.len(), "dof");
-        Perm { perm: pin_names.iter().map(|n| model.joint_index(n).expect("joint")).collect() }
+        Perm {
+            perm: pin_names
+                .iter()
+                .map(|n| model.joint_index(n).expect("joint"))
+                .collect(),
+        }
     }
     /// A pinocchio-ordered vector to ours.
     fn to_ours(&self, x: &[f64]) -> Vec<f64> {
@@ -47,10 +55,17 @@ fn flat(m: &[Vec<f64>]) -> Vec<f64> {
 
 fn check_against_pinocchio(fixture: &str) {
     let fx = load_json(fixture);
-    let model = model_from_urdf_file(root().join(fx["urdf"].as_str().unwrap())).expect("urdf").rigid();
+    let model = model_from_urdf_file(root().join(fx["urdf"].as_str().unwrap()))
+        .expect("urdf")
+        .rigid();
     let names = strings_of(&fx["joint_names"]);
     let p = Perm::new(&model, &names);
-    assert_close("gravity vector", model.gravity().as_slice(), &vec_of(&fx["gravity"]), 0.0);
+    assert_close(
+        "gravity vector",
+        model.gravity().as_slice(),
+        &vec_of(&fx["gravity"]),
+        0.0,
+    );
     let ee = model.frame_index(fx["ee_frame"].as_str().unwrap()).unwrap();
     let mut data = Data::new(&model);
     let states = fx["states"].as_array().unwrap();
@@ -62,25 +77,69 @@ fn check_against_pinocchio(fixture: &str) {
         let a = p.to_ours(&vec_of(&s["a"]));
         let tau = p.to_ours(&vec_of(&s["tau"]));
         let r = rnea(&model, &mut data, &q, &v, &a).unwrap().clone();
-        worst[0] = worst[0].max(assert_close("rnea", &p.to_pin(r.as_slice()), &vec_of(&s["rnea"]), PIN_TOL));
+        worst[0] = worst[0].max(assert_close(
+            "rnea",
+            &p.to_pin(r.as_slice()),
+            &vec_of(&s["rnea"]),
+            PIN_TOL,
+        ));
         let m = crba(&model, &mut data, &q).unwrap().clone();
-        worst[1] = worst[1].max(assert_close("crba", &p.mat_to_pin(&m), &flat(&mat_of(&s["crba"])), PIN_TOL));
+        worst[1] = worst[1].max(assert_close(
+            "crba",
+            &p.mat_to_pin(&m),
+            &flat(&mat_of(&s["crba"])),
+            PIN_TOL,
+        ));
         let g = gravity(&model, &mut data, &q).unwrap().clone();
-        worst[2] = worst[2].max(assert_close("gravity", &p.to_pin(g.as_slice()), &vec_of(&s["gravity"]), PIN_TOL));
-        let n = nonlinear_effects(&model, &mut data, &q, &v).unwrap().clone();
-        worst[3] = worst[3].max(assert_close("nle", &p.to_pin(n.as_slice()), &vec_of(&s["nle"]), PIN_TOL));
+        worst[2] = worst[2].max(assert_close(
+            "gravity",
+            &p.to_pin(g.as_slice()),
+            &vec_of(&s["gravity"]),
+            PIN_TOL,
+        ));
+        let n = nonlinear_effects(&model, &mut data, &q, &v)
+            .unwrap()
+            .clone();
+        worst[3] = worst[3].max(assert_close(
+            "nle",
+            &p.to_pin(n.as_slice()),
+            &vec_of(&s["nle"]),
+            PIN_TOL,
+        ));
         let c = coriolis_matrix(&model, &mut data, &q, &v).unwrap().clone();
-        worst[4] = worst[4].max(assert_close("coriolis", &p.mat_to_pin(&c), &flat(&mat_of(&s["coriolis"])), PIN_TOL));
+        worst[4] = worst[4].max(assert_close(
+            "coriolis",
+            &p.mat_to_pin(&c),
+            &flat(&mat_of(&s["coriolis"])),
+            PIN_TOL,
+        ));
         let dd = aba(&model, &mut data, &q, &v, &tau).unwrap().clone();
-        worst[5] = worst[5].max(assert_close("aba", &p.to_pin(dd.as_slice()), &vec_of(&s["aba"]), PIN_TOL));
+        worst[5] = worst[5].max(assert_close(
+            "aba",
+            &p.to_pin(dd.as_slice()),
+            &vec_of(&s["aba"]),
+            PIN_TOL,
+        ));
         let frames = forward_kinematics(&model, &mut data, &q).unwrap().to_vec();
         let want_frames = s["frames"].as_object().unwrap();
-        assert_eq!(want_frames.len(), model.frames().len(), "one frame per link");
+        assert_eq!(
+            want_frames.len(),
+            model.frames().len(),
+            "one frame per link"
+        );
         for (name, h) in want_frames {
             let k = model.frame_index(name).unwrap();
             let got = frames[k].to_homogeneous();
-            let got_rows: Vec<f64> = (0..4).flat_map(|i| (0..4).map(move |j| (i, j))).map(|(i, j)| got[(i, j)]).collect();
-            worst[6] = worst[6].max(assert_close(&format!("frame {name}"), &got_rows, &flat(&mat_of(h)), PIN_TOL));
+            let got_rows: Vec<f64> = (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|(i, j)| got[(i, j)])
+                .collect();
+            worst[6] = worst[6].max(assert_close(
+                &format!("frame {name}"),
+                &got_rows,
+                &flat(&mat_of(h)),
+                PIN_TOL,
+            ));
         }
         let j = frame_jacobian(&model, &mut data, &q, ee).unwrap().clone();
         let want_j = mat_of(&s["jacobian"]);
@@ -126,18 +185,51 @@ fn rtb_check(model: &Model, s: &serde_json::Value, key: &str) {
     let mut data = Data::new(model);
     let tol = 1e-9;
     let what = |w: &str| format!("{key} {w}");
-    assert_rel(&what("rne"), rnea(model, &mut data, &q, &v, &a).unwrap().as_slice(), &vec_of(&want["rne"]), tol);
+    assert_rel(
+        &what("rne"),
+        rnea(model, &mut data, &q, &v, &a).unwrap().as_slice(),
+        &vec_of(&want["rne"]),
+        tol,
+    );
     let m = crba(model, &mut data, &q).unwrap().clone();
     let want_m = flat(&mat_of(&want["inertia"]));
-    let got_m: Vec<f64> = (0..6).flat_map(|i| (0..6).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect();
+    let got_m: Vec<f64> = (0..6)
+        .flat_map(|i| (0..6).map(move |j| (i, j)))
+        .map(|(i, j)| m[(i, j)])
+        .collect();
     assert_rel(&what("inertia"), &got_m, &want_m, tol);
-    assert_rel(&what("gravload"), gravity(model, &mut data, &q).unwrap().as_slice(), &vec_of(&want["gravload"]), tol);
+    assert_rel(
+        &what("gravload"),
+        gravity(model, &mut data, &q).unwrap().as_slice(),
+        &vec_of(&want["gravload"]),
+        tol,
+    );
     let c = coriolis_matrix(model, &mut data, &q, &v).unwrap().clone();
-    let got_c: Vec<f64> = (0..6).flat_map(|i| (0..6).map(move |j| (i, j))).map(|(i, j)| c[(i, j)]).collect();
-    assert_rel(&what("coriolis"), &got_c, &flat(&mat_of(&want["coriolis"])), tol);
+    let got_c: Vec<f64> = (0..6)
+        .flat_map(|i| (0..6).map(move |j| (i, j)))
+        .map(|(i, j)| c[(i, j)])
+        .collect();
+    assert_rel(
+        &what("coriolis"),
+        &got_c,
+        &flat(&mat_of(&want["coriolis"])),
+        tol,
+    );
     let acc = vec_of(&want["accel"]);
-    assert_rel(&what("accel (aba)"), aba(model, &mut data, &q, &v, &tau).unwrap().as_slice(), &acc, tol);
-    assert_rel(&what("accel (cholesky)"), puma_dyn::forward_dynamics(model, &mut data, &q, &v, &tau).unwrap().as_slice(), &acc, tol);
+    assert_rel(
+        &what("accel (aba)"),
+        aba(model, &mut data, &q, &v, &tau).unwrap().as_slice(),
+        &acc,
+        tol,
+    );
+    assert_rel(
+        &what("accel (cholesky)"),
+        puma_dyn::forward_dynamics(model, &mut data, &q, &v, &tau)
+            .unwrap()
+            .as_slice(),
+        &acc,
+        tol,
+    );
 }
 
 #[test]
@@ -146,7 +238,12 @@ fn puma560_equals_robotics_toolbox() {
     let motors = mat_of(&fx["motors"]);
     for (j, m) in motors.iter().enumerate() {
         let (jm, g, b, tp, tn) = puma_dyn::PUMA560_MOTORS[j];
-        assert_eq!(vec![jm, g, b, tp, tn], *m, "motor constants of joint {}", j + 1);
+        assert_eq!(
+            vec![jm, g, b, tp, tn],
+            *m,
+            "motor constants of joint {}",
+            j + 1
+        );
     }
     let full = puma_dyn::puma560();
     let rigid = puma_dyn::puma560_rigid();
@@ -157,10 +254,16 @@ fn puma560_equals_robotics_toolbox() {
         let q = vec_of(&s["q"]);
         let frames = forward_kinematics(&full, &mut data, &q).unwrap();
         let ee = frames[full.end_effector()].to_homogeneous();
-        let got: Vec<f64> = (0..4).flat_map(|i| (0..4).map(move |j| (i, j))).map(|(i, j)| ee[(i, j)]).collect();
+        let got: Vec<f64> = (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| ee[(i, j)])
+            .collect();
         assert_close("fkine", &got, &flat(&mat_of(&s["fkine"])), 1e-12);
         let j = puma_dyn::jacobian(&full, &mut data, &q).unwrap();
-        let got: Vec<f64> = (0..6).flat_map(|i| (0..6).map(move |k| (i, k))).map(|(i, k)| j[(i, k)]).collect();
+        let got: Vec<f64> = (0..6)
+            .flat_map(|i| (0..6).map(move |k| (i, k)))
+            .map(|(i, k)| j[(i, k)])
+            .collect();
         assert_close("jacob0", &got, &flat(&mat_of(&s["jacob0"])), 1e-12);
     }
 }

@@ -16,7 +16,11 @@ pub fn load_json(rel: &str) -> Value {
 }
 
 pub fn vec_of(v: &Value) -> Vec<f64> {
-    v.as_array().expect("array").iter().map(|x| x.as_f64().expect("number")).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
 }
 
 pub fn mat_of(v: &Value) -> Vec<Vec<f64>> {
@@ -24,7 +28,11 @@ pub fn mat_of(v: &Value) -> Vec<Vec<f64>> {
 }
 
 pub fn strings_of(v: &Value) -> Vec<String> {
-    v.as_array().expect("array").iter().map(|x| x.as_str().expect("string").to_string()).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_str().expect("string").to_string())
+        .collect()
 }
 
 /// Max absolute difference, asserting it is below `tol`.
@@ -33,7 +41,10 @@ pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64) -> f64 {
     let mut worst = 0.0f64;
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         let d = (g - w).abs();
-        assert!(d <= tol, "{what}[{i}]: got {g}, want {w} (|diff| {d:e} > {tol:e})");
+        assert!(
+            d <= tol,
+            "{what}[{i}]: got {g}, want {w} (|diff| {d:e} > {tol:e})"
+        );
         worst = worst.max(d);
     }
     worst
@@ -44,6 +55,9 @@ pub fn assert_rel(what: &str, got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len(), "{what}: length");
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         let d = (g - w).abs();
-        assert!(d <= tol * w.abs().max(1.0), "{what}[{i}]: got {g}, want {w} (|diff| {d:e})");
+        assert!(
+            d <= tol * w.abs().max(1.0),
+            "{what}[{i}]: got {g}, want {w} (|diff| {d:e})"
+        );
     }
 }

@@ -18,7 +18,9 @@ pub use algorithm::kinematics::{end_effector_placement, forward_kinematics};
 pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
 pub use data::Data;
 pub use error::{Error, Result};
-pub use model::{Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder};
+pub use model::{
+    Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder,
+};
 pub use nalgebra;
 pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
 pub use spatial::{Force, Inertia, Motion, Se3};

@@ -97,10 +97,19 @@ impl Actuator {
         ];
         for (field, value) in fields {
             if !value.is_finite() {
-                return Err(Error::NonFinite { what: format!("joint {joint:?} actuator {field}"), value });
+                return Err(Error::NonFinite {
+                    what: format!("joint {joint:?} actuator {field}"),
+                    value,
+                });
             }
         }
-        let bad = |field, value| Err(Error::BadActuator { joint: joint.to_string(), field, value });
+        let bad = |field, value| {
+            Err(Error::BadActuator {
+                joint: joint.to_string(),
+                field,
+                value,
+            })
+        };
         if self.armature < 0.0 {
             return bad("armature", self.armature);
         }
@@ -190,7 +199,10 @@ pub struct ModelBuilder {
 
 pub(crate) fn check_finite(what: impl Fn() -> String, values: &[f64]) -> Result<()> {
     match values.iter().find(|v| !v.is_finite()) {
-        Some(&value) => Err(Error::NonFinite { what: what(), value }),
+        Some(&value) => Err(Error::NonFinite {
+            what: what(),
+            value,
+        }),
         None => Ok(()),
     }
 }
@@ -203,7 +215,10 @@ fn check_se3(what: impl Fn() -> String, m: &Se3) -> Result<()> {
 /// Checks mass and the rotational inertia about the centre of mass of a body.
 pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<()> {
     if !mass.is_finite() || mass < 0.0 {
-        return Err(Error::BadMass { link: link.to_string(), value: mass });
+        return Err(Error::BadMass {
+            link: link.to_string(),
+            value: mass,
+        });
     }
     check_finite(|| format!("link {link:?} inertia"), i_com.as_slice())?;
     let sym = (i_com + i_com.transpose()) * 0.5;
@@ -211,7 +226,10 @@ pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<
     let min = eig.min();
     let scale = 1.0 + eig.abs().max();
     if min < -1e-12 * scale {
-        return Err(Error::BadInertia { link: link.to_string(), eigenvalue: min });
+        return Err(Error::BadInertia {
+            link: link.to_string(),
+            eigenvalue: min,
+        });
     }
     Ok(())
 }
@@ -247,7 +265,11 @@ impl ModelBuilder {
         }
         if let Some(p) = spec.parent {
             if p >= n {
-                return Err(Error::IndexOutOfRange { what: "parent joint", index: p, len: n });
+                return Err(Error::IndexOutOfRange {
+                    what: "parent joint",
+                    index: p,
+                    len: n,
+                });
             }
         }
         let name = &spec.name;
@@ -255,27 +277,63 @@ impl ModelBuilder {
         check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
         let norm = spec.axis.norm();
         if norm < 1e-12 {
-            return Err(Error::ZeroAxis { joint: spec.name, axis: [spec.axis.x, spec.axis.y, spec.axis.z] });
+            return Err(Error::ZeroAxis {
+                joint: spec.name,
+                axis: [spec.axis.x, spec.axis.y, spec.axis.z],
+            });
         }
         let inertia = spec.inertia;
-        check_finite(|| format!("body {:?} inertia", spec.body_name), &[inertia.mass])?;
-        check_finite(|| format!("body {:?} inertia", spec.body_name), inertia.first_moment.as_slice())?;
-        check_finite(|| format!("body {:?} inertia", spec.body_name), inertia.rotational.as_slice())?;
-        check_body(&spec.body_name, inertia.mass, &inertia.rotational_about_com())?;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            &[inertia.mass],
+        )?;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            inertia.first_moment.as_slice(),
+        )?;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            inertia.rotational.as_slice(),
+        )?;
+        check_body(
+            &spec.body_name,
+            inertia.mass,
+            &inertia.rotational_about_com(),
+        )?;
         let l = spec.limits;
-        for (field, v) in [("lower/upper", l.lower), ("lower/upper", l.upper), ("velocity", l.velocity), ("effort", l.effort)] {
+        for (field, v) in [
+            ("lower/upper", l.lower),
+            ("lower/upper", l.upper),
+            ("velocity", l.velocity),
+            ("effort", l.effort),
+        ] {
             if v.is_nan() {
-                return Err(Error::NonFinite { what: format!("joint {name:?} limit {field}"), value: v });
+                return Err(Error::NonFinite {
+                    what: format!("joint {name:?} limit {field}"),
+                    value: v,
+                });
             }
         }
         if l.lower > l.upper {
-            return Err(Error::BadLimit { joint: spec.name, field: "lower/upper", value: l.lower });
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "lower/upper",
+                value: l.lower,
+            });
         }
         if l.velocity < 0.0 {
-            return Err(Error::BadLimit { joint: spec.name, field: "velocity", value: l.velocity });
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "velocity",
+                value: l.velocity,
+            });
         }
         if l.effort < 0.0 {
-            return Err(Error::BadLimit { joint: spec.name, field: "effort", value: l.effort });
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "effort",
+                value: l.effort,
+            });
         }
         spec.actuator.validate(&spec.name)?;
         m.joint_names.push(spec.name);
@@ -291,21 +349,46 @@ impl ModelBuilder {
     }
 
     /// Adds `inertia` (in joint `joint`'s frame) to that joint's body; `joint` must exist.
-    pub(crate) fn add_inertia(&mut self, joint: usize, inertia: Inertia) {
-        self.model.inertias[joint] += inertia;
+    pub(crate) fn add_inertia(&mut self, joint: usize, inertia: Inertia) -> Result<()> {
+        let sum = self.model.inertias[joint] + inertia;
+        let body = &self.model.body_names[joint];
+        check_finite(|| format!("body {body:?} merged inertia"), &[sum.mass])?;
+        check_finite(
+            || format!("body {body:?} merged inertia"),
+            sum.first_moment.as_slice(),
+        )?;
+        check_finite(
+            || format!("body {body:?} merged inertia"),
+            sum.rotational.as_slice(),
+        )?;
+        self.model.inertias[joint] = sum;
+        Ok(())
     }
 
     /// Adds a named frame on joint `parent`'s body (or on the base); returns the frame index.
-    pub fn add_frame(&mut self, name: impl Into<String>, parent: Option<usize>, placement: Se3) -> Result<usize> {
+    pub fn add_frame(
+        &mut self,
+        name: impl Into<String>,
+        parent: Option<usize>,
+        placement: Se3,
+    ) -> Result<usize> {
         let name = name.into();
         let n = self.model.joint_names.len();
         if let Some(p) = parent {
             if p >= n {
-                return Err(Error::IndexOutOfRange { what: "parent joint", index: p, len: n });
+                return Err(Error::IndexOutOfRange {
+                    what: "parent joint",
+                    index: p,
+                    len: n,
+                });
             }
         }
         check_se3(|| format!("frame {name:?} placement"), &placement)?;
-        self.model.frames.push(Frame { name, parent, placement });
+        self.model.frames.push(Frame {
+            name,
+            parent,
+            placement,
+        });
         Ok(self.model.frames.len() - 1)
     }
 
@@ -322,7 +405,11 @@ impl ModelBuilder {
         let m = &mut self.model;
         if m.frames.is_empty() {
             for i in 0..m.joint_names.len() {
-                m.frames.push(Frame { name: m.body_names[i].clone(), parent: Some(i), placement: Se3::identity() });
+                m.frames.push(Frame {
+                    name: m.body_names[i].clone(),
+                    parent: Some(i),
+                    placement: Se3::identity(),
+                });
             }
         }
         m.end_effector = m.default_end_effector();
@@ -362,7 +449,12 @@ impl Model {
     }
     /// Index of the joint named `name`.
     pub fn joint_index(&self, name: &str) -> Result<usize> {
-        self.joint_names.iter().position(|j| j == name).ok_or_else(|| Error::UnknownJoint { name: name.to_string() })
+        self.joint_names
+            .iter()
+            .position(|j| j == name)
+            .ok_or_else(|| Error::UnknownJoint {
+                name: name.to_string(),
+            })
     }
     /// Parent joint of every joint (`None`: the base).
     pub fn parents(&self) -> &[Option<usize>] {
@@ -398,7 +490,12 @@ impl Model {
     }
     /// Index of the frame named `name`.
     pub fn frame_index(&self, name: &str) -> Result<usize> {
-        self.frames.iter().position(|f| f.name == name).ok_or_else(|| Error::UnknownFrame { name: name.to_string() })
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .ok_or_else(|| Error::UnknownFrame {
+                name: name.to_string(),
+            })
     }
     /// The end-effector frame index.
     pub fn end_effector(&self) -> usize {
@@ -423,7 +520,11 @@ impl Model {
     pub fn set_actuator(&mut self, joint: usize, actuator: Actuator) -> Result<()> {
         let len = self.nv();
         if joint >= len {
-            return Err(Error::IndexOutOfRange { what: "joint", index: joint, len });
+            return Err(Error::IndexOutOfRange {
+                what: "joint",
+                index: joint,
+                len,
+            });
         }
         actuator.validate(&self.joint_names[joint])?;
         self.actuators[joint] = actuator;
@@ -436,7 +537,9 @@ impl Model {
     /// The same model with every actuator term removed: rigid-body dynamics only.
     pub fn rigid(&self) -> Model {
         let mut m = self.clone();
-        m.actuators.iter_mut().for_each(|a| *a = Actuator::default());
+        m.actuators
+            .iter_mut()
+            .for_each(|a| *a = Actuator::default());
         m
     }
 
@@ -472,10 +575,17 @@ impl Model {
         let mut value = vec![None; n];
         for &(j, v) in joints {
             if j >= n {
-                return Err(Error::IndexOutOfRange { what: "joint", index: j, len: n });
+                return Err(Error::IndexOutOfRange {
+                    what: "joint",
+                    index: j,
+                    len: n,
+                });
             }
             if !v.is_finite() {
-                return Err(Error::NonFinite { what: format!("locked value of joint {:?}", self.joint_names[j]), value: v });
+                return Err(Error::NonFinite {
+                    what: format!("locked value of joint {:?}", self.joint_names[j]),
+                    value: v,
+                });
             }
             value[j] = Some(v);
         }
@@ -493,7 +603,8 @@ impl Model {
             let placement = off.compose(&self.placements[i]);
             match value[i] {
                 Some(v) => {
-                    let fixed = placement.compose(&joint_transform(self.kinds[i], &self.axes[i], v));
+                    let fixed =
+                        placement.compose(&joint_transform(self.kinds[i], &self.axes[i], v));
                     carrier[i] = new_parent;
                     offset[i] = fixed;
                     if let Some(p) = new_parent {
@@ -520,7 +631,11 @@ impl Model {
         }
         for f in &self.frames {
             let (parent, off) = lift(f.parent, &carrier, &offset);
-            out.model.frames.push(Frame { name: f.name.clone(), parent, placement: off.compose(&f.placement) });
+            out.model.frames.push(Frame {
+                name: f.name.clone(),
+                parent,
+                placement: off.compose(&f.placement),
+            });
         }
         let ee = self.end_effector;
         let mut model = out.model;
@@ -530,18 +645,28 @@ impl Model {
 
     /// [`Model::locked`] by joint name.
     pub fn locked_by_name(&self, joints: &[(&str, f64)]) -> Result<Model> {
-        let idx: Result<Vec<(usize, f64)>> = joints.iter().map(|(n, v)| Ok((self.joint_index(n)?, *v))).collect();
+        let idx: Result<Vec<(usize, f64)>> = joints
+            .iter()
+            .map(|(n, v)| Ok((self.joint_index(n)?, *v)))
+            .collect();
         self.locked(&idx?)
     }
 
     /// The same model carrying a payload rigidly attached to the end-effector frame: `mass`
     /// (kg), centre of mass `com` and rotational inertia `inertia` about it, both in the
     /// end-effector frame.
-    pub fn with_payload(&self, mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Result<Model> {
+    pub fn with_payload(
+        &self,
+        mass: f64,
+        com: Vector3<f64>,
+        inertia: Matrix3<f64>,
+    ) -> Result<Model> {
         check_finite(|| "payload com".to_string(), com.as_slice())?;
         check_body("payload", mass, &inertia)?;
         let frame = &self.frames[self.end_effector];
-        let joint = frame.parent.ok_or_else(|| Error::EndEffectorOnBase { frame: frame.name.clone() })?;
+        let joint = frame.parent.ok_or_else(|| Error::EndEffectorOnBase {
+            frame: frame.name.clone(),
+        })?;
         let mut m = self.clone();
         m.inertias[joint] += Inertia::from_com(mass, com, inertia).transformed(&frame.placement);
         Ok(m)
@@ -554,11 +679,18 @@ impl Model {
         let mut out = Vec::new();
         for (i, inertia) in self.inertias.iter().enumerate() {
             let ic = inertia.rotational_about_com();
-            let mut e: Vec<f64> = SymmetricEigen::new((ic + ic.transpose()) * 0.5).eigenvalues.iter().copied().collect();
+            let mut e: Vec<f64> = SymmetricEigen::new((ic + ic.transpose()) * 0.5)
+                .eigenvalues
+                .iter()
+                .copied()
+                .collect();
             e.sort_by(f64::total_cmp);
             let tol = 1e-9 * (1.0 + e[2].abs());
             if e[0] + e[1] < e[2] - tol {
-                out.push(ConsistencyIssue { body: self.body_names[i].clone(), principal_moments: [e[0], e[1], e[2]] });
+                out.push(ConsistencyIssue {
+                    body: self.body_names[i].clone(),
+                    principal_moments: [e[0], e[1], e[2]],
+                });
             }
         }
         out
@@ -567,10 +699,17 @@ impl Model {
     /// Checks a configuration-sized argument.
     pub(crate) fn check_vector(&self, what: &'static str, x: &[f64]) -> Result<()> {
         if x.len() != self.nv() {
-            return Err(Error::SizeMismatch { what, expected: self.nv(), got: x.len() });
+            return Err(Error::SizeMismatch {
+                what,
+                expected: self.nv(),
+                got: x.len(),
+            });
         }
         if let Some((i, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(Error::NonFinite { what: format!("{what}[{i}]"), value });
+            return Err(Error::NonFinite {
+                what: format!("{what}[{i}]"),
+                value,
+            });
         }
         Ok(())
     }

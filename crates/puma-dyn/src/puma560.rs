@@ -53,6 +53,10 @@ pub fn puma560_rigid() -> Model {
 /// The paper's plant: the three major joints of the PUMA 560 with the wrist (joints 4–6)
 /// locked at `wrist` (rad). `actuators` keeps the motor terms of joints 1–3.
 pub fn puma560_three_dof(wrist: [f64; 3], actuators: bool) -> Result<Model> {
-    let full = if actuators { puma560() } else { puma560_rigid() };
+    let full = if actuators {
+        puma560()
+    } else {
+        puma560_rigid()
+    };
     full.locked(&[(3, wrist[0]), (4, wrist[1]), (5, wrist[2])])
 }

@@ -24,17 +24,26 @@ impl Default for Se3 {
 impl Se3 {
     /// The identity transform.
     pub fn identity() -> Self {
-        Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+        Self {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
     }
 
     /// A transform from a rotation and a translation.
     pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
-        Self { rotation, translation }
+        Self {
+            rotation,
+            translation,
+        }
     }
 
     /// The URDF `<origin xyz rpy>` transform: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
-        Self { rotation: rotation_rpy(rpy), translation: Vector3::from(xyz) }
+        Self {
+            rotation: rotation_rpy(rpy),
+            translation: Vector3::from(xyz),
+        }
     }
 
     /// `self * other` (`aMb * bMc = aMc`).
@@ -50,7 +59,10 @@ impl Se3 {
     #[inline]
     pub fn inverse(&self) -> Se3 {
         let rt = self.rotation.transpose();
-        Se3 { rotation: rt, translation: -(rt * self.translation) }
+        Se3 {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
     }
 
     /// Transforms a point of frame `b` into frame `a`.
@@ -73,14 +85,20 @@ impl Se3 {
     #[inline]
     pub fn act_motion(&self, m: &Motion) -> Motion {
         let angular = self.rotation * m.angular;
-        Motion { linear: self.rotation * m.linear + self.translation.cross(&angular), angular }
+        Motion {
+            linear: self.rotation * m.linear + self.translation.cross(&angular),
+            angular,
+        }
     }
 
     /// Force given in `b`, expressed in `a` (`aXb* f`).
     #[inline]
     pub fn act_force(&self, f: &Force) -> Force {
         let linear = self.rotation * f.linear;
-        Force { linear, angular: self.rotation * f.angular + self.translation.cross(&linear) }
+        Force {
+            linear,
+            angular: self.rotation * f.angular + self.translation.cross(&linear),
+        }
     }
 
     /// The 6×6 motion transform `aXb` (acting on `[linear; angular]`).
@@ -189,7 +207,10 @@ impl Motion {
     }
     /// From a 6-vector `[linear; angular]`.
     pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self { linear: Vector3::new(v[0], v[1], v[2]), angular: Vector3::new(v[3], v[4], v[5]) }
+        Self {
+            linear: Vector3::new(v[0], v[1], v[2]),
+            angular: Vector3::new(v[3], v[4], v[5]),
+        }
     }
 }
 
@@ -197,7 +218,10 @@ impl core::ops::Add for Motion {
     type Output = Motion;
     #[inline]
     fn add(self, o: Motion) -> Motion {
-        Motion { linear: self.linear + o.linear, angular: self.angular + o.angular }
+        Motion {
+            linear: self.linear + o.linear,
+            angular: self.angular + o.angular,
+        }
     }
 }
 
@@ -205,7 +229,10 @@ impl core::ops::Mul<f64> for Motion {
     type Output = Motion;
     #[inline]
     fn mul(self, s: f64) -> Motion {
-        Motion { linear: self.linear * s, angular: self.angular * s }
+        Motion {
+            linear: self.linear * s,
+            angular: self.angular * s,
+        }
     }
 }
 
@@ -234,7 +261,10 @@ impl core::ops::Add for Force {
     type Output = Force;
     #[inline]
     fn add(self, o: Force) -> Force {
-        Force { linear: self.linear + o.linear, angular: self.angular + o.angular }
+        Force {
+            linear: self.linear + o.linear,
+            angular: self.angular + o.angular,
+        }
     }
 }
 
@@ -268,14 +298,22 @@ impl Default for Inertia {
 impl Inertia {
     /// No mass.
     pub fn zero() -> Self {
-        Self { mass: 0.0, first_moment: Vector3::zeros(), rotational: Matrix3::zeros() }
+        Self {
+            mass: 0.0,
+            first_moment: Vector3::zeros(),
+            rotational: Matrix3::zeros(),
+        }
     }
 
     /// From mass, centre of mass `com` and rotational inertia `i_com` about the centre of mass,
     /// all in the same frame.
     pub fn from_com(mass: f64, com: Vector3<f64>, i_com: Matrix3<f64>) -> Self {
         let sc = skew(&com);
-        Self { mass, first_moment: com * mass, rotational: i_com - sc * sc * mass }
+        Self {
+            mass,
+            first_moment: com * mass,
+            rotational: i_com - sc * sc * mass,
+        }
     }
 
     /// Centre of mass (the origin when the mass is zero).
@@ -327,7 +365,8 @@ impl Inertia {
     pub fn matrix(&self) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
         let sh = skew(&self.first_moment);
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * self.mass));
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * self.mass));
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sh));
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&sh);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rotational);
@@ -365,7 +404,10 @@ mod tests {
     #[test]
     fn motion_matrix_matches_action() {
         let m = sample_se3();
-        let v = Motion { linear: Vector3::new(1.0, 2.0, -0.5), angular: Vector3::new(-0.3, 0.7, 0.2) };
+        let v = Motion {
+            linear: Vector3::new(1.0, 2.0, -0.5),
+            angular: Vector3::new(-0.3, 0.7, 0.2),
+        };
         let a = m.act_motion(&v).to_vector();
         let b = m.motion_matrix() * v.to_vector();
         assert!((a - b).norm() < 1e-14);
@@ -385,11 +427,30 @@ mod tests {
         let xinv = m.inverse().motion_matrix();
         let expected = xinv.transpose() * i.matrix() * xinv;
         assert!((i.transformed(&m).matrix() - expected).norm() < 1e-13);
-        let v = Motion { linear: Vector3::new(1.0, 2.0, -0.5), angular: Vector3::new(-0.3, 0.7, 0.2) };
+        let v = Motion {
+            linear: Vector3::new(1.0, 2.0, -0.5),
+            angular: Vector3::new(-0.3, 0.7, 0.2),
+        };
         let f = i.mul_motion(&v);
         let fv = i.matrix() * v.to_vector();
-        assert!((Vector6::new(f.linear.x, f.linear.y, f.linear.z, f.angular.x, f.angular.y, f.angular.z) - fv).norm() < 1e-14);
-        assert!((i.rotational_about_com() - Matrix3::new(0.3, 0.01, 0.02, 0.01, 0.2, -0.03, 0.02, -0.03, 0.25)).norm() < 1e-14);
+        assert!(
+            (Vector6::new(
+                f.linear.x,
+                f.linear.y,
+                f.linear.z,
+                f.angular.x,
+                f.angular.y,
+                f.angular.z
+            ) - fv)
+                .norm()
+                < 1e-14
+        );
+        assert!(
+            (i.rotational_about_com()
+                - Matrix3::new(0.3, 0.01, 0.02, 0.01, 0.2, -0.03, 0.02, -0.03, 0.25))
+            .norm()
+                < 1e-14
+        );
     }
 
     #[test]

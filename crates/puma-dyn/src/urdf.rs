@@ -5,24 +5,66 @@ use std::collections::HashMap;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::model::{check_body, check_finite, Actuator, JointKind, JointLimits, JointSpec, Model, ModelBuilder};
+use crate::model::{
+    check_body, check_finite, Actuator, JointKind, JointLimits, JointSpec, Model, ModelBuilder,
+};
 use crate::spatial::{Inertia, Se3};
 
+/// The name of the document's root element, skipping the XML declaration, comments and
+/// doctype.
+fn root_element(text: &str) -> Option<&str> {
+    let mut rest = text;
+    loop {
+        let start = rest.find('<')?;
+        rest = &rest[start..];
+        if let Some(after) = rest.strip_prefix("<!--") {
+            rest = &after[after.find("-->")? + 3..];
+        } else if rest.starts_with("<?") || rest.starts_with("<!") {
+            rest = &rest[rest.find('>')? + 1..];
+        } else {
+            let name = &rest[1..];
+            let end = name
+                .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+                .unwrap_or(name.len());
+            return Some(&name[..end]);
+        }
+    }
+}
+
 fn parse(text: &str) -> Result<urdf_rs::Robot> {
+    match root_element(text) {
+        Some("robot") => {}
+        Some(other) => {
+            return Err(Error::Parse {
+                reason: format!("root element is <{other}>, expected <robot>"),
+            })
+        }
+        None => {
+            return Err(Error::Parse {
+                reason: "no XML element found".to_string(),
+            })
+        }
+    }
     // The XML stack below urdf-rs is not ours; keep a panic inside it from escaping.
     let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
     match parsed {
         Ok(Ok(robot)) => Ok(robot),
-        Ok(Err(e)) => Err(Error::Parse { reason: e.to_string() }),
-        Err(_) => Err(Error::Parse { reason: "the URDF parser failed on this input".to_string() }),
+        Ok(Err(e)) => Err(Error::Parse {
+            reason: e.to_string(),
+        }),
+        Err(_) => Err(Error::Parse {
+            reason: "the URDF parser failed on this input".to_string(),
+        }),
     }
 }
 
 /// Loads a model from a URDF file (see [`model_from_urdf_str`]).
 pub fn model_from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Model> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::Io { path: path.display().to_string(), reason: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
     model_from_urdf_str(&text)
 }
 
@@ -35,10 +77,15 @@ fn pose(what: impl Fn() -> String, p: &urdf_rs::Pose) -> Result<Se3> {
 fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
     let inertial = &link.inertial;
     let name = &link.name;
-    let frame = pose(|| format!("link {name:?} inertial origin"), &inertial.origin)?;
+    let frame = pose(
+        || format!("link {name:?} inertial origin"),
+        &inertial.origin,
+    )?;
     let mass = inertial.mass.value;
     let i = &inertial.inertia;
-    let ic = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let ic = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
     check_body(name, mass, &ic)?;
     Ok(Inertia::from_com(mass, Vector3::zeros(), ic).transformed(&frame))
 }
@@ -61,7 +108,9 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (k, l) in robot.links.iter().enumerate() {
         if link_index.insert(l.name.as_str(), k).is_some() {
-            return Err(Error::DuplicateLink { name: l.name.clone() });
+            return Err(Error::DuplicateLink {
+                name: l.name.clone(),
+            });
         }
     }
     let mut joint_names: HashMap<&str, ()> = HashMap::new();
@@ -69,35 +118,66 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (k, j) in robot.joints.iter().enumerate() {
         if joint_names.insert(j.name.as_str(), ()).is_some() {
-            return Err(Error::DuplicateJoint { name: j.name.clone() });
+            return Err(Error::DuplicateJoint {
+                name: j.name.clone(),
+            });
         }
         let find = |role: &'static str, name: &str| {
-            link_index.get(name).copied().ok_or_else(|| Error::UnknownLink { joint: j.name.clone(), role, link: name.to_string() })
+            link_index
+                .get(name)
+                .copied()
+                .ok_or_else(|| Error::UnknownLink {
+                    joint: j.name.clone(),
+                    role,
+                    link: name.to_string(),
+                })
         };
         let p = find("parent", &j.parent.link)?;
         let c = find("child", &j.child.link)?;
         if let Some(prev) = parent_joint[c] {
-            return Err(Error::MultipleParents { link: j.child.link.clone(), first: robot.joints[prev].name.clone(), second: j.name.clone() });
+            return Err(Error::MultipleParents {
+                link: j.child.link.clone(),
+                first: robot.joints[prev].name.clone(),
+                second: j.name.clone(),
+            });
         }
         parent_joint[c] = Some(k);
         children[p].push(k);
         match j.joint_type {
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Prismatic | urdf_rs::JointType::Fixed => {}
+            urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+            | urdf_rs::JointType::Fixed => {}
             ref other => {
-                return Err(Error::UnsupportedJoint { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() });
+                return Err(Error::UnsupportedJoint {
+                    joint: j.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                });
             }
         }
     }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&k| parent_joint[k].is_none()).collect();
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&k| parent_joint[k].is_none())
+        .collect();
     let root = match roots.as_slice() {
         [] => return Err(Error::NoRoot),
         [r] => *r,
-        _ => return Err(Error::MultipleRoots { roots: roots.iter().map(|&k| robot.links[k].name.clone()).collect() }),
+        _ => {
+            return Err(Error::MultipleRoots {
+                roots: roots.iter().map(|&k| robot.links[k].name.clone()).collect(),
+            })
+        }
     };
 
     let mut builder = ModelBuilder::new(robot.name.clone());
     let mut visited = vec![false; robot.links.len()];
-    let mut stack: Vec<(usize, Incoming)> = vec![(root, Incoming::Fixed { carrier: None, offset: Se3::identity() })];
+    let mut stack: Vec<(usize, Incoming)> = vec![(
+        root,
+        Incoming::Fixed {
+            carrier: None,
+            offset: Se3::identity(),
+        },
+    )];
     while let Some((link, incoming)) = stack.pop() {
         visited[link] = true;
         let l = &robot.links[link];
@@ -105,12 +185,22 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
         let (carrier, offset) = match incoming {
             Incoming::Fixed { carrier, offset } => {
                 if let Some(j) = carrier {
-                    builder.add_inertia(j, body.transformed(&offset));
+                    builder.add_inertia(j, body.transformed(&offset))?;
                 }
                 (carrier, offset)
             }
-            Incoming::Moving { joint, parent, placement } => {
-                let spec = moving_joint(&robot.joints[joint], parent, placement, body, l.name.clone())?;
+            Incoming::Moving {
+                joint,
+                parent,
+                placement,
+            } => {
+                let spec = moving_joint(
+                    &robot.joints[joint],
+                    parent,
+                    placement,
+                    body,
+                    l.name.clone(),
+                )?;
                 (Some(builder.add_joint(spec)?), Se3::identity())
             }
         };
@@ -121,24 +211,46 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
             let placement = offset.compose(&pose(|| format!("joint {jname:?} origin"), &j.origin)?);
             let child = link_index[j.child.link.as_str()];
             let next = match j.joint_type {
-                urdf_rs::JointType::Fixed => Incoming::Fixed { carrier, offset: placement },
-                _ => Incoming::Moving { joint: k, parent: carrier, placement },
+                urdf_rs::JointType::Fixed => Incoming::Fixed {
+                    carrier,
+                    offset: placement,
+                },
+                _ => Incoming::Moving {
+                    joint: k,
+                    parent: carrier,
+                    placement,
+                },
             };
             stack.push((child, next));
         }
     }
     if let Some(k) = visited.iter().position(|v| !v) {
-        return Err(Error::Cycle { link: robot.links[k].name.clone() });
+        return Err(Error::Cycle {
+            link: robot.links[k].name.clone(),
+        });
     }
     Ok(builder.build())
 }
 
 enum Incoming {
-    Fixed { carrier: Option<usize>, offset: Se3 },
-    Moving { joint: usize, parent: Option<usize>, placement: Se3 },
+    Fixed {
+        carrier: Option<usize>,
+        offset: Se3,
+    },
+    Moving {
+        joint: usize,
+        parent: Option<usize>,
+        placement: Se3,
+    },
 }
 
-fn moving_joint(j: &urdf_rs::Joint, parent: Option<usize>, placement: Se3, inertia: Inertia, body_name: String) -> Result<JointSpec> {
+fn moving_joint(
+    j: &urdf_rs::Joint,
+    parent: Option<usize>,
+    placement: Se3,
+    inertia: Inertia,
+    body_name: String,
+) -> Result<JointSpec> {
     let name = &j.name;
     let axis = Vector3::from(j.axis.xyz.0);
     check_finite(|| format!("joint {name:?} axis"), axis.as_slice())?;
@@ -147,9 +259,17 @@ fn moving_joint(j: &urdf_rs::Joint, parent: Option<usize>, placement: Se3, inert
         _ => JointKind::Revolute,
     };
     let lim = &j.limit;
-    for (field, v) in [("lower", lim.lower), ("upper", lim.upper), ("velocity", lim.velocity), ("effort", lim.effort)] {
+    for (field, v) in [
+        ("lower", lim.lower),
+        ("upper", lim.upper),
+        ("velocity", lim.velocity),
+        ("effort", lim.effort),
+    ] {
         if v.is_nan() {
-            return Err(Error::NonFinite { what: format!("joint {name:?} limit {field}"), value: v });
+            return Err(Error::NonFinite {
+                what: format!("joint {name:?} limit {field}"),
+                value: v,
+            });
         }
     }
     let mut limits = JointLimits::default();
@@ -164,13 +284,35 @@ fn moving_joint(j: &urdf_rs::Joint, parent: Option<usize>, placement: Se3, inert
     }
     let actuator = match &j.dynamics {
         Some(d) => {
-            check_finite(|| format!("joint {name:?} dynamics"), &[d.damping, d.friction])?;
+            check_finite(
+                || format!("joint {name:?} dynamics"),
+                &[d.damping, d.friction],
+            )?;
             if d.friction < 0.0 {
-                return Err(Error::BadActuator { joint: name.clone(), field: "friction", value: d.friction });
+                return Err(Error::BadActuator {
+                    joint: name.clone(),
+                    field: "friction",
+                    value: d.friction,
+                });
             }
-            Actuator { armature: 0.0, viscous: d.damping, coulomb_positive: d.friction, coulomb_negative: -d.friction }
+            Actuator {
+                armature: 0.0,
+                viscous: d.damping,
+                coulomb_positive: d.friction,
+                coulomb_negative: -d.friction,
+            }
         }
         None => Actuator::default(),
     };
-    Ok(JointSpec { name: name.clone(), parent, placement, kind, axis, inertia, body_name, limits, actuator })
+    Ok(JointSpec {
+        name: name.clone(),
+        parent,
+        placement,
+        kind,
+        axis,
+        inertia,
+        body_name,
+        limits,
+        actuator,
+    })
 }

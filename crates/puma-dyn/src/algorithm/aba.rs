@@ -18,11 +18,21 @@ fn subspace6(model: &Model, i: usize) -> Vector6<f64> {
 }
 
 fn force6(f: &Force) -> Vector6<f64> {
-    Vector6::new(f.linear.x, f.linear.y, f.linear.z, f.angular.x, f.angular.y, f.angular.z)
+    Vector6::new(
+        f.linear.x,
+        f.linear.y,
+        f.linear.z,
+        f.angular.x,
+        f.angular.y,
+        f.angular.z,
+    )
 }
 
 fn force_from6(v: &Vector6<f64>) -> Force {
-    Force { linear: v.fixed_rows::<3>(0).into(), angular: v.fixed_rows::<3>(3).into() }
+    Force {
+        linear: v.fixed_rows::<3>(0).into(),
+        angular: v.fixed_rows::<3>(3).into(),
+    }
 }
 
 /// Forward dynamics by the Articulated Body Algorithm: `q̈ = M⁻¹(τ − N(q, q̇))`.
@@ -32,7 +42,13 @@ fn force_from6(v: &Vector6<f64>) -> Force {
 /// from `tau`), consistent with [`crate::rnea`]: `aba(q, v, rnea(q, v, a)) == a`. Result in
 /// `data.ddq`. Fails with [`Error::SingularMassMatrix`] when a joint's articulated inertia is
 /// not positive.
-pub fn aba<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<&'a DVector<f64>> {
+pub fn aba<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
@@ -74,7 +90,10 @@ pub fn aba<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f
             data.pa[p] += force6(&fp);
         }
     }
-    let a0 = Motion { linear: -model.gravity, angular: nalgebra::Vector3::zeros() };
+    let a0 = Motion {
+        linear: -model.gravity,
+        angular: nalgebra::Vector3::zeros(),
+    };
     for i in 0..n {
         let li = &data.li_m_i[i];
         let ap = match model.parents[i] {

@@ -3,10 +3,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::algorithm::check_data;
 use crate::algorithm::crba::crba_passes;
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::rnea::rnea_passes;
-use crate::algorithm::check_data;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -61,7 +61,13 @@ pub(crate) fn cholesky_solve(l: &DMatrix<f64>, x: &mut DVector<f64>) {
 /// Cholesky solve. Arguments: `q`, `v`, `tau` of length `model.nv()`. Includes the actuator
 /// terms exactly as [`crate::aba`] does, and agrees with it to rounding. Also leaves `M` in
 /// `data.m`, `N` in `data.nle` and the factor in `data.chol`. Result in `data.ddq`.
-pub fn forward_dynamics<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<&'a DVector<f64>> {
+pub fn forward_dynamics<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;

@@ -19,7 +19,12 @@ use crate::model::Model;
 /// Rigid body only (the Robotics Toolbox's `coriolis` sees no friction either).
 ///
 /// Arguments: `q`, `v` of length `model.nv()`. Result in `data.c`.
-pub fn coriolis_matrix<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64]) -> Result<&'a DMatrix<f64>> {
+pub fn coriolis_matrix<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'a DMatrix<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;

@@ -14,12 +14,21 @@ use crate::model::{JointKind, Model};
 ///
 /// Arguments: `q` of length `model.nv()`, `frame < model.frames().len()`. Also updates the
 /// forward kinematics in `data`. Result in `data.jacobian`.
-pub fn frame_jacobian<'a>(model: &Model, data: &'a mut Data, q: &[f64], frame: usize) -> Result<&'a Matrix6xX<f64>> {
+pub fn frame_jacobian<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    frame: usize,
+) -> Result<&'a Matrix6xX<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     let nf = model.frames.len();
     if frame >= nf {
-        return Err(Error::IndexOutOfRange { what: "frame", index: frame, len: nf });
+        return Err(Error::IndexOutOfRange {
+            what: "frame",
+            index: frame,
+            len: nf,
+        });
     }
     joint_placements(model, data, q);
     update_frames(model, data);

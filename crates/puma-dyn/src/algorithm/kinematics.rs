@@ -10,7 +10,8 @@ use crate::spatial::Se3;
 #[inline]
 pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
     for i in 0..model.nv() {
-        let li = model.placements[i].compose(&joint_transform(model.kinds[i], &model.axes[i], q[i]));
+        let li =
+            model.placements[i].compose(&joint_transform(model.kinds[i], &model.axes[i], q[i]));
         data.li_m_i[i] = li;
         data.o_m_i[i] = match model.parents[i] {
             Some(p) => data.o_m_i[p].compose(&li),

@@ -17,10 +17,18 @@ use crate::spatial::Motion;
 /// Checks that `data` was made for `model`.
 pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
     if data.nv() != model.nv() {
-        return Err(Error::SizeMismatch { what: "data (dof)", expected: model.nv(), got: data.nv() });
+        return Err(Error::SizeMismatch {
+            what: "data (dof)",
+            expected: model.nv(),
+            got: data.nv(),
+        });
     }
     if data.o_m_f.len() != model.frames().len() {
-        return Err(Error::SizeMismatch { what: "data (frames)", expected: model.frames().len(), got: data.o_m_f.len() });
+        return Err(Error::SizeMismatch {
+            what: "data (frames)",
+            expected: model.frames().len(),
+            got: data.o_m_f.len(),
+        });
     }
     Ok(())
 }
@@ -30,8 +38,14 @@ pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
 pub(crate) fn motion_subspace(model: &Model, i: usize, x: f64) -> Motion {
     let ax = model.axes[i] * x;
     match model.kinds[i] {
-        JointKind::Revolute => Motion { linear: nalgebra::Vector3::zeros(), angular: ax },
-        JointKind::Prismatic => Motion { linear: ax, angular: nalgebra::Vector3::zeros() },
+        JointKind::Revolute => Motion {
+            linear: nalgebra::Vector3::zeros(),
+            angular: ax,
+        },
+        JointKind::Prismatic => Motion {
+            linear: ax,
+            angular: nalgebra::Vector3::zeros(),
+        },
     }
 }
 

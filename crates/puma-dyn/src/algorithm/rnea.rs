@@ -12,10 +12,20 @@ use crate::spatial::Motion;
 /// The rigid-body RNEA passes over the kinematics already in `data.li_m_i`, writing the joint
 /// torques into `data.tau`. `v` and `a` of `None` are zero; `with_gravity` adds `-g` as the
 /// base acceleration.
-pub(crate) fn rnea_passes(model: &Model, data: &mut Data, v: Option<&[f64]>, a: Option<&[f64]>, with_gravity: bool) {
+pub(crate) fn rnea_passes(
+    model: &Model,
+    data: &mut Data,
+    v: Option<&[f64]>,
+    a: Option<&[f64]>,
+    with_gravity: bool,
+) {
     let n = model.nv();
     let a0 = Motion {
-        linear: if with_gravity { -model.gravity } else { nalgebra::Vector3::zeros() },
+        linear: if with_gravity {
+            -model.gravity
+        } else {
+            nalgebra::Vector3::zeros()
+        },
         angular: nalgebra::Vector3::zeros(),
     };
     for i in 0..n {
@@ -65,7 +75,13 @@ pub(crate) fn rnea_passes(model: &Model, data: &mut Data, v: Option<&[f64]>, a: 
 /// Arguments: `q`, `v` (= q̇), `a` (= q̈), each of length `model.nv()` and finite.
 /// Includes the actuator terms (armature·q̈ + viscous·q̇ + Coulomb(q̇)); use
 /// [`Model::rigid`] for the rigid body alone. Result in `data.tau`.
-pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'a DVector<f64>> {
+pub fn rnea<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
@@ -92,7 +108,12 @@ pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a D
 /// Nonlinear effects `N(q, q̇) = C(q,q̇)q̇ + g(q) + friction(q̇)` — the paper's `N` of eq. 1,
 /// i.e. `rnea(q, q̇, 0)`. Includes viscous and Coulomb friction (not armature, which needs q̈).
 /// Result in `data.nle`.
-pub fn nonlinear_effects<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64]) -> Result<&'a DVector<f64>> {
+pub fn nonlinear_effects<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
