@@ -1,1 +1,87 @@
-fn main() {}
+//! Criterion benches of puma-dyn on the PUMA 560: the 6-DOF arm (rigid, as Pinocchio sees the
+//! URDF) and the paper's 3-DOF plant (wrist locked). Inputs are seeded; the timed closure
+//! cycles through 256 precomputed states.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use puma_dyn::{Data, Model};
+use std::hint::black_box;
+
+const STATES: usize = 256;
+
+fn states(n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut s = seed;
+    (0..STATES)
+        .map(|_| {
+            (0..n)
+                .map(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
+    let n = model.nv();
+    let (q, v, a) = (states(n, 1), states(n, 2), states(n, 3));
+    let mut data = Data::new(model);
+    let mut group = c.benchmark_group(label);
+    let mut k = 0usize;
+    let mut next = || {
+        k = (k + 1) % STATES;
+        k
+    };
+    group.bench_function(BenchmarkId::new("rnea", n), |b| {
+        b.iter(|| {
+            let i = next();
+            black_box(puma_dyn::rnea(model, &mut data, &q[i], &v[i], &a[i]).is_ok())
+        })
+    });
+    group.bench_function(BenchmarkId::new("crba", n), |b| {
+        b.iter(|| black_box(puma_dyn::crba(model, &mut data, &q[next()]).is_ok()))
+    });
+    group.bench_function(BenchmarkId::new("aba", n), |b| {
+        b.iter(|| {
+            let i = next();
+            black_box(puma_dyn::aba(model, &mut data, &q[i], &v[i], &a[i]).is_ok())
+        })
+    });
+    group.bench_function(BenchmarkId::new("forward_dynamics", n), |b| {
+        b.iter(|| {
+            let i = next();
+            black_box(puma_dyn::forward_dynamics(model, &mut data, &q[i], &v[i], &a[i]).is_ok())
+        })
+    });
+    group.bench_function(BenchmarkId::new("gravity", n), |b| {
+        b.iter(|| black_box(puma_dyn::gravity(model, &mut data, &q[next()]).is_ok()))
+    });
+    group.bench_function(BenchmarkId::new("forward_kinematics", n), |b| {
+        b.iter(|| black_box(puma_dyn::forward_kinematics(model, &mut data, &q[next()]).is_ok()))
+    });
+    group.bench_function(BenchmarkId::new("jacobian", n), |b| {
+        b.iter(|| black_box(puma_dyn::jacobian(model, &mut data, &q[next()]).is_ok()))
+    });
+    group.bench_function(BenchmarkId::new("coriolis_matrix", n), |b| {
+        b.iter(|| {
+            let i = next();
+            black_box(puma_dyn::coriolis_matrix(model, &mut data, &q[i], &v[i]).is_ok())
+        })
+    });
+    group.finish();
+}
+
+fn dynamics(c: &mut Criterion) {
+    bench_model(c, "puma560_6dof", &puma_dyn::puma560_rigid());
+    let reduced = puma_dyn::puma560_three_dof([0.0; 3], false).expect("valid lock");
+    bench_model(c, "puma560_3dof", &reduced);
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(50).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = dynamics
+}
+criterion_main!(benches);

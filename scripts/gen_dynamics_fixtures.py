@@ -9,10 +9,11 @@ Writes:
 
 Needs: pip install numpy pin example-robot-data; then (separately) roboticstoolbox-python.
 Run from the repository root:  python3 scripts/gen_dynamics_fixtures.py
+With --check it writes nothing: it recomputes everything with the installed peers and fails
+unless the committed files agree (URDFs byte for byte, numbers to 1e-12 relative).
 """
 import json
 import pathlib
-import shutil
 import sys
 
 import numpy as np
@@ -180,17 +181,46 @@ def rtb_fixture(p):
     return out
 
 
+def same_numbers(a, b, path="$"):
+    """Recursively compare two JSON values; numbers to 1e-12 relative (1e-12 absolute near 0)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), f"{path}: keys differ"
+        for k in a:
+            same_numbers(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), f"{path}: lengths differ"
+        for i, (x, y) in enumerate(zip(a, b)):
+            same_numbers(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and isinstance(b, (int, float)):
+        assert abs(a - b) <= 1e-12 * max(1.0, abs(a)), f"{path}: committed {b}, peers now give {a}"
+    elif a != b and not (path.endswith(".peer")):
+        raise AssertionError(f"{path}: committed {b!r}, now {a!r}")
+
+
+def emit(path, text, check):
+    if check:
+        committed = path.read_text()
+        if path.suffix == ".json":
+            same_numbers(json.loads(text), json.loads(committed))
+        else:
+            assert committed == text, f"{path} differs from what the generator makes"
+        print(f"ok   {path.relative_to(ROOT)}")
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        print(f"wrote {path.relative_to(ROOT)}")
+
+
 def main():
+    check = "--check" in sys.argv[1:]
     text, puma = puma_urdf()
     urdf_path = ROOT / "crates/puma-dyn/data/puma560.urdf"
-    urdf_path.write_text(text)
+    emit(urdf_path, text, check)
     robots = erd_robots()
     dst = ROOT / "tests/fixtures/urdf"
-    dst.mkdir(parents=True, exist_ok=True)
-    shutil.copy(robots / "ur_description/urdf/ur5_robot.urdf", dst / "ur5.urdf")
-    shutil.copy(robots / "panda_description/urdf/panda.urdf", dst / "panda.urdf")
+    emit(dst / "ur5.urdf", (robots / "ur_description/urdf/ur5_robot.urdf").read_text(), check)
+    emit(dst / "panda.urdf", (robots / "panda_description/urdf/panda.urdf").read_text(), check)
     out = ROOT / "tests/fixtures/dynamics"
-    out.mkdir(parents=True, exist_ok=True)
     cases = [
         ("puma560", urdf_path, "ee_link", "crates/puma-dyn/data/puma560.urdf"),
         ("ur5", dst / "ur5.urdf", "tool0", "tests/fixtures/urdf/ur5.urdf"),
@@ -198,9 +228,8 @@ def main():
     ]
     for name, path, ee, rel in cases:
         fx = pin_fixture(name, path, ee, rel)
-        (out / f"{name}.json").write_text(json.dumps(fx))
-        print(f"{name}: {len(fx['joint_names'])} joints, {len(fx['states'])} states")
-    (out / "puma560_rtb.json").write_text(json.dumps(rtb_fixture(puma)))
+        emit(out / f"{name}.json", json.dumps(fx), check)
+    emit(out / "puma560_rtb.json", json.dumps(rtb_fixture(puma)), check)
     # Self-check: Pinocchio on the generated URDF equals RTB's rigid rne.
     model = pin.buildModelFromUrdf(str(urdf_path))
     data = model.createData()

@@ -1,5 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
+// Index loops mirror the algorithms' textbook form (joint i, parent λ(i)).
+#![allow(clippy::needless_range_loop)]
 
 pub mod algorithm;
 mod data;

@@ -260,7 +260,7 @@ impl ModelBuilder {
     pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize> {
         let m = &mut self.model;
         let n = m.joint_names.len();
-        if m.joint_names.iter().any(|j| *j == spec.name) {
+        if m.joint_names.contains(&spec.name) {
             return Err(Error::DuplicateJoint { name: spec.name });
         }
         if let Some(p) = spec.parent {
@@ -424,6 +424,45 @@ pub(crate) fn joint_transform(kind: JointKind, axis: &Vector3<f64>, q: f64) -> S
         JointKind::Revolute => Se3::new(rotation_axis_angle(axis, q), Vector3::zeros()),
         JointKind::Prismatic => Se3::new(Matrix3::identity(), axis * q),
     }
+}
+
+/// `placement * joint_transform(kind, axis, q)`, with the common case of a revolute joint about
+/// a coordinate axis done on two columns only (12 multiplications instead of 27 plus Rodrigues).
+#[inline]
+pub(crate) fn placed_joint_transform(
+    placement: &Se3,
+    kind: JointKind,
+    axis: &Vector3<f64>,
+    q: f64,
+) -> Se3 {
+    if kind == JointKind::Revolute {
+        // Axis exactly ±e_k (the normalised axis of URDF's "0 0 1" is exact).
+        let k = if axis.x.abs() == 1.0 {
+            0
+        } else if axis.y.abs() == 1.0 {
+            1
+        } else if axis.z.abs() == 1.0 {
+            2
+        } else {
+            3
+        };
+        if k < 3 {
+            let (s, c) = (q * axis[k]).sin_cos();
+            let r = &placement.rotation;
+            let (i, j) = match k {
+                0 => (1, 2),
+                1 => (2, 0),
+                _ => (0, 1),
+            };
+            let ci = r.column(i).into_owned();
+            let cj = r.column(j).into_owned();
+            let mut rot = *r;
+            rot.set_column(i, &(ci * c + cj * s));
+            rot.set_column(j, &(cj * c - ci * s));
+            return Se3::new(rot, placement.translation);
+        }
+    }
+    placement.compose(&joint_transform(kind, axis, q))
 }
 
 impl Model {

@@ -112,6 +112,30 @@ impl Se3 {
         x
     }
 
+    /// `aXb* I bXa` for a 6×6 symmetric (articulated) inertia `I` given in frame `b`: the same
+    /// inertia expressed in frame `a`. Done on 3×3 blocks (9 block products, not 2 full 6×6).
+    pub fn transform_inertia_matrix(&self, ia: &Matrix6<f64>) -> Matrix6<f64> {
+        let r = &self.rotation;
+        let rt = r.transpose();
+        let a: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 0).into_owned();
+        let b: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 3).into_owned();
+        let c: Matrix3<f64> = ia.fixed_view::<3, 3>(3, 3).into_owned();
+        let a1 = r * a * rt;
+        let b1 = r * b * rt;
+        let c1 = r * c * rt;
+        let p = skew(&self.translation);
+        let ap = a1 * p;
+        let pb = p * b1;
+        let tr = b1 - ap;
+        let br = c1 + pb + pb.transpose() - p * ap;
+        let mut out = Matrix6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a1);
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
+        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&br);
+        out
+    }
+
     /// The 4×4 homogeneous matrix.
     pub fn to_homogeneous(&self) -> nalgebra::Matrix4<f64> {
         let mut h = nalgebra::Matrix4::identity();
@@ -336,18 +360,28 @@ impl Inertia {
     }
 
     /// This inertia, given in frame `b`, expressed in frame `a` where `m = aMb`.
+    ///
+    /// With `h_r = R h`: `I_a = R I_b Rᵀ − (p h_rᵀ + h_r pᵀ − 2(p·h_r)𝟙) − m(p pᵀ − |p|²𝟙)`
+    /// (the parallel-axis shift written with `[a]×[b]× = b aᵀ − (a·b)𝟙`).
     #[inline]
     pub fn transformed(&self, m: &Se3) -> Inertia {
         let r = &m.rotation;
         let p = &m.translation;
         let h = r * self.first_moment;
-        let io = r * self.rotational * r.transpose();
-        let sp = skew(p);
-        let sh = skew(&h);
+        let mut io = r * self.rotational * r.transpose();
+        let ph = p.dot(&h);
+        let pp = p.dot(p);
+        let diag = 2.0 * ph + self.mass * pp;
+        for i in 0..3 {
+            for j in 0..3 {
+                io[(i, j)] -= p[i] * h[j] + h[i] * p[j] + self.mass * p[i] * p[j];
+            }
+            io[(i, i)] += diag;
+        }
         Inertia {
             mass: self.mass,
             first_moment: h + p * self.mass,
-            rotational: io - (sh * sp + sp * sh) - sp * sp * self.mass,
+            rotational: io,
         }
     }
 
@@ -451,6 +485,22 @@ mod tests {
             .norm()
                 < 1e-14
         );
+    }
+
+    #[test]
+    fn block_inertia_transform_matches_matrices() {
+        let m = sample_se3();
+        let i = Inertia::from_com(
+            2.5,
+            Vector3::new(0.1, -0.05, 0.2),
+            Matrix3::new(0.3, 0.01, 0.02, 0.01, 0.2, -0.03, 0.02, -0.03, 0.25),
+        );
+        let s = Vector6::new(0.1, 0.2, 0.3, 0.4, 0.5, 0.6);
+        // An articulated inertia: rigid minus a rank-one update.
+        let ia = i.matrix() - s * s.transpose() * 0.3;
+        let x = m.inverse().motion_matrix();
+        let want = x.transpose() * ia * x;
+        assert!((m.transform_inertia_matrix(&ia) - want).norm() < 1e-13);
     }
 
     #[test]

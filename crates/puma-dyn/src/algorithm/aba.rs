@@ -83,8 +83,7 @@ pub fn aba<'a>(
         if let Some(p) = model.parents[i] {
             let ia = data.ia[i] - u_vec * u_vec.transpose() * d_inv;
             let pa = data.pa[i] + ia * data.c_bias[i].to_vector() + u_vec * (u * d_inv);
-            let x = data.li_m_i[i].inverse().motion_matrix();
-            let ia_p = x.transpose() * ia * x;
+            let ia_p = data.li_m_i[i].transform_inertia_matrix(&ia);
             data.ia[p] += ia_p;
             let fp = data.li_m_i[i].act_force(&force_from6(&pa));
             data.pa[p] += force6(&fp);

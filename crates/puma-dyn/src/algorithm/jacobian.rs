@@ -3,7 +3,7 @@
 use nalgebra::Matrix6xX;
 
 use crate::algorithm::check_data;
-use crate::algorithm::kinematics::{joint_placements, update_frames};
+use crate::algorithm::kinematics::{joint_world_placements, update_frames};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
@@ -30,7 +30,7 @@ pub fn frame_jacobian<'a>(
             len: nf,
         });
     }
-    joint_placements(model, data, q);
+    joint_world_placements(model, data, q);
     update_frames(model, data);
     data.jacobian.fill(0.0);
     let p = data.o_m_f[frame].translation;

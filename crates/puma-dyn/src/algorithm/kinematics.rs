@@ -3,19 +3,27 @@
 use crate::algorithm::check_data;
 use crate::data::Data;
 use crate::error::Result;
-use crate::model::{joint_transform, Model};
+use crate::model::{placed_joint_transform, Model};
 use crate::spatial::Se3;
 
-/// Joint placements `liMi` and `oMi` for configuration `q` (unchecked).
+/// Joint placements `liMi` for configuration `q` (unchecked): all that the dynamics
+/// algorithms need, since they work in the joint frames.
 #[inline]
 pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
     for i in 0..model.nv() {
-        let li =
-            model.placements[i].compose(&joint_transform(model.kinds[i], &model.axes[i], q[i]));
-        data.li_m_i[i] = li;
+        data.li_m_i[i] =
+            placed_joint_transform(&model.placements[i], model.kinds[i], &model.axes[i], q[i]);
+    }
+}
+
+/// `liMi` and the world placements `oMi` for configuration `q` (unchecked).
+#[inline]
+pub(crate) fn joint_world_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    joint_placements(model, data, q);
+    for i in 0..model.nv() {
         data.o_m_i[i] = match model.parents[i] {
-            Some(p) => data.o_m_i[p].compose(&li),
-            None => li,
+            Some(p) => data.o_m_i[p].compose(&data.li_m_i[i]),
+            None => data.li_m_i[i],
         };
     }
 }
@@ -26,7 +34,7 @@ pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
 pub fn forward_kinematics<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [Se3]> {
     check_data(model, data)?;
     model.check_vector("q", q)?;
-    joint_placements(model, data, q);
+    joint_world_placements(model, data, q);
     update_frames(model, data);
     Ok(&data.o_m_f)
 }

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The whole test suite, from a fresh clone on a fresh machine: installs what it needs first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== toolchain and packages"
+rustup target add thumbv7em-none-eabihf
+rustup component add rustfmt clippy
+python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin example-robot-data
+# In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
+python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python
+
+echo "== format and lints"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
+
+echo "== fvsc-core builds for a Cortex-M4F with no default features"
+cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
+
+echo "== Rust tests (fixtures from Pinocchio and the Robotics Toolbox)"
+cargo test --workspace
+
+echo "== the committed fixtures are what the peers compute today"
+python3 scripts/gen_dynamics_fixtures.py --check
