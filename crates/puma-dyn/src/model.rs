@@ -436,31 +436,27 @@ pub(crate) fn placed_joint_transform(
     q: f64,
 ) -> Se3 {
     if kind == JointKind::Revolute {
-        // Axis exactly ±e_k (the normalised axis of URDF's "0 0 1" is exact).
-        let k = if axis.x.abs() == 1.0 {
-            0
+        // Axis exactly ±e_k (the normalised axis of URDF's "0 0 1" is exact): columns (i, j)
+        // of the rotation turn in their plane.
+        let (k, i, j) = if axis.z.abs() == 1.0 {
+            (2, 0, 1)
+        } else if axis.x.abs() == 1.0 {
+            (0, 1, 2)
         } else if axis.y.abs() == 1.0 {
-            1
-        } else if axis.z.abs() == 1.0 {
-            2
+            (1, 2, 0)
         } else {
-            3
+            return placement.compose(&joint_transform(kind, axis, q));
         };
-        if k < 3 {
-            let (s, c) = (q * axis[k]).sin_cos();
-            let r = &placement.rotation;
-            let (i, j) = match k {
-                0 => (1, 2),
-                1 => (2, 0),
-                _ => (0, 1),
-            };
-            let ci = r.column(i).into_owned();
-            let cj = r.column(j).into_owned();
-            let mut rot = *r;
-            rot.set_column(i, &(ci * c + cj * s));
-            rot.set_column(j, &(cj * c - ci * s));
-            return Se3::new(rot, placement.translation);
+        let (s, c) = (q * axis[k]).sin_cos();
+        let r = placement.rotation.as_slice();
+        let mut rot = placement.rotation;
+        let out = rot.as_mut_slice();
+        for row in 0..3 {
+            let (ri, rj) = (r[3 * i + row], r[3 * j + row]);
+            out[3 * i + row] = ri * c + rj * s;
+            out[3 * j + row] = rj * c - ri * s;
         }
+        return Se3::new(rot, placement.translation);
     }
     placement.compose(&joint_transform(kind, axis, q))
 }
@@ -569,6 +565,15 @@ impl Model {
         self.actuators[joint] = actuator;
         Ok(())
     }
+    /// Whether the joints form one chain (`parent(i) = i − 1`), so no mass-matrix entry is
+    /// structurally zero.
+    pub fn is_chain(&self) -> bool {
+        self.parents
+            .iter()
+            .enumerate()
+            .all(|(i, p)| *p == i.checked_sub(1))
+    }
+
     /// Whether any actuator term is non-zero.
     pub fn has_actuators(&self) -> bool {
         self.actuators.iter().any(|a| !a.is_zero())

@@ -367,21 +367,22 @@ impl Inertia {
     pub fn transformed(&self, m: &Se3) -> Inertia {
         let r = &m.rotation;
         let p = &m.translation;
+        let mass = self.mass;
         let h = r * self.first_moment;
-        let mut io = r * self.rotational * r.transpose();
-        let ph = p.dot(&h);
-        let pp = p.dot(p);
-        let diag = 2.0 * ph + self.mass * pp;
-        for i in 0..3 {
-            for j in 0..3 {
-                io[(i, j)] -= p[i] * h[j] + h[i] * p[j] + self.mass * p[i] * p[j];
-            }
-            io[(i, i)] += diag;
-        }
+        let rir = r * self.rotational * r.transpose();
+        let (px, py, pz) = (p.x, p.y, p.z);
+        let (hx, hy, hz) = (h.x, h.y, h.z);
+        let diag = 2.0 * (px * hx + py * hy + pz * hz) + mass * (px * px + py * py + pz * pz);
+        let xx = rir[(0, 0)] - 2.0 * px * hx - mass * px * px + diag;
+        let yy = rir[(1, 1)] - 2.0 * py * hy - mass * py * py + diag;
+        let zz = rir[(2, 2)] - 2.0 * pz * hz - mass * pz * pz + diag;
+        let xy = rir[(0, 1)] - px * hy - hx * py - mass * px * py;
+        let xz = rir[(0, 2)] - px * hz - hx * pz - mass * px * pz;
+        let yz = rir[(1, 2)] - py * hz - hy * pz - mass * py * pz;
         Inertia {
-            mass: self.mass,
-            first_moment: h + p * self.mass,
-            rotational: io,
+            mass,
+            first_moment: h + p * mass,
+            rotational: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
         }
     }
 

@@ -13,7 +13,9 @@ pub(crate) fn crba_passes(model: &Model, data: &mut Data) {
     let n = model.nv();
     data.ycrb.copy_from_slice(&model.inertias);
     // Entries of joints on different branches of a tree stay zero.
-    data.m.fill(0.0);
+    if !model.is_chain() {
+        data.m.fill(0.0);
+    }
     for i in (0..n).rev() {
         let mut f = data.ycrb[i].mul_motion(&motion_subspace(model, i, 1.0));
         data.m[(i, i)] = project_force(model, i, &f) + model.actuators[i].armature;
