@@ -2,6 +2,12 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+#[cfg(feature = "std")]
+extern crate std;
+
+mod error;
+pub mod fuzzy;
 mod real;
 
+pub use error::{Error, Result};
 pub use real::Real;

@@ -1,6 +1,5 @@
 //! The scalar type of every algorithm in this crate.
 
-use num_traits::float::FloatCore;
 use num_traits::Float;
 
 /// A floating-point scalar: `f32` or `f64`.
@@ -8,7 +7,7 @@ use num_traits::Float;
 /// Implemented for every `num_traits::Float` with a lossless path from `f64` constants; with
 /// default features the transcendental functions come from `libm`, the same code the firmware
 /// runs.
-pub trait Real: Float + FloatCore + core::fmt::Debug + Default + 'static {
+pub trait Real: Float + core::fmt::Debug + Default + 'static {
     /// Converts an `f64` constant (rounding to nearest for `f32`).
     fn lit(x: f64) -> Self;
     /// Widens to `f64` (exact).

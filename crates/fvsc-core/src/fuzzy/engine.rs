@@ -1,0 +1,763 @@
+//! Variables and the inference engine (Mamdani and Takagi-Sugeno).
+
+use crate::error::{Error, Result};
+use crate::fuzzy::defuzzifier::{
+    check_integration, defuzzify_integral, Defuzzifier, FuzzySet, Integration,
+};
+use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
+use crate::fuzzy::rule::{Activation, Clause, Connective, Rule};
+use crate::fuzzy::term::Term;
+use crate::Real;
+
+/// Most breakpoints an exact defuzzification may need (term vertices plus level crossings).
+pub const MAX_BREAKPOINTS: usize = 256;
+/// Most crossings between implied sets inside one elementary interval.
+const MAX_LOCAL: usize = 48;
+/// Most implied sets alive over one elementary interval.
+const MAX_LINES: usize = 128;
+
+fn check_range<R: Real>(min: R, max: R) -> Result<()> {
+    if min.is_finite() && max.is_finite() && min < max {
+        Ok(())
+    } else {
+        Err(Error::BadRange {
+            min: min.to_f64_lossless(),
+            max: max.to_f64_lossless(),
+        })
+    }
+}
+
+/// A fixed-capacity list of terms over a universe `[min, max]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TermSet<R: Real, const T: usize> {
+    min: R,
+    max: R,
+    terms: [Term<R>; T],
+    len: usize,
+}
+
+impl<R: Real, const T: usize> TermSet<R, T> {
+    fn new(min: R, max: R) -> Result<Self> {
+        check_range(min, max)?;
+        Ok(Self {
+            min,
+            max,
+            terms: [Term::Constant { value: R::zero() }; T],
+            len: 0,
+        })
+    }
+    fn push(&mut self, term: Term<R>) -> Result<()> {
+        let slot = self.terms.get_mut(self.len).ok_or(Error::Capacity {
+            what: "term",
+            capacity: T,
+        })?;
+        *slot = term;
+        self.len += 1;
+        Ok(())
+    }
+    /// The terms.
+    pub fn terms(&self) -> &[Term<R>] {
+        self.terms.get(..self.len).unwrap_or(&[])
+    }
+    /// Universe lower bound.
+    pub fn min(&self) -> R {
+        self.min
+    }
+    /// Universe upper bound.
+    pub fn max(&self) -> R {
+        self.max
+    }
+}
+
+/// An input variable: universe and terms (capacity `T`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InputVariable<R: Real, const T: usize> {
+    set: TermSet<R, T>,
+}
+
+impl<R: Real, const T: usize> InputVariable<R, T> {
+    /// An input over `[min, max]` (finite, `min < max`).
+    pub fn new(min: R, max: R) -> Result<Self> {
+        Ok(Self {
+            set: TermSet::new(min, max)?,
+        })
+    }
+    /// Adds a term (builder style).
+    pub fn term(mut self, term: Term<R>) -> Result<Self> {
+        self.set.push(term)?;
+        Ok(self)
+    }
+    /// Its terms and universe.
+    pub fn terms(&self) -> &TermSet<R, T> {
+        &self.set
+    }
+}
+
+/// What an output reports when no rule fires (or its fuzzy set is empty).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum NoFire<R: Real> {
+    /// Output this value.
+    Default(R),
+    /// Output the previous value (starting from the given one).
+    HoldPrevious(R),
+    /// Return [`Error::NoRuleFired`].
+    Report,
+}
+
+/// An output variable: universe, terms, aggregation, defuzzifier and no-fire policy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputVariable<R: Real, const T: usize> {
+    set: TermSet<R, T>,
+    aggregation: Aggregation,
+    defuzzifier: Defuzzifier,
+    no_fire: NoFire<R>,
+    previous: R,
+}
+
+impl<R: Real, const T: usize> OutputVariable<R, T> {
+    /// An output over `[min, max]`.
+    pub fn new(
+        min: R,
+        max: R,
+        aggregation: Aggregation,
+        defuzzifier: Defuzzifier,
+        no_fire: NoFire<R>,
+    ) -> Result<Self> {
+        if let Some(i) = defuzzifier.integration() {
+            check_integration(i)?;
+        }
+        let previous = match no_fire {
+            NoFire::Default(v) | NoFire::HoldPrevious(v) => {
+                if !v.is_finite() {
+                    return Err(Error::BadParameter {
+                        what: "no-fire value",
+                        value: v.to_f64_lossless(),
+                    });
+                }
+                v
+            }
+            NoFire::Report => R::zero(),
+        };
+        Ok(Self {
+            set: TermSet::new(min, max)?,
+            aggregation,
+            defuzzifier,
+            no_fire,
+            previous,
+        })
+    }
+    /// Adds a term (builder style).
+    pub fn term(mut self, term: Term<R>) -> Result<Self> {
+        self.set.push(term)?;
+        Ok(self)
+    }
+    /// Its terms and universe.
+    pub fn terms(&self) -> &TermSet<R, T> {
+        &self.set
+    }
+    /// Its defuzzifier.
+    pub fn defuzzifier(&self) -> Defuzzifier {
+        self.defuzzifier
+    }
+}
+
+/// Mamdani (fuzzy consequents, integral defuzzifiers) or Takagi-Sugeno (constant or linear
+/// consequents, weighted defuzzifiers).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EngineKind {
+    /// Mamdani.
+    Mamdani,
+    /// Takagi-Sugeno, zero or first order.
+    Sugeno,
+}
+
+/// The operators of an engine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Operators<R: Real> {
+    /// Conjunction (AND).
+    pub conjunction: TNorm,
+    /// Disjunction (OR).
+    pub disjunction: SNorm,
+    /// Implication (Mamdani only).
+    pub implication: Implication,
+    /// Which rules fire.
+    pub activation: Activation<R>,
+}
+
+impl<R: Real> Default for Operators<R> {
+    fn default() -> Self {
+        Self {
+            conjunction: TNorm::Minimum,
+            disjunction: SNorm::Maximum,
+            implication: Implication::TNorm(TNorm::Minimum),
+            activation: Activation::General,
+        }
+    }
+}
+
+/// A fuzzy inference engine with `NI` inputs, `NO` outputs, at most `T` terms per variable and
+/// `NR` rules. Fixed capacity, no allocation; `process` costs no heap and no panics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Engine<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize> {
+    kind: EngineKind,
+    ops: Operators<R>,
+    inputs: [InputVariable<R, T>; NI],
+    outputs: [OutputVariable<R, T>; NO],
+    rules: [Rule<R, NI, NO>; NR],
+    n_rules: usize,
+}
+
+impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
+    Engine<R, NI, NO, T, NR>
+{
+    /// An engine over the given variables, with no rules yet.
+    pub fn new(
+        kind: EngineKind,
+        ops: Operators<R>,
+        inputs: [InputVariable<R, T>; NI],
+        outputs: [OutputVariable<R, T>; NO],
+    ) -> Result<Self> {
+        if let Activation::Threshold(t) = ops.activation {
+            if !(t >= R::zero() && t <= R::one()) {
+                return Err(Error::BadParameter {
+                    what: "activation threshold",
+                    value: t.to_f64_lossless(),
+                });
+            }
+        }
+        Ok(Self {
+            kind,
+            ops,
+            inputs,
+            outputs,
+            rules: [Rule::default(); NR],
+            n_rules: 0,
+        })
+    }
+
+    /// Adds a rule, checking every term index and the weight.
+    pub fn add_rule(&mut self, rule: Rule<R, NI, NO>) -> Result<&mut Self> {
+        for (clause, input) in rule.antecedent.iter().zip(&self.inputs) {
+            if let Clause::Is(t) | Clause::IsNot(t) = *clause {
+                let len = input.set.len;
+                if usize::from(t) >= len {
+                    return Err(Error::BadIndex {
+                        what: "input term",
+                        index: usize::from(t),
+                        len,
+                    });
+                }
+            }
+        }
+        for (c, output) in rule.consequent.iter().zip(&self.outputs) {
+            if let Some(t) = *c {
+                let len = output.set.len;
+                if usize::from(t) >= len {
+                    return Err(Error::BadIndex {
+                        what: "output term",
+                        index: usize::from(t),
+                        len,
+                    });
+                }
+            }
+        }
+        if !(rule.weight >= R::zero() && rule.weight <= R::one()) {
+            return Err(Error::BadParameter {
+                what: "rule weight",
+                value: rule.weight.to_f64_lossless(),
+            });
+        }
+        let slot = self.rules.get_mut(self.n_rules).ok_or(Error::Capacity {
+            what: "rule",
+            capacity: NR,
+        })?;
+        *slot = rule;
+        self.n_rules += 1;
+        Ok(self)
+    }
+
+    /// The rules added so far.
+    pub fn rules(&self) -> &[Rule<R, NI, NO>] {
+        self.rules.get(..self.n_rules).unwrap_or(&[])
+    }
+
+    /// Checks that the engine can process: rules exist, terms match the kind, and exact
+    /// integration is only asked of piecewise-linear sets and operators.
+    pub fn is_ready(&self) -> Result<()> {
+        if self.n_rules == 0 {
+            return Err(Error::NotReady { reason: "no rules" });
+        }
+        for input in &self.inputs {
+            if input.set.len == 0 {
+                return Err(Error::NotReady {
+                    reason: "an input variable has no terms",
+                });
+            }
+            if input
+                .set
+                .terms()
+                .iter()
+                .any(|t| matches!(t, Term::Linear { .. }))
+            {
+                return Err(Error::NotReady {
+                    reason: "linear terms are Sugeno consequents, not input terms",
+                });
+            }
+        }
+        for output in &self.outputs {
+            let terms = output.set.terms();
+            if terms.is_empty() {
+                return Err(Error::NotReady {
+                    reason: "an output variable has no terms",
+                });
+            }
+            match self.kind {
+                EngineKind::Sugeno => {
+                    if output.defuzzifier.integration().is_some() {
+                        return Err(Error::NotReady {
+                            reason: "Sugeno outputs need WeightedAverage or WeightedSum",
+                        });
+                    }
+                    for t in terms {
+                        match *t {
+                            Term::Constant { .. } => {}
+                            Term::Linear { len, .. } if len == NI + 1 => {}
+                            Term::Linear { .. } => {
+                                return Err(Error::NotReady {
+                                    reason: "linear consequent needs inputs + 1 coefficients",
+                                })
+                            }
+                            _ => {
+                                return Err(Error::NotReady {
+                                    reason: "Sugeno consequents must be constant or linear",
+                                })
+                            }
+                        }
+                    }
+                }
+                EngineKind::Mamdani => {
+                    let Some(integ) = output.defuzzifier.integration() else {
+                        return Err(Error::NotReady {
+                            reason: "Mamdani outputs need an integral defuzzifier",
+                        });
+                    };
+                    if terms
+                        .iter()
+                        .any(|t| matches!(t, Term::Linear { .. } | Term::Constant { .. }))
+                    {
+                        return Err(Error::NotReady {
+                            reason: "Mamdani consequents must be membership functions",
+                        });
+                    }
+                    if integ == Integration::Exact {
+                        if terms.iter().any(|t| t.vertices().is_none()) {
+                            return Err(Error::NotReady {
+                                reason:
+                                    "exact integration needs triangle or trapezoid output terms",
+                            });
+                        }
+                        if matches!(
+                            self.ops.implication,
+                            Implication::TNorm(TNorm::EinsteinProduct | TNorm::HamacherProduct)
+                        ) {
+                            return Err(Error::NotReady {
+                                reason: "exact integration needs a piecewise-linear implication",
+                            });
+                        }
+                        if matches!(
+                            output.aggregation,
+                            Aggregation::SNorm(SNorm::AlgebraicSum | SNorm::EinsteinSum)
+                        ) {
+                            return Err(Error::NotReady {
+                                reason: "exact integration needs a piecewise-linear aggregation",
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs inference on the crisp inputs `x` and returns one crisp value per output.
+    ///
+    /// Inputs must be finite (an error names the first that is not). Outputs for which no
+    /// rule fires follow their [`NoFire`] policy, so no NaN is ever returned.
+    pub fn process(&mut self, x: &[R; NI]) -> Result<[R; NO]> {
+        self.is_ready()?;
+        for (i, v) in x.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "input",
+                    index: i,
+                    value: v.to_f64_lossless(),
+                });
+            }
+        }
+        // Memberships of every input term.
+        let mut mu = [[R::zero(); T]; NI];
+        for ((row, input), xi) in mu.iter_mut().zip(&self.inputs).zip(x) {
+            for (m, t) in row.iter_mut().zip(input.set.terms()) {
+                *m = t.membership(*xi);
+            }
+        }
+        // Activation degree of every rule.
+        let mut degree = [R::zero(); NR];
+        for (d, rule) in degree.iter_mut().zip(self.rules()) {
+            *d = rule.weight * self.firing_strength(rule, &mu);
+        }
+        let mut out = [R::zero(); NO];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.output_value(j, &degree, x)?;
+        }
+        Ok(out)
+    }
+
+    fn firing_strength(&self, rule: &Rule<R, NI, NO>, mu: &[[R; T]; NI]) -> R {
+        let mut acc: Option<R> = None;
+        for (clause, row) in rule.antecedent.iter().zip(mu) {
+            let m = match *clause {
+                Clause::Any => continue,
+                Clause::Is(t) => row.get(usize::from(t)).copied().unwrap_or(R::zero()),
+                Clause::IsNot(t) => {
+                    R::one() - row.get(usize::from(t)).copied().unwrap_or(R::zero())
+                }
+            };
+            acc = Some(match (acc, rule.connective) {
+                (None, _) => m,
+                (Some(a), Connective::And) => self.ops.conjunction.compute(a, m),
+                (Some(a), Connective::Or) => self.ops.disjunction.compute(a, m),
+            });
+        }
+        acc.unwrap_or(R::zero())
+    }
+
+    fn fires(&self, d: R) -> bool {
+        match self.ops.activation {
+            Activation::General => d > R::zero(),
+            Activation::Threshold(t) => d > R::zero() && d >= t,
+        }
+    }
+
+    fn output_value(&mut self, j: usize, degree: &[R; NR], x: &[R; NI]) -> Result<R> {
+        let output = self.outputs.get(j).ok_or(Error::BadIndex {
+            what: "output",
+            index: j,
+            len: NO,
+        })?;
+        let value = match self.kind {
+            EngineKind::Sugeno => {
+                let (mut num, mut den) = (R::zero(), R::zero());
+                for (rule, &d) in self.rules().iter().zip(degree) {
+                    let Some(Some(t)) = rule.consequent.get(j) else {
+                        continue;
+                    };
+                    if !self.fires(d) {
+                        continue;
+                    }
+                    let z = output
+                        .set
+                        .terms()
+                        .get(usize::from(*t))
+                        .and_then(|t| t.consequent(x))
+                        .unwrap_or(R::zero());
+                    num = num + d * z;
+                    den = den + d;
+                }
+                if den > R::zero() {
+                    Some(match output.defuzzifier {
+                        Defuzzifier::WeightedSum => num,
+                        _ => num / den,
+                    })
+                } else {
+                    None
+                }
+            }
+            EngineKind::Mamdani => {
+                let mut sets = [(0u8, R::zero()); NR];
+                let mut n = 0usize;
+                let merge = matches!(
+                    output.aggregation,
+                    Aggregation::SNorm(SNorm::Maximum) | Aggregation::Minimum
+                );
+                for (rule, &d) in self.rules().iter().zip(degree) {
+                    let Some(Some(t)) = rule.consequent.get(j) else {
+                        continue;
+                    };
+                    if !self.fires(d) {
+                        continue;
+                    }
+                    let existing = if merge {
+                        sets.iter_mut().take(n).find(|(k, _)| k == t)
+                    } else {
+                        None
+                    };
+                    match existing {
+                        Some(slot) => slot.1 = output.aggregation.compute(slot.1, d),
+                        None => {
+                            if let Some(slot) = sets.get_mut(n) {
+                                *slot = (*t, d);
+                                n += 1;
+                            }
+                        }
+                    }
+                }
+                if n == 0 {
+                    None
+                } else {
+                    let agg = Aggregated {
+                        terms: output.set.terms(),
+                        sets: sets.get(..n).unwrap_or(&[]),
+                        implication: self.ops.implication,
+                        aggregation: output.aggregation,
+                    };
+                    defuzzify_integral(&agg, output.defuzzifier, output.set.min, output.set.max)?
+                }
+            }
+        };
+        let output = self.outputs.get_mut(j).ok_or(Error::BadIndex {
+            what: "output",
+            index: j,
+            len: NO,
+        })?;
+        match (value, output.no_fire) {
+            (Some(v), _) => {
+                output.previous = v;
+                Ok(v)
+            }
+            (None, NoFire::Default(v)) => Ok(v),
+            (None, NoFire::HoldPrevious(_)) => Ok(output.previous),
+            (None, NoFire::Report) => Err(Error::NoRuleFired { output: j }),
+        }
+    }
+}
+
+/// The aggregated output fuzzy set of one Mamdani output.
+struct Aggregated<'a, R: Real> {
+    terms: &'a [Term<R>],
+    sets: &'a [(u8, R)],
+    implication: Implication,
+    aggregation: Aggregation,
+}
+
+impl<R: Real> Aggregated<'_, R> {
+    #[inline]
+    fn implied(&self, term: u8, w: R, x: R) -> R {
+        let mu = self
+            .terms
+            .get(usize::from(term))
+            .map_or(R::zero(), |t| t.membership(x));
+        self.implication.compute(w, mu)
+    }
+    /// Whether a set that is zero outside its term's support can be skipped there: t-norm
+    /// implications vanish outside the support, and 0 is the identity of s-norm aggregations.
+    fn vanishes_outside_support(&self) -> bool {
+        matches!(self.implication, Implication::TNorm(_))
+            && matches!(self.aggregation, Aggregation::SNorm(_))
+    }
+    /// The level at which the implication has a kink along a term's slopes.
+    fn level(&self, w: R) -> Option<R> {
+        match self.implication {
+            Implication::TNorm(TNorm::Minimum) | Implication::Maximum => Some(w),
+            Implication::TNorm(TNorm::BoundedDifference) => Some(R::one() - w),
+            _ => None,
+        }
+    }
+}
+
+fn insertion_sort<R: Real>(v: &mut [R]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v.get(j - 1) > v.get(j) {
+            v.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+struct Buffer<R: Real, const N: usize> {
+    v: [R; N],
+    n: usize,
+}
+
+impl<R: Real, const N: usize> Buffer<R, N> {
+    fn new() -> Self {
+        Self {
+            v: [R::zero(); N],
+            n: 0,
+        }
+    }
+    fn push(&mut self, x: R) -> Result<()> {
+        let slot = self.v.get_mut(self.n).ok_or(Error::Capacity {
+            what: "defuzzification breakpoint",
+            capacity: N,
+        })?;
+        *slot = x;
+        self.n += 1;
+        Ok(())
+    }
+    fn push_inside(&mut self, x: R, lo: R, hi: R) -> Result<()> {
+        if x > lo && x < hi {
+            self.push(x)?;
+        }
+        Ok(())
+    }
+    fn sorted(&mut self) -> &[R] {
+        let s = self.v.get_mut(..self.n).unwrap_or(&mut []);
+        insertion_sort(s);
+        s
+    }
+}
+
+fn term_support<R: Real>(t: &Term<R>) -> (R, R) {
+    match *t {
+        Term::Triangle { a, c, .. } => (a, c),
+        Term::Trapezoid { a, d, .. } => (a, d),
+        _ => (R::neg_infinity(), R::infinity()),
+    }
+}
+
+impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
+    fn membership(&self, x: R) -> R {
+        let mut acc = self.aggregation.identity();
+        for &(t, w) in self.sets {
+            acc = self.aggregation.compute(acc, self.implied(t, w, x));
+        }
+        acc
+    }
+
+    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, R, R) -> bool) -> Result<()> {
+        let mut bp: Buffer<R, MAX_BREAKPOINTS> = Buffer::new();
+        bp.push(min)?;
+        bp.push(max)?;
+        // Vertices of each used term (once per term) and the implication's level crossings.
+        let mut seen = [false; 256];
+        for &(t, w) in self.sets {
+            let term = self.terms.get(usize::from(t)).ok_or(Error::BadIndex {
+                what: "output term",
+                index: usize::from(t),
+                len: self.terms.len(),
+            })?;
+            let Some((verts, nv)) = term.vertices() else {
+                return Err(Error::NotReady {
+                    reason: "exact integration needs triangle or trapezoid output terms",
+                });
+            };
+            if let Some(s) = seen.get_mut(usize::from(t)) {
+                if !*s {
+                    *s = true;
+                    for &v in verts.iter().take(nv) {
+                        bp.push_inside(v, min, max)?;
+                    }
+                }
+            }
+            if let Some(level) = self.level(w) {
+                if level > R::zero() && level < R::one() {
+                    match *term {
+                        Term::Triangle { a, b, c } => {
+                            bp.push_inside(a + level * (b - a), min, max)?;
+                            bp.push_inside(c - level * (c - b), min, max)?;
+                        }
+                        Term::Trapezoid { a, b, c, d } => {
+                            if a.is_finite() {
+                                bp.push_inside(a + level * (b - a), min, max)?;
+                            }
+                            if d.is_finite() {
+                                bp.push_inside(d - level * (d - c), min, max)?;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        let points = bp.sorted();
+        let third = R::one() / R::lit(3.0);
+        let skip = self.vanishes_outside_support();
+        let mut line_buf = [(R::zero(), R::zero()); MAX_LINES];
+        for pair in points.windows(2) {
+            let (&p, &q) = match pair {
+                [p, q] => (p, q),
+                _ => continue,
+            };
+            if !(q > p) {
+                continue;
+            }
+            let h = q - p;
+            let (u1, u2) = (p + h * third, q - h * third);
+            // Each implied set is linear on (p, q): its value at u1 and its slope.
+            let mut nl = 0usize;
+            for &(t, w) in self.sets {
+                if skip {
+                    let (lo, hi) = self
+                        .terms
+                        .get(usize::from(t))
+                        .map_or((R::zero(), R::zero()), term_support);
+                    if hi <= p || lo >= q {
+                        continue;
+                    }
+                }
+                let v1 = self.implied(t, w, u1);
+                let v2 = self.implied(t, w, u2);
+                let slot = line_buf.get_mut(nl).ok_or(Error::Capacity {
+                    what: "implied sets over one interval",
+                    capacity: MAX_LINES,
+                })?;
+                *slot = (v1, (v2 - v1) / (u2 - u1));
+                nl += 1;
+            }
+            let lines = line_buf.get(..nl).unwrap_or(&[]);
+            let at = |x: R| -> R {
+                let mut acc = self.aggregation.identity();
+                for &(v1, s) in lines {
+                    acc = self.aggregation.compute(acc, v1 + s * (x - u1));
+                }
+                acc
+            };
+            // Where the aggregate itself kinks inside (p, q).
+            let mut local: Buffer<R, MAX_LOCAL> = Buffer::new();
+            local.push(p)?;
+            local.push(q)?;
+            match self.aggregation {
+                Aggregation::SNorm(SNorm::Maximum) | Aggregation::Minimum => {
+                    for (i, &(va, sa)) in lines.iter().enumerate() {
+                        for &(vb, sb) in lines.iter().skip(i + 1) {
+                            if sa != sb {
+                                local.push_inside(u1 - (va - vb) / (sa - sb), p, q)?;
+                            }
+                        }
+                    }
+                }
+                Aggregation::SNorm(SNorm::BoundedSum) => {
+                    let (v, s) = lines
+                        .iter()
+                        .fold((R::zero(), R::zero()), |(v, s), &(a, b)| (v + a, s + b));
+                    if s != R::zero() {
+                        local.push_inside(u1 + (R::one() - v) / s, p, q)?;
+                    }
+                }
+                _ => {}
+            }
+            for sub in local.sorted().windows(2) {
+                let (&a, &b) = match sub {
+                    [a, b] => (a, b),
+                    _ => continue,
+                };
+                if !(b > a) {
+                    continue;
+                }
+                let k = b - a;
+                let (w1, w2) = (a + k * third, b - k * third);
+                let (g1, g2) = (at(w1), at(w2));
+                let slope = (g2 - g1) / (w2 - w1);
+                let fa = g1 + slope * (a - w1);
+                let fb = g1 + slope * (b - w1);
+                if !f(a, b, fa.max(R::zero()), fb.max(R::zero())) {
+                    return Ok(());
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,17 @@
+//! The fuzzy logic engine, in fuzzylite's vocabulary: terms, t-norms (conjunction), s-norms
+//! (disjunction), implication, activation, aggregation, defuzzifiers, rule block, engine — plus
+//! the fuzzy basis-function expansion of the paper (eqs. 44–50).
+
+pub mod basis;
+pub mod defuzzifier;
+pub mod engine;
+pub mod norm;
+pub mod rule;
+pub mod term;
+
+pub use basis::FuzzyBasis;
+pub use defuzzifier::{Defuzzifier, Integration};
+pub use engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
+pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
+pub use rule::{Activation, Clause, Connective, Rule};
+pub use term::Term;
