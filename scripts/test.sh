@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy
-python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin example-robot-data
+python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin example-robot-data scikit-fuzzy pyfuzzylite
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python
 
@@ -17,8 +17,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 echo "== fvsc-core builds for a Cortex-M4F with no default features"
 cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 
-echo "== Rust tests (fixtures from Pinocchio and the Robotics Toolbox)"
+echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
 cargo test --workspace
 
 echo "== the committed fixtures are what the peers compute today"
 python3 scripts/gen_dynamics_fixtures.py --check
+python3 scripts/gen_fuzzy_fixtures.py --check
