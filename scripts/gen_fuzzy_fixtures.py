@@ -104,7 +104,7 @@ def sk_ctrl_system(defuzz):
             var[n] = fuzz.trimf(var.universe, list(tri(p)))
     table = rule_table()
     rules = [ctrl.Rule(s[NAMES[i]] & ds[NAMES[j]], u[NAMES[table[i][j]]]) for i in range(7) for j in range(7)]
-    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
+    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules), cache=False)
 
 
 def sk_grid(x, implication, aggregation, defuzz):

@@ -44,7 +44,7 @@ fn engine(
     .unwrap();
     for i in 0..7u8 {
         for j in 0..7u8 {
-            let k = (9 - i as i32 - j as i32).clamp(0, 6) as u8;
+            let k = library::fsmc_consequent(i, j);
             e.add_rule(Rule::and([i, j], [k])).unwrap();
         }
     }

@@ -41,38 +41,21 @@ fn defuzzifier(name: &str, i: Integration) -> Defuzzifier {
     }
 }
 
-fn variable(fx: &Value) -> [Term<f64>; 7] {
-    let peaks = vec_of(&fx["peaks"]);
-    let h = fx["half_width"].as_f64().unwrap();
-    core::array::from_fn(|k| Term::triangle(peaks[k] - h, peaks[k], peaks[k] + h).unwrap())
-}
-
-/// The 49-rule fuzzy sliding-mode table, built in code.
+/// The 49-rule fuzzy sliding-mode table, built in code; the fixture's table and terms must be
+/// the library's.
 fn fsmc(fx: &Value, set: OperatorSet, d: Defuzzifier) -> Fsmc {
-    let terms = variable(fx);
-    let mut input = InputVariable::new(-1.0, 1.0).unwrap();
-    let mut output = {
-        let (_, agg) = set.operators();
-        OutputVariable::new(-1.0, 1.0, agg, d, NoFire::Report).unwrap()
-    };
-    for t in terms {
-        input = input.term(t).unwrap();
-        output = output.term(t).unwrap();
-    }
-    let (implication, _) = set.operators();
-    let ops = Operators {
-        implication,
-        ..Operators::default()
-    };
-    let mut e = Engine::new(EngineKind::Mamdani, ops, [input, input], [output]).unwrap();
     let table = &fx["rule_table"];
-    for i in 0..7 {
-        for j in 0..7 {
-            let k = table[i][j].as_u64().unwrap() as u8;
-            e.add_rule(Rule::and([i as u8, j as u8], [k])).unwrap();
+    for i in 0..7u8 {
+        for j in 0..7u8 {
+            assert_eq!(table[i as usize][j as usize].as_u64().unwrap() as u8, library::fsmc_consequent(i, j));
         }
     }
-    e
+    let peaks = vec_of(&fx["peaks"]);
+    let h = fx["half_width"].as_f64().unwrap();
+    for (t, p) in library::seven_triangles::<f64>().unwrap().iter().zip(peaks) {
+        assert_eq!(*t, Term::triangle(p - h, p, p + h).unwrap());
+    }
+    library::fsmc49(set, d, NoFire::Report).unwrap()
 }
 
 fn run(e: &mut Fsmc, x: [f64; 2]) -> Option<f64> {

@@ -206,6 +206,8 @@ pub struct Engine<R: Real, const NI: usize, const NO: usize, const T: usize, con
     outputs: [OutputVariable<R, T>; NO],
     rules: [Rule<R, NI, NO>; NR],
     n_rules: usize,
+    /// `is_ready` passed since the last change.
+    ready: bool,
 }
 
 impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
@@ -233,6 +235,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
             outputs,
             rules: [Rule::default(); NR],
             n_rules: 0,
+            ready: false,
         })
     }
 
@@ -274,6 +277,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         })?;
         *slot = rule;
         self.n_rules += 1;
+        self.ready = false;
         Ok(self)
     }
 
@@ -385,7 +389,10 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
     /// Inputs must be finite (an error names the first that is not). Outputs for which no
     /// rule fires follow their [`NoFire`] policy, so no NaN is ever returned.
     pub fn process(&mut self, x: &[R; NI]) -> Result<[R; NO]> {
-        self.is_ready()?;
+        if !self.ready {
+            self.is_ready()?;
+            self.ready = true;
+        }
         for (i, v) in x.iter().enumerate() {
             if !v.is_finite() {
                 return Err(Error::NonFinite {

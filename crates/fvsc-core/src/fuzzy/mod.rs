@@ -5,6 +5,7 @@
 pub mod basis;
 pub mod defuzzifier;
 pub mod engine;
+pub mod library;
 pub mod norm;
 pub mod rule;
 pub mod term;
