@@ -47,7 +47,10 @@ fn fsmc(fx: &Value, set: OperatorSet, d: Defuzzifier) -> Fsmc {
     let table = &fx["rule_table"];
     for i in 0..7u8 {
         for j in 0..7u8 {
-            assert_eq!(table[i as usize][j as usize].as_u64().unwrap() as u8, library::fsmc_consequent(i, j));
+            assert_eq!(
+                table[i as usize][j as usize].as_u64().unwrap() as u8,
+                library::fsmc_consequent(i, j)
+            );
         }
     }
     let peaks = vec_of(&fx["peaks"]);

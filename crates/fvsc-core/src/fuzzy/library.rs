@@ -32,7 +32,11 @@ pub fn seven_triangles<R: Real>() -> Result<[Term<R>; 7]> {
 
 /// The 2-input (`s`, `ṡ`, normalised to `[-1, 1]`), 49-rule Mamdani fuzzy sliding-mode table
 /// with output `u ∈ [-1, 1]`, under one of the paper's operator sets (min conjunction).
-pub fn fsmc49<R: Real>(set: OperatorSet, defuzzifier: Defuzzifier, no_fire: NoFire<R>) -> Result<Engine<R, 2, 1, 7, 49>> {
+pub fn fsmc49<R: Real>(
+    set: OperatorSet,
+    defuzzifier: Defuzzifier,
+    no_fire: NoFire<R>,
+) -> Result<Engine<R, 2, 1, 7, 49>> {
     let terms = seven_triangles::<R>()?;
     let (implication, aggregation) = set.operators();
     let mut input = InputVariable::new(-R::one(), R::one())?;
@@ -41,7 +45,10 @@ pub fn fsmc49<R: Real>(set: OperatorSet, defuzzifier: Defuzzifier, no_fire: NoFi
         input = input.term(t)?;
         output = output.term(t)?;
     }
-    let ops = Operators { implication, ..Operators::default() };
+    let ops = Operators {
+        implication,
+        ..Operators::default()
+    };
     let mut e = Engine::new(EngineKind::Mamdani, ops, [input, input], [output])?;
     for i in 0..7u8 {
         for j in 0..7u8 {
