@@ -19,6 +19,9 @@ import sys
 import numpy as np
 import pinocchio as pin
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from fixture_check import emit as _emit  # noqa: E402
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 N_STATES = 100
 SEED = 20261213
@@ -181,34 +184,8 @@ def rtb_fixture(p):
     return out
 
 
-def same_numbers(a, b, path="$"):
-    """Recursively compare two JSON values; numbers to 1e-12 relative (1e-12 absolute near 0)."""
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and a.keys() == b.keys(), f"{path}: keys differ"
-        for k in a:
-            same_numbers(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), f"{path}: lengths differ"
-        for i, (x, y) in enumerate(zip(a, b)):
-            same_numbers(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) and isinstance(b, (int, float)):
-        assert abs(a - b) <= 1e-12 * max(1.0, abs(a)), f"{path}: committed {b}, peers now give {a}"
-    elif a != b and not (path.endswith(".peer")):
-        raise AssertionError(f"{path}: committed {b!r}, now {a!r}")
-
-
 def emit(path, text, check):
-    if check:
-        committed = path.read_text()
-        if path.suffix == ".json":
-            same_numbers(json.loads(text), json.loads(committed))
-        else:
-            assert committed == text, f"{path} differs from what the generator makes"
-        print(f"ok   {path.relative_to(ROOT)}")
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-        print(f"wrote {path.relative_to(ROOT)}")
+    _emit(ROOT, path, text, check)
 
 
 def main():

@@ -27,6 +27,9 @@ import fuzzylite as fl
 import skfuzzy as fuzz
 from skfuzzy import control as ctrl
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from fixture_check import emit  # noqa: E402
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 RESOLUTION = 1000
 GRID = 201
@@ -212,23 +215,6 @@ def fbf_fixture():
     return {"gauss": GAUSS, "theta": theta, "inputs": pts, "fuzzylite": fl_vals, "skfuzzy": sk_vals, "basis": eps}
 
 
-def same(a, b, path="$"):
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and a.keys() == b.keys(), f"{path}: keys differ"
-        for k in a:
-            same(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), f"{path}: lengths differ"
-        for i, (x, y) in enumerate(zip(a, b)):
-            same(x, y, f"{path}[{i}]")
-    elif a is None or b is None:
-        assert a is None and b is None, f"{path}: committed {b!r}, now {a!r}"
-    elif isinstance(a, float) and isinstance(b, (int, float)):
-        assert abs(a - b) <= 1e-12 * max(1.0, abs(a)) or (a != a and b != b), f"{path}: committed {b}, peers give {a}"
-    else:
-        assert a == b, f"{path}: committed {b!r}, now {a!r}"
-
-
 def main():
     check = "--check" in sys.argv[1:]
     out = ROOT / "tests/fixtures/fuzzy"
@@ -236,15 +222,7 @@ def main():
         fx = make()
         fx["generator"] = "scripts/gen_fuzzy_fixtures.py"
         fx["peers"] = f"pyfuzzylite {fl.__version__}, scikit-fuzzy {fuzz.__version__}"
-        path = out / f"{name}.json"
-        text = json.dumps(fx)
-        if check:
-            same(json.loads(text), json.loads(path.read_text()))
-            print(f"ok   {path.relative_to(ROOT)}")
-        else:
-            out.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
-            print(f"wrote {path.relative_to(ROOT)}")
+        emit(ROOT, out / f"{name}.json", json.dumps(fx), check)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,18 @@
 //! fvsc-core's default build links neither std nor alloc: a `#![no_std]` staticlib with its own
 //! panic handler (tests/no_std_probe) must build against it.
 
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// `cargo build` of the probe crate at `manifest`, in a target directory of its own.
+fn build_probe(manifest: &str) -> Output {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    Command::new(cargo)
+        .args(["build", "--quiet", "--manifest-path", manifest])
+        .env("CARGO_TARGET_DIR", format!("{root}/target/no_std_probe"))
+        .output()
+        .expect("cargo runs")
+}
 
 #[test]
 fn default_build_is_no_std() {

@@ -3,7 +3,7 @@
 use nalgebra::{DVector, Vector6};
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_data, motion_subspace};
+use crate::algorithm::{check_args, motion_subspace};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
@@ -49,10 +49,7 @@ pub fn aba<'a>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
-    model.check_vector("v", v)?;
-    model.check_vector("tau", tau)?;
+    check_args(model, data, &[("q", q), ("v", v), ("tau", tau)])?;
     joint_placements(model, data, q);
     let n = model.nv();
     for i in 0..n {

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::algorithm::check_data;
+use crate::algorithm::check_args;
 use crate::algorithm::crba::crba_passes;
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::rnea::rnea_passes;
@@ -68,10 +68,7 @@ pub fn forward_dynamics<'a>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
-    model.check_vector("v", v)?;
-    model.check_vector("tau", tau)?;
+    check_args(model, data, &[("q", q), ("v", v), ("tau", tau)])?;
     joint_placements(model, data, q);
     rnea_passes(model, data, Some(v), None, true);
     crba_passes(model, data);

@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::algorithm::check_data;
+use crate::algorithm::check_args;
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::rnea::rnea_passes;
 use crate::data::Data;
@@ -25,9 +25,7 @@ pub fn coriolis_matrix<'a>(
     q: &[f64],
     v: &[f64],
 ) -> Result<&'a DMatrix<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
-    model.check_vector("v", v)?;
+    check_args(model, data, &[("q", q), ("v", v)])?;
     let n = model.nv();
     joint_placements(model, data, q);
     let mut h_v = core::mem::take(&mut data.scratch_a);

@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_data, motion_subspace, project_force};
+use crate::algorithm::{check_args, motion_subspace, project_force};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -40,8 +40,7 @@ pub(crate) fn crba_passes(model: &Model, data: &mut Data) {
 /// (as the Robotics Toolbox's `inertia` and Pinocchio's `model.armature`); use
 /// [`Model::rigid`] for the rigid body alone. Result in `data.m`.
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
+    check_args(model, data, &[("q", q)])?;
     joint_placements(model, data, q);
     crba_passes(model, data);
     Ok(&data.m)

@@ -2,7 +2,7 @@
 
 use nalgebra::Matrix6xX;
 
-use crate::algorithm::check_data;
+use crate::algorithm::check_args;
 use crate::algorithm::kinematics::{joint_world_placements, update_frames};
 use crate::data::Data;
 use crate::error::{Error, Result};
@@ -20,8 +20,7 @@ pub fn frame_jacobian<'a>(
     q: &[f64],
     frame: usize,
 ) -> Result<&'a Matrix6xX<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
+    check_args(model, data, &[("q", q)])?;
     let nf = model.frames.len();
     if frame >= nf {
         return Err(Error::IndexOutOfRange {

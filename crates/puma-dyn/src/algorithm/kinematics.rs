@@ -1,6 +1,6 @@
 //! Forward kinematics: every joint frame and every link frame in the world.
 
-use crate::algorithm::check_data;
+use crate::algorithm::check_args;
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::{placed_joint_transform, Model};
@@ -32,8 +32,7 @@ pub(crate) fn joint_world_placements(model: &Model, data: &mut Data, q: &[f64]) 
 /// (every frame: one per URDF link) for `q` (length `model.nv()`), and returns the frame
 /// placements.
 pub fn forward_kinematics<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [Se3]> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
+    check_args(model, data, &[("q", q)])?;
     joint_world_placements(model, data, q);
     update_frames(model, data);
     Ok(&data.o_m_f)

@@ -33,6 +33,19 @@ pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
     Ok(())
 }
 
+/// Checks `data` against `model` and each `(name, vector)` argument's length and finiteness.
+pub(crate) fn check_args(
+    model: &Model,
+    data: &Data,
+    args: &[(&'static str, &[f64])],
+) -> Result<()> {
+    check_data(model, data)?;
+    for (name, x) in args {
+        model.check_vector(name, x)?;
+    }
+    Ok(())
+}
+
 /// The joint's motion subspace `S` times `x`, in the joint frame.
 #[inline]
 pub(crate) fn motion_subspace(model: &Model, i: usize, x: f64) -> Motion {

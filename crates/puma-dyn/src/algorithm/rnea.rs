@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_data, motion_subspace, project_force};
+use crate::algorithm::{check_args, motion_subspace, project_force};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -82,10 +82,7 @@ pub fn rnea<'a>(
     v: &[f64],
     a: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
-    model.check_vector("v", v)?;
-    model.check_vector("a", a)?;
+    check_args(model, data, &[("q", q), ("v", v), ("a", a)])?;
     joint_placements(model, data, q);
     rnea_passes(model, data, Some(v), Some(a), true);
     for (i, act) in model.actuators.iter().enumerate() {
@@ -97,8 +94,7 @@ pub fn rnea<'a>(
 /// Generalized gravity `g(q)` (length `model.nv()`), rigid body only (no actuator term acts
 /// at rest). Result in `data.g`.
 pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
+    check_args(model, data, &[("q", q)])?;
     joint_placements(model, data, q);
     rnea_passes(model, data, None, None, true);
     data.g.copy_from(&data.tau);
@@ -114,9 +110,7 @@ pub fn nonlinear_effects<'a>(
     q: &[f64],
     v: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    model.check_vector("q", q)?;
-    model.check_vector("v", v)?;
+    check_args(model, data, &[("q", q), ("v", v)])?;
     joint_placements(model, data, q);
     rnea_passes(model, data, Some(v), None, true);
     for (i, act) in model.actuators.iter().enumerate() {
