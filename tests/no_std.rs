@@ -17,17 +17,7 @@ fn build_probe(manifest: &str) -> Output {
 #[test]
 fn default_build_is_no_std() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args([
-            "build",
-            "--quiet",
-            "--manifest-path",
-            &format!("{root}/tests/no_std_probe/Cargo.toml"),
-        ])
-        .env("CARGO_TARGET_DIR", format!("{root}/target/no_std_probe"))
-        .output()
-        .expect("cargo runs");
+    let out = build_probe(&format!("{root}/tests/no_std_probe/Cargo.toml"));
     assert!(
         out.status.success(),
         "the no_std probe failed to build:\n{}",
@@ -51,17 +41,7 @@ fn the_probe_really_detects_std() {
     std::fs::write(format!("{dir}/Cargo.toml"), manifest).unwrap();
     let lib = std::fs::read_to_string(format!("{root}/tests/no_std_probe/src/lib.rs")).unwrap();
     std::fs::write(format!("{dir}/src/lib.rs"), lib).unwrap();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args([
-            "build",
-            "--quiet",
-            "--manifest-path",
-            &format!("{dir}/Cargo.toml"),
-        ])
-        .env("CARGO_TARGET_DIR", format!("{root}/target/no_std_probe"))
-        .output()
-        .expect("cargo runs");
+    let out = build_probe(&format!("{dir}/Cargo.toml"));
     assert!(
         !out.status.success(),
         "a probe that links std built anyway: the check is blind"
