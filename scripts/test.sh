@@ -6,9 +6,9 @@ cd "$(dirname "$0")/.."
 echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy
-python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin example-robot-data scikit-fuzzy pyfuzzylite
+python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
-python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python
+python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
 
 echo "== format and lints"
 cargo fmt --all -- --check
