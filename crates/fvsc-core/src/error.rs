@@ -64,6 +64,13 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// A MATLAB `.fis` file that cannot be read (1-based line number; 0 for the file as a whole).
+    Fis {
+        /// The line.
+        line: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// An input slice of the wrong length.
     SizeMismatch {
         /// Which argument.
@@ -98,6 +105,7 @@ impl core::fmt::Display for Error {
             Error::NotReady { reason } => write!(f, "engine not ready: {reason}"),
             Error::NoRuleFired { output } => write!(f, "no rule fired for output {output}"),
             Error::BadParameter { what, value } => write!(f, "invalid {what}: {value}"),
+            Error::Fis { line, reason } => write!(f, ".fis line {line}: {reason}"),
             Error::SizeMismatch {
                 what,
                 expected,

@@ -5,6 +5,8 @@
 pub mod basis;
 pub mod defuzzifier;
 pub mod engine;
+#[cfg(feature = "std")]
+pub mod fis;
 pub mod library;
 pub mod norm;
 pub mod rule;
