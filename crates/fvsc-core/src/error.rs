@@ -71,6 +71,13 @@ pub enum Error {
         /// What is wrong.
         reason: &'static str,
     },
+    /// A text rule that cannot be parsed (`word`: 1-based position of the offending word).
+    BadRule {
+        /// Which word.
+        word: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// An input slice of the wrong length.
     SizeMismatch {
         /// Which argument.
@@ -105,6 +112,7 @@ impl core::fmt::Display for Error {
             Error::NotReady { reason } => write!(f, "engine not ready: {reason}"),
             Error::NoRuleFired { output } => write!(f, "no rule fired for output {output}"),
             Error::BadParameter { what, value } => write!(f, "invalid {what}: {value}"),
+            Error::BadRule { word, reason } => write!(f, "rule word {word}: {reason}"),
             Error::Fis { line, reason } => write!(f, ".fis line {line}: {reason}"),
             Error::SizeMismatch {
                 what,

@@ -97,6 +97,140 @@ impl<R: Real, const NI: usize, const NO: usize> Rule<R, NI, NO> {
     }
 }
 
+/// A variable's name and its terms' names, for [`Rule::parse`].
+pub type Names<'a> = (&'a str, &'a [&'a str]);
+
+impl<R: Real, const NI: usize, const NO: usize> Rule<R, NI, NO> {
+    /// Parses fuzzylite/MATLAB-style text, e.g. `if s is NB and ds is not PS then u is PM with
+    /// 0.5`, against the names of the inputs and outputs (one `(variable, terms)` per input and
+    /// output, in index order). Clauses are joined by all-`and` or all-`or`; `with w` sets the
+    /// weight; several consequents are joined by `and`. Allocation-free.
+    pub fn parse(text: &str, inputs: &[Names<'_>; NI], outputs: &[Names<'_>; NO]) -> Result<Self> {
+        fn bad<T>(word: usize, reason: &'static str) -> Result<T> {
+            Err(Error::BadRule { word, reason })
+        }
+        let mut rule = Self::new();
+        let mut words = text
+            .split_whitespace()
+            .enumerate()
+            .map(|(i, w)| (i + 1, w))
+            .peekable();
+        match words.next() {
+            Some((_, "if")) => {}
+            Some((i, _)) => return bad(i, "a rule starts with 'if'"),
+            None => return bad(0, "empty rule"),
+        }
+        let mut connective: Option<Connective> = None;
+        loop {
+            let Some((i, var)) = words.next() else {
+                return bad(0, "rule ends inside its antecedent");
+            };
+            let Some(v) = inputs.iter().position(|(n, _)| *n == var) else {
+                return bad(i, "unknown input variable");
+            };
+            match words.next() {
+                Some((_, "is")) => {}
+                Some((i, _)) => return bad(i, "expected 'is'"),
+                None => return bad(0, "rule ends after a variable"),
+            }
+            let mut negated = false;
+            let Some((mut i, mut term)) = words.next() else {
+                return bad(0, "rule ends before a term");
+            };
+            if term == "not" {
+                negated = true;
+                let Some(next) = words.next() else {
+                    return bad(0, "rule ends after 'not'");
+                };
+                (i, term) = next;
+            }
+            let names = inputs.get(v).map_or(&[][..], |(_, t)| *t);
+            let Some(t) = names.iter().position(|n| *n == term) else {
+                return bad(i, "unknown term of that input");
+            };
+            let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
+            let slot = rule.antecedent.get_mut(v).ok_or(Error::BadRule {
+                word: i,
+                reason: "input index",
+            })?;
+            if *slot != Clause::Any {
+                return bad(i, "input appears twice");
+            }
+            *slot = if negated {
+                Clause::IsNot(t)
+            } else {
+                Clause::Is(t)
+            };
+            match words.next() {
+                Some((_, "then")) => break,
+                Some((i, w)) if w == "and" || w == "or" => {
+                    let c = if w == "and" {
+                        Connective::And
+                    } else {
+                        Connective::Or
+                    };
+                    if connective.is_some_and(|p| p != c) {
+                        return bad(
+                            i,
+                            "mixing 'and' and 'or' needs parentheses, which are not supported",
+                        );
+                    }
+                    connective = Some(c);
+                }
+                Some((i, _)) => return bad(i, "expected 'and', 'or' or 'then'"),
+                None => return bad(0, "rule has no 'then'"),
+            }
+        }
+        rule.connective = connective.unwrap_or(Connective::And);
+        loop {
+            let Some((i, var)) = words.next() else {
+                return bad(0, "rule ends inside its consequent");
+            };
+            let Some(v) = outputs.iter().position(|(n, _)| *n == var) else {
+                return bad(i, "unknown output variable");
+            };
+            match words.next() {
+                Some((_, "is")) => {}
+                Some((i, _)) => return bad(i, "expected 'is'"),
+                None => return bad(0, "rule ends after a variable"),
+            }
+            let Some((i, term)) = words.next() else {
+                return bad(0, "rule ends before a term");
+            };
+            let names = outputs.get(v).map_or(&[][..], |(_, t)| *t);
+            let Some(t) = names.iter().position(|n| *n == term) else {
+                return bad(i, "unknown term of that output");
+            };
+            let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
+            let slot = rule.consequent.get_mut(v).ok_or(Error::BadRule {
+                word: i,
+                reason: "output index",
+            })?;
+            *slot = Some(t);
+            match words.next() {
+                None => break,
+                Some((_, "and")) => {}
+                Some((i, "with")) => {
+                    let Some((j, w)) = words.next() else {
+                        return bad(i, "'with' needs a weight");
+                    };
+                    let w: f64 = w.parse().or_else(|_| bad(j, "weight is not a number"))?;
+                    if !(0.0..=1.0).contains(&w) {
+                        return bad(j, "weight must be in [0, 1]");
+                    }
+                    rule.weight = R::lit(w);
+                    if let Some((k, _)) = words.next() {
+                        return bad(k, "text after the weight");
+                    }
+                    break;
+                }
+                Some((i, _)) => return bad(i, "expected 'and', 'with' or the end"),
+            }
+        }
+        Ok(rule)
+    }
+}
+
 /// Which rules fire.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
