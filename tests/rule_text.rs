@@ -6,10 +6,7 @@ use fvsc_core::Error;
 
 type R2 = Rule<f64, 2, 1>;
 
-fn names() -> (
-    [(&'static str, &'static [&'static str]); 2],
-    [(&'static str, &'static [&'static str]); 1],
-) {
+fn names() -> ([Names<'static>; 2], [Names<'static>; 1]) {
     ([("s", &LABELS), ("ds", &LABELS)], [("u", &LABELS)])
 }
 

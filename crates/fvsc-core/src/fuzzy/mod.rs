@@ -16,5 +16,5 @@ pub use basis::FuzzyBasis;
 pub use defuzzifier::{Defuzzifier, Integration};
 pub use engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
 pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
-pub use rule::{Activation, Clause, Connective, Rule};
+pub use rule::{Activation, Clause, Connective, Names, Rule};
 pub use term::Term;
