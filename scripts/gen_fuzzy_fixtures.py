@@ -113,14 +113,14 @@ def sk_ctrl_system(defuzz):
 def sk_grid(x, implication, aggregation, defuzz):
     """The aggregate sampled on GRID points with skfuzzy primitives, then skfuzzy.defuzz."""
     uni = np.linspace(-1.0, 1.0, GRID)
-    imp = {"Minimum": np.fmin, "BoundedDifference": lambda w, m: np.fmax(0.0, w + m - 1.0),
+    imp = {"Minimum": np.fmin, "Maximum": np.fmax, "BoundedDifference": lambda w, m: np.fmax(0.0, w + m - 1.0),
            "DrasticProduct": lambda w, m: np.where(w == 1.0, m, np.where(m == 1.0, w, 0.0))}[implication]
-    agg = {"Maximum": np.fmax, "UnboundedSum": np.add, "BoundedSum": lambda a, b: np.fmin(1.0, a + b),
+    agg = {"Maximum": np.fmax, "Minimum": np.fmin, "UnboundedSum": np.add, "BoundedSum": lambda a, b: np.fmin(1.0, a + b),
            "AlgebraicSum": lambda a, b: a + b - a * b}[aggregation]
     # Input memberships evaluated exactly at the crisp input (not interpolated on the grid).
     mu_s = [float(fuzz.trimf(np.array([x[0]]), list(tri(p)))[0]) for p in PEAKS]
     mu_ds = [float(fuzz.trimf(np.array([x[1]]), list(tri(p)))[0]) for p in PEAKS]
-    out = np.zeros_like(uni)
+    out = np.ones_like(uni) if aggregation == "Minimum" else np.zeros_like(uni)
     table = rule_table()
     fired = False
     for i in range(7):
@@ -144,6 +144,9 @@ def fsmc_fixture():
             out["fuzzylite"][f"{name}/{d}"] = [fl_eval(e, p)[0] for p in pts]
             if imp != "DrasticProduct":
                 out["skfuzzy_grid"][f"{name}/{d}"] = [sk_grid(p, imp, agg, d) for p in pts]
+    # Min-Max: pyfuzzylite cannot aggregate with a t-norm, so scikit-fuzzy primitives only.
+    for d in DEFUZZ:
+        out["skfuzzy_grid"][f"MinMax/{d}"] = [sk_grid(p, "Maximum", "Minimum", d) for p in pts]
     for d in DEFUZZ:
         sim = sk_ctrl_system(d)
         vals = []

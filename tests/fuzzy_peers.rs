@@ -26,6 +26,7 @@ fn operator_set(name: &str) -> OperatorSet {
         "MaxDrasticProduct" => OperatorSet::MaxDrasticProduct,
         "MaxBoundedSum" => OperatorSet::MaxBoundedSum,
         "MaxAlgebraicSum" => OperatorSet::MaxAlgebraicSum,
+        "MinMax" => OperatorSet::MinMax,
         _ => unreachable!(),
     }
 }
@@ -199,6 +200,24 @@ fn exact_centroid_and_bisector_agree_with_the_peers_within_discretisation() {
                     );
                 }
             }
+        }
+    }
+    // Min-Max has no pyfuzzylite counterpart: exact against scikit-fuzzy's grid answer.
+    let dx_grid = 2.0 / (fx["grid"].as_u64().unwrap() as f64 - 1.0);
+    for d in ["centroid", "bisector"] {
+        let mut exact = fsmc(&fx, OperatorSet::MinMax, defuzzifier(d, Integration::Exact));
+        for (x, w) in inputs(&fx).iter().zip(
+            fx["skfuzzy_grid"][format!("MinMax/{d}")]
+                .as_array()
+                .unwrap(),
+        ) {
+            let (Some(g), Some(w)) = (run(&mut exact, *x), opt(w)) else {
+                continue;
+            };
+            assert!(
+                (g - w).abs() <= 500.0 * dx_grid * dx_grid,
+                "MinMax/{d} at {x:?}: exact {g}, skfuzzy grid {w}"
+            );
         }
     }
     let sk = &fx["skfuzzy_ctrl"];
