@@ -5,6 +5,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod control;
 mod error;
 pub mod fuzzy;
 mod real;

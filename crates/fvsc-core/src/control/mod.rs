@@ -1,0 +1,171 @@
+//! Control laws for an `N`-joint arm, one per file: PD (eq. 5) and PD with gravity/friction
+//! compensation (eq. 41), computed torque, sliding mode (eqs. 16–28), and the adaptive fuzzy
+//! estimator (eqs. 65–70) on which the paper's PD + fuzzy VSC compensator is built.
+//!
+//! **Sign convention (used everywhere):** the error is `e = q_d − q` (eq. 40), so `ė = q̇_d − q̇`,
+//! the PD action is `Kp e + Kv ė` (pushing toward the reference), the sliding variable is
+//! `S = ė + λe` and the switching action is `+K·sgn(S)`. The paper's eq. 4 writes the error the
+//! other way round and eq. 41 carries the matching minus signs; the two readings give the same
+//! torque.
+
+pub mod pd;
+pub mod sliding;
+
+use crate::error::{Error, Result};
+use crate::Real;
+
+/// What a controller sees at one control instant: measured state and reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<R: Real, const N: usize> {
+    /// Measured joint positions.
+    pub q: [R; N],
+    /// Measured joint velocities.
+    pub qd: [R; N],
+    /// Desired positions.
+    pub q_des: [R; N],
+    /// Desired velocities.
+    pub qd_des: [R; N],
+    /// Desired accelerations.
+    pub qdd_des: [R; N],
+}
+
+impl<R: Real, const N: usize> Sample<R, N> {
+    /// Errors `e = q_d − q` and `ė = q̇_d − q̇`; fails on the first non-finite field.
+    pub fn errors(&self) -> Result<([R; N], [R; N])> {
+        let fields: [(&'static str, &[R; N]); 5] = [
+            ("q", &self.q),
+            ("qd", &self.qd),
+            ("q_des", &self.q_des),
+            ("qd_des", &self.qd_des),
+            ("qdd_des", &self.qdd_des),
+        ];
+        for (what, v) in fields {
+            if let Some((index, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(Error::NonFinite {
+                    what,
+                    index,
+                    value: x.to_f64_lossless(),
+                });
+            }
+        }
+        let mut e = [R::zero(); N];
+        let mut ed = [R::zero(); N];
+        for (((e, ed), (qd_, q)), (vd, v)) in e
+            .iter_mut()
+            .zip(ed.iter_mut())
+            .zip(self.q_des.iter().zip(&self.q))
+            .zip(self.qd_des.iter().zip(&self.qd))
+        {
+            *e = *qd_ - *q;
+            *ed = *vd - *v;
+        }
+        Ok((e, ed))
+    }
+}
+
+/// Model terms a caller can supply to model-based laws; fvsc-core never depends on a dynamics
+/// library, `puma-dyn` (or a closure-backed adapter) implements this.
+pub trait ModelTerms<R: Real, const N: usize> {
+    /// Mass matrix `M̂(q)`, row-major.
+    fn mass_matrix(&mut self, q: &[R; N], out: &mut [[R; N]; N]) -> Result<()>;
+    /// Nonlinear effects `N̂(q, q̇) = Ĉq̇ + ĝ (+ friction)`.
+    fn nonlinear_effects(&mut self, q: &[R; N], qd: &[R; N], out: &mut [R; N]) -> Result<()>;
+    /// Gravity (and, for eq. 41, friction) compensation `ĝ(q)`.
+    fn gravity(&mut self, q: &[R; N], out: &mut [R; N]) -> Result<()>;
+}
+
+/// Each term's contribution to the last step's torque, for inspection and plotting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Terms<R: Real, const N: usize> {
+    /// Linear PD part `Kp e + Kv ė` (or its scaled form in the serial compensator).
+    pub pd: [R; N],
+    /// Model-based part (gravity compensation, computed-torque feed-forward, equivalent control).
+    pub model: [R; N],
+    /// Switching / fuzzy / adaptive compensation part.
+    pub switching: [R; N],
+    /// The torque sent, after saturation.
+    pub torque: [R; N],
+    /// Whether any joint hit its torque limit.
+    pub saturated: bool,
+}
+
+impl<R: Real, const N: usize> Default for Terms<R, N> {
+    fn default() -> Self {
+        Self {
+            pd: [R::zero(); N],
+            model: [R::zero(); N],
+            switching: [R::zero(); N],
+            torque: [R::zero(); N],
+            saturated: false,
+        }
+    }
+}
+
+impl<R: Real, const N: usize> Terms<R, N> {
+    /// Sums the parts and clamps each joint to `±limit` (`limit = inf` for none).
+    pub(crate) fn finish(&mut self, limit: &[R; N]) {
+        self.saturated = false;
+        for ((((t, p), m), s), l) in self
+            .torque
+            .iter_mut()
+            .zip(&self.pd)
+            .zip(&self.model)
+            .zip(&self.switching)
+            .zip(limit)
+        {
+            let raw = *p + *m + *s;
+            let c = raw.max(-*l).min(*l);
+            if c != raw {
+                self.saturated = true;
+            }
+            *t = c;
+        }
+    }
+}
+
+/// One control law for an `N`-joint arm.
+pub trait Controller<R: Real, const N: usize> {
+    /// Computes the torque for one sample and control period `dt > 0`; `model` supplies model
+    /// terms to the laws that use them (an error if a law needs them and gets `None`).
+    fn step(
+        &mut self,
+        sample: &Sample<R, N>,
+        dt: R,
+        model: Option<&mut dyn ModelTerms<R, N>>,
+    ) -> Result<&Terms<R, N>>;
+    /// Returns to the initial state (integrators, adaptive parameters, last terms).
+    fn reset(&mut self);
+}
+
+/// Checks a per-joint gain array: finite and non-negative.
+pub(crate) fn check_gains<R: Real, const N: usize>(what: &'static str, g: &[R; N]) -> Result<()> {
+    match g.iter().find(|x| !(x.is_finite() && **x >= R::zero())) {
+        Some(x) => Err(Error::BadParameter {
+            what,
+            value: x.to_f64_lossless(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks torque limits: positive (possibly infinite), not NaN.
+pub(crate) fn check_limits<R: Real, const N: usize>(l: &[R; N]) -> Result<()> {
+    match l.iter().find(|x| !(**x > R::zero())) {
+        Some(x) => Err(Error::BadParameter {
+            what: "torque limit",
+            value: x.to_f64_lossless(),
+        }),
+        None => Ok(()),
+    }
+}
+
+pub(crate) fn check_dt<R: Real>(dt: R) -> Result<()> {
+    if dt > R::zero() && dt.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::BadParameter {
+            what: "dt",
+            value: dt.to_f64_lossless(),
+        })
+    }
+}
