@@ -8,7 +8,9 @@
 //! other way round and eq. 41 carries the matching minus signs; the two readings give the same
 //! torque.
 
+pub mod adaptive;
 pub mod pd;
+pub mod pd_fvsc;
 pub mod sliding;
 
 use crate::error::{Error, Result};

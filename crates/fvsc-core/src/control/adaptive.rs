@@ -1,0 +1,182 @@
+//! The adaptive fuzzy estimator of eqs. 65–70, made drift-safe.
+//!
+//! Per joint `j`: `K_j = θ_jᵀ ζ_j(S_j)` (eq. 65) with `ζ_j` the normalised firing strengths of
+//! `M` SISO terms over the sliding variable (eq. 66), adapted by `θ̇_j = γ_j S_j ζ_j(S_j)`
+//! (eq. 70's law, from `V = ½SᵀMS + Σ ϕᵀϕ/(2γ)`, eq. 57). The pure gradient law drifts under
+//! persistent noise, so [`AdaptationLaw`] adds projection onto `[θ_min, θ_max]` (on by
+//! default), σ-modification (`θ̇ = γ(S ζ − σ θ)`) and a dead-zone (no adaptation while
+//! `|S| < δ`).
+
+use crate::error::{Error, Result};
+use crate::fuzzy::FuzzyBasis;
+use crate::Real;
+
+/// How θ adapts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptationLaw<R: Real> {
+    /// Projection bounds `[θ_min, θ_max]`; `None` is the paper's pure gradient law.
+    pub projection: Option<(R, R)>,
+    /// σ-modification leakage (0: off).
+    pub sigma: R,
+    /// Dead-zone half-width on `|S|` (0: off).
+    pub dead_zone: R,
+}
+
+impl<R: Real> AdaptationLaw<R> {
+    /// Projection onto `[-bound, bound]`, no leakage, no dead-zone.
+    pub fn projected(bound: R) -> Self {
+        Self {
+            projection: Some((-bound, bound)),
+            sigma: R::zero(),
+            dead_zone: R::zero(),
+        }
+    }
+    /// The paper's pure gradient law (drifts under persistent noise).
+    pub fn pure_gradient() -> Self {
+        Self {
+            projection: None,
+            sigma: R::zero(),
+            dead_zone: R::zero(),
+        }
+    }
+    fn check(&self) -> Result<()> {
+        if let Some((lo, hi)) = self.projection {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(Error::BadParameter {
+                    what: "projection bounds",
+                    value: lo.to_f64_lossless(),
+                });
+            }
+        }
+        for (what, v) in [("sigma", self.sigma), ("dead_zone", self.dead_zone)] {
+            if !(v.is_finite() && v >= R::zero()) {
+                return Err(Error::BadParameter {
+                    what,
+                    value: v.to_f64_lossless(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `N` per-joint SISO fuzzy estimators of `M` terms each, on the normalised sliding variable
+/// `S_j / φ_j` (the basis is a triangular partition of `[-1, 1]`, shoulders held beyond).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveFuzzy<R: Real, const N: usize, const M: usize> {
+    basis: FuzzyBasis<R, 1, M>,
+    phi: [R; N],
+    gamma: [R; N],
+    law: AdaptationLaw<R>,
+    theta0: [[R; M]; N],
+    theta: [[R; M]; N],
+}
+
+impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
+    /// With input scale `φ_j > 0`, adaptation rate `γ_j ≥ 0`, initial parameters `θ(0)` and
+    /// the adaptation law. Initial parameters outside the projection bounds are an error.
+    pub fn new(
+        phi: [R; N],
+        gamma: [R; N],
+        theta0: [[R; M]; N],
+        law: AdaptationLaw<R>,
+    ) -> Result<Self> {
+        law.check()?;
+        super::check_limits(&phi).map_err(|_| Error::BadParameter {
+            what: "phi",
+            value: 0.0,
+        })?;
+        super::check_gains("gamma", &gamma)?;
+        for row in &theta0 {
+            for t in row {
+                let inside = law.projection.map_or(true, |(lo, hi)| *t >= lo && *t <= hi);
+                if !(t.is_finite() && inside) {
+                    return Err(Error::BadParameter {
+                        what: "initial theta",
+                        value: t.to_f64_lossless(),
+                    });
+                }
+            }
+        }
+        let basis = FuzzyBasis::triangular_partition(-R::one(), R::one())?;
+        Ok(Self {
+            basis,
+            phi,
+            gamma,
+            law,
+            theta0,
+            theta: theta0,
+        })
+    }
+
+    /// `ζ_j(S_j)` of joint `j`.
+    pub fn regressor(&self, j: usize, s: R) -> [R; M] {
+        let mut z = [R::zero(); M];
+        let phi = self.phi.get(j).copied().unwrap_or(R::one());
+        self.basis.basis(&[s / phi], &mut z);
+        z
+    }
+
+    /// The estimate `K_j = θ_jᵀ ζ_j(S_j)` for every joint (eq. 65), without adapting.
+    pub fn estimate(&self, s: &[R; N]) -> [R; N] {
+        let mut out = [R::zero(); N];
+        for (j, (o, (sj, th))) in out.iter_mut().zip(s.iter().zip(&self.theta)).enumerate() {
+            let z = self.regressor(j, *sj);
+            *o = th
+                .iter()
+                .zip(&z)
+                .fold(R::zero(), |acc, (t, zi)| acc + *t * *zi);
+        }
+        out
+    }
+
+    /// One Euler step of the adaptation over `dt`: `θ_j += dt γ_j (S_j r_j ζ_j − σ θ_j)`, then the
+    /// projection, where `r_j` scales the regressor (1 for eq. 70; the PD action for the serial
+    /// compensator). Skipped for joints inside the dead-zone.
+    pub fn adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) {
+        for j in 0..N {
+            let (Some(sj), Some(rj), Some(gj)) = (s.get(j), r.get(j), self.gamma.get(j)) else {
+                continue;
+            };
+            if sj.abs() < self.law.dead_zone {
+                continue;
+            }
+            let z = self.regressor(j, *sj);
+            let Some(th) = self.theta.get_mut(j) else {
+                continue;
+            };
+            for (t, zi) in th.iter_mut().zip(&z) {
+                let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * *t);
+                if let Some((lo, hi)) = self.law.projection {
+                    next = next.max(lo).min(hi);
+                }
+                *t = next;
+            }
+        }
+    }
+
+    /// The adaptive parameters `θ`, `[joint][term]`.
+    pub fn theta(&self) -> &[[R; M]; N] {
+        &self.theta
+    }
+
+    /// Lyapunov parameter term `Σ_j ϕ_jᵀϕ_j / (2γ_j)` for `ϕ = θ* − θ` (eq. 57), given `θ*`.
+    pub fn parameter_energy(&self, theta_star: &[[R; M]; N]) -> R {
+        let mut v = R::zero();
+        for ((th, ts), g) in self.theta.iter().zip(theta_star).zip(&self.gamma) {
+            if *g > R::zero() {
+                let sq = th
+                    .iter()
+                    .zip(ts)
+                    .fold(R::zero(), |acc, (a, b)| acc + (*b - *a) * (*b - *a));
+                v = v + sq / (R::lit(2.0) * *g);
+            }
+        }
+        v
+    }
+
+    /// Back to `θ(0)`.
+    pub fn reset(&mut self) {
+        self.theta = self.theta0;
+    }
+}

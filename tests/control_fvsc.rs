@@ -1,0 +1,354 @@
+//! The adaptive fuzzy estimator and the PD + fuzzy VSC compensator: hand-worked steps and
+//! closed loops on small plants written here.
+
+use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
+use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
+use fvsc_core::control::sliding::{SlidingMode, Surface, Switching};
+use fvsc_core::control::{Controller, ModelTerms, Sample};
+use fvsc_core::Result;
+
+const INF: f64 = f64::INFINITY;
+const THETA0: [f64; 7] = [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0];
+
+fn one(q: f64, qd: f64) -> Sample<f64, 1> {
+    Sample {
+        q: [q],
+        qd: [qd],
+        q_des: [0.0],
+        qd_des: [0.0],
+        qdd_des: [0.0],
+    }
+}
+
+#[test]
+fn additive_step_by_hand() {
+    let est =
+        AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [2.0], [THETA0], AdaptationLaw::projected(10.0))
+            .unwrap();
+    let mut c = PdFvsc::new(
+        [100.0],
+        [10.0],
+        [5.0],
+        [0.0],
+        [1.0],
+        [INF],
+        Structure::Additive,
+        est,
+    )
+    .unwrap();
+    // e = -q = 0.1, ė = -q̇ = 0.05, S = 0.05 + 5*0.1 = 0.55 -> ζ = 0.35 PS + 0.65 PM.
+    let t = *c.step(&one(-0.1, -0.05), 0.01, None).unwrap();
+    assert!((c.sliding_variable()[0] - 0.55).abs() < 1e-12);
+    assert!((t.pd[0] - 10.5).abs() < 1e-12);
+    assert!((t.switching[0] - 1.65).abs() < 1e-12, "{}", t.switching[0]);
+    assert!((t.torque[0] - 12.15).abs() < 1e-12);
+    let th = c.estimator().theta()[0];
+    assert!((th[4] - (1.0 + 0.01 * 2.0 * 0.55 * 0.35)).abs() < 1e-12);
+    assert!((th[5] - (2.0 + 0.01 * 2.0 * 0.55 * 0.65)).abs() < 1e-12);
+    assert_eq!(th[3], 0.0);
+    c.reset();
+    assert_eq!(c.estimator().theta()[0], THETA0);
+}
+
+#[test]
+fn serial_step_by_hand() {
+    let est =
+        AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [2.0], [[1.0; 7]], AdaptationLaw::projected(10.0))
+            .unwrap();
+    let mut c = PdFvsc::new(
+        [100.0],
+        [10.0],
+        [5.0],
+        [4.0],
+        [1.0],
+        [INF],
+        Structure::Serial,
+        est,
+    )
+    .unwrap();
+    let t = *c.step(&one(-0.1, -0.05), 0.01, None).unwrap();
+    assert!((t.pd[0] - 10.5).abs() < 1e-12, "f̂ = 1 starts as plain PD");
+    assert!((t.switching[0] - 4.0 * 0.55).abs() < 1e-12);
+    assert_eq!(t.model[0], 0.0, "model-free without model terms");
+    let th = c.estimator().theta()[0];
+    assert!((th[5] - (1.0 + 0.01 * 2.0 * 0.55 * 10.5 * 0.65)).abs() < 1e-12);
+}
+
+#[test]
+fn projection_dead_zone_and_leakage() {
+    let mut p =
+        AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [1000.0], [[0.0; 7]], AdaptationLaw::projected(0.5))
+            .unwrap();
+    for _ in 0..100 {
+        p.adapt(&[0.9], &[1.0], 0.01);
+    }
+    assert!(p.theta()[0].iter().all(|t| (-0.5..=0.5).contains(t)));
+    assert_eq!(p.theta()[0][6], 0.5);
+    let law = AdaptationLaw {
+        projection: None,
+        sigma: 0.0,
+        dead_zone: 0.2,
+    };
+    let mut d = AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [10.0], [[0.0; 7]], law).unwrap();
+    d.adapt(&[0.1], &[1.0], 0.01);
+    assert_eq!(d.theta()[0], [0.0; 7]);
+    let law = AdaptationLaw {
+        projection: None,
+        sigma: 1.0,
+        dead_zone: 0.0,
+    };
+    let mut l = AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [1.0], [[1.0; 7]], law).unwrap();
+    l.adapt(&[0.0], &[1.0], 0.1);
+    assert!(
+        l.theta()[0].iter().all(|t| (t - 0.9).abs() < 1e-12),
+        "{:?}",
+        l.theta()
+    );
+    assert!(AdaptiveFuzzy::<f64, 1, 7>::new(
+        [1.0],
+        [1.0],
+        [[2.0; 7]],
+        AdaptationLaw::projected(1.0)
+    )
+    .is_err());
+}
+
+/// 1-DOF arm `J q̈ = τ + d(t)`, semi-implicit Euler.
+struct Arm {
+    j: f64,
+    q: f64,
+    qd: f64,
+}
+
+impl Arm {
+    fn step(&mut self, tau: f64, d: f64, dt: f64) {
+        self.qd += dt * (tau + d) / self.j;
+        self.q += dt * self.qd;
+    }
+}
+
+/// Exact model terms of the 1-DOF arm (inertia only).
+struct ArmModel(f64);
+impl ModelTerms<f64, 1> for ArmModel {
+    fn mass_matrix(&mut self, _: &[f64; 1], out: &mut [[f64; 1]; 1]) -> Result<()> {
+        out[0][0] = self.0;
+        Ok(())
+    }
+    fn nonlinear_effects(&mut self, _: &[f64; 1], _: &[f64; 1], out: &mut [f64; 1]) -> Result<()> {
+        out[0] = 0.0;
+        Ok(())
+    }
+    fn gravity(&mut self, _: &[f64; 1], out: &mut [f64; 1]) -> Result<()> {
+        out[0] = 0.0;
+        Ok(())
+    }
+}
+
+#[test]
+fn sliding_variable_reaches_the_boundary_layer_in_the_predicted_time() {
+    // Eqs. 10–14: with τ = τ_eq + K sat(S/φ) and |d| ≤ D, outside the layer Ṡ·sgn(S) ≤ −(K − D)/J,
+    // so |S| reaches φ within (|S(0)| − φ) / η, η = (K − D)/J.
+    let (j, k, dmax, phi, lam) = (2.0, 10.0, 3.0, 0.05, 4.0);
+    let mut smc = SlidingMode::new(
+        [lam],
+        [k],
+        [phi],
+        [INF],
+        Surface::Pd,
+        Switching::Saturation,
+        true,
+    )
+    .unwrap();
+    let mut arm = Arm { j, q: 1.0, qd: 0.0 };
+    let dt = 1e-4;
+    let s0 = (0.0 - arm.qd) + lam * (0.0 - arm.q);
+    let bound = (s0.abs() - phi) / ((k - dmax) / j);
+    let mut t = 0.0;
+    let mut reached = None;
+    while t < 3.0 * bound {
+        let tau = smc
+            .step(&one(arm.q, arm.qd), dt, Some(&mut ArmModel(j)))
+            .unwrap()
+            .torque[0];
+        if reached.is_none() && smc.sliding_variable()[0].abs() <= phi {
+            reached = Some(t);
+        }
+        arm.step(tau, dmax * (7.0 * t).sin(), dt);
+        t += dt;
+    }
+    let reached = reached.expect("never reached the boundary layer");
+    assert!(
+        reached <= bound + 2.0 * dt,
+        "reached at {reached}, predicted bound {bound}"
+    );
+    assert!(
+        reached > 0.5 * bound,
+        "suspiciously fast: {reached} vs {bound}"
+    );
+}
+
+#[test]
+fn lyapunov_function_is_non_increasing_outside_the_boundary_layer() {
+    // J q̈ = τ + d with a constant unknown d: the ideal compensation is θ* = −d on every term
+    // (Σζ = 1). With Kv = Jλ + Kp/λ, eq. 57's V = ½JS² + ϕᵀϕ/(2γ) has V̇ = −(Kp/λ)S² ≤ 0.
+    let (j, lam, kp, d, gamma) = (1.0, 5.0, 50.0, 2.0, 20.0);
+    let kv = j * lam + kp / lam;
+    let est =
+        AdaptiveFuzzy::<f64, 1, 7>::new([0.5], [gamma], [[0.0; 7]], AdaptationLaw::projected(10.0))
+            .unwrap();
+    let mut c = PdFvsc::new(
+        [kp],
+        [kv],
+        [lam],
+        [0.0],
+        [1.0],
+        [INF],
+        Structure::Additive,
+        est,
+    )
+    .unwrap();
+    let mut arm = Arm {
+        j,
+        q: 0.4,
+        qd: -0.3,
+    };
+    let dt = 1e-4;
+    let theta_star = [[-d; 7]];
+    let mut prev: Option<f64> = None;
+    let mut checked = 0;
+    for _ in 0..50_000 {
+        let sample = one(arm.q, arm.qd);
+        let s = (0.0 - arm.qd) + lam * (0.0 - arm.q);
+        let v = 0.5 * j * s * s + c.estimator().parameter_energy(&theta_star);
+        if let Some(p) = prev {
+            if s.abs() > 1e-3 {
+                assert!(
+                    v <= p * (1.0 + 1e-6) + 1e-12,
+                    "V rose from {p} to {v} at S = {s}"
+                );
+                checked += 1;
+            }
+        }
+        prev = Some(v);
+        let tau = c.step(&sample, dt, None).unwrap().torque[0];
+        arm.step(tau, d, dt);
+    }
+    assert!(checked > 1000, "{checked}");
+    assert!(arm.q.abs() < 1e-2, "did not converge: q = {}", arm.q);
+}
+
+fn noisy_run(law: AdaptationLaw<f64>, steps: usize) -> (f64, bool) {
+    let est = AdaptiveFuzzy::<f64, 1, 7>::new([0.05], [200.0], [[0.0; 7]], law).unwrap();
+    let mut c = PdFvsc::new(
+        [20.0],
+        [5.0],
+        [4.0],
+        [0.0],
+        [1.0],
+        [INF],
+        Structure::Additive,
+        est,
+    )
+    .unwrap();
+    let mut arm = Arm {
+        j: 1.0,
+        q: 0.0,
+        qd: 0.0,
+    };
+    let mut rng = 0x2545F4914F6CDD1Du64;
+    let mut noise = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        ((rng >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let (lo, hi) = law.projection.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    let mut inside = true;
+    let mut worst = 0.0f64;
+    for _ in 0..steps {
+        let sample = one(arm.q + 0.01 * noise(), arm.qd + 0.1 * noise());
+        let tau = c.step(&sample, 1e-3, None).unwrap().torque[0];
+        arm.step(tau, 0.0, 1e-3);
+        for t in c.estimator().theta()[0] {
+            worst = worst.max(t.abs());
+            inside &= (lo..=hi).contains(&t);
+        }
+    }
+    (worst, inside)
+}
+
+#[test]
+fn projection_holds_theta_in_bounds_where_the_pure_gradient_drifts() {
+    let steps = 1_000_000;
+    let (worst_projected, inside) = noisy_run(AdaptationLaw::projected(2.0), steps);
+    assert!(inside && worst_projected <= 2.0, "{worst_projected}");
+    let (worst_pure, _) = noisy_run(AdaptationLaw::pure_gradient(), steps);
+    assert!(
+        worst_pure > 2.0,
+        "the pure gradient law should drift past the bound, reached {worst_pure}"
+    );
+    eprintln!("max |theta|: projected {worst_projected}, pure gradient {worst_pure}");
+}
+
+fn two_dof_loop<R: fvsc_core::Real>() -> Vec<[f64; 2]> {
+    // Two decoupled-by-construction joints with cross-coupling torque, plant in the same type.
+    let r = |x: f64| R::lit(x);
+    let est = AdaptiveFuzzy::<R, 2, 7>::new(
+        [r(0.5), r(0.5)],
+        [r(5.0), r(5.0)],
+        [[R::zero(); 7]; 2],
+        AdaptationLaw::projected(r(20.0)),
+    )
+    .unwrap();
+    let mut c = PdFvsc::new(
+        [r(80.0), r(60.0)],
+        [r(12.0), r(10.0)],
+        [r(6.0), r(6.0)],
+        [R::zero(); 2],
+        [R::one(); 2],
+        [r(200.0), r(200.0)],
+        Structure::Additive,
+        est,
+    )
+    .unwrap();
+    let (mut q, mut qd) = ([R::zero(); 2], [R::zero(); 2]);
+    let dt = r(1e-3);
+    let mut out = Vec::new();
+    for k in 0..10_000 {
+        let t = r(k as f64 * 1e-3);
+        let qdes = [r(0.5) * t.sin(), r(0.3) * (r(2.0) * t).cos()];
+        let qddes = [r(0.5) * t.cos(), r(-0.6) * (r(2.0) * t).sin()];
+        let qdddes = [r(-0.5) * t.sin(), r(-1.2) * (r(2.0) * t).cos()];
+        let s = Sample {
+            q,
+            qd,
+            q_des: qdes,
+            qd_des: qddes,
+            qdd_des: qdddes,
+        };
+        let tau = c.step(&s, dt, None).unwrap().torque;
+        let acc = [
+            (tau[0] - r(0.4) * qd[1] - r(3.0) * q[0].sin()) / r(1.5),
+            (tau[1] + r(0.2) * qd[0] - r(1.0)) / r(0.8),
+        ];
+        for i in 0..2 {
+            qd[i] = qd[i] + dt * acc[i];
+            q[i] = q[i] + dt * qd[i];
+        }
+        out.push([q[0].to_f64_lossless(), q[1].to_f64_lossless()]);
+    }
+    out
+}
+
+#[test]
+fn f32_and_f64_closed_loops_agree() {
+    let a = two_dof_loop::<f64>();
+    let b = two_dof_loop::<f32>();
+    let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(x, y)| [(x[0] - y[0]).abs(), (x[1] - y[1]).abs()])
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-4 * scale, "worst {worst:e} vs scale {scale}");
+}
