@@ -352,3 +352,40 @@ fn f32_and_f64_closed_loops_agree() {
         .fold(0.0, f64::max);
     assert!(worst <= 1e-4 * scale, "worst {worst:e} vs scale {scale}");
 }
+
+#[test]
+fn sparse_one_pass_update_equals_the_basis_function_form() {
+    for law in [
+        AdaptationLaw::projected(1.5),
+        AdaptationLaw::pure_gradient(),
+        AdaptationLaw {
+            projection: Some((-1.0, 2.0)),
+            sigma: 0.3,
+            dead_zone: 0.01,
+        },
+    ] {
+        let theta0 = [[0.3, -0.2, 0.1, 0.0, 0.5, -0.4, 0.2], [0.0; 7]];
+        let mut fast =
+            AdaptiveFuzzy::<f64, 2, 7>::new([0.5, 2.0], [3.0, 7.0], theta0, law).unwrap();
+        let mut slow = fast;
+        for k in 0..400 {
+            let x = -1.3 + 0.0065 * k as f64;
+            let s = [x, -2.5 * x];
+            let r = [1.0, 0.5 + x];
+            let want = slow.estimate(&s);
+            slow.adapt(&s, &r, 0.01);
+            let got = fast.estimate_and_adapt(&s, &r, 0.01);
+            for j in 0..2 {
+                assert!(
+                    (got[j] - want[j]).abs() < 1e-12,
+                    "{law:?} estimate at {s:?}"
+                );
+                let z = slow.regressor(j, s[j]);
+                assert!((z.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+                for (a, b) in fast.theta()[j].iter().zip(&slow.theta()[j]) {
+                    assert!((a - b).abs() < 1e-12, "{law:?} theta at {s:?}: {a} vs {b}");
+                }
+            }
+        }
+    }
+}

@@ -109,12 +109,74 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         })
     }
 
-    /// `ζ_j(S_j)` of joint `j`.
+    /// `ζ_j(S_j)` of joint `j` (through the general basis-function code).
     pub fn regressor(&self, j: usize, s: R) -> [R; M] {
         let mut z = [R::zero(); M];
         let phi = self.phi.get(j).copied().unwrap_or(R::one());
         self.basis.basis(&[s / phi], &mut z);
         z
+    }
+
+    /// The two non-zero entries of `ζ_j(S_j)`: on a uniform triangular partition with held
+    /// shoulders, `x = S/φ` falls between peaks `i` and `i + 1` with weights `1 − w` and `w`.
+    /// Equal to [`Self::regressor`] (tested), in O(1).
+    #[inline]
+    fn sparse(&self, j: usize, s: R) -> (usize, R) {
+        let phi = self.phi.get(j).copied().unwrap_or(R::one());
+        let last = R::lit((M - 1) as f64);
+        let u = ((s / phi + R::one()) * last / R::lit(2.0))
+            .max(R::zero())
+            .min(last);
+        let i = u.floor();
+        let idx = i.to_usize().unwrap_or(0).min(M.saturating_sub(2));
+        (idx, u - R::lit(idx as f64))
+    }
+
+    /// Estimates `K_j = θ_jᵀζ_j(S_j)` with the current θ, then adapts θ over `dt` with regressor
+    /// scale `r` (see [`Self::adapt`]): one pass, O(1) per joint without σ-modification.
+    pub fn estimate_and_adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) -> [R; N] {
+        let mut out = [R::zero(); N];
+        for j in 0..N {
+            let (Some(sj), Some(rj), Some(gj), Some(o)) = (
+                s.get(j).copied(),
+                r.get(j).copied(),
+                self.gamma.get(j).copied(),
+                out.get_mut(j),
+            ) else {
+                continue;
+            };
+            let (i, w) = self.sparse(j, sj);
+            let Some(th) = self.theta.get_mut(j) else {
+                continue;
+            };
+            let (a, b) = (
+                th.get(i).copied().unwrap_or(R::zero()),
+                th.get(i + 1).copied().unwrap_or(R::zero()),
+            );
+            *o = a * (R::one() - w) + b * w;
+            if sj.abs() < self.law.dead_zone {
+                continue;
+            }
+            let g = dt * gj * sj * rj;
+            let leak = dt * gj * self.law.sigma;
+            let clamp = |x: R| match self.law.projection {
+                Some((lo, hi)) => x.max(lo).min(hi),
+                None => x,
+            };
+            if leak > R::zero() {
+                for t in th.iter_mut() {
+                    *t = clamp(*t - leak * *t);
+                }
+                // The leak used θ(k); the gradient terms below add to it (θ(k) − leak θ(k) + g ζ).
+            }
+            if let Some(t) = th.get_mut(i) {
+                *t = clamp(*t + g * (R::one() - w));
+            }
+            if let Some(t) = th.get_mut(i + 1) {
+                *t = clamp(*t + g * w);
+            }
+        }
+        out
     }
 
     /// The estimate `K_j = θ_jᵀ ζ_j(S_j)` for every joint (eq. 65), without adapting.

@@ -105,13 +105,13 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
             *u = *kp * *e + *kv * *ed;
             *s = *ed + *l * *e;
         }
-        let f = self.estimator.estimate(&self.s);
         self.terms.model = [R::zero(); N];
         match self.structure {
             Structure::Additive => {
                 self.terms.pd = u_pd;
-                self.terms.switching = f;
-                self.estimator.adapt(&self.s, &[R::one(); N], dt);
+                self.terms.switching =
+                    self.estimator
+                        .estimate_and_adapt(&self.s, &[R::one(); N], dt);
             }
             Structure::Serial => {
                 if let Some(m) = model {
@@ -131,6 +131,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                             });
                     }
                 }
+                let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt);
                 for ((((p, sw), u), fj), ((k, s), phi)) in self
                     .terms
                     .pd
@@ -143,7 +144,6 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                     *p = *fj * *u;
                     *sw = *k * (*s / *phi).max(-R::one()).min(R::one());
                 }
-                self.estimator.adapt(&self.s, &u_pd, dt);
             }
         }
         self.terms.finish(&self.limit);
