@@ -3,10 +3,12 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
+use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
 use fvsc_core::control::pd::{ComputedTorque, Pd};
 use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
 use fvsc_core::control::sliding::{SlidingMode, Surface, Switching};
 use fvsc_core::control::{Controller, ModelTerms, Sample};
+use fvsc_core::fuzzy::OperatorSet;
 use std::hint::black_box;
 
 struct Constant;

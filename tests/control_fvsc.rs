@@ -290,7 +290,9 @@ fn projection_holds_theta_in_bounds_where_the_pure_gradient_drifts() {
     eprintln!("max |theta|: projected {worst_projected}, pure gradient {worst_pure}");
 }
 
-fn two_dof_loop<R: fvsc_core::Real>() -> Vec<[f64; 2]> {
+/// A 2-DOF arm under the additive PD + fuzzy VSC, in the scalar type `R`: rows are
+/// `[q0, q1, e0, e1]` at 1 kHz over 10 s.
+fn two_dof_loop<R: fvsc_core::Real>() -> Vec<[f64; 4]> {
     // Two decoupled-by-construction joints with cross-coupling torque, plant in the same type.
     let r = |x: f64| R::lit(x);
     let est = AdaptiveFuzzy::<R, 2, 7>::new(
@@ -335,7 +337,12 @@ fn two_dof_loop<R: fvsc_core::Real>() -> Vec<[f64; 2]> {
             qd[i] = qd[i] + dt * acc[i];
             q[i] = q[i] + dt * qd[i];
         }
-        out.push([q[0].to_f64_lossless(), q[1].to_f64_lossless()]);
+        out.push([
+            q[0].to_f64_lossless(),
+            q[1].to_f64_lossless(),
+            (qdes[0] - q[0]).to_f64_lossless(),
+            (qdes[1] - q[1]).to_f64_lossless(),
+        ]);
     }
     out
 }
@@ -344,7 +351,10 @@ fn two_dof_loop<R: fvsc_core::Real>() -> Vec<[f64; 2]> {
 fn f32_and_f64_closed_loops_agree() {
     let a = two_dof_loop::<f64>();
     let b = two_dof_loop::<f32>();
-    let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let scale = a
+        .iter()
+        .flat_map(|r| [r[0], r[1]])
+        .fold(0.0f64, |m, x| m.max(x.abs()));
     let worst = a
         .iter()
         .zip(&b)
@@ -388,4 +398,20 @@ fn sparse_one_pass_update_equals_the_basis_function_form() {
             }
         }
     }
+}
+
+#[test]
+fn two_dof_arm_tracks_under_a_bounded_disturbance() {
+    let run = two_dof_loop::<f64>();
+    let late = &run[5000..];
+    let worst = late
+        .iter()
+        .flat_map(|r| [r[2].abs(), r[3].abs()])
+        .fold(0.0, f64::max);
+    let early = run[..200]
+        .iter()
+        .flat_map(|r| [r[2].abs(), r[3].abs()])
+        .fold(0.0, f64::max);
+    assert!(worst < 0.02, "tracking error after 5 s: {worst}");
+    assert!(worst < early, "the error must shrink ({early} -> {worst})");
 }

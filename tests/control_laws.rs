@@ -229,3 +229,54 @@ fn bad_inputs_and_parameters_are_errors() {
         Err(Error::BadParameter { what: "dt", .. })
     ));
 }
+
+#[test]
+fn fuzzy_sliding_mode_pushes_with_the_sign_of_s() {
+    use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
+    use fvsc_core::fuzzy::OperatorSet;
+    let mut f = FuzzySlidingMode::new(
+        [5.0, 5.0],
+        [10.0, 10.0],
+        [1.0, 1.0],
+        [10.0, 10.0],
+        [INF, INF],
+        OperatorSet::MaxMin,
+        false,
+    )
+    .unwrap();
+    // S = (1.0, -0.7), Ṡ = 0 on the first step: saturated positive / PM-ish negative.
+    let t = *f.step(&sample(), 1e-3, None).unwrap();
+    assert!(
+        t.switching[0] > 5.0 && t.switching[1] < -3.0,
+        "{:?}",
+        t.switching
+    );
+    // S = 0 and Ṡ = 0 fire only Z -> Z: zero torque.
+    let at_rest = Sample {
+        q: [0.0; 2],
+        qd: [0.0; 2],
+        q_des: [0.0; 2],
+        qd_des: [0.0; 2],
+        qdd_des: [0.0; 2],
+    };
+    f.reset();
+    let t = *f.step(&at_rest, 1e-3, None).unwrap();
+    assert!(
+        t.switching.iter().all(|x| x.abs() < 1e-12),
+        "{:?}",
+        t.switching
+    );
+    // With the model, the equivalent part is the SMC's.
+    let mut g = FuzzySlidingMode::new(
+        [5.0, 5.0],
+        [10.0, 10.0],
+        [1.0, 1.0],
+        [10.0, 10.0],
+        [INF, INF],
+        OperatorSet::MaxMin,
+        true,
+    )
+    .unwrap();
+    let t = *g.step(&sample(), 1e-3, Some(&mut Fixed)).unwrap();
+    assert!((t.model[0] - 9.75).abs() < 1e-12 && (t.model[1] - 0.25).abs() < 1e-12);
+}

@@ -9,6 +9,7 @@
 //! torque.
 
 pub mod adaptive;
+pub mod fuzzy_sliding;
 pub mod pd;
 pub mod pd_fvsc;
 pub mod sliding;
