@@ -116,6 +116,20 @@ fn bench_n<const N: usize>(c: &mut Criterion, label: &str) {
         .unwrap(),
         true,
     );
+    run(
+        "fuzzy_smc_49rules",
+        &mut FuzzySlidingMode::new(
+            [5.0; N],
+            [10.0; N],
+            [0.5; N],
+            [5.0; N],
+            inf,
+            OperatorSet::MaxMin,
+            false,
+        )
+        .unwrap(),
+        false,
+    );
     let est = AdaptiveFuzzy::<f64, N, 7>::new(
         [0.5; N],
         [10.0; N],
