@@ -9,6 +9,7 @@ mod error;
 mod model;
 mod puma560;
 pub mod spatial;
+mod terms;
 mod urdf;
 
 pub use algorithm::aba::aba;
@@ -26,4 +27,5 @@ pub use model::{
 pub use nalgebra;
 pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
 pub use spatial::{Force, Inertia, Motion, Se3};
+pub use terms::ControllerModel;
 pub use urdf::{model_from_urdf_file, model_from_urdf_str};
