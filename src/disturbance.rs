@@ -1,0 +1,101 @@
+//! Disturbances: Simulink-style band-limited white noise, load torques, measurement noise.
+//!
+//! Random numbers: SplitMix64 (Steele, Lea & Flood 2014) for uniforms and Box–Muller for
+//! normals, with `ln`, `cos`, `sin` from the pure-Rust `libm` crate — integer arithmetic plus
+//! IEEE-exact `sqrt` and a fixed libm, so a seed gives the same sequence on every platform.
+
+/// A deterministic source of standard normal numbers.
+#[derive(Clone, Debug)]
+pub struct Normal {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Normal {
+    /// Seeded generator.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            state: seed,
+            spare: None,
+        }
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in (0, 1].
+    pub fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal N(0, 1).
+    pub fn sample(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let (u1, u2) = (self.uniform(), self.uniform());
+        let r = (-2.0 * libm::log(u1)).sqrt();
+        let a = 2.0 * std::f64::consts::PI * u2;
+        self.spare = Some(r * libm::sin(a));
+        r * libm::cos(a)
+    }
+}
+
+/// Simulink's Band-Limited White Noise block, one channel per joint: every `sample_time` it
+/// outputs `sqrt(power / sample_time)·N(0, 1)` and holds it (zero-order hold), so the output's
+/// variance is `power / sample_time` and its power spectral density `power` below the
+/// Nyquist frequency.
+#[derive(Clone, Debug)]
+pub struct BandLimitedWhiteNoise {
+    power: Vec<f64>,
+    sample_time: f64,
+    rng: Normal,
+    held: Vec<f64>,
+    index: Option<u64>,
+}
+
+impl BandLimitedWhiteNoise {
+    /// Noise of `power` (per channel, ≥ 0) held for `sample_time` (> 0), seeded.
+    pub fn new(power: Vec<f64>, sample_time: f64, seed: u64) -> crate::Result<Self> {
+        if !(sample_time > 0.0 && sample_time.is_finite())
+            || power.iter().any(|p| !(p.is_finite() && *p >= 0.0))
+        {
+            return Err(crate::Error::Config(format!("band-limited white noise needs power >= 0 and sample time > 0, got {power:?}, {sample_time}")));
+        }
+        let n = power.len();
+        Ok(Self {
+            power,
+            sample_time,
+            rng: Normal::new(seed),
+            held: vec![0.0; n],
+            index: None,
+        })
+    }
+    /// The same block with each channel's standard deviation given instead of its power
+    /// (`power = std² · sample_time`).
+    pub fn with_std(std: &[f64], sample_time: f64, seed: u64) -> crate::Result<Self> {
+        Self::new(
+            std.iter().map(|s| s * s * sample_time).collect(),
+            sample_time,
+            seed,
+        )
+    }
+    /// Output at time `t` (non-decreasing between calls; each hold interval draws once).
+    pub fn value(&mut self, t: f64) -> &[f64] {
+        let k = (t / self.sample_time).floor().max(0.0) as u64;
+        while self.index.map_or(true, |i| i < k) {
+            let next = self.index.map_or(0, |i| i + 1);
+            for (h, p) in self.held.iter_mut().zip(&self.power) {
+                *h = (p / self.sample_time).sqrt() * self.rng.sample();
+            }
+            self.index = Some(next);
+        }
+        &self.held
+    }
+    /// The hold time.
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+}
