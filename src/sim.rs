@@ -157,116 +157,138 @@ impl Plant<'_> {
     }
 }
 
-fn rk4(p: &mut Plant, x: &mut [f64], tau: &[f64], h: f64, k: &mut [Vec<f64>; 5]) -> Result<()> {
-    let m = x.len();
-    let [k1, k2, k3, k4, tmp] = k;
-    p.deriv(x, tau, k1)?;
-    for i in 0..m {
-        tmp[i] = x[i] + 0.5 * h * k1[i];
-    }
-    p.deriv(tmp, tau, k2)?;
-    for i in 0..m {
-        tmp[i] = x[i] + 0.5 * h * k2[i];
-    }
-    p.deriv(tmp, tau, k3)?;
-    for i in 0..m {
-        tmp[i] = x[i] + h * k3[i];
-    }
-    p.deriv(tmp, tau, k4)?;
-    for i in 0..m {
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    Ok(())
-}
-
 /// A right-hand side `ẋ = f(x)` (time-invariant between control instants).
-pub(crate) type Rhs<'a> = dyn FnMut(&[f64], &mut [f64]) -> Result<()> + 'a;
+pub type Rhs<'a> = dyn FnMut(&[f64], &mut [f64]) -> Result<()> + 'a;
 
-/// Dormand–Prince 5(4) over `[0, span]` with constant torque; returns the number of steps.
-pub(crate) fn dopri(
-    f: &mut Rhs<'_>,
-    x: &mut [f64],
-    span: f64,
-    rtol: f64,
-    atol: f64,
-    h0: &mut f64,
-) -> Result<usize> {
-    const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-    const A: [[f64; 6]; 7] = [
-        [0.0; 6],
-        [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-        [
-            19372.0 / 6561.0,
-            -25360.0 / 2187.0,
-            64448.0 / 6561.0,
-            -212.0 / 729.0,
-            0.0,
-            0.0,
-        ],
-        [
-            9017.0 / 3168.0,
-            -355.0 / 33.0,
-            46732.0 / 5247.0,
-            49.0 / 176.0,
-            -5103.0 / 18656.0,
-            0.0,
-        ],
-        [
-            35.0 / 384.0,
-            0.0,
-            500.0 / 1113.0,
-            125.0 / 192.0,
-            -2187.0 / 6784.0,
-            11.0 / 84.0,
-        ],
-    ];
-    const B5: [f64; 7] = [
+const DP_A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
         35.0 / 384.0,
         0.0,
         500.0 / 1113.0,
         125.0 / 192.0,
         -2187.0 / 6784.0,
         11.0 / 84.0,
-        0.0,
-    ];
-    const B4: [f64; 7] = [
-        5179.0 / 57600.0,
-        0.0,
-        7571.0 / 16695.0,
-        393.0 / 640.0,
-        -92097.0 / 339200.0,
-        187.0 / 2100.0,
-        1.0 / 40.0,
-    ];
-    let _ = C;
+    ],
+];
+const DP_B5: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
+const DP_B4: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
+
+/// One Dormand–Prince 5(4) step of size `h` from `x`: writes the 5th-order solution into
+/// `x5` and the embedded 4th-order one into `x4`.
+pub fn dormand_prince_step(
+    f: &mut Rhs<'_>,
+    x: &[f64],
+    h: f64,
+    x5: &mut [f64],
+    x4: &mut [f64],
+) -> Result<()> {
     let m = x.len();
     let mut k = vec![vec![0.0; m]; 7];
     let mut tmp = vec![0.0; m];
-    let mut x5 = vec![0.0; m];
+    f(x, &mut k[0])?;
+    for s in 1..7 {
+        for i in 0..m {
+            tmp[i] = x[i] + h * (0..s).map(|r| DP_A[s][r] * k[r][i]).sum::<f64>();
+        }
+        f(&tmp, &mut k[s])?;
+    }
+    for i in 0..m {
+        x5[i] = x[i] + h * (0..7).map(|s| DP_B5[s] * k[s][i]).sum::<f64>();
+        x4[i] = x[i] + h * (0..7).map(|s| DP_B4[s] * k[s][i]).sum::<f64>();
+    }
+    Ok(())
+}
+
+/// One classical RK4 step of size `h`.
+pub fn rk4_step(f: &mut Rhs<'_>, x: &mut [f64], h: f64) -> Result<()> {
+    let m = x.len();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+    );
+    f(x, &mut k1)?;
+    for i in 0..m {
+        tmp[i] = x[i] + 0.5 * h * k1[i];
+    }
+    f(&tmp, &mut k2)?;
+    for i in 0..m {
+        tmp[i] = x[i] + 0.5 * h * k2[i];
+    }
+    f(&tmp, &mut k3)?;
+    for i in 0..m {
+        tmp[i] = x[i] + h * k3[i];
+    }
+    f(&tmp, &mut k4)?;
+    for i in 0..m {
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    Ok(())
+}
+
+/// Adaptive Dormand–Prince 5(4) over `[0, span]` with error control (max norm of
+/// `(x5 − x4)/(atol + rtol |x|)`); `h` is the initial step and returns the last accepted
+/// one's successor. Returns the number of accepted steps.
+pub fn dormand_prince(
+    f: &mut Rhs<'_>,
+    x: &mut [f64],
+    span: f64,
+    rtol: f64,
+    atol: f64,
+    h: &mut f64,
+) -> Result<usize> {
+    let m = x.len();
+    let (mut x5, mut x4) = (vec![0.0; m], vec![0.0; m]);
     let mut t = 0.0;
     let mut steps = 0;
-    let mut h = h0.min(span).max(1e-12);
+    let mut step = h.min(span).max(1e-12);
     while t < span {
-        if t + h > span {
-            h = span - t;
+        if t + step > span {
+            step = span - t;
         }
-        f(x, &mut k[0])?;
-        for s in 1..7 {
-            for i in 0..m {
-                tmp[i] = x[i] + h * (0..s).map(|r| A[s][r] * k[r][i]).sum::<f64>();
-            }
-            let (head, tail) = k.split_at_mut(s);
-            let _ = head;
-            f(&tmp, &mut tail[0])?;
-        }
+        dormand_prince_step(f, x, step, &mut x5, &mut x4)?;
         let mut err = 0.0f64;
         for i in 0..m {
-            x5[i] = x[i] + h * (0..7).map(|s| B5[s] * k[s][i]).sum::<f64>();
-            let x4 = x[i] + h * (0..7).map(|s| B4[s] * k[s][i]).sum::<f64>();
             let sc = atol + rtol * x[i].abs().max(x5[i].abs());
-            err = err.max(((x5[i] - x4) / sc).abs());
+            err = err.max(((x5[i] - x4[i]) / sc).abs());
         }
         if !err.is_finite() {
             return Err(Error::Diverged {
@@ -277,26 +299,25 @@ pub(crate) fn dopri(
             });
         }
         if err <= 1.0 {
-            t += h;
+            t += step;
             x.copy_from_slice(&x5);
             steps += 1;
         }
-        let factor = if err == 0.0 {
+        step *= if err == 0.0 {
             5.0
         } else {
             (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
         };
-        h *= factor;
-        if h < 1e-14 {
+        if step < 1e-14 {
             return Err(Error::Diverged {
                 time: t,
                 joint: 0,
                 reason: "step size underflow",
-                value: h,
+                value: step,
             });
         }
     }
-    *h0 = h;
+    *h = step;
     Ok(steps)
 }
 
@@ -332,7 +353,6 @@ impl Simulation<'_> {
         if let Some(v) = &self.qd0 {
             x[n..].copy_from_slice(v);
         }
-        let mut kbuf: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; 2 * n]);
         let mut meas = self
             .measurement_noise
             .as_ref()
@@ -412,13 +432,14 @@ impl Simulation<'_> {
             match self.integrator {
                 Integrator::Rk4 { substeps } => {
                     let h = self.control_dt / substeps.max(1) as f64;
+                    let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied, dx);
                     for _ in 0..substeps.max(1) {
-                        rk4(&mut plant, &mut x, &applied, h, &mut kbuf)?;
+                        rk4_step(&mut f, &mut x, h)?;
                     }
                 }
                 Integrator::DormandPrince { rtol, atol } => {
                     let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied, dx);
-                    dopri(&mut f, &mut x, self.control_dt, rtol, atol, &mut h_dp)?;
+                    dormand_prince(&mut f, &mut x, self.control_dt, rtol, atol, &mut h_dp)?;
                 }
             }
         }
