@@ -50,6 +50,8 @@ pub struct SimResult {
     pub tau_model: Vec<Vec<f64>>,
     /// Switching / fuzzy / adaptive part.
     pub tau_switching: Vec<Vec<f64>>,
+    /// The controller's adaptive parameters after each step (empty rows if it has none).
+    pub theta: Vec<Vec<f64>>,
 }
 
 impl SimResult {
@@ -59,12 +61,12 @@ impl SimResult {
     }
 
     /// Writes every column as CSV (`t, q0.., qd0.., q_des0.., e0.., tau0.., d0.., pd0..,
-    /// model0.., sw0..`).
+    /// model0.., sw0.., theta0..`).
     pub fn to_csv(&self, path: &std::path::Path) -> Result<()> {
         use std::fmt::Write as _;
         let n = self.q.first().map_or(0, |r| r.len());
-        let mut out = String::from("t");
-        for name in [
+        let nt = self.theta.first().map_or(0, |r| r.len());
+        let names = [
             "q",
             "qd",
             "q_des",
@@ -74,26 +76,33 @@ impl SimResult {
             "tau_pd",
             "tau_model",
             "tau_switching",
-        ] {
+        ];
+        let tables = [
+            &self.q,
+            &self.qd,
+            &self.q_des,
+            &self.e,
+            &self.tau,
+            &self.disturbance,
+            &self.tau_pd,
+            &self.tau_model,
+            &self.tau_switching,
+            &self.theta,
+        ];
+        let mut out = String::from("t");
+        for name in names {
             for j in 0..n {
                 let _ = write!(out, ",{name}{j}");
             }
         }
+        for j in 0..nt {
+            let _ = write!(out, ",theta{j}");
+        }
         out.push('\n');
         for k in 0..self.t.len() {
             let _ = write!(out, "{}", self.t[k]);
-            for table in [
-                &self.q,
-                &self.qd,
-                &self.q_des,
-                &self.e,
-                &self.tau,
-                &self.disturbance,
-                &self.tau_pd,
-                &self.tau_model,
-                &self.tau_switching,
-            ] {
-                for v in &table[k] {
+            for table in tables {
+                for v in table.get(k).map_or(&[][..], |r| &r[..]) {
                     let _ = write!(out, ",{v}");
                 }
             }
@@ -104,6 +113,47 @@ impl SimResult {
             reason: e.to_string(),
         })
     }
+}
+
+/// A controller written as a closure `(sample, dt) -> torque`, for prototyping; its terms
+/// report everything as the PD part.
+pub struct FnController<F, const N: usize> {
+    f: F,
+    terms: fvsc_core::control::Terms<f64, N>,
+}
+
+impl<F: FnMut(&Sample<f64, N>, f64) -> [f64; N], const N: usize> FnController<F, N> {
+    /// Wraps `f`.
+    pub fn new(f: F) -> Self {
+        Self {
+            f,
+            terms: Default::default(),
+        }
+    }
+}
+
+impl<F: FnMut(&Sample<f64, N>, f64) -> [f64; N], const N: usize> Controller<f64, N>
+    for FnController<F, N>
+{
+    fn step(
+        &mut self,
+        s: &Sample<f64, N>,
+        dt: f64,
+        _: Option<&mut dyn ModelTerms<f64, N>>,
+    ) -> fvsc_core::Result<&fvsc_core::control::Terms<f64, N>> {
+        let tau = (self.f)(s, dt);
+        if let Some((index, v)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(fvsc_core::Error::NonFinite {
+                what: "closure torque",
+                index,
+                value: *v,
+            });
+        }
+        self.terms.pd = tau;
+        self.terms.torque = tau;
+        Ok(&self.terms)
+    }
+    fn reset(&mut self) {}
 }
 
 /// Load torques on the joints: a constant one, plus an optional step `(time, torques)`.
@@ -425,6 +475,7 @@ impl Simulation<'_> {
             res.tau_pd.push(terms.pd.to_vec());
             res.tau_model.push(terms.model.to_vec());
             res.tau_switching.push(terms.switching.to_vec());
+            res.theta.push(controller.parameters().to_vec());
             if k == steps {
                 break;
             }

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The simulator: integrator orders, energy conservation, the noise generator, metrics on
 //! signals with known answers, divergence, and the paper's claims on the committed scenario.
 
@@ -229,6 +230,29 @@ fn metrics_on_known_signals() {
     );
     assert!((m.ise - 0.0025 * 2.0 * 10.0).abs() < 1e-3, "{}", m.ise);
     assert!(m.settling_time.is_none());
+    assert!((m.max_abs_error - 0.1).abs() < 1e-6, "{}", m.max_abs_error);
+    assert!(
+        (m.itae - 0.05 * 2.0 * 2.0 / std::f64::consts::PI * 50.0).abs() < 0.05,
+        "∫ t |e| over 10 periods: {}",
+        m.itae
+    );
+    assert!((m.rms_torque - rms(&sine)).abs() < 1e-12);
+    let ramp: Vec<f64> = (0..1000).map(|k| if k < 900 { 0.0 } else { 0.3 }).collect();
+    let s = joint_metrics(
+        &t[..1000],
+        &vec![0.0; 1000],
+        &ramp,
+        &ramp,
+        dt,
+        Some((0.0, 0.0)),
+        0,
+        50.0,
+    );
+    assert!(
+        (s.steady_state_error - 0.3).abs() < 1e-12,
+        "mean error of the last 10 %: {}",
+        s.steady_state_error
+    );
 }
 
 #[test]
@@ -313,4 +337,145 @@ fn the_paper_claims_hold_on_the_committed_scenario() {
     for c in CONTROLLERS {
         assert!(file.controller(c).is_ok(), "{c}");
     }
+}
+
+#[test]
+fn references_are_self_consistent() {
+    let refs = [
+        Reference::Sine {
+            amplitude: vec![0.5, 0.2],
+            frequency: vec![0.3, 1.1],
+            phase: vec![0.1, -0.4],
+            offset: vec![0.0, 1.0],
+        },
+        Reference::Quintic {
+            start: vec![0.0, 1.0],
+            end: vec![1.0, -0.5],
+            t0: 0.5,
+            t1: 2.5,
+        },
+        Reference::Samples {
+            times: vec![0.0, 0.7, 1.5, 2.0, 3.0],
+            positions: vec![
+                vec![0.0, 0.0],
+                vec![0.4, -0.2],
+                vec![0.1, 0.3],
+                vec![0.5, 0.1],
+                vec![0.0, 0.0],
+            ],
+        },
+    ];
+    let h = 1e-5;
+    for r in &refs {
+        r.validate(2).unwrap();
+        for k in 1..280 {
+            let t = k as f64 * 0.01 + 0.003;
+            let (mut q, mut qd, mut qdd) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+            let (mut qp, mut qm, mut vp, mut vm, mut a) =
+                ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+            r.eval(t, &mut q, &mut qd, &mut qdd);
+            r.eval(t + h, &mut qp, &mut vp, &mut a);
+            r.eval(t - h, &mut qm, &mut vm, &mut a);
+            for j in 0..2 {
+                assert!(
+                    ((qp[j] - qm[j]) / (2.0 * h) - qd[j]).abs() < 1e-6,
+                    "{r:?} velocity at {t}"
+                );
+                assert!(
+                    ((vp[j] - vm[j]) / (2.0 * h) - qdd[j]).abs() < 1e-4,
+                    "{r:?} acceleration at {t}"
+                );
+            }
+        }
+    }
+    // Quintic end conditions and sampled interpolation through the samples.
+    let (mut q, mut v, mut a) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    refs[1].eval(2.5, &mut q, &mut v, &mut a);
+    assert_eq!((q, v, a), ([1.0, -0.5], [0.0; 2], [0.0; 2]));
+    refs[2].eval(1.5, &mut q, &mut v, &mut a);
+    assert!((q[0] - 0.1).abs() < 1e-12 && (q[1] - 0.3).abs() < 1e-12);
+    assert!(Reference::Step {
+        initial: vec![0.0],
+        target: vec![1.0, 2.0],
+        time: 0.0
+    }
+    .validate(1)
+    .is_err());
+    assert!(Reference::Quintic {
+        start: vec![0.0],
+        end: vec![1.0],
+        t0: 1.0,
+        t1: 1.0
+    }
+    .validate(1)
+    .is_err());
+}
+
+#[test]
+fn loads_closures_and_adaptive_parameters_are_recorded() {
+    use fvsc::sim::{FnController, Load};
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], false).unwrap();
+    let reference = Reference::Step {
+        initial: vec![0.0, -0.5, 0.3],
+        target: vec![0.0, -0.5, 0.3],
+        time: 0.0,
+    };
+    let make = |load: Option<Load>| Simulation {
+        plant: &plant,
+        reference: &reference,
+        duration: 0.2,
+        control_dt: 1e-3,
+        integrator: Integrator::Rk4 { substeps: 1 },
+        q0: None,
+        qd0: None,
+        noise: None,
+        load,
+        measurement_noise: None,
+        speed_limit: 100.0,
+    };
+    let mut closure =
+        FnController::<_, 3>::new(|s: &fvsc_core::control::Sample<f64, 3>, _dt: f64| {
+            let mut t = [0.0; 3];
+            for j in 0..3 {
+                t[j] = 400.0 * (s.q_des[j] - s.q[j]) + 40.0 * (s.qd_des[j] - s.qd[j]);
+            }
+            t
+        });
+    let load = Load {
+        constant: vec![1.0, 2.0, 3.0],
+        step: Some((0.1, vec![10.0, 0.0, 0.0])),
+    };
+    let r = make(Some(load)).run::<3>(&mut closure, None).unwrap();
+    assert_eq!(r.disturbance[50], vec![1.0, 2.0, 3.0]);
+    assert_eq!(r.disturbance[150], vec![11.0, 2.0, 3.0]);
+    assert!(r.theta.iter().all(|t| t.is_empty()));
+    let est = fvsc_core::control::adaptive::AdaptiveFuzzy::<f64, 3, 7>::new(
+        [0.5; 3],
+        [100.0; 3],
+        [[0.0; 7]; 3],
+        fvsc_core::control::adaptive::AdaptationLaw::projected(50.0),
+    )
+    .unwrap();
+    let mut fvsc_ctrl = fvsc_core::control::pd_fvsc::PdFvsc::new(
+        [400.0; 3],
+        [40.0; 3],
+        [10.0; 3],
+        [0.0; 3],
+        [1.0; 3],
+        [f64::INFINITY; 3],
+        fvsc_core::control::pd_fvsc::Structure::Additive,
+        est,
+    )
+    .unwrap();
+    let r = make(None).run::<3>(&mut fvsc_ctrl, None).unwrap();
+    assert_eq!(r.theta[0].len(), 21);
+    assert!(
+        r.theta.last().unwrap().iter().any(|t| *t != 0.0),
+        "theta adapted against gravity"
+    );
+    let dir = std::env::temp_dir().join("fvsc_csv_test.csv");
+    r.to_csv(&dir).unwrap();
+    let text = std::fs::read_to_string(&dir).unwrap();
+    assert!(text.lines().next().unwrap().ends_with("theta20"));
+    assert_eq!(text.lines().count(), r.t.len() + 1);
 }

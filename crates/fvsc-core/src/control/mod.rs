@@ -138,6 +138,11 @@ pub trait Controller<R: Real, const N: usize> {
     ) -> Result<&Terms<R, N>>;
     /// Returns to the initial state (integrators, adaptive parameters, last terms).
     fn reset(&mut self);
+    /// The law's adaptive parameters, flattened (for recording and plotting); empty for laws
+    /// that do not adapt.
+    fn parameters(&self) -> &[R] {
+        &[]
+    }
 }
 
 /// Checks a per-joint gain array: finite and non-negative.

@@ -149,6 +149,9 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
         self.terms.finish(&self.limit);
         Ok(&self.terms)
     }
+    fn parameters(&self) -> &[R] {
+        self.estimator.theta().as_flattened()
+    }
     fn reset(&mut self) {
         self.estimator.reset();
         self.s = [R::zero(); N];
