@@ -5,7 +5,11 @@ cd "$(dirname "$0")/.."
 
 echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
-rustup component add rustfmt clippy
+rustup component add rustfmt clippy llvm-tools
+if ! command -v qemu-system-arm >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm >/dev/null
+fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
@@ -19,6 +23,9 @@ cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 
 echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
 cargo test --workspace
+
+echo "== firmware on the emulated Cortex-M4F: size and instructions per step"
+python3 scripts/firmware_report.py
 
 echo "== the committed fixtures are what the peers compute today"
 python3 scripts/gen_dynamics_fixtures.py --check
