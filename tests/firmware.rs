@@ -90,13 +90,31 @@ fn firmware() -> Vec<[u32; 6]> {
         .collect()
 }
 
+fn numbers(text: &str) -> Vec<f64> {
+    text.lines()
+        .filter(|l| l.trim_start().starts_with('['))
+        .flat_map(|l| {
+            l.trim()
+                .trim_start_matches('[')
+                .trim_end_matches("],")
+                .split(", ")
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 #[test]
 fn committed_inputs_are_what_the_generator_writes() {
-    let committed = std::fs::read_to_string(format!("{FW}/src/inputs.rs")).unwrap();
-    assert!(
-        committed == gen::inputs_rs(),
-        "firmware/src/inputs.rs is stale: run `cargo run --release --example gen_firmware_inputs`"
-    );
+    // Compared as numbers: the host simulation's last bits depend on the optimisation level
+    // (libm sin/cos vs a fused sincos), which is not what this test guards.
+    let committed = numbers(&std::fs::read_to_string(format!("{FW}/src/inputs.rs")).unwrap());
+    let fresh = numbers(&gen::inputs_rs());
+    assert_eq!(committed.len(), fresh.len());
+    assert_eq!(committed.len(), 2 * 6 * shared::STEPS);
+    for (a, b) in committed.iter().zip(&fresh) {
+        assert!((a - b).abs() <= 1e-6 * (1.0 + b.abs()), "firmware/src/inputs.rs is stale ({a} vs {b}): run `cargo run --release --example gen_firmware_inputs`");
+    }
 }
 
 #[test]
