@@ -90,17 +90,18 @@ fn firmware() -> Vec<[u32; 6]> {
         .collect()
 }
 
+/// Every number in the data rows (rustfmt may re-wrap the committed file).
 fn numbers(text: &str) -> Vec<f64> {
     text.lines()
-        .filter(|l| l.trim_start().starts_with('['))
-        .flat_map(|l| {
-            l.trim()
-                .trim_start_matches('[')
-                .trim_end_matches("],")
-                .split(", ")
-                .map(|v| v.parse::<f64>().unwrap())
-                .collect::<Vec<_>>()
+        .filter_map(|l| {
+            let toks: Vec<&str> = l
+                .split(|c: char| c == ',' || c == '[' || c == ']' || c.is_whitespace())
+                .filter(|t| !t.is_empty())
+                .collect();
+            let vals: Option<Vec<f64>> = toks.iter().map(|t| t.parse::<f64>().ok()).collect();
+            vals.filter(|v| !v.is_empty())
         })
+        .flatten()
         .collect()
 }
 
