@@ -13,6 +13,7 @@ fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
+python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis
 
 echo "== format and lints"
 cargo fmt --all -- --check
@@ -23,6 +24,10 @@ cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 
 echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
 cargo test --workspace
+
+echo "== the Python package: pip install . and pytest (live Pinocchio / RTB cross-checks)"
+python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps .
+python3 -m pytest -q tests/python
 
 echo "== firmware on the emulated Cortex-M4F: size and instructions per step"
 python3 scripts/firmware_report.py

@@ -1,0 +1,278 @@
+//! pyo3 layer of fvsc: a thin wrapper over puma-dyn. The pure-Python package (`python/fvsc`)
+//! converts any float dtype and memory order to C-contiguous float64 and checks shapes; this
+//! layer checks sizes again, computes with the GIL released, and maps every Rust error to an
+//! exception that subclasses `ValueError`.
+
+use numpy::{PyArray1, PyReadonlyArray2};
+use puma_dyn::{Data, Model};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    _fvsc,
+    FvscError,
+    PyValueError,
+    "Base class of every fvsc error (a ValueError)."
+);
+create_exception!(
+    _fvsc,
+    UrdfError,
+    FvscError,
+    "A URDF that cannot be read or is invalid."
+);
+create_exception!(
+    _fvsc,
+    ShapeError,
+    FvscError,
+    "An argument of the wrong shape."
+);
+create_exception!(
+    _fvsc,
+    NonFiniteError,
+    FvscError,
+    "A NaN or infinity where a finite number is needed."
+);
+create_exception!(
+    _fvsc,
+    DynamicsError,
+    FvscError,
+    "A dynamics computation that has no answer (singular mass matrix, ...)."
+);
+
+fn to_py(e: puma_dyn::Error) -> PyErr {
+    use puma_dyn::Error as E;
+    let msg = e.to_string();
+    match e {
+        E::SizeMismatch { .. } => ShapeError::new_err(msg),
+        E::NonFinite { .. } => NonFiniteError::new_err(msg),
+        E::SingularMassMatrix { .. } => DynamicsError::new_err(msg),
+        E::UnknownJoint { .. }
+        | E::UnknownFrame { .. }
+        | E::IndexOutOfRange { .. }
+        | E::EndEffectorOnBase { .. }
+        | E::BadMass { .. } => FvscError::new_err(msg),
+        _ => UrdfError::new_err(msg),
+    }
+}
+
+/// What `Robot._eval` computes.
+#[derive(Clone, Copy)]
+enum Op {
+    Rnea,
+    Gravity,
+    Nle,
+    MassMatrix,
+    Coriolis,
+    ForwardDynamics,
+    ForwardKinematics,
+    Jacobian,
+}
+
+impl Op {
+    fn parse(name: &str) -> PyResult<(Self, usize)> {
+        Ok(match name {
+            "rnea" => (Op::Rnea, 3),
+            "gravity" => (Op::Gravity, 1),
+            "nonlinear_effects" => (Op::Nle, 2),
+            "mass_matrix" => (Op::MassMatrix, 1),
+            "coriolis_matrix" => (Op::Coriolis, 2),
+            "forward_dynamics" => (Op::ForwardDynamics, 3),
+            "forward_kinematics" => (Op::ForwardKinematics, 1),
+            "jacobian" => (Op::Jacobian, 1),
+            _ => return Err(FvscError::new_err(format!("unknown operation {name:?}"))),
+        })
+    }
+    /// Shape of one result for `n` DOF.
+    fn shape(self, n: usize) -> Vec<usize> {
+        match self {
+            Op::Rnea | Op::Gravity | Op::Nle | Op::ForwardDynamics => vec![n],
+            Op::MassMatrix | Op::Coriolis => vec![n, n],
+            Op::ForwardKinematics => vec![4, 4],
+            Op::Jacobian => vec![6, n],
+        }
+    }
+}
+
+fn compute(
+    model: &Model,
+    op: Op,
+    rows: usize,
+    args: &[Vec<f64>],
+) -> Result<Vec<f64>, puma_dyn::Error> {
+    let n = model.nv();
+    let mut data = Data::new(model);
+    let per: usize = op.shape(n).iter().product();
+    let mut out = Vec::with_capacity(rows * per);
+    let row = |a: &Vec<f64>, k: usize| -> Vec<f64> { a[k * n..(k + 1) * n].to_vec() };
+    for k in 0..rows {
+        let q = row(&args[0], k);
+        match op {
+            Op::Rnea => out.extend_from_slice(
+                puma_dyn::rnea(model, &mut data, &q, &row(&args[1], k), &row(&args[2], k))?
+                    .as_slice(),
+            ),
+            Op::Gravity => {
+                out.extend_from_slice(puma_dyn::gravity(model, &mut data, &q)?.as_slice())
+            }
+            Op::Nle => out.extend_from_slice(
+                puma_dyn::nonlinear_effects(model, &mut data, &q, &row(&args[1], k))?.as_slice(),
+            ),
+            Op::ForwardDynamics => out.extend_from_slice(
+                puma_dyn::aba(model, &mut data, &q, &row(&args[1], k), &row(&args[2], k))?
+                    .as_slice(),
+            ),
+            Op::MassMatrix | Op::Coriolis => {
+                let m = match op {
+                    Op::MassMatrix => puma_dyn::crba(model, &mut data, &q)?,
+                    _ => puma_dyn::coriolis_matrix(model, &mut data, &q, &row(&args[1], k))?,
+                };
+                for i in 0..n {
+                    for j in 0..n {
+                        out.push(m[(i, j)]);
+                    }
+                }
+            }
+            Op::ForwardKinematics => {
+                let h = puma_dyn::end_effector_placement(model, &mut data, &q)?.to_homogeneous();
+                for i in 0..4 {
+                    for j in 0..4 {
+                        out.push(h[(i, j)]);
+                    }
+                }
+            }
+            Op::Jacobian => {
+                let jac = puma_dyn::jacobian(model, &mut data, &q)?;
+                for i in 0..6 {
+                    for j in 0..n {
+                        out.push(jac[(i, j)]);
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A robot model (puma-dyn `Model`); see the Python `fvsc.Robot` for the documented API.
+#[pyclass(name = "_Robot", module = "fvsc._fvsc", frozen)]
+struct PyRobot {
+    model: Model,
+}
+
+#[pymethods]
+impl PyRobot {
+    #[staticmethod]
+    #[pyo3(signature = (actuators = true))]
+    fn puma560(actuators: bool) -> Self {
+        Self {
+            model: if actuators {
+                puma_dyn::puma560()
+            } else {
+                puma_dyn::puma560_rigid()
+            },
+        }
+    }
+    #[staticmethod]
+    fn from_urdf(path: &str) -> PyResult<Self> {
+        Ok(Self {
+            model: puma_dyn::model_from_urdf_file(path).map_err(to_py)?,
+        })
+    }
+    #[staticmethod]
+    fn from_urdf_string(text: &str) -> PyResult<Self> {
+        Ok(Self {
+            model: puma_dyn::model_from_urdf_str(text).map_err(to_py)?,
+        })
+    }
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.nv()
+    }
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().to_vec()
+    }
+    #[getter]
+    fn gravity_vector(&self) -> [f64; 3] {
+        let g = self.model.gravity();
+        [g.x, g.y, g.z]
+    }
+    fn rigid(&self) -> Self {
+        Self {
+            model: self.model.rigid(),
+        }
+    }
+    fn locked(&self, joints: Vec<(String, f64)>) -> PyResult<Self> {
+        let named: Vec<(&str, f64)> = joints.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        Ok(Self {
+            model: self.model.locked_by_name(&named).map_err(to_py)?,
+        })
+    }
+    fn with_payload(&self, mass: f64, com: [f64; 3], inertia: [[f64; 3]; 3]) -> PyResult<Self> {
+        let i = puma_dyn::nalgebra::Matrix3::from_fn(|r, c| inertia[r][c]);
+        Ok(Self {
+            model: self
+                .model
+                .with_payload(mass, com.into(), i)
+                .map_err(to_py)?,
+        })
+    }
+    fn set_end_effector(&self, frame: &str) -> PyResult<Self> {
+        let mut m = self.model.clone();
+        m.set_end_effector(frame).map_err(to_py)?;
+        Ok(Self { model: m })
+    }
+    /// `op` over `m` stacked states: each argument is a C-contiguous float64 `(m, dof)` array.
+    /// Returns a flat float64 array and the per-row shape.
+    #[pyo3(signature = (op, a, b = None, c = None))]
+    fn _eval<'py>(
+        &self,
+        py: Python<'py>,
+        op: &str,
+        a: PyReadonlyArray2<'py, f64>,
+        b: Option<PyReadonlyArray2<'py, f64>>,
+        c: Option<PyReadonlyArray2<'py, f64>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Vec<usize>)> {
+        let (op, nargs) = Op::parse(op)?;
+        let n = self.model.nv();
+        let given: Vec<PyReadonlyArray2<'py, f64>> =
+            [Some(a), b, c].into_iter().flatten().collect();
+        if given.len() != nargs {
+            return Err(ShapeError::new_err(format!(
+                "expected {nargs} arrays, got {}",
+                given.len()
+            )));
+        }
+        let rows = given[0].as_array().nrows();
+        let mut args = Vec::with_capacity(nargs);
+        for (k, g) in given.iter().enumerate() {
+            let v = g.as_array();
+            if v.ncols() != n || v.nrows() != rows {
+                return Err(ShapeError::new_err(format!(
+                    "argument {k} has shape ({}, {}), expected ({rows}, {n})",
+                    v.nrows(),
+                    v.ncols()
+                )));
+            }
+            args.push(v.iter().copied().collect::<Vec<f64>>());
+        }
+        let model = &self.model;
+        let out = py
+            .detach(|| compute(model, op, rows, &args))
+            .map_err(to_py)?;
+        Ok((PyArray1::from_vec(py, out), op.shape(n)))
+    }
+}
+
+#[pymodule]
+fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRobot>()?;
+    let py = m.py();
+    m.add("FvscError", py.get_type::<FvscError>())?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+    m.add("DynamicsError", py.get_type::<DynamicsError>())?;
+    Ok(())
+}

@@ -1,0 +1,154 @@
+"""fvsc.Robot against live Pinocchio and the Robotics Toolbox, batches against rows, and bad
+input of every kind raising a ValueError subclass (never crashing the interpreter)."""
+import pathlib
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra import numpy as hnp
+
+import fvsc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+URDFS = {
+    "puma560": (ROOT / "crates/puma-dyn/data/puma560.urdf", "ee_link"),
+    "ur5": (ROOT / "tests/fixtures/urdf/ur5.urdf", "tool0"),
+    "panda": (ROOT / "tests/fixtures/urdf/panda.urdf", "panda_hand_tcp"),
+}
+
+
+def states(model, n, seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (n, model.nv))
+    return q, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv)), rng.normal(0, 5, (n, model.nv))
+
+
+@pytest.mark.parametrize("name", sorted(URDFS))
+def test_equals_pinocchio(name):
+    path, ee = URDFS[name]
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    robot = fvsc.Robot.from_urdf(str(path)).rigid().with_end_effector(ee)
+    # Our joint order -> Pinocchio's.
+    pin_names = [model.names[i] for i in range(1, model.njoints)]
+    perm = [robot.joint_names.index(n) for n in pin_names]
+    Q, V, A, T = states(model, 30, 5)
+    ours = {
+        "rnea": robot.rnea(Q[:, np.argsort(perm)], V[:, np.argsort(perm)], A[:, np.argsort(perm)]),
+    }
+    inv = np.argsort(perm)
+    q_ours, v_ours, a_ours, t_ours = Q[:, inv], V[:, inv], A[:, inv], T[:, inv]
+    rnea = robot.rnea(q_ours, v_ours, a_ours)
+    M = robot.mass_matrix(q_ours)
+    g = robot.gravity(q_ours)
+    nle = robot.nonlinear_effects(q_ours, v_ours)
+    C = robot.coriolis_matrix(q_ours, v_ours)
+    ddq = robot.forward_dynamics(q_ours, v_ours, t_ours)
+    fk = robot.forward_kinematics(q_ours)
+    J = robot.jacobian(q_ours)
+    fid = model.getFrameId(ee)
+    for k in range(len(Q)):
+        q, v, a, tau = Q[k], V[k], A[k], T[k]
+        np.testing.assert_allclose(rnea[k][perm], pin.rnea(model, data, q, v, a), atol=1e-10)
+        Mp = pin.crba(model, data, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        np.testing.assert_allclose(M[k][np.ix_(perm, perm)], Mp, atol=1e-10)
+        np.testing.assert_allclose(g[k][perm], pin.computeGeneralizedGravity(model, data, q), atol=1e-10)
+        np.testing.assert_allclose(nle[k][perm], pin.nonLinearEffects(model, data, q, v), atol=1e-10)
+        np.testing.assert_allclose(C[k][np.ix_(perm, perm)], pin.computeCoriolisMatrix(model, data, q, v), atol=1e-10)
+        np.testing.assert_allclose(ddq[k][perm], pin.aba(model, data, q, v, tau), atol=1e-9 * max(1.0, np.abs(ddq[k]).max()))
+        pin.framesForwardKinematics(model, data, q)
+        np.testing.assert_allclose(fk[k], data.oMf[fid].homogeneous, atol=1e-10)
+        Jp = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J[k][:, perm], Jp, atol=1e-10)
+    assert ours["rnea"].shape == (30, model.nv)
+
+
+def test_puma_equals_the_robotics_toolbox_with_actuators():
+    import roboticstoolbox as rtb
+
+    p = rtb.models.DH.Puma560()
+    robot = fvsc.Robot.puma560(actuators=True)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, v, a, tau = rng.uniform(-np.pi, np.pi, 6), rng.normal(size=6), rng.normal(size=6), rng.normal(0, 20, 6)
+        rel = lambda x, y: np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-9)
+        rel(robot.rnea(q, v, a), p.rne(q, v, a))
+        rel(robot.mass_matrix(q), p.inertia(q))
+        rel(robot.gravity(q), p.gravload(q))
+        rel(robot.coriolis_matrix(q, v), p.coriolis(q, v))
+        rel(robot.forward_dynamics(q, v, tau), p.accel(q, v, tau))
+        np.testing.assert_allclose(robot.forward_kinematics(q), p.fkine(q).A, atol=1e-12)
+        np.testing.assert_allclose(robot.jacobian(q), p.jacob0(q), atol=1e-12)
+
+
+def test_batches_equal_rows_and_any_layout_is_accepted():
+    robot = fvsc.Robot.puma560()
+    rng = np.random.default_rng(0)
+    Q, V, A = (rng.normal(size=(50, 6)) for _ in range(3))
+    batch = robot.rnea(Q, V, A)
+    rows = np.array([robot.rnea(Q[k], V[k], A[k]) for k in range(50)])
+    np.testing.assert_array_equal(batch, rows)
+    np.testing.assert_array_equal(robot.rnea(np.asfortranarray(Q), V.astype(np.longdouble), A.tolist()), batch)
+    wide = np.zeros((50, 12))
+    wide[:, ::2] = Q
+    np.testing.assert_array_equal(robot.rnea(wide[:, ::2], V, A), batch)  # non-contiguous view
+    np.testing.assert_array_equal(robot.mass_matrix(Q[:3])[1], robot.mass_matrix(Q[1]))
+    assert robot.gravity(np.zeros((0, 6))).shape == (0, 6)
+    assert robot.rnea(Q.astype(np.float32), V, A).dtype == np.float64
+
+
+def test_reduced_robot_and_payload():
+    robot = fvsc.Robot.puma560(actuators=False)
+    three = robot.locked({"joint4": 0.1, 4: -0.2, "joint6": 0.3})
+    assert three.dof == 3 and three.joint_names == ["joint1", "joint2", "joint3"]
+    q3 = np.array([0.1, -0.4, 0.3])
+    full = robot.gravity(np.r_[q3, 0.1, -0.2, 0.3])
+    np.testing.assert_allclose(three.gravity(q3), full[:3], atol=1e-12)
+    heavy = robot.with_payload(2.0, [0, 0, 0.05], np.eye(3) * 0.01)
+    assert heavy.gravity(np.r_[q3, 0, 0, 0])[1] != pytest.approx(robot.gravity(np.r_[q3, 0, 0, 0])[1])
+    with pytest.raises(fvsc.FvscError):
+        robot.locked({"nope": 0.0})
+    with pytest.raises(ValueError):
+        robot.with_payload(-1.0, [0, 0, 0], np.eye(3))
+
+
+def test_bad_files_and_text_raise_urdf_errors(tmp_path):
+    with pytest.raises(fvsc.UrdfError):
+        fvsc.Robot.from_urdf(str(tmp_path / "missing.urdf"))
+    with pytest.raises(fvsc.UrdfError):
+        fvsc.Robot.from_urdf_string("<robot name='x'><link name='a'/><link name='b'/></robot>")
+    for f in sorted((ROOT / "tests/fixtures/urdf_malformed").glob("*.urdf")):
+        with pytest.raises(ValueError):
+            fvsc.Robot.from_urdf(str(f))
+    assert issubclass(fvsc.UrdfError, ValueError) and issubclass(fvsc.ShapeError, ValueError)
+
+
+METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
+ROBOT = fvsc.Robot.puma560()
+
+shapes = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=7)
+arrays = st.one_of(
+    hnp.arrays(dtype=st.sampled_from([np.float64, np.float32, np.float16]), shape=shapes, elements=st.floats(allow_nan=True, allow_infinity=True, width=16)),
+    hnp.arrays(dtype=np.int64, shape=shapes, elements=st.integers(-5, 5)),
+    hnp.arrays(dtype=np.float64, shape=st.sampled_from([(6,), (4, 6), (0, 6)]), elements=st.floats(-3, 3)),
+    st.lists(st.floats(allow_nan=True), max_size=8),
+    st.just("text"),
+    st.just(None),
+    hnp.arrays(dtype=np.complex128, shape=(6,)),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(METHODS), st.lists(arrays, min_size=1, max_size=3))
+def test_any_input_gives_a_result_or_a_value_error(method, args):
+    name, n = method
+    args = (args * 3)[:n]
+    try:
+        out = getattr(ROBOT, name)(*args)
+    except ValueError:
+        return
+    assert isinstance(out, np.ndarray) and out.dtype == np.float64
+    assert np.all(np.isfinite(out))
