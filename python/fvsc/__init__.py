@@ -96,6 +96,11 @@ class Robot:
         return out[0] if single else out
 
     def _as2d(self, x: ArrayLike, name: str) -> np.ndarray:
+        if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous:
+            if x.ndim == 1 and x.shape[0] == self.dof:
+                return x.reshape(1, -1)
+            if x.ndim == 2 and x.shape[1] == self.dof:
+                return x
         try:
             a = np.asarray(x)
         except Exception as e:  # ragged lists and the like

@@ -96,36 +96,46 @@ impl Op {
 
 fn compute(
     model: &Model,
+    data: &mut Data,
     op: Op,
     rows: usize,
     args: &[Vec<f64>],
 ) -> Result<Vec<f64>, puma_dyn::Error> {
     let n = model.nv();
-    let mut data = Data::new(model);
     let per: usize = op.shape(n).iter().product();
     let mut out = Vec::with_capacity(rows * per);
-    let row = |a: &Vec<f64>, k: usize| -> Vec<f64> { a[k * n..(k + 1) * n].to_vec() };
     for k in 0..rows {
-        let q = row(&args[0], k);
+        let q = &args[0][k * n..(k + 1) * n];
         match op {
             Op::Rnea => out.extend_from_slice(
-                puma_dyn::rnea(model, &mut data, &q, &row(&args[1], k), &row(&args[2], k))?
-                    .as_slice(),
+                puma_dyn::rnea(
+                    model,
+                    data,
+                    q,
+                    &args[1][k * n..(k + 1) * n],
+                    &args[2][k * n..(k + 1) * n],
+                )?
+                .as_slice(),
             ),
-            Op::Gravity => {
-                out.extend_from_slice(puma_dyn::gravity(model, &mut data, &q)?.as_slice())
-            }
+            Op::Gravity => out.extend_from_slice(puma_dyn::gravity(model, data, q)?.as_slice()),
             Op::Nle => out.extend_from_slice(
-                puma_dyn::nonlinear_effects(model, &mut data, &q, &row(&args[1], k))?.as_slice(),
+                puma_dyn::nonlinear_effects(model, data, q, &args[1][k * n..(k + 1) * n])?
+                    .as_slice(),
             ),
             Op::ForwardDynamics => out.extend_from_slice(
-                puma_dyn::aba(model, &mut data, &q, &row(&args[1], k), &row(&args[2], k))?
-                    .as_slice(),
+                puma_dyn::aba(
+                    model,
+                    data,
+                    q,
+                    &args[1][k * n..(k + 1) * n],
+                    &args[2][k * n..(k + 1) * n],
+                )?
+                .as_slice(),
             ),
             Op::MassMatrix | Op::Coriolis => {
                 let m = match op {
-                    Op::MassMatrix => puma_dyn::crba(model, &mut data, &q)?,
-                    _ => puma_dyn::coriolis_matrix(model, &mut data, &q, &row(&args[1], k))?,
+                    Op::MassMatrix => puma_dyn::crba(model, data, q)?,
+                    _ => puma_dyn::coriolis_matrix(model, data, q, &args[1][k * n..(k + 1) * n])?,
                 };
                 for i in 0..n {
                     for j in 0..n {
@@ -134,7 +144,7 @@ fn compute(
                 }
             }
             Op::ForwardKinematics => {
-                let h = puma_dyn::end_effector_placement(model, &mut data, &q)?.to_homogeneous();
+                let h = puma_dyn::end_effector_placement(model, data, q)?.to_homogeneous();
                 for i in 0..4 {
                     for j in 0..4 {
                         out.push(h[(i, j)]);
@@ -142,7 +152,7 @@ fn compute(
                 }
             }
             Op::Jacobian => {
-                let jac = puma_dyn::jacobian(model, &mut data, &q)?;
+                let jac = puma_dyn::jacobian(model, data, q)?;
                 for i in 0..6 {
                     for j in 0..n {
                         out.push(jac[(i, j)]);
@@ -158,6 +168,15 @@ fn compute(
 #[pyclass(name = "_Robot", module = "fvsc._fvsc", frozen)]
 struct PyRobot {
     model: Model,
+    /// The reusable workspace (one per robot; callers from several threads take turns).
+    data: std::sync::Mutex<Data>,
+}
+
+impl PyRobot {
+    fn wrap(model: Model) -> Self {
+        let data = std::sync::Mutex::new(Data::new(&model));
+        Self { model, data }
+    }
 }
 
 #[pymethods]
@@ -165,25 +184,23 @@ impl PyRobot {
     #[staticmethod]
     #[pyo3(signature = (actuators = true))]
     fn puma560(actuators: bool) -> Self {
-        Self {
-            model: if actuators {
-                puma_dyn::puma560()
-            } else {
-                puma_dyn::puma560_rigid()
-            },
-        }
+        Self::wrap(if actuators {
+            puma_dyn::puma560()
+        } else {
+            puma_dyn::puma560_rigid()
+        })
     }
     #[staticmethod]
     fn from_urdf(path: &str) -> PyResult<Self> {
-        Ok(Self {
-            model: puma_dyn::model_from_urdf_file(path).map_err(to_py)?,
-        })
+        Ok(Self::wrap(
+            puma_dyn::model_from_urdf_file(path).map_err(to_py)?,
+        ))
     }
     #[staticmethod]
     fn from_urdf_string(text: &str) -> PyResult<Self> {
-        Ok(Self {
-            model: puma_dyn::model_from_urdf_str(text).map_err(to_py)?,
-        })
+        Ok(Self::wrap(
+            puma_dyn::model_from_urdf_str(text).map_err(to_py)?,
+        ))
     }
     #[getter]
     fn dof(&self) -> usize {
@@ -199,29 +216,26 @@ impl PyRobot {
         [g.x, g.y, g.z]
     }
     fn rigid(&self) -> Self {
-        Self {
-            model: self.model.rigid(),
-        }
+        Self::wrap(self.model.rigid())
     }
     fn locked(&self, joints: Vec<(String, f64)>) -> PyResult<Self> {
         let named: Vec<(&str, f64)> = joints.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-        Ok(Self {
-            model: self.model.locked_by_name(&named).map_err(to_py)?,
-        })
+        Ok(Self::wrap(
+            self.model.locked_by_name(&named).map_err(to_py)?,
+        ))
     }
     fn with_payload(&self, mass: f64, com: [f64; 3], inertia: [[f64; 3]; 3]) -> PyResult<Self> {
         let i = puma_dyn::nalgebra::Matrix3::from_fn(|r, c| inertia[r][c]);
-        Ok(Self {
-            model: self
-                .model
+        Ok(Self::wrap(
+            self.model
                 .with_payload(mass, com.into(), i)
                 .map_err(to_py)?,
-        })
+        ))
     }
     fn set_end_effector(&self, frame: &str) -> PyResult<Self> {
         let mut m = self.model.clone();
         m.set_end_effector(frame).map_err(to_py)?;
-        Ok(Self { model: m })
+        Ok(Self::wrap(m))
     }
     /// `op` over `m` stacked states: each argument is a C-contiguous float64 `(m, dof)` array.
     /// Returns a flat float64 array and the per-row shape.
@@ -258,8 +272,12 @@ impl PyRobot {
             args.push(v.iter().copied().collect::<Vec<f64>>());
         }
         let model = &self.model;
+        let data = &self.data;
         let out = py
-            .detach(|| compute(model, op, rows, &args))
+            .detach(|| {
+                let mut guard = data.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                compute(model, &mut guard, op, rows, &args)
+            })
             .map_err(to_py)?;
         Ok((PyArray1::from_vec(py, out), op.shape(n)))
     }
