@@ -1,7 +1,10 @@
 //! Fuzzy sliding mode control: the switching term `K·sgn(S)` of eq. 20 replaced by a fuzzy
 //! inference on `(S, Ṡ)` — the 49-rule table of [`crate::fuzzy::library::fsmc49`].
 
-use crate::control::{check_dt, check_gains, check_limits, Controller, ModelTerms, Sample, Terms};
+use crate::control::{
+    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
+    ModelTerms, Sample, Terms,
+};
 use crate::error::{Error, Result};
 use crate::fuzzy::library::fsmc49;
 use crate::fuzzy::{Defuzzifier, Engine, Integration, NoFire, OperatorSet};
@@ -86,18 +89,8 @@ impl<R: Real, const N: usize> Controller<R, N> for FuzzySlidingMode<R, N> {
             let m = model.ok_or(Error::NotReady {
                 reason: "the equivalent control needs model terms",
             })?;
-            let mut mass = [[R::zero(); N]; N];
-            m.mass_matrix(&sample.q, &mut mass)?;
-            let mut nle = [R::zero(); N];
-            m.nonlinear_effects(&sample.q, &sample.qd, &mut nle)?;
-            for ((out, row), n) in self.terms.model.iter_mut().zip(&mass).zip(&nle) {
-                *out = row
-                    .iter()
-                    .zip(sample.qdd_des.iter().zip(ed.iter().zip(&self.lambda)))
-                    .fold(*n, |acc, (mij, (a, (edj, lj)))| {
-                        acc + *mij * (*a + *lj * *edj)
-                    });
-            }
+            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
+            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
         }
         let one = R::one();
         for j in 0..N {

@@ -145,6 +145,40 @@ pub trait Controller<R: Real, const N: usize> {
     }
 }
 
+/// `M̂(q) q̈_r + N̂(q, q̇)` from the supplied model: the equivalent (model-based) part of the
+/// sliding-mode laws (our reading of eq. 26) and of the serial compensator.
+pub(crate) fn inverse_dynamics<R: Real, const N: usize>(
+    m: &mut dyn ModelTerms<R, N>,
+    sample: &Sample<R, N>,
+    qdd_r: &[R; N],
+    out: &mut [R; N],
+) -> Result<()> {
+    let mut mass = [[R::zero(); N]; N];
+    m.mass_matrix(&sample.q, &mut mass)?;
+    let mut nle = [R::zero(); N];
+    m.nonlinear_effects(&sample.q, &sample.qd, &mut nle)?;
+    for ((o, row), n) in out.iter_mut().zip(&mass).zip(&nle) {
+        *o = row
+            .iter()
+            .zip(qdd_r)
+            .fold(*n, |acc, (mij, aj)| acc + *mij * *aj);
+    }
+    Ok(())
+}
+
+/// `q̈_d + λ ė`, the reference acceleration of the surface `S = ė + λe`.
+pub(crate) fn surface_acceleration<R: Real, const N: usize>(
+    sample: &Sample<R, N>,
+    ed: &[R; N],
+    lambda: &[R; N],
+) -> [R; N] {
+    let mut a = sample.qdd_des;
+    for ((a, e), l) in a.iter_mut().zip(ed).zip(lambda) {
+        *a = *a + *l * *e;
+    }
+    a
+}
+
 /// Checks a per-joint gain array: finite and non-negative.
 pub(crate) fn check_gains<R: Real, const N: usize>(what: &'static str, g: &[R; N]) -> Result<()> {
     match g.iter().find(|x| !(x.is_finite() && **x >= R::zero())) {

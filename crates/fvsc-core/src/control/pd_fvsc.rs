@@ -11,7 +11,10 @@
 //!   `τ_eq` comes from the supplied model, or is zero when none is given (model-free).
 
 use crate::control::adaptive::AdaptiveFuzzy;
-use crate::control::{check_dt, check_gains, check_limits, Controller, ModelTerms, Sample, Terms};
+use crate::control::{
+    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
+    ModelTerms, Sample, Terms,
+};
 use crate::error::{Error, Result};
 use crate::Real;
 
@@ -115,21 +118,8 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
             }
             Structure::Serial => {
                 if let Some(m) = model {
-                    let mut mass = [[R::zero(); N]; N];
-                    m.mass_matrix(&sample.q, &mut mass)?;
-                    let mut nle = [R::zero(); N];
-                    m.nonlinear_effects(&sample.q, &sample.qd, &mut nle)?;
-                    for (((out, row), n), _) in
-                        self.terms.model.iter_mut().zip(&mass).zip(&nle).zip(0..N)
-                    {
-                        // τ_eq = M̂ (q̈_d + λ ė) + N̂
-                        *out = row
-                            .iter()
-                            .zip(sample.qdd_des.iter().zip(ed.iter().zip(&self.lambda)))
-                            .fold(*n, |acc, (mij, (a, (edj, lj)))| {
-                                acc + *mij * (*a + *lj * *edj)
-                            });
-                    }
+                    let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
+                    inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
                 }
                 let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt);
                 for ((((p, sw), u), fj), ((k, s), phi)) in self

@@ -1,6 +1,8 @@
 //! Sliding mode control, eqs. 16–28: `τ = τ_eq + K·switch(S)`.
 
-use crate::control::{check_dt, check_gains, check_limits, Controller, ModelTerms, Sample, Terms};
+use crate::control::{
+    check_dt, check_gains, check_limits, inverse_dynamics, Controller, ModelTerms, Sample, Terms,
+};
 use crate::error::{Error, Result};
 use crate::Real;
 
@@ -139,16 +141,7 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
             let m = model.ok_or(Error::NotReady {
                 reason: "the equivalent control needs model terms",
             })?;
-            let mut mass = [[R::zero(); N]; N];
-            m.mass_matrix(&sample.q, &mut mass)?;
-            let mut nle = [R::zero(); N];
-            m.nonlinear_effects(&sample.q, &sample.qd, &mut nle)?;
-            for ((out, row), n) in self.terms.model.iter_mut().zip(&mass).zip(&nle) {
-                *out = row
-                    .iter()
-                    .zip(&qdd_r)
-                    .fold(*n, |acc, (mij, aj)| acc + *mij * *aj);
-            }
+            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
         }
         for (((sw, k), s), phi) in self
             .terms
