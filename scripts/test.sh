@@ -13,7 +13,7 @@ fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
-python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis
+python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis==6.173.2 mypy==2.4.1
 
 echo "== format and lints"
 cargo fmt --all -- --check
@@ -28,6 +28,7 @@ cargo test --workspace
 echo "== the Python package: pip install . and pytest (live Pinocchio / RTB cross-checks)"
 python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps .
 python3 -m pytest -q tests/python
+python3 -m mypy.stubtest fvsc
 
 echo "== firmware on the emulated Cortex-M4F: size and instructions per step"
 python3 scripts/firmware_report.py
