@@ -9,8 +9,6 @@ use std::fmt::Write as _;
 
 use fvsc::reference::Reference;
 use fvsc::sim::{Integrator, Simulation};
-use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
-use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
 
 /// Recorded steps.
 pub const STEPS: usize = 300;
@@ -24,24 +22,7 @@ pub fn inputs_rs() -> String {
         phase: vec![0.0; 6],
         offset: vec![0.0, -0.6, 0.4, 0.0, 0.3, 0.0],
     };
-    let est = AdaptiveFuzzy::<f64, 6, 7>::new(
-        [0.5; 6],
-        [4000.0, 8000.0, 3000.0, 50.0, 50.0, 50.0],
-        [[0.0; 7]; 6],
-        AdaptationLaw::projected(200.0),
-    )
-    .expect("valid estimator");
-    let mut ctrl = PdFvsc::new(
-        [900.0, 1600.0, 700.0, 50.0, 50.0, 30.0],
-        [60.0, 90.0, 40.0, 5.0, 5.0, 3.0],
-        [15.0; 6],
-        [0.0; 6],
-        [1.0; 6],
-        [300.0, 400.0, 200.0, 50.0, 50.0, 50.0],
-        Structure::Additive,
-        est,
-    )
-    .expect("valid controller");
+    let mut ctrl = fvsc_core::control::presets::puma560_pd_fvsc::<f64>().expect("valid controller");
     let mut sim = Simulation {
         plant: &plant,
         reference: &reference,

@@ -6,8 +6,6 @@
 
 use std::process::Command;
 
-use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
-use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
 use fvsc_core::control::{Controller, Sample};
 
 #[path = "../firmware/src/shared.rs"]
@@ -127,24 +125,7 @@ fn firmware_is_bit_identical_to_the_host_and_close_to_f64() {
         assert_eq!(h, t, "step {k}: host {h:08x?} vs firmware {t:08x?}");
     }
     // The same loop in f64 on the host.
-    let est = AdaptiveFuzzy::<f64, 6, 7>::new(
-        [0.5; 6],
-        [4000.0, 8000.0, 3000.0, 50.0, 50.0, 50.0],
-        [[0.0; 7]; 6],
-        AdaptationLaw::projected(200.0),
-    )
-    .unwrap();
-    let mut c64 = PdFvsc::new(
-        [900.0, 1600.0, 700.0, 50.0, 50.0, 30.0],
-        [60.0, 90.0, 40.0, 5.0, 5.0, 3.0],
-        [15.0; 6],
-        [0.0; 6],
-        [1.0; 6],
-        [300.0, 400.0, 200.0, 50.0, 50.0, 50.0],
-        Structure::Additive,
-        est,
-    )
-    .unwrap();
+    let mut c64 = fvsc_core::control::presets::puma560_pd_fvsc::<f64>().unwrap();
     let mut scale = 0.0f64;
     let mut worst = 0.0f64;
     for k in 0..shared::STEPS {

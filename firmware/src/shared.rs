@@ -3,8 +3,7 @@
 //! inside the controller, and the reference uses the pure-Rust `libm`, so host and target
 //! compute the same bits.
 
-use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
-use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
+use fvsc_core::control::pd_fvsc::PdFvsc;
 use fvsc_core::control::{Controller, Sample};
 
 #[path = "inputs.rs"]
@@ -14,27 +13,10 @@ pub use inputs::{QD_MEAS, Q_MEAS, STEPS};
 /// Control period (s).
 pub const DT: f32 = 1e-3;
 
-/// The 6-joint proposed controller, f32, 7 fuzzy terms per joint (the gains of
-/// benches/sim.rs).
+/// The 6-joint proposed controller, f32, 7 fuzzy terms per joint
+/// (`fvsc_core::control::presets::puma560_pd_fvsc`).
 pub fn controller() -> Option<PdFvsc<f32, 6, 7>> {
-    let est = AdaptiveFuzzy::new(
-        [0.5; 6],
-        [4000.0, 8000.0, 3000.0, 50.0, 50.0, 50.0],
-        [[0.0; 7]; 6],
-        AdaptationLaw::projected(200.0),
-    )
-    .ok()?;
-    PdFvsc::new(
-        [900.0, 1600.0, 700.0, 50.0, 50.0, 30.0],
-        [60.0, 90.0, 40.0, 5.0, 5.0, 3.0],
-        [15.0; 6],
-        [0.0; 6],
-        [1.0; 6],
-        [300.0, 400.0, 200.0, 50.0, 50.0, 50.0],
-        Structure::Additive,
-        est,
-    )
-    .ok()
+    fvsc_core::control::presets::puma560_pd_fvsc().ok()
 }
 
 const AMP: [f32; 6] = [0.5, 0.4, 0.4, 0.3, 0.3, 0.3];

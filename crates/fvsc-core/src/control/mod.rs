@@ -12,6 +12,7 @@ pub mod adaptive;
 pub mod fuzzy_sliding;
 pub mod pd;
 pub mod pd_fvsc;
+pub mod presets;
 pub mod sliding;
 
 use crate::error::{Error, Result};
