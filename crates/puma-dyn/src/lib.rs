@@ -8,6 +8,7 @@ mod data;
 mod error;
 mod model;
 mod puma560;
+mod reduce;
 pub mod spatial;
 mod terms;
 mod urdf;

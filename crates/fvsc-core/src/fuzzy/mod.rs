@@ -2,6 +2,7 @@
 //! (disjunction), implication, activation, aggregation, defuzzifiers, rule block, engine — plus
 //! the fuzzy basis-function expansion of the paper (eqs. 44–50).
 
+mod aggregated;
 pub mod basis;
 pub mod defuzzifier;
 pub mod engine;

@@ -1,0 +1,244 @@
+//! The aggregated output fuzzy set of a Mamdani output, and its exact cutting into linear
+//! pieces for closed-form defuzzification.
+
+use crate::error::{Error, Result};
+use crate::fuzzy::defuzzifier::FuzzySet;
+use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
+use crate::fuzzy::term::Term;
+use crate::Real;
+
+/// Most breakpoints an exact defuzzification may need (term vertices plus level crossings).
+pub const MAX_BREAKPOINTS: usize = 256;
+/// Most crossings between implied sets inside one elementary interval.
+const MAX_LOCAL: usize = 48;
+/// Most implied sets alive over one elementary interval.
+const MAX_LINES: usize = 128;
+
+/// The aggregated output fuzzy set of one Mamdani output.
+pub(crate) struct Aggregated<'a, R: Real> {
+    pub(crate) terms: &'a [Term<R>],
+    pub(crate) sets: &'a [(u8, R)],
+    pub(crate) implication: Implication,
+    pub(crate) aggregation: Aggregation,
+}
+
+impl<R: Real> Aggregated<'_, R> {
+    #[inline]
+    fn implied(&self, term: u8, w: R, x: R) -> R {
+        let mu = self
+            .terms
+            .get(usize::from(term))
+            .map_or(R::zero(), |t| t.membership(x));
+        self.implication.compute(w, mu)
+    }
+    /// Whether a set that is zero outside its term's support can be skipped there: t-norm
+    /// implications vanish outside the support, and 0 is the identity of s-norm aggregations.
+    fn vanishes_outside_support(&self) -> bool {
+        matches!(self.implication, Implication::TNorm(_))
+            && matches!(self.aggregation, Aggregation::SNorm(_))
+    }
+    /// The level at which the implication has a kink along a term's slopes.
+    fn level(&self, w: R) -> Option<R> {
+        match self.implication {
+            Implication::TNorm(TNorm::Minimum) | Implication::Maximum => Some(w),
+            Implication::TNorm(TNorm::BoundedDifference) => Some(R::one() - w),
+            _ => None,
+        }
+    }
+}
+
+fn insertion_sort<R: Real>(v: &mut [R]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v.get(j - 1) > v.get(j) {
+            v.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+struct Buffer<R: Real, const N: usize> {
+    v: [R; N],
+    n: usize,
+}
+
+impl<R: Real, const N: usize> Buffer<R, N> {
+    fn new() -> Self {
+        Self {
+            v: [R::zero(); N],
+            n: 0,
+        }
+    }
+    fn push(&mut self, x: R) -> Result<()> {
+        let slot = self.v.get_mut(self.n).ok_or(Error::Capacity {
+            what: "defuzzification breakpoint",
+            capacity: N,
+        })?;
+        *slot = x;
+        self.n += 1;
+        Ok(())
+    }
+    fn push_inside(&mut self, x: R, lo: R, hi: R) -> Result<()> {
+        if x > lo && x < hi {
+            self.push(x)?;
+        }
+        Ok(())
+    }
+    fn sorted(&mut self) -> &[R] {
+        let s = self.v.get_mut(..self.n).unwrap_or(&mut []);
+        insertion_sort(s);
+        s
+    }
+}
+
+fn term_support<R: Real>(t: &Term<R>) -> (R, R) {
+    match *t {
+        Term::Triangle { a, c, .. } => (a, c),
+        Term::Trapezoid { a, d, .. } => (a, d),
+        _ => (R::neg_infinity(), R::infinity()),
+    }
+}
+
+impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
+    fn membership(&self, x: R) -> R {
+        let mut acc = self.aggregation.identity();
+        for &(t, w) in self.sets {
+            acc = self.aggregation.compute(acc, self.implied(t, w, x));
+        }
+        acc
+    }
+
+    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, R, R) -> bool) -> Result<()> {
+        let mut bp: Buffer<R, MAX_BREAKPOINTS> = Buffer::new();
+        bp.push(min)?;
+        bp.push(max)?;
+        // Vertices of each used term (once per term) and the implication's level crossings.
+        let mut seen = [false; 256];
+        for &(t, w) in self.sets {
+            let term = self.terms.get(usize::from(t)).ok_or(Error::BadIndex {
+                what: "output term",
+                index: usize::from(t),
+                len: self.terms.len(),
+            })?;
+            let Some((verts, nv)) = term.vertices() else {
+                return Err(Error::NotReady {
+                    reason: "exact integration needs triangle or trapezoid output terms",
+                });
+            };
+            if let Some(s) = seen.get_mut(usize::from(t)) {
+                if !*s {
+                    *s = true;
+                    for &v in verts.iter().take(nv) {
+                        bp.push_inside(v, min, max)?;
+                    }
+                }
+            }
+            if let Some(level) = self.level(w) {
+                if level > R::zero() && level < R::one() {
+                    match *term {
+                        Term::Triangle { a, b, c } => {
+                            bp.push_inside(a + level * (b - a), min, max)?;
+                            bp.push_inside(c - level * (c - b), min, max)?;
+                        }
+                        Term::Trapezoid { a, b, c, d } => {
+                            if a.is_finite() {
+                                bp.push_inside(a + level * (b - a), min, max)?;
+                            }
+                            if d.is_finite() {
+                                bp.push_inside(d - level * (d - c), min, max)?;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        let points = bp.sorted();
+        let third = R::one() / R::lit(3.0);
+        let skip = self.vanishes_outside_support();
+        let mut line_buf = [(R::zero(), R::zero()); MAX_LINES];
+        for pair in points.windows(2) {
+            let (&p, &q) = match pair {
+                [p, q] => (p, q),
+                _ => continue,
+            };
+            if !(q > p) {
+                continue;
+            }
+            let h = q - p;
+            let (u1, u2) = (p + h * third, q - h * third);
+            // Each implied set is linear on (p, q): its value at u1 and its slope.
+            let mut nl = 0usize;
+            for &(t, w) in self.sets {
+                if skip {
+                    let (lo, hi) = self
+                        .terms
+                        .get(usize::from(t))
+                        .map_or((R::zero(), R::zero()), term_support);
+                    if hi <= p || lo >= q {
+                        continue;
+                    }
+                }
+                let v1 = self.implied(t, w, u1);
+                let v2 = self.implied(t, w, u2);
+                let slot = line_buf.get_mut(nl).ok_or(Error::Capacity {
+                    what: "implied sets over one interval",
+                    capacity: MAX_LINES,
+                })?;
+                *slot = (v1, (v2 - v1) / (u2 - u1));
+                nl += 1;
+            }
+            let lines = line_buf.get(..nl).unwrap_or(&[]);
+            let at = |x: R| -> R {
+                let mut acc = self.aggregation.identity();
+                for &(v1, s) in lines {
+                    acc = self.aggregation.compute(acc, v1 + s * (x - u1));
+                }
+                acc
+            };
+            // Where the aggregate itself kinks inside (p, q).
+            let mut local: Buffer<R, MAX_LOCAL> = Buffer::new();
+            local.push(p)?;
+            local.push(q)?;
+            match self.aggregation {
+                Aggregation::SNorm(SNorm::Maximum) | Aggregation::Minimum => {
+                    for (i, &(va, sa)) in lines.iter().enumerate() {
+                        for &(vb, sb) in lines.iter().skip(i + 1) {
+                            if sa != sb {
+                                local.push_inside(u1 - (va - vb) / (sa - sb), p, q)?;
+                            }
+                        }
+                    }
+                }
+                Aggregation::SNorm(SNorm::BoundedSum) => {
+                    let (v, s) = lines
+                        .iter()
+                        .fold((R::zero(), R::zero()), |(v, s), &(a, b)| (v + a, s + b));
+                    if s != R::zero() {
+                        local.push_inside(u1 + (R::one() - v) / s, p, q)?;
+                    }
+                }
+                _ => {}
+            }
+            for sub in local.sorted().windows(2) {
+                let (&a, &b) = match sub {
+                    [a, b] => (a, b),
+                    _ => continue,
+                };
+                if !(b > a) {
+                    continue;
+                }
+                let k = b - a;
+                let (w1, w2) = (a + k * third, b - k * third);
+                let (g1, g2) = (at(w1), at(w2));
+                let slope = (g2 - g1) / (w2 - w1);
+                let fa = g1 + slope * (a - w1);
+                let fb = g1 + slope * (b - w1);
+                if !f(a, b, fa.max(R::zero()), fb.max(R::zero())) {
+                    return Ok(());
+                }
+            }
+        }
+        Ok(())
+    }
+}
