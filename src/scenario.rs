@@ -19,6 +19,9 @@ use crate::metrics::{joint_metrics, JointMetrics};
 use crate::reference::Reference;
 use crate::sim::{Integrator, SimResult, Simulation};
 
+/// The committed `scenarios/paper.toml`, built in (so an installed package needs no file).
+pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
 /// Three joints: the PUMA's major axes.
 pub const N: usize = 3;
 type A = [f64; N];

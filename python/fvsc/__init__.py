@@ -12,9 +12,9 @@ from typing import Dict, Optional, Sequence, Union
 import numpy as np
 
 from . import _fvsc
-from ._fvsc import DynamicsError, FvscError, NonFiniteError, ShapeError, UrdfError
+from ._fvsc import DynamicsError, FvscError, NonFiniteError, ShapeError, SimulationDiverged, UrdfError
 
-__all__ = ["Robot", "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError"]
+__all__ = ["Robot", "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged"]
 
 ArrayLike = Union[np.ndarray, Sequence[float], Sequence[Sequence[float]]]
 

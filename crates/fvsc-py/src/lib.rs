@@ -39,6 +39,12 @@ create_exception!(
     FvscError,
     "A dynamics computation that has no answer (singular mass matrix, ...)."
 );
+create_exception!(
+    _fvsc,
+    SimulationDiverged,
+    FvscError,
+    "A simulation whose state became non-finite or too fast."
+);
 
 fn to_py(e: puma_dyn::Error) -> PyErr {
     use puma_dyn::Error as E;
@@ -283,9 +289,93 @@ impl PyRobot {
     }
 }
 
+/// `(scenario, controller, t, q, q_des)` of one run, `q` and `q_des` flattened row-major.
+type Trace<'py> = (
+    String,
+    String,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+/// Runs the paper's scenarios (`fvsc reproduce`) from TOML text (the built-in
+/// `scenarios/paper.toml` when `None`). Returns the table as JSON text and, for PD and the
+/// proposed controller in each scenario, `(t, q, q_des)` as float64 arrays.
+#[pyfunction]
+#[pyo3(signature = (scenario_toml = None))]
+fn reproduce<'py>(
+    py: Python<'py>,
+    scenario_toml: Option<&str>,
+) -> PyResult<(String, Vec<Trace<'py>>)> {
+    use fvsc::scenario::{ScenarioFile, Table, CONTROLLERS, PAPER_TOML};
+    let text = scenario_toml.unwrap_or(PAPER_TOML).to_string();
+    let sim_err = |e: fvsc::Error| match e {
+        fvsc::Error::Diverged { .. } => SimulationDiverged::new_err(e.to_string()),
+        _ => FvscError::new_err(e.to_string()),
+    };
+    let (table, traces) = py
+        .detach(|| -> Result<_, fvsc::Error> {
+            let file = ScenarioFile::from_toml(&text)?;
+            let std = file.noise_std()?;
+            let mut table = Table::default();
+            let mut traces = Vec::new();
+            for scenario in ["sine", "sine_noise"] {
+                for c in CONTROLLERS {
+                    let r = file.run(
+                        c,
+                        if scenario == "sine_noise" {
+                            Some(&std)
+                        } else {
+                            None
+                        },
+                        file.noise.seed,
+                    )?;
+                    table
+                        .scenarios
+                        .entry(scenario.to_string())
+                        .or_default()
+                        .insert(c.to_string(), file.cell(&r));
+                    if c == "pd" || c == "pd_fvsc" {
+                        let flat = |rows: &[Vec<f64>]| {
+                            rows.iter().flatten().copied().collect::<Vec<f64>>()
+                        };
+                        traces.push((
+                            scenario.to_string(),
+                            c.to_string(),
+                            r.t.clone(),
+                            flat(&r.q),
+                            flat(&r.q_des),
+                        ));
+                    }
+                }
+            }
+            Ok((table, traces))
+        })
+        .map_err(sim_err)?;
+    let json = serde_json::to_string(&table).map_err(|e| FvscError::new_err(e.to_string()))?;
+    let out = traces
+        .into_iter()
+        .map(|(s, c, t, q, qd)| {
+            (
+                s,
+                c,
+                PyArray1::from_vec(py, t),
+                PyArray1::from_vec(py, q),
+                PyArray1::from_vec(py, qd),
+            )
+        })
+        .collect();
+    Ok((json, out))
+}
+
 #[pymodule]
 fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
+    m.add(
+        "SimulationDiverged",
+        m.py().get_type::<SimulationDiverged>(),
+    )?;
     let py = m.py();
     m.add("FvscError", py.get_type::<FvscError>())?;
     m.add("UrdfError", py.get_type::<UrdfError>())?;
