@@ -86,6 +86,11 @@ class Robot:
 
     # -- algorithms ---------------------------------------------------------------------------
     def _call(self, op: str, *arrays: ArrayLike, names: Sequence[str]) -> np.ndarray:
+        # Fast path: one state given as float64 vectors of the right length.
+        dof = self._r.dof
+        if all(type(a) is np.ndarray and a.dtype == np.float64 and a.ndim == 1 and a.shape[0] == dof for a in arrays):
+            flat = self._r._eval1(op, *arrays)
+            return flat.reshape(_SHAPES[op](dof)) if op in _MATRIX_OPS else flat
         stacked = [self._as2d(a, n) for a, n in zip(arrays, names)]
         single = np.ndim(arrays[0]) == 1
         rows = {s.shape[0] for s in stacked}
@@ -148,6 +153,15 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot(dof={self.dof}, joints={self.joint_names})"
+
+
+_MATRIX_OPS = {"mass_matrix", "coriolis_matrix", "forward_kinematics", "jacobian"}
+_SHAPES = {
+    "mass_matrix": lambda n: (n, n),
+    "coriolis_matrix": lambda n: (n, n),
+    "forward_kinematics": lambda n: (4, 4),
+    "jacobian": lambda n: (6, n),
+}
 
 
 def _vector(x: ArrayLike, n: int, name: str) -> np.ndarray:

@@ -35,6 +35,13 @@ class _Robot:
     def locked(self, joints: Sequence[Tuple[str, float]]) -> _Robot: ...
     def with_payload(self, mass: float, com: Sequence[float], inertia: Sequence[Sequence[float]]) -> _Robot: ...
     def set_end_effector(self, frame: str) -> _Robot: ...
+    def _eval1(
+        self,
+        op: str,
+        a: npt.NDArray[np.float64],
+        b: Optional[npt.NDArray[np.float64]] = None,
+        c: Optional[npt.NDArray[np.float64]] = None,
+    ) -> npt.NDArray[np.float64]: ...
     def _eval(
         self,
         op: str,

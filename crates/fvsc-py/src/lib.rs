@@ -243,6 +243,48 @@ impl PyRobot {
         m.set_end_effector(frame).map_err(to_py)?;
         Ok(Self::wrap(m))
     }
+    /// Fast path for one state: `op` on 1-D float64 arrays of length `dof` (C-contiguous or
+    /// not), result as a new array of the op's per-row shape (flattened).
+    #[pyo3(signature = (op, a, b = None, c = None))]
+    fn _eval1<'py>(
+        &self,
+        py: Python<'py>,
+        op: &str,
+        a: numpy::PyReadonlyArray1<'py, f64>,
+        b: Option<numpy::PyReadonlyArray1<'py, f64>>,
+        c: Option<numpy::PyReadonlyArray1<'py, f64>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (op, nargs) = Op::parse(op)?;
+        let n = self.model.nv();
+        let given = [Some(a), b, c];
+        let mut args: Vec<Vec<f64>> = Vec::with_capacity(nargs);
+        for (k, g) in given.iter().flatten().enumerate() {
+            let v = g.as_array();
+            if v.len() != n {
+                return Err(ShapeError::new_err(format!(
+                    "argument {k} has length {}, expected {n}",
+                    v.len()
+                )));
+            }
+            args.push(v.iter().copied().collect());
+        }
+        if args.len() != nargs {
+            return Err(ShapeError::new_err(format!(
+                "expected {nargs} arrays, got {}",
+                args.len()
+            )));
+        }
+        let model = &self.model;
+        let data = &self.data;
+        let out = py
+            .detach(|| {
+                let mut guard = data.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                compute(model, &mut guard, op, 1, &args)
+            })
+            .map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
     /// `op` over `m` stacked states: each argument is a C-contiguous float64 `(m, dof)` array.
     /// Returns a flat float64 array and the per-row shape.
     #[pyo3(signature = (op, a, b = None, c = None))]
