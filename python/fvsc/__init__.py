@@ -7,7 +7,7 @@ order; results are float64. Every error is a ``ValueError`` subclass.
 """
 from __future__ import annotations
 
-from typing import Dict, Optional, Sequence, Union
+from typing import Dict, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 
@@ -89,7 +89,7 @@ class Robot:
         # Fast path: one state given as float64 vectors of the right length.
         dof = self._r.dof
         if all(type(a) is np.ndarray and a.dtype == np.float64 and a.ndim == 1 and a.shape[0] == dof for a in arrays):
-            flat = self._r._eval1(op, *arrays)
+            flat = self._r._eval1(op, *cast(Tuple[np.ndarray, ...], arrays))
             return flat.reshape(_SHAPES[op](dof)) if op in _MATRIX_OPS else flat
         stacked = [self._as2d(a, n) for a, n in zip(arrays, names)]
         single = np.ndim(arrays[0]) == 1
