@@ -82,10 +82,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         law: AdaptationLaw<R>,
     ) -> Result<Self> {
         law.check()?;
-        super::check_limits(&phi).map_err(|_| Error::BadParameter {
-            what: "phi",
-            value: 0.0,
-        })?;
+        super::check_positive("phi", &phi)?;
         super::check_gains("gamma", &gamma)?;
         for row in &theta0 {
             for t in row {

@@ -2,8 +2,8 @@
 //! inference on `(S, Ṡ)` — the 49-rule table of [`crate::fuzzy::library::fsmc49`].
 
 use crate::control::{
-    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
-    ModelTerms, Sample, Terms,
+    check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
+    Controller, ModelTerms, Sample, Terms,
 };
 use crate::error::{Error, Result};
 use crate::fuzzy::library::fsmc49;
@@ -43,14 +43,8 @@ impl<R: Real, const N: usize> FuzzySlidingMode<R, N> {
     ) -> Result<Self> {
         check_gains("lambda", &lambda)?;
         check_gains("k", &k)?;
-        check_limits(&phi_s).map_err(|_| Error::BadParameter {
-            what: "phi_s",
-            value: 0.0,
-        })?;
-        check_limits(&phi_ds).map_err(|_| Error::BadParameter {
-            what: "phi_ds",
-            value: 0.0,
-        })?;
+        check_positive("phi_s", &phi_s)?;
+        check_positive("phi_ds", &phi_ds)?;
         check_limits(&limit)?;
         let engine = fsmc49(
             operators,

@@ -193,9 +193,17 @@ pub(crate) fn check_gains<R: Real, const N: usize>(what: &'static str, g: &[R; N
 
 /// Checks torque limits: positive (possibly infinite), not NaN.
 pub(crate) fn check_limits<R: Real, const N: usize>(l: &[R; N]) -> Result<()> {
+    check_positive("torque limit", l)
+}
+
+/// Checks that every entry is `> 0` (possibly infinite, never NaN), naming the first that is not.
+pub(crate) fn check_positive<R: Real, const N: usize>(
+    what: &'static str,
+    l: &[R; N],
+) -> Result<()> {
     match l.iter().find(|x| !(**x > R::zero())) {
         Some(x) => Err(Error::BadParameter {
-            what: "torque limit",
+            what,
             value: x.to_f64_lossless(),
         }),
         None => Ok(()),

@@ -12,10 +12,10 @@
 
 use crate::control::adaptive::AdaptiveFuzzy;
 use crate::control::{
-    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
-    ModelTerms, Sample, Terms,
+    check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
+    Controller, ModelTerms, Sample, Terms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::Real;
 
 /// Which reading of the paper's controller.
@@ -60,10 +60,7 @@ impl<R: Real, const N: usize, const M: usize> PdFvsc<R, N, M> {
         check_gains("kv", &kv)?;
         check_gains("lambda", &lambda)?;
         check_gains("k", &k)?;
-        check_limits(&phi).map_err(|_| Error::BadParameter {
-            what: "phi",
-            value: 0.0,
-        })?;
+        check_positive("phi", &phi)?;
         check_limits(&limit)?;
         Ok(Self {
             kp,

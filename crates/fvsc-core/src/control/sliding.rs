@@ -1,7 +1,8 @@
 //! Sliding mode control, eqs. 16–28: `τ = τ_eq + K·switch(S)`.
 
 use crate::control::{
-    check_dt, check_gains, check_limits, inverse_dynamics, Controller, ModelTerms, Sample, Terms,
+    check_dt, check_gains, check_limits, check_positive, inverse_dynamics, Controller, ModelTerms,
+    Sample, Terms,
 };
 use crate::error::{Error, Result};
 use crate::Real;
@@ -79,13 +80,7 @@ impl<R: Real, const N: usize> SlidingMode<R, N> {
     ) -> Result<Self> {
         check_gains("lambda", &lambda)?;
         check_gains("k", &k)?;
-        check_limits(&phi).map_err(|_| Error::BadParameter {
-            what: "phi",
-            value: phi
-                .iter()
-                .find(|x| !(**x > R::zero()))
-                .map_or(0.0, |x| x.to_f64_lossless()),
-        })?;
+        check_positive("phi", &phi)?;
         check_limits(&limit)?;
         Ok(Self {
             lambda,
