@@ -259,24 +259,40 @@ const DP_B4: [f64; 7] = [
     1.0 / 40.0,
 ];
 
+/// Stage buffers of the integrators, allocated once per run (not per step).
+#[derive(Clone, Debug)]
+pub struct Stages {
+    k: [Vec<f64>; 7],
+    tmp: Vec<f64>,
+    /// The last Dormand–Prince step's 5th-order solution.
+    pub x5: Vec<f64>,
+    /// The last Dormand–Prince step's embedded 4th-order solution.
+    pub x4: Vec<f64>,
+}
+
+impl Stages {
+    /// Buffers for a state of `m` components.
+    pub fn new(m: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; m]),
+            tmp: vec![0.0; m],
+            x5: vec![0.0; m],
+            x4: vec![0.0; m],
+        }
+    }
+}
+
 /// One Dormand–Prince 5(4) step of size `h` from `x`: writes the 5th-order solution into
-/// `x5` and the embedded 4th-order one into `x4`.
-pub fn dormand_prince_step(
-    f: &mut Rhs<'_>,
-    x: &[f64],
-    h: f64,
-    x5: &mut [f64],
-    x4: &mut [f64],
-) -> Result<()> {
+/// `ws.x5` and the embedded 4th-order one into `ws.x4`.
+pub fn dormand_prince_step(f: &mut Rhs<'_>, x: &[f64], h: f64, ws: &mut Stages) -> Result<()> {
     let m = x.len();
-    let mut k = vec![vec![0.0; m]; 7];
-    let mut tmp = vec![0.0; m];
+    let Stages { k, tmp, x5, x4 } = ws;
     f(x, &mut k[0])?;
     for s in 1..7 {
         for i in 0..m {
             tmp[i] = x[i] + h * (0..s).map(|r| DP_A[s][r] * k[r][i]).sum::<f64>();
         }
-        f(&tmp, &mut k[s])?;
+        f(tmp, &mut k[s])?;
     }
     for i in 0..m {
         x5[i] = x[i] + h * (0..7).map(|s| DP_B5[s] * k[s][i]).sum::<f64>();
@@ -286,28 +302,23 @@ pub fn dormand_prince_step(
 }
 
 /// One classical RK4 step of size `h`.
-pub fn rk4_step(f: &mut Rhs<'_>, x: &mut [f64], h: f64) -> Result<()> {
+pub fn rk4_step(f: &mut Rhs<'_>, x: &mut [f64], h: f64, ws: &mut Stages) -> Result<()> {
     let m = x.len();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-    );
-    f(x, &mut k1)?;
+    let Stages { k, tmp, .. } = ws;
+    let [k1, k2, k3, k4, ..] = k;
+    f(x, k1)?;
     for i in 0..m {
         tmp[i] = x[i] + 0.5 * h * k1[i];
     }
-    f(&tmp, &mut k2)?;
+    f(tmp, k2)?;
     for i in 0..m {
         tmp[i] = x[i] + 0.5 * h * k2[i];
     }
-    f(&tmp, &mut k3)?;
+    f(tmp, k3)?;
     for i in 0..m {
         tmp[i] = x[i] + h * k3[i];
     }
-    f(&tmp, &mut k4)?;
+    f(tmp, k4)?;
     for i in 0..m {
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
@@ -324,9 +335,9 @@ pub fn dormand_prince(
     rtol: f64,
     atol: f64,
     h: &mut f64,
+    ws: &mut Stages,
 ) -> Result<usize> {
     let m = x.len();
-    let (mut x5, mut x4) = (vec![0.0; m], vec![0.0; m]);
     let mut t = 0.0;
     let mut steps = 0;
     let mut step = h.min(span).max(1e-12);
@@ -334,11 +345,11 @@ pub fn dormand_prince(
         if t + step > span {
             step = span - t;
         }
-        dormand_prince_step(f, x, step, &mut x5, &mut x4)?;
+        dormand_prince_step(f, x, step, ws)?;
         let mut err = 0.0f64;
         for i in 0..m {
-            let sc = atol + rtol * x[i].abs().max(x5[i].abs());
-            err = err.max(((x5[i] - x4[i]) / sc).abs());
+            let sc = atol + rtol * x[i].abs().max(ws.x5[i].abs());
+            err = err.max(((ws.x5[i] - ws.x4[i]) / sc).abs());
         }
         if !err.is_finite() {
             return Err(Error::Diverged {
@@ -350,7 +361,7 @@ pub fn dormand_prince(
         }
         if err <= 1.0 {
             t += step;
-            x.copy_from_slice(&x5);
+            x.copy_from_slice(&ws.x5);
             steps += 1;
         }
         step *= if err == 0.0 {
@@ -409,6 +420,7 @@ impl Simulation<'_> {
             .map(|(_, _, seed)| Normal::new(*seed));
         let mut res = SimResult::default();
         let mut h_dp = self.control_dt / 4.0;
+        let mut stages = Stages::new(2 * n);
         controller.reset();
         for k in 0..=steps {
             let t = k as f64 * self.control_dt;
@@ -485,12 +497,20 @@ impl Simulation<'_> {
                     let h = self.control_dt / substeps.max(1) as f64;
                     let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied, dx);
                     for _ in 0..substeps.max(1) {
-                        rk4_step(&mut f, &mut x, h)?;
+                        rk4_step(&mut f, &mut x, h, &mut stages)?;
                     }
                 }
                 Integrator::DormandPrince { rtol, atol } => {
                     let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied, dx);
-                    dormand_prince(&mut f, &mut x, self.control_dt, rtol, atol, &mut h_dp)?;
+                    dormand_prince(
+                        &mut f,
+                        &mut x,
+                        self.control_dt,
+                        rtol,
+                        atol,
+                        &mut h_dp,
+                        &mut stages,
+                    )?;
                 }
             }
         }

@@ -6,7 +6,7 @@ use fvsc::disturbance::BandLimitedWhiteNoise;
 use fvsc::metrics::*;
 use fvsc::reference::Reference;
 use fvsc::scenario::{ScenarioFile, CONTROLLERS};
-use fvsc::sim::{dormand_prince, dormand_prince_step, rk4_step, Integrator, Simulation};
+use fvsc::sim::{dormand_prince, dormand_prince_step, rk4_step, Integrator, Simulation, Stages};
 use fvsc_core::control::pd::Pd;
 
 fn oscillator(x: &[f64], dx: &mut [f64]) -> fvsc::Result<()> {
@@ -19,8 +19,9 @@ fn rk4_error(steps: usize) -> f64 {
     let t = 10.0;
     let h = t / steps as f64;
     let mut x = [1.0, 0.0];
+    let mut ws = Stages::new(2);
     for _ in 0..steps {
-        rk4_step(&mut oscillator, &mut x, h).unwrap();
+        rk4_step(&mut oscillator, &mut x, h, &mut ws).unwrap();
     }
     ((x[0] - t.cos()).powi(2) + (x[1] + t.sin()).powi(2)).sqrt()
 }
@@ -29,10 +30,10 @@ fn dp_error(steps: usize, fifth: bool) -> f64 {
     let t = 10.0;
     let h = t / steps as f64;
     let mut x = vec![1.0, 0.0];
-    let (mut x5, mut x4) = (vec![0.0; 2], vec![0.0; 2]);
+    let mut ws = Stages::new(2);
     for _ in 0..steps {
-        dormand_prince_step(&mut oscillator, &x, h, &mut x5, &mut x4).unwrap();
-        x.copy_from_slice(if fifth { &x5 } else { &x4 });
+        dormand_prince_step(&mut oscillator, &x, h, &mut ws).unwrap();
+        x.copy_from_slice(if fifth { &ws.x5 } else { &ws.x4 });
     }
     ((x[0] - t.cos()).powi(2) + (x[1] + t.sin()).powi(2)).sqrt()
 }
@@ -50,7 +51,16 @@ fn integrators_converge_at_their_orders() {
     for tol in [1e-6, 1e-9] {
         let mut x = [1.0, 0.0];
         let mut h = 0.1;
-        dormand_prince(&mut oscillator, &mut x, 10.0, tol, tol, &mut h).unwrap();
+        dormand_prince(
+            &mut oscillator,
+            &mut x,
+            10.0,
+            tol,
+            tol,
+            &mut h,
+            &mut Stages::new(2),
+        )
+        .unwrap();
         let err = ((x[0] - 10f64.cos()).powi(2) + (x[1] + 10f64.sin()).powi(2)).sqrt();
         assert!(err < 100.0 * tol, "tol {tol}: error {err}");
     }
