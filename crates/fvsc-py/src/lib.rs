@@ -179,6 +179,16 @@ struct PyRobot {
 }
 
 impl PyRobot {
+    /// `compute` on the shared workspace with the GIL released.
+    fn run(&self, py: Python<'_>, op: Op, rows: usize, args: &[Vec<f64>]) -> PyResult<Vec<f64>> {
+        let (model, data) = (&self.model, &self.data);
+        py.detach(|| {
+            let mut guard = data.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            compute(model, &mut guard, op, rows, args)
+        })
+        .map_err(to_py)
+    }
+
     fn wrap(model: Model) -> Self {
         let data = std::sync::Mutex::new(Data::new(&model));
         Self { model, data }
@@ -274,14 +284,7 @@ impl PyRobot {
                 args.len()
             )));
         }
-        let model = &self.model;
-        let data = &self.data;
-        let out = py
-            .detach(|| {
-                let mut guard = data.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                compute(model, &mut guard, op, 1, &args)
-            })
-            .map_err(to_py)?;
+        let out = self.run(py, op, 1, &args)?;
         Ok(PyArray1::from_vec(py, out))
     }
 
@@ -319,14 +322,7 @@ impl PyRobot {
             }
             args.push(v.iter().copied().collect::<Vec<f64>>());
         }
-        let model = &self.model;
-        let data = &self.data;
-        let out = py
-            .detach(|| {
-                let mut guard = data.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                compute(model, &mut guard, op, rows, &args)
-            })
-            .map_err(to_py)?;
+        let out = self.run(py, op, rows, &args)?;
         Ok((PyArray1::from_vec(py, out), op.shape(n)))
     }
 }
