@@ -415,3 +415,73 @@ fn two_dof_arm_tracks_under_a_bounded_disturbance() {
     assert!(worst < 0.02, "tracking error after 5 s: {worst}");
     assert!(worst < early, "the error must shrink ({early} -> {worst})");
 }
+
+mod adaptive_sliding {
+    use super::*;
+    use fvsc_core::control::adaptive_sliding::AdaptiveFuzzySlidingMode;
+
+    fn est(gamma: f64) -> AdaptiveFuzzy<f64, 1, 7> {
+        AdaptiveFuzzy::new([0.5], [gamma], [THETA0], AdaptationLaw::projected(50.0)).unwrap()
+    }
+
+    #[test]
+    fn model_free_form_equals_the_additive_compensator_without_pd() {
+        let mut a = AdaptiveFuzzySlidingMode::new([5.0], [INF], est(3.0), false).unwrap();
+        let mut p = PdFvsc::new(
+            [0.0],
+            [0.0],
+            [5.0],
+            [0.0],
+            [1.0],
+            [INF],
+            Structure::Additive,
+            est(3.0),
+        )
+        .unwrap();
+        for k in 0..200 {
+            let x = 0.3 * (k as f64 * 0.05).sin();
+            let s = one(x, -0.5 * x);
+            let ta = *a.step(&s, 1e-3, None).unwrap();
+            let tp = *p.step(&s, 1e-3, None).unwrap();
+            assert_eq!(ta.torque, tp.torque);
+            assert_eq!(ta.switching, tp.switching);
+        }
+        assert_eq!(a.parameters(), p.parameters());
+        a.reset();
+        assert_eq!(a.estimator().theta()[0], THETA0);
+    }
+
+    #[test]
+    fn equivalent_part_is_the_nominal_inverse_dynamics() {
+        // J = 2: e = 0.1, ė = 0.05, q̈_d = 1 -> τ_eq = 2 (1 + 5·0.05) = 2.5.
+        let mut a = AdaptiveFuzzySlidingMode::new([5.0], [INF], est(0.0), true).unwrap();
+        let mut s = one(-0.1, -0.05);
+        s.qdd_des = [1.0];
+        let t = *a.step(&s, 1e-3, Some(&mut ArmModel(2.0))).unwrap();
+        assert!((t.model[0] - 2.5).abs() < 1e-12, "{}", t.model[0]);
+        assert_eq!(t.pd[0], 0.0);
+        assert!((t.torque[0] - t.model[0] - t.switching[0]).abs() < 1e-12);
+        assert!(a.step(&s, 1e-3, None).is_err(), "needs the model");
+    }
+
+    #[test]
+    fn learns_an_unknown_constant_load_and_converges() {
+        // J q̈ = τ + d, d unknown: the estimate must learn −d (plus its switching shape).
+        let (j, d) = (1.5, 4.0);
+        let e0 =
+            AdaptiveFuzzy::new([0.2], [200.0], [[0.0; 7]], AdaptationLaw::projected(50.0)).unwrap();
+        let mut c = AdaptiveFuzzySlidingMode::new([6.0], [INF], e0, true).unwrap();
+        let mut arm = Arm { j, q: 0.3, qd: 0.0 };
+        let dt = 1e-4;
+        for _ in 0..100_000 {
+            let tau = c
+                .step(&one(arm.q, arm.qd), dt, Some(&mut ArmModel(j)))
+                .unwrap()
+                .torque[0];
+            arm.step(tau, d, dt);
+        }
+        assert!(arm.q.abs() < 5e-3, "q = {}", arm.q);
+        let k = c.estimator().estimate(&[0.0])[0];
+        assert!((k + d).abs() < 0.5, "estimate at S = 0 is {k}, load {d}");
+    }
+}

@@ -1,6 +1,7 @@
 //! Control laws for an `N`-joint arm, one per file: PD (eq. 5) and PD with gravity/friction
 //! compensation (eq. 41), computed torque, sliding mode (eqs. 16–28), and the adaptive fuzzy
-//! estimator (eqs. 65–70) on which the paper's PD + fuzzy VSC compensator is built.
+//! estimator (eqs. 65–70) with the adaptive fuzzy sliding mode law built on it, and the paper's
+//! PD + fuzzy VSC compensator.
 //!
 //! **Sign convention (used everywhere):** the error is `e = q_d − q` (eq. 40), so `ė = q̇_d − q̇`,
 //! the PD action is `Kp e + Kv ė` (pushing toward the reference), the sliding variable is
@@ -9,6 +10,7 @@
 //! torque.
 
 pub mod adaptive;
+pub mod adaptive_sliding;
 pub mod fuzzy_sliding;
 pub mod pd;
 pub mod pd_fvsc;

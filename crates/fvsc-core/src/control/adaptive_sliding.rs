@@ -1,0 +1,93 @@
+//! Adaptive fuzzy sliding mode control: the switching gain of eq. 20 replaced by the adaptive
+//! fuzzy estimate of eqs. 65–70, on top of the model-based equivalent control.
+
+use crate::control::adaptive::AdaptiveFuzzy;
+use crate::control::{
+    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
+    ModelTerms, Sample, Terms,
+};
+use crate::error::{Error, Result};
+use crate::Real;
+
+/// `τ = τ_eq + θᵀζ(S)`, `S = ė + λe` (eq. 55), `θ̇ = γ S ζ(S)` (eq. 70): the estimator learns
+/// the switching action (and whatever the nominal model misses) instead of a fixed `K·sgn(S)`.
+/// With `equivalent = true`, `τ_eq = M̂(q̈_d + λė) + N̂` from the supplied model (an error if
+/// none is given); with `false` the law is model-free and equals the additive PD + fuzzy VSC
+/// with `Kp = Kv = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveFuzzySlidingMode<R: Real, const N: usize, const M: usize> {
+    lambda: [R; N],
+    limit: [R; N],
+    equivalent: bool,
+    estimator: AdaptiveFuzzy<R, N, M>,
+    s: [R; N],
+    terms: Terms<R, N>,
+}
+
+impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzySlidingMode<R, N, M> {
+    /// Slope `λ ≥ 0`, torque limits, the estimator, and whether to add the equivalent control.
+    pub fn new(
+        lambda: [R; N],
+        limit: [R; N],
+        estimator: AdaptiveFuzzy<R, N, M>,
+        equivalent: bool,
+    ) -> Result<Self> {
+        check_gains("lambda", &lambda)?;
+        check_limits(&limit)?;
+        Ok(Self {
+            lambda,
+            limit,
+            equivalent,
+            estimator,
+            s: [R::zero(); N],
+            terms: Terms::default(),
+        })
+    }
+    /// The sliding variable of the last step.
+    pub fn sliding_variable(&self) -> &[R; N] {
+        &self.s
+    }
+    /// The estimator (θ, regressors, Lyapunov parameter term).
+    pub fn estimator(&self) -> &AdaptiveFuzzy<R, N, M> {
+        &self.estimator
+    }
+}
+
+impl<R: Real, const N: usize, const M: usize> Controller<R, N>
+    for AdaptiveFuzzySlidingMode<R, N, M>
+{
+    fn step(
+        &mut self,
+        sample: &Sample<R, N>,
+        dt: R,
+        model: Option<&mut dyn ModelTerms<R, N>>,
+    ) -> Result<&Terms<R, N>> {
+        check_dt(dt)?;
+        let (e, ed) = sample.errors()?;
+        for ((s, l), (e, ed)) in self.s.iter_mut().zip(&self.lambda).zip(e.iter().zip(&ed)) {
+            *s = *ed + *l * *e;
+        }
+        self.terms.model = [R::zero(); N];
+        if self.equivalent {
+            let m = model.ok_or(Error::NotReady {
+                reason: "the equivalent control needs model terms",
+            })?;
+            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
+            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
+        }
+        self.terms.pd = [R::zero(); N];
+        self.terms.switching = self
+            .estimator
+            .estimate_and_adapt(&self.s, &[R::one(); N], dt);
+        self.terms.finish(&self.limit);
+        Ok(&self.terms)
+    }
+    fn parameters(&self) -> &[R] {
+        self.estimator.theta().as_flattened()
+    }
+    fn reset(&mut self) {
+        self.estimator.reset();
+        self.s = [R::zero(); N];
+        self.terms = Terms::default();
+    }
+}
