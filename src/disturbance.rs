@@ -94,6 +94,10 @@ impl BandLimitedWhiteNoise {
         }
         &self.held
     }
+    /// The power of each channel.
+    pub fn power(&self) -> &[f64] {
+        &self.power
+    }
     /// The hold time.
     pub fn sample_time(&self) -> f64 {
         self.sample_time

@@ -383,6 +383,49 @@ pub fn dormand_prince(
 }
 
 impl Simulation<'_> {
+    /// Checks every per-joint option against the plant's `n` joints (lengths, finiteness).
+    fn validate(&self, n: usize) -> Result<()> {
+        let check = |what: &str, v: &[f64], finite: bool| -> Result<()> {
+            if v.len() != n {
+                return Err(Error::Config(format!(
+                    "{what} has {} values for {n} joints",
+                    v.len()
+                )));
+            }
+            match v.iter().find(|x| !x.is_finite() && (finite || x.is_nan())) {
+                Some(x) => Err(Error::Config(format!("{what} contains {x}"))),
+                None => Ok(()),
+            }
+        };
+        if let Some(q0) = &self.q0 {
+            check("q0", q0, true)?;
+        }
+        if let Some(qd0) = &self.qd0 {
+            check("qd0", qd0, true)?;
+        }
+        if let Some(noise) = &self.noise {
+            check("noise channels", noise.power(), true)?;
+        }
+        if let Some(load) = &self.load {
+            check("constant load", &load.constant, true)?;
+            if let Some((t, extra)) = &load.step {
+                check("step load", extra, true)?;
+                check("step load time", &vec![*t; n], true)?;
+            }
+        }
+        if let Some((sq, sv, _)) = &self.measurement_noise {
+            check("position measurement noise", sq, true)?;
+            check("velocity measurement noise", sv, true)?;
+        }
+        if !(self.speed_limit > 0.0) {
+            return Err(Error::Config(format!(
+                "speed limit must be > 0, got {}",
+                self.speed_limit
+            )));
+        }
+        Ok(())
+    }
+
     /// Runs `controller` (for `N == plant.nv()` joints), giving it `model` as its model terms.
     pub fn run<const N: usize>(
         &mut self,
@@ -402,6 +445,7 @@ impl Simulation<'_> {
             )));
         }
         self.reference.validate(n)?;
+        self.validate(n)?;
         let steps = (self.duration / self.control_dt).round() as usize;
         let mut plant = Plant {
             model: self.plant,

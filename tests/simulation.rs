@@ -6,7 +6,9 @@ use fvsc::disturbance::BandLimitedWhiteNoise;
 use fvsc::metrics::*;
 use fvsc::reference::Reference;
 use fvsc::scenario::{ScenarioFile, CONTROLLERS};
-use fvsc::sim::{dormand_prince, dormand_prince_step, rk4_step, Integrator, Simulation, Stages};
+use fvsc::sim::{
+    dormand_prince, dormand_prince_step, rk4_step, Integrator, Load, Simulation, Stages,
+};
 use fvsc_core::control::pd::Pd;
 
 fn oscillator(x: &[f64], dx: &mut [f64]) -> fvsc::Result<()> {
@@ -488,4 +490,68 @@ fn loads_closures_and_adaptive_parameters_are_recorded() {
     let text = std::fs::read_to_string(&dir).unwrap();
     assert!(text.lines().next().unwrap().ends_with("theta20"));
     assert_eq!(text.lines().count(), r.t.len() + 1);
+}
+
+#[test]
+fn wrong_lengths_and_values_are_errors_not_panics() {
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], false).unwrap();
+    let reference = Reference::Step {
+        initial: vec![0.0; 3],
+        target: vec![0.1; 3],
+        time: 0.0,
+    };
+    let base = || Simulation {
+        plant: &plant,
+        reference: &reference,
+        duration: 0.05,
+        control_dt: 0.01,
+        integrator: Integrator::Rk4 { substeps: 1 },
+        q0: None,
+        qd0: None,
+        noise: None,
+        load: None,
+        measurement_noise: None,
+        speed_limit: 1e3,
+    };
+    let mut pd = Pd::new([10.0; 3], [1.0; 3], [f64::INFINITY; 3]).unwrap();
+    assert!(base().run::<3>(&mut pd, None).is_ok());
+    let cases: Vec<(&str, Box<dyn Fn(&mut Simulation)>)> = vec![
+        ("q0", Box::new(|s| s.q0 = Some(vec![0.0; 2]))),
+        ("qd0", Box::new(|s| s.qd0 = Some(vec![0.0, f64::NAN, 0.0]))),
+        (
+            "noise channels",
+            Box::new(|s| {
+                s.noise = Some(BandLimitedWhiteNoise::with_std(&[1.0; 4], 0.01, 0).unwrap())
+            }),
+        ),
+        (
+            "constant load",
+            Box::new(|s| {
+                s.load = Some(Load {
+                    constant: vec![0.0; 6],
+                    step: None,
+                })
+            }),
+        ),
+        (
+            "step load",
+            Box::new(|s| {
+                s.load = Some(Load {
+                    constant: vec![0.0; 3],
+                    step: Some((0.1, vec![1.0])),
+                })
+            }),
+        ),
+        (
+            "measurement noise",
+            Box::new(|s| s.measurement_noise = Some((vec![0.0; 3], vec![0.0; 1], 0))),
+        ),
+        ("speed limit", Box::new(|s| s.speed_limit = f64::NAN)),
+    ];
+    for (what, change) in cases {
+        let mut sim = base();
+        change(&mut sim);
+        let err = sim.run::<3>(&mut pd, None).unwrap_err().to_string();
+        assert!(err.contains(what), "{what}: {err}");
+    }
 }
