@@ -515,7 +515,8 @@ fn wrong_lengths_and_values_are_errors_not_panics() {
     };
     let mut pd = Pd::new([10.0; 3], [1.0; 3], [f64::INFINITY; 3]).unwrap();
     assert!(base().run::<3>(&mut pd, None).is_ok());
-    let cases: Vec<(&str, Box<dyn Fn(&mut Simulation)>)> = vec![
+    type Change = Box<dyn Fn(&mut Simulation)>;
+    let cases: Vec<(&str, Change)> = vec![
         ("q0", Box::new(|s| s.q0 = Some(vec![0.0; 2]))),
         ("qd0", Box::new(|s| s.qd0 = Some(vec![0.0, f64::NAN, 0.0]))),
         (
