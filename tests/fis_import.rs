@@ -341,3 +341,13 @@ fn malformed_fis_gives_line_numbered_errors() {
         Err(Error::Fis { .. })
     ));
 }
+
+#[test]
+fn dimensions_count_the_variable_sections() {
+    let text = "[System]\nType='mamdani'\n[Input1]\n[Input2]\n[Output1]\n[Rules]\n";
+    assert_eq!(fvsc_core::fuzzy::fis::dimensions(text), (2, 1));
+    assert_eq!(
+        fvsc_core::fuzzy::fis::dimensions("[InputX]\n[Output]"),
+        (0, 0)
+    );
+}

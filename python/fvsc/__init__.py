@@ -1,9 +1,14 @@
 """fvsc: robust control of rigid robot arms.
 
-So far the Python package exposes the dynamics (``fvsc.Robot``), computed in Rust (puma-dyn)
-with the GIL released. Every method takes 1-D arrays of length ``dof`` or 2-D arrays of shape
-``(m, dof)`` (stacked states, returning stacked results), of any float dtype and memory
-order; results are float64. Every error is a ``ValueError`` subclass.
+- ``fvsc.Robot``: dynamics (puma-dyn). Every method takes 1-D arrays of length ``dof`` or 2-D
+  arrays ``(m, dof)`` (stacked states, stacked results), any float dtype and memory order;
+  results are float64, computed in Rust with the GIL released.
+- ``fvsc.fuzzy``: fuzzy inference engines (builder API and MATLAB ``.fis`` import).
+- ``fvsc.control``: PD, PD + gravity, computed torque, sliding mode, fuzzy and adaptive fuzzy
+  sliding mode, and the paper's PD + fuzzy VSC.
+- ``fvsc.trajectory``, ``fvsc.disturbance`` and ``fvsc.simulate``: closed-loop runs.
+
+Every error is a ``ValueError`` subclass (``fvsc.FvscError`` and below).
 """
 from __future__ import annotations
 
@@ -12,9 +17,23 @@ from typing import Dict, Optional, Sequence, Tuple, Union, cast
 import numpy as np
 
 from . import _fvsc
-from ._fvsc import DynamicsError, FvscError, NonFiniteError, ShapeError, SimulationDiverged, UrdfError
+from ._fvsc import (
+    ControlError,
+    DynamicsError,
+    FisError,
+    FuzzyError,
+    FvscError,
+    NonFiniteError,
+    ShapeError,
+    SimulationDiverged,
+    UrdfError,
+)
 
-__all__ = ["Robot", "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged"]
+__all__ = [
+    "Robot", "simulate", "SimulationResult", "fuzzy", "control", "trajectory", "disturbance",
+    "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
+    "FuzzyError", "FisError", "ControlError",
+]
 
 ArrayLike = Union[np.ndarray, Sequence[float], Sequence[Sequence[float]]]
 
@@ -169,3 +188,7 @@ def _vector(x: ArrayLike, n: int, name: str) -> np.ndarray:
     if a.shape != (n,):
         raise ShapeError(f"{name} has shape {a.shape}, expected ({n},)")
     return a
+
+
+from . import control, disturbance, fuzzy, trajectory  # noqa: E402
+from .simulation import SimulationResult, simulate  # noqa: E402

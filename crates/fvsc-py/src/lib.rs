@@ -3,64 +3,17 @@
 //! layer checks sizes again, computes with the GIL released, and maps every Rust error to an
 //! exception that subclasses `ValueError`.
 
+mod control;
+mod dispatch;
+mod errors;
+mod fuzzy;
+mod sim;
+
 use numpy::{PyArray1, PyReadonlyArray2};
 use puma_dyn::{Data, Model};
-use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-create_exception!(
-    _fvsc,
-    FvscError,
-    PyValueError,
-    "Base class of every fvsc error (a ValueError)."
-);
-create_exception!(
-    _fvsc,
-    UrdfError,
-    FvscError,
-    "A URDF that cannot be read or is invalid."
-);
-create_exception!(
-    _fvsc,
-    ShapeError,
-    FvscError,
-    "An argument of the wrong shape."
-);
-create_exception!(
-    _fvsc,
-    NonFiniteError,
-    FvscError,
-    "A NaN or infinity where a finite number is needed."
-);
-create_exception!(
-    _fvsc,
-    DynamicsError,
-    FvscError,
-    "A dynamics computation that has no answer (singular mass matrix, ...)."
-);
-create_exception!(
-    _fvsc,
-    SimulationDiverged,
-    FvscError,
-    "A simulation whose state became non-finite or too fast."
-);
-
-fn to_py(e: puma_dyn::Error) -> PyErr {
-    use puma_dyn::Error as E;
-    let msg = e.to_string();
-    match e {
-        E::SizeMismatch { .. } => ShapeError::new_err(msg),
-        E::NonFinite { .. } => NonFiniteError::new_err(msg),
-        E::SingularMassMatrix { .. } => DynamicsError::new_err(msg),
-        E::UnknownJoint { .. }
-        | E::UnknownFrame { .. }
-        | E::IndexOutOfRange { .. }
-        | E::EndEffectorOnBase { .. }
-        | E::BadMass { .. } => FvscError::new_err(msg),
-        _ => UrdfError::new_err(msg),
-    }
-}
+use errors::{dynamics as to_py, FvscError, ShapeError};
 
 /// What `Robot._eval` computes.
 #[derive(Clone, Copy)]
@@ -172,8 +125,8 @@ fn compute(
 
 /// A robot model (puma-dyn `Model`); see the Python `fvsc.Robot` for the documented API.
 #[pyclass(name = "_Robot", module = "fvsc._fvsc", frozen)]
-struct PyRobot {
-    model: Model,
+pub struct PyRobot {
+    pub(crate) model: Model,
     /// The reusable workspace (one per robot; callers from several threads take turns).
     data: std::sync::Mutex<Data>,
 }
@@ -347,10 +300,7 @@ fn reproduce<'py>(
 ) -> PyResult<(String, Vec<Trace<'py>>)> {
     use fvsc::scenario::{ScenarioFile, Table, CONTROLLERS, PAPER_TOML};
     let text = scenario_toml.unwrap_or(PAPER_TOML).to_string();
-    let sim_err = |e: fvsc::Error| match e {
-        fvsc::Error::Diverged { .. } => SimulationDiverged::new_err(e.to_string()),
-        _ => FvscError::new_err(e.to_string()),
-    };
+    let sim_err = errors::sim;
     let (table, traces) = py
         .detach(|| -> Result<_, fvsc::Error> {
             let file = ScenarioFile::from_toml(&text)?;
@@ -409,16 +359,15 @@ fn reproduce<'py>(
 #[pymodule]
 fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
+    m.add_class::<fuzzy::PyEngine>()?;
+    m.add_class::<control::PyController>()?;
+    m.add_class::<sim::PySimResult>()?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
-    m.add(
-        "SimulationDiverged",
-        m.py().get_type::<SimulationDiverged>(),
-    )?;
-    let py = m.py();
-    m.add("FvscError", py.get_type::<FvscError>())?;
-    m.add("UrdfError", py.get_type::<UrdfError>())?;
-    m.add("ShapeError", py.get_type::<ShapeError>())?;
-    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
-    m.add("DynamicsError", py.get_type::<DynamicsError>())?;
-    Ok(())
+    m.add_function(wrap_pyfunction!(fuzzy::_term_membership, m)?)?;
+    m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_reference_eval, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_noise_sample, m)?)?;
+    m.add("MAX_JOINTS", dispatch::MAX_JOINTS)?;
+    errors::register(m)
 }

@@ -103,6 +103,22 @@ fn term<R: Real>(line: usize, kind: &str, p: &[f64]) -> Result<Term<R>> {
     t.or_else(|_| err(line, "invalid membership function parameters"))
 }
 
+/// The numbers of inputs and outputs of a `.fis` text (its `[InputN]` and `[OutputN]`
+/// sections), for choosing the engine type to load it into; the text is not otherwise checked.
+pub fn dimensions(text: &str) -> (usize, usize) {
+    let count = |prefix: &str| {
+        text.lines()
+            .filter_map(|l| l.trim().strip_prefix('['))
+            .filter_map(|l| l.strip_suffix(']'))
+            .filter(|l| {
+                l.strip_prefix(prefix)
+                    .is_some_and(|n| n.parse::<usize>().is_ok())
+            })
+            .count()
+    };
+    (count("Input"), count("Output"))
+}
+
 impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
     Engine<R, NI, NO, T, NR>
 {

@@ -1,0 +1,122 @@
+//! The exception hierarchy (every class a `ValueError`) and the mapping of each Rust error.
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    _fvsc,
+    FvscError,
+    PyValueError,
+    "Base class of every fvsc error (a ValueError)."
+);
+create_exception!(
+    _fvsc,
+    UrdfError,
+    FvscError,
+    "A URDF that cannot be read or is invalid."
+);
+create_exception!(
+    _fvsc,
+    ShapeError,
+    FvscError,
+    "An argument of the wrong shape."
+);
+create_exception!(
+    _fvsc,
+    NonFiniteError,
+    FvscError,
+    "A NaN or infinity where a finite number is needed."
+);
+create_exception!(
+    _fvsc,
+    DynamicsError,
+    FvscError,
+    "A dynamics computation that has no answer (singular mass matrix, ...)."
+);
+create_exception!(
+    _fvsc,
+    SimulationDiverged,
+    FvscError,
+    "A simulation whose state became non-finite or too fast."
+);
+create_exception!(
+    _fvsc,
+    FuzzyError,
+    FvscError,
+    "An invalid fuzzy term, variable, rule or engine."
+);
+create_exception!(
+    _fvsc,
+    FisError,
+    FuzzyError,
+    "A MATLAB .fis file that cannot be read (the message names the line)."
+);
+create_exception!(
+    _fvsc,
+    ControlError,
+    FvscError,
+    "An invalid control-law parameter, or a law used without what it needs."
+);
+
+/// Adds every exception class to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("FvscError", py.get_type::<FvscError>())?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+    m.add("DynamicsError", py.get_type::<DynamicsError>())?;
+    m.add("SimulationDiverged", py.get_type::<SimulationDiverged>())?;
+    m.add("FuzzyError", py.get_type::<FuzzyError>())?;
+    m.add("FisError", py.get_type::<FisError>())?;
+    m.add("ControlError", py.get_type::<ControlError>())?;
+    Ok(())
+}
+
+/// A puma-dyn error as the matching exception.
+pub fn dynamics(e: puma_dyn::Error) -> PyErr {
+    use puma_dyn::Error as E;
+    let msg = e.to_string();
+    match e {
+        E::SizeMismatch { .. } => ShapeError::new_err(msg),
+        E::NonFinite { .. } => NonFiniteError::new_err(msg),
+        E::SingularMassMatrix { .. } => DynamicsError::new_err(msg),
+        E::UnknownJoint { .. }
+        | E::UnknownFrame { .. }
+        | E::IndexOutOfRange { .. }
+        | E::EndEffectorOnBase { .. }
+        | E::BadMass { .. } => FvscError::new_err(msg),
+        _ => UrdfError::new_err(msg),
+    }
+}
+
+/// Where an fvsc-core error came from, which decides its class when the variant does not.
+#[derive(Clone, Copy)]
+pub enum Context {
+    Fuzzy,
+    Control,
+}
+
+/// An fvsc-core error as the matching exception; `prefix` (e.g. "row 3: ") is prepended.
+pub fn core(e: fvsc_core::Error, ctx: Context, prefix: &str) -> PyErr {
+    use fvsc_core::Error as E;
+    let msg = format!("{prefix}{e}");
+    match (e, ctx) {
+        (E::Fis { .. }, _) => FisError::new_err(msg),
+        (E::NonFinite { .. }, _) => NonFiniteError::new_err(msg),
+        (E::SizeMismatch { .. }, _) => ShapeError::new_err(msg),
+        (_, Context::Fuzzy) => FuzzyError::new_err(msg),
+        (_, Context::Control) => ControlError::new_err(msg),
+    }
+}
+
+/// A simulator error as the matching exception.
+pub fn sim(e: fvsc::Error) -> PyErr {
+    match e {
+        fvsc::Error::Diverged { .. } => SimulationDiverged::new_err(e.to_string()),
+        fvsc::Error::Dynamics(d) => dynamics(d),
+        fvsc::Error::Controller(c) => core(c, Context::Control, "controller: "),
+        _ => FvscError::new_err(e.to_string()),
+    }
+}

@@ -1,0 +1,384 @@
+"""Fuzzy inference in fuzzylite's vocabulary: terms, input and output variables, rules, an
+engine with its t-norm (conjunction), s-norm (disjunction), implication, activation,
+aggregation and defuzzifier; computed by fvsc-core in Rust.
+
+Build an engine term by term and rule by rule::
+
+    from fvsc import fuzzy
+    e = fuzzy.Engine("mamdani")
+    e.add_input("error", -1, 1).term("N", fuzzy.Triangle(-1, -1, 0)).term("P", fuzzy.Triangle(0, 1, 1))
+    e.add_output("u", -1, 1).term("N", fuzzy.Triangle(-1, -1, 0)).term("P", fuzzy.Triangle(0, 1, 1))
+    e.add_rule("if error is N then u is P").add_rule("if error is P then u is N")
+    e.evaluate([0.3])
+
+or load a MATLAB ``.fis`` file with ``Engine.from_fis``.
+"""
+from __future__ import annotations
+
+import os
+from typing import Any, Iterable, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _fvsc
+from ._fvsc import FuzzyError, ShapeError
+from ._util import as_float, finite_scalar
+
+__all__ = [
+    "Term", "Triangle", "Trapezoid", "Gaussian", "GaussianProduct", "Bell", "Sigmoid",
+    "SigmoidDifference", "Constant", "Linear", "InputVariable", "OutputVariable", "Engine",
+    "LIMITS", "FuzzyError",
+]
+
+LIMITS = dict(zip(("inputs", "outputs", "terms", "rules"), _fvsc._fuzzy_limits()))
+"""Engine capacities: inputs, outputs, terms per variable, rules."""
+
+
+class Term:
+    """A membership function (or a Sugeno consequent), checked on construction."""
+
+    kind = ""
+
+    def __init__(self, *parameters: float) -> None:
+        self.parameters: Tuple[float, ...] = tuple(finite_or_inf(p, self.kind) for p in parameters)
+        _fvsc._term_membership(self.kind, list(self.parameters), np.zeros(0))
+
+    def membership(self, x: Any) -> np.ndarray:
+        """Membership degree at each ``x`` (same shape as ``x``)."""
+        a = as_float(x, "x")
+        out = _fvsc._term_membership(self.kind, list(self.parameters), a.reshape(-1))
+        return out.reshape(a.shape)
+
+    def _spec(self) -> Tuple[str, List[float]]:
+        return self.kind, list(self.parameters)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}{self.parameters}"
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other.parameters == self.parameters  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((self.kind, self.parameters))
+
+
+def finite_or_inf(p: Any, kind: str) -> float:
+    """A real parameter (infinite shoulders allowed, NaN checked by the Rust constructor)."""
+    a = as_float(p, f"{kind} parameter")
+    if a.ndim != 0:
+        raise ShapeError(f"{kind} parameter has shape {a.shape}, expected a scalar")
+    return float(a)
+
+
+class Triangle(Term):
+    """Triangle with vertices ``a ≤ b ≤ c`` (skfuzzy ``trimf``)."""
+
+    kind = "triangle"
+
+    def __init__(self, a: float, b: float, c: float) -> None:
+        super().__init__(a, b, c)
+
+
+class Trapezoid(Term):
+    """Trapezoid ``a ≤ b ≤ c ≤ d`` (skfuzzy ``trapmf``); infinite ends make shoulders."""
+
+    kind = "trapezoid"
+
+    def __init__(self, a: float, b: float, c: float, d: float) -> None:
+        super().__init__(a, b, c, d)
+
+
+class Gaussian(Term):
+    """``exp(-(x - mean)² / (2 sigma²))`` (skfuzzy ``gaussmf``)."""
+
+    kind = "gaussian"
+
+    def __init__(self, mean: float, sigma: float) -> None:
+        super().__init__(mean, sigma)
+
+
+class GaussianProduct(Term):
+    """Left half of one Gaussian, right half of another, 1 between (skfuzzy ``gauss2mf``)."""
+
+    kind = "gaussian_product"
+
+    def __init__(self, mean1: float, sigma1: float, mean2: float, sigma2: float) -> None:
+        super().__init__(mean1, sigma1, mean2, sigma2)
+
+
+class Bell(Term):
+    """Generalised bell ``1 / (1 + |(x - center)/width|^(2 slope))`` (skfuzzy ``gbellmf``)."""
+
+    kind = "bell"
+
+    def __init__(self, center: float, width: float, slope: float) -> None:
+        super().__init__(center, width, slope)
+
+
+class Sigmoid(Term):
+    """``1 / (1 + exp(-slope (x - inflection)))`` (skfuzzy ``sigmf``)."""
+
+    kind = "sigmoid"
+
+    def __init__(self, inflection: float, slope: float) -> None:
+        super().__init__(inflection, slope)
+
+
+class SigmoidDifference(Term):
+    """Difference of two sigmoids (MATLAB ``dsigmf``)."""
+
+    kind = "sigmoid_difference"
+
+    def __init__(self, left: float, rising: float, right: float, falling: float) -> None:
+        super().__init__(left, rising, right, falling)
+
+
+class Constant(Term):
+    """A constant: a zero-order Sugeno consequent."""
+
+    kind = "constant"
+
+    def __init__(self, value: float) -> None:
+        super().__init__(value)
+
+
+class Linear(Term):
+    """First-order Sugeno consequent ``c0 x0 + ... + c_{n-1} x_{n-1} + c_n``."""
+
+    kind = "linear"
+
+    def __init__(self, *coefficients: float) -> None:
+        super().__init__(*coefficients)
+
+
+TermsArg = Union[None, Sequence[Tuple[str, Term]], "dict[str, Term]"]
+
+
+class _Variable:
+    def __init__(self, name: str, minimum: float, maximum: float, terms: TermsArg, owner: Optional["Engine"]) -> None:
+        if not isinstance(name, str) or not name or any(c.isspace() for c in name):
+            raise FuzzyError(f"variable name must be a non-empty word, got {name!r}")
+        self.name = name
+        self.minimum = finite_scalar(minimum, f"{name} minimum")
+        self.maximum = finite_scalar(maximum, f"{name} maximum")
+        if not self.minimum < self.maximum:
+            raise FuzzyError(f"variable {name!r} needs minimum < maximum, got [{self.minimum}, {self.maximum}]")
+        self.terms: List[Tuple[str, Term]] = []
+        self._owner = owner
+        items = terms.items() if isinstance(terms, dict) else (terms or [])
+        for n, t in items:
+            self.term(n, t)
+
+    def term(self, name: str, term: Term) -> "_Variable":
+        """Adds a term (builder style: returns the variable)."""
+        if not isinstance(name, str) or not name or any(c.isspace() for c in name):
+            raise FuzzyError(f"term name must be a non-empty word, got {name!r}")
+        if not isinstance(term, Term):
+            raise FuzzyError(f"term {name!r} must be an fvsc.fuzzy.Term, got {type(term).__name__}")
+        if any(n == name for n, _ in self.terms):
+            raise FuzzyError(f"variable {self.name!r} already has a term {name!r}")
+        if len(self.terms) >= LIMITS["terms"]:
+            raise FuzzyError(f"variable {self.name!r}: at most {LIMITS['terms']} terms are supported")
+        self.terms.append((name, term))
+        if self._owner is not None:
+            self._owner._changed()
+        return self
+
+    def _spec(self) -> Tuple[str, float, float, List[Tuple[str, str, List[float]]]]:
+        return self.name, self.minimum, self.maximum, [(n, *t._spec()) for n, t in self.terms]
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r}, {self.minimum}, {self.maximum}, terms={[n for n, _ in self.terms]})"
+
+
+class InputVariable(_Variable):
+    """An input: name, universe ``[minimum, maximum]`` and named terms."""
+
+    def __init__(self, name: str, minimum: float, maximum: float, terms: TermsArg = None) -> None:
+        super().__init__(name, minimum, maximum, terms, None)
+
+
+class OutputVariable(_Variable):
+    """An output: universe, named terms, aggregation (an s-norm or ``"minimum"``), defuzzifier
+    and what to report when no rule fires (``no_fire``: ``"default"`` → ``default_value``,
+    ``"hold"`` → the previous value, ``"report"`` → ``FuzzyError``)."""
+
+    def __init__(
+        self,
+        name: str,
+        minimum: float,
+        maximum: float,
+        terms: TermsArg = None,
+        *,
+        aggregation: str = "maximum",
+        defuzzifier: str = "centroid",
+        no_fire: str = "default",
+        default_value: float = 0.0,
+    ) -> None:
+        super().__init__(name, minimum, maximum, terms, None)
+        self.aggregation = aggregation
+        self.defuzzifier = defuzzifier
+        self.no_fire = no_fire
+        self.default_value = finite_scalar(default_value, "default_value")
+
+    def _out_spec(self) -> Any:
+        return (self._spec(), self.aggregation, self.defuzzifier, self.no_fire, self.default_value)
+
+
+class Engine:
+    """A Mamdani or Takagi-Sugeno engine. Operators by fuzzylite name: t-norms ``minimum``,
+    ``algebraic_product``, ``bounded_difference``, ``drastic_product``, ``einstein_product``,
+    ``hamacher_product``; s-norms ``maximum``, ``algebraic_sum``, ``bounded_sum``,
+    ``drastic_sum``, ``einstein_sum``, ``unbounded_sum``; implication a t-norm or ``maximum``;
+    activation ``"general"`` or a threshold in [0, 1]. Integral defuzzifiers (``centroid``,
+    ``bisector``, ``mean_of_maximum``, ``smallest_of_maximum``, ``largest_of_maximum``)
+    integrate ``exact``\\ ly (triangles and trapezoids), by ``midpoint`` samples (fuzzylite) or
+    on a ``grid`` of ``resolution`` points (scikit-fuzzy, MATLAB); Sugeno outputs use
+    ``weighted_average`` or ``weighted_sum``."""
+
+    def __init__(
+        self,
+        kind: str = "mamdani",
+        *,
+        inputs: Iterable[InputVariable] = (),
+        outputs: Iterable[OutputVariable] = (),
+        rules: Iterable[str] = (),
+        conjunction: str = "minimum",
+        disjunction: str = "maximum",
+        implication: str = "minimum",
+        activation: Union[str, float] = "general",
+        integration: str = "exact",
+        resolution: int = 101,
+    ) -> None:
+        if kind not in ("mamdani", "sugeno"):
+            raise FuzzyError(f"kind must be 'mamdani' or 'sugeno', got {kind!r}")
+        if activation != "general" and not isinstance(activation, (int, float)):
+            raise FuzzyError(f"activation must be 'general' or a threshold, got {activation!r}")
+        if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not 2 <= resolution <= 1_000_000:
+            raise FuzzyError(f"resolution must be an integer in [2, 1e6], got {resolution!r}")
+        self.kind = kind
+        self.conjunction = conjunction
+        self.disjunction = disjunction
+        self.implication = implication
+        self.activation = activation
+        self.integration = integration
+        self.resolution = int(resolution)
+        self.inputs: List[InputVariable] = []
+        self.outputs: List[OutputVariable] = []
+        self.rules: List[str] = []
+        self._compiled: Optional[_fvsc._Engine] = None
+        self._fis = False
+        for v in inputs:
+            self._adopt(v, self.inputs)
+        for o in outputs:
+            self._adopt(o, self.outputs)
+        for r in rules:
+            self.add_rule(r)
+
+    @classmethod
+    def from_fis(cls, path_or_text: Union[str, "os.PathLike[str]"], *, integration: str = "grid", resolution: int = 101) -> "Engine":
+        """Loads a MATLAB ``.fis`` system from a path or its text (``FisError`` names the
+        line). MATLAB integrates on 101 grid points, hence the defaults."""
+        text = str(path_or_text)
+        if "\n" not in text and "[System]" not in text:
+            try:
+                with open(text, encoding="utf-8") as f:
+                    text = f.read()
+            except OSError as e:
+                raise _fvsc.FisError(f"cannot read {text!r}: {e.strerror}") from None
+        e = cls(integration=integration, resolution=resolution)
+        e._compiled = _fvsc._Engine.from_fis(text, integration, e.resolution)
+        e._fis = True
+        return e
+
+    def _adopt(self, v: Any, into: list) -> None:
+        kind = InputVariable if into is self.inputs else OutputVariable
+        if not isinstance(v, kind):
+            raise FuzzyError(f"expected an {kind.__name__}, got {type(v).__name__}")
+        if any(x.name == v.name for x in self.inputs + self.outputs):
+            raise FuzzyError(f"a variable named {v.name!r} already exists")
+        limit = LIMITS["inputs" if kind is InputVariable else "outputs"]
+        if len(into) >= limit:
+            raise FuzzyError(f"at most {limit} {'inputs' if kind is InputVariable else 'outputs'} are supported")
+        self._editable()
+        v._owner = self
+        into.append(v)
+        self._changed()
+
+    def _editable(self) -> None:
+        if self._fis:
+            raise FuzzyError("an engine loaded from .fis cannot be edited")
+
+    def _changed(self) -> None:
+        self._compiled = None
+
+    def add_input(self, name: str, minimum: float, maximum: float, terms: TermsArg = None) -> InputVariable:
+        """Adds and returns an input variable (add terms with ``.term(name, Term)``)."""
+        v = InputVariable(name, minimum, maximum, terms)
+        self._adopt(v, self.inputs)
+        return v
+
+    def add_output(self, name: str, minimum: float, maximum: float, terms: TermsArg = None, **options: Any) -> OutputVariable:
+        """Adds and returns an output variable; ``options`` as for ``OutputVariable``."""
+        v = OutputVariable(name, minimum, maximum, terms, **options)
+        self._adopt(v, self.outputs)
+        return v
+
+    def add_rule(self, text: str) -> "Engine":
+        """Adds a rule such as ``"if e is N and de is not P then u is Z with 0.5"``
+        (checked when the engine is next used)."""
+        self._editable()
+        if not isinstance(text, str):
+            raise FuzzyError(f"a rule is text, got {type(text).__name__}")
+        if len(self.rules) >= LIMITS["rules"]:
+            raise FuzzyError(f"at most {LIMITS['rules']} rules are supported")
+        self.rules.append(text)
+        self._changed()
+        return self
+
+    def _engine(self) -> "_fvsc._Engine":
+        if self._compiled is None:
+            act = None if self.activation == "general" else float(self.activation)
+            self._compiled = _fvsc._Engine.build(
+                self.kind, self.conjunction, self.disjunction, self.implication, act,
+                self.integration, self.resolution,
+                [v._spec() for v in self.inputs], [o._out_spec() for o in self.outputs], list(self.rules),
+            )
+        return self._compiled
+
+    def is_ready(self) -> bool:
+        """Whether the engine can run (``evaluate`` raises the reason when it cannot)."""
+        try:
+            self._engine()
+            return True
+        except FuzzyError:
+            return False
+
+    @property
+    def n_inputs(self) -> int:
+        """Number of inputs."""
+        return self._engine().n_inputs if self._fis else len(self.inputs)
+
+    @property
+    def n_outputs(self) -> int:
+        """Number of outputs."""
+        return self._engine().n_outputs if self._fis else len(self.outputs)
+
+    def evaluate(self, x: Any) -> np.ndarray:
+        """Crisp outputs for one input vector ``(n_inputs,)`` → ``(n_outputs,)``, or for the
+        rows of an ``(m, n_inputs)`` array → ``(m, n_outputs)`` (in order: ``hold`` outputs
+        carry state from row to row). Computed in Rust without the GIL."""
+        e = self._engine()
+        a = as_float(x, "x")
+        if a.ndim == 1:
+            if a.shape[0] != e.n_inputs:
+                raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
+            return e._evaluate1(a)
+        if a.ndim == 2 and a.shape[1] == e.n_inputs:
+            return e._evaluate(a).reshape(a.shape[0], e.n_outputs)
+        raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
+
+    def __repr__(self) -> str:
+        if self._fis:
+            return f"Engine(from .fis, {self.n_inputs} inputs, {self.n_outputs} outputs)"
+        return f"Engine({self.kind!r}, inputs={[v.name for v in self.inputs]}, outputs={[v.name for v in self.outputs]}, rules={len(self.rules)})"
