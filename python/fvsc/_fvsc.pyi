@@ -1,10 +1,14 @@
 """Type stubs of the compiled extension (crates/fvsc-py)."""
-from typing import List, Optional, Sequence, Tuple, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["DynamicsError", "FvscError", "NonFiniteError", "ShapeError", "SimulationDiverged", "UrdfError", "_Robot", "reproduce"]
+__all__ = [
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "ShapeError",
+    "SimulationDiverged", "UrdfError", "_Controller", "_Engine", "_Robot", "_SimResult", "_fuzzy_limits", "_noise_sample",
+    "_reference_eval", "_simulate", "_term_membership", "reproduce",
+]
 
 class FvscError(ValueError): ...
 class UrdfError(FvscError): ...
@@ -12,6 +16,14 @@ class ShapeError(FvscError): ...
 class NonFiniteError(FvscError): ...
 class DynamicsError(FvscError): ...
 class SimulationDiverged(FvscError): ...
+class FuzzyError(FvscError): ...
+class FisError(FuzzyError): ...
+class ControlError(FvscError): ...
+
+MAX_JOINTS: int
+
+_F64 = npt.NDArray[np.float64]
+_VariableSpec = Tuple[str, float, float, List[Tuple[str, str, List[float]]]]
 
 def reproduce(
     scenario_toml: Optional[str] = None,
@@ -49,3 +61,68 @@ class _Robot:
         b: Optional[npt.NDArray[np.float64]] = None,
         c: Optional[npt.NDArray[np.float64]] = None,
     ) -> Tuple[npt.NDArray[np.float64], List[int]]: ...
+
+@final
+class _Engine:
+    @staticmethod
+    def from_fis(text: str, integration_name: str = "grid", resolution: int = 101) -> _Engine: ...
+    @staticmethod
+    def build(
+        kind: str,
+        conjunction: str,
+        disjunction: str,
+        implication: str,
+        activation: Optional[float],
+        integration_name: str,
+        resolution: int,
+        inputs: Sequence[_VariableSpec],
+        outputs: Sequence[Tuple[_VariableSpec, str, str, str, float]],
+        rules: Sequence[str],
+    ) -> _Engine: ...
+    @property
+    def n_inputs(self) -> int: ...
+    @property
+    def n_outputs(self) -> int: ...
+    def _evaluate1(self, x: _F64) -> _F64: ...
+    def _evaluate(self, x: _F64) -> _F64: ...
+
+def _term_membership(kind: str, parameters: Sequence[float], x: _F64) -> _F64: ...
+def _fuzzy_limits() -> Tuple[int, int, int, int]: ...
+
+@final
+class _Controller:
+    def __new__(cls, kind: str, dof: int, params: Dict[str, Any], model: Optional[_Robot] = None) -> _Controller: ...
+    @property
+    def dof(self) -> int: ...
+    def step(self, q: _F64, qd: _F64, q_des: _F64, qd_des: _F64, qdd_des: _F64, dt: float) -> _F64: ...
+    def terms(self) -> Tuple[List[float], List[float], List[float], List[float], bool]: ...
+    def parameters(self) -> List[float]: ...
+    def reset(self) -> None: ...
+
+@final
+class _SimResult:
+    def arrays(self) -> Dict[str, _F64]: ...
+    def to_csv(self, path: str) -> None: ...
+    def metrics(self, skip: float, cutoff_hz: float) -> List[Tuple[str, List[float]]]: ...
+
+def _simulate(
+    plant: _Robot,
+    controller: Any,
+    reference_kind: str,
+    reference_values: Sequence[Sequence[float]],
+    duration: float,
+    control_dt: float,
+    integrator: str = "rk4",
+    substeps: int = 10,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    q0: Optional[Sequence[float]] = None,
+    qd0: Optional[Sequence[float]] = None,
+    noise: Optional[Tuple[Sequence[float], str, float]] = None,
+    load: Optional[Tuple[Sequence[float], Optional[Tuple[float, Sequence[float]]]]] = None,
+    measurement_noise: Optional[Tuple[Sequence[float], Sequence[float]]] = None,
+    speed_limit: float = 1e3,
+    seed: int = 0,
+) -> _SimResult: ...
+def _reference_eval(kind: str, values: Sequence[Sequence[float]], n: int, t: _F64) -> Tuple[_F64, _F64, _F64]: ...
+def _noise_sample(values: Sequence[float], mode: str, sample_time: float, seed: int, t: _F64) -> _F64: ...

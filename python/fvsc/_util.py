@@ -19,7 +19,7 @@ def as_float(x: Any, name: str) -> np.ndarray:
         raise ShapeError(f"{name} is not an array: {e}") from None
     if a.dtype.kind not in "fiu":
         raise ShapeError(f"{name} has dtype {a.dtype}, expected a real number type")
-    return np.ascontiguousarray(a, dtype=np.float64)
+    return np.asarray(a, dtype=np.float64, order="C")  # keeps 0-d (ascontiguousarray does not)
 
 
 def vector(x: Any, n: Optional[int], name: str) -> np.ndarray:

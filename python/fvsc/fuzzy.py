@@ -284,12 +284,12 @@ class Engine:
             try:
                 with open(text, encoding="utf-8") as f:
                     text = f.read()
-            except OSError as e:
-                raise _fvsc.FisError(f"cannot read {text!r}: {e.strerror}") from None
-        e = cls(integration=integration, resolution=resolution)
-        e._compiled = _fvsc._Engine.from_fis(text, integration, e.resolution)
-        e._fis = True
-        return e
+            except OSError as err:
+                raise _fvsc.FisError(f"cannot read {text!r}: {err.strerror}") from None
+        engine = cls(integration=integration, resolution=resolution)
+        engine._compiled = _fvsc._Engine.from_fis(text, integration, engine.resolution)
+        engine._fis = True
+        return engine
 
     def _adopt(self, v: Any, into: list) -> None:
         kind = InputVariable if into is self.inputs else OutputVariable

@@ -2,7 +2,7 @@
 the controller under zero-order hold at ``control_dt``."""
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -141,20 +141,25 @@ def simulate(
     else:
         raise FvscError(f"controller must be an fvsc.control law or a callable, got {type(controller).__name__}")
     kind, values = reference._spec(n)
-    opt = lambda x, name: None if x is None else [float(v) for v in vector(x, n, name)]  # noqa: E731
-    load_spec = None
+    def vec(x: Any, name: str) -> List[float]:
+        return [float(v) for v in vector(x, n, name)]
+
+    def opt(x: Any, name: str) -> Optional[List[float]]:
+        return None if x is None else vec(x, name)
+
+    load_spec: Optional[Tuple[List[float], Optional[Tuple[float, List[float]]]]] = None
     if load is not None or load_step is not None:
-        step = None
+        step: Optional[Tuple[float, List[float]]] = None
         if load_step is not None:
             if not isinstance(load_step, (tuple, list)) or len(load_step) != 2:
                 raise FvscError("load_step must be (time, torques)")
-            step = (finite_scalar(load_step[0], "load_step time"), opt(load_step[1], "load_step torques"))
-        load_spec = (opt(load, "load") if load is not None else [0.0] * n, step)
-    meas = None
+            step = (finite_scalar(load_step[0], "load_step time"), vec(load_step[1], "load_step torques"))
+        load_spec = (vec(load, "load") if load is not None else [0.0] * n, step)
+    meas: Optional[Tuple[List[float], List[float]]] = None
     if measurement_noise is not None:
         if not isinstance(measurement_noise, (tuple, list)) or len(measurement_noise) != 2:
             raise FvscError("measurement_noise must be (std_q, std_qd)")
-        meas = (opt(measurement_noise[0], "std_q"), opt(measurement_noise[1], "std_qd"))
+        meas = (vec(measurement_noise[0], "std_q"), vec(measurement_noise[1], "std_qd"))
     r = _fvsc._simulate(
         plant._r, ctl, kind, values,
         finite_scalar(duration, "duration"), finite_scalar(control_dt, "control_dt"),
