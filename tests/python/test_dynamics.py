@@ -7,9 +7,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from hypothesis import given, settings, strategies as st
-from hypothesis.extra import numpy as hnp
 
 import fvsc
+from strategies import junk
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 URDFS = {
@@ -129,16 +129,7 @@ def test_bad_files_and_text_raise_urdf_errors(tmp_path):
 METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
 ROBOT = fvsc.Robot.puma560()
 
-shapes = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=7)
-arrays = st.one_of(
-    hnp.arrays(dtype=st.sampled_from([np.float64, np.float32, np.float16]), shape=shapes, elements=st.floats(allow_nan=True, allow_infinity=True, width=16)),
-    hnp.arrays(dtype=np.int64, shape=shapes, elements=st.integers(-5, 5)),
-    hnp.arrays(dtype=np.float64, shape=st.sampled_from([(6,), (4, 6), (0, 6)]), elements=st.floats(-3, 3)),
-    st.lists(st.floats(allow_nan=True), max_size=8),
-    st.just("text"),
-    st.just(None),
-    hnp.arrays(dtype=np.complex128, shape=(6,)),
-)
+arrays = junk(6)
 
 
 @settings(max_examples=300, deadline=None)
