@@ -325,6 +325,9 @@ pub fn rk4_step(f: &mut Rhs<'_>, x: &mut [f64], h: f64, ws: &mut Stages) -> Resu
     Ok(())
 }
 
+/// Step attempts [`dormand_prince`] makes over one span before it reports a stall.
+pub const MAX_TRIES: usize = 100_000;
+
 /// Adaptive Dormand–Prince 5(4) over `[0, span]` with error control (max norm of
 /// `(x5 − x4)/(atol + rtol |x|)`); `h` is the initial step and returns the last accepted
 /// one's successor. Returns the number of accepted steps.
@@ -341,7 +344,19 @@ pub fn dormand_prince(
     let mut t = 0.0;
     let mut steps = 0;
     let mut step = h.min(span).max(1e-12);
+    let mut tries = 0usize;
     while t < span {
+        tries += 1;
+        if tries > MAX_TRIES {
+            return Err(Error::Diverged {
+                time: t,
+                joint: 0,
+                reason: "integrator stalled: over 100000 steps in one control period \
+                         (discontinuous or stiff dynamics, e.g. Coulomb friction at rest; \
+                         use RK4 or looser tolerances)",
+                value: step,
+            });
+        }
         if t + step > span {
             step = span - t;
         }
@@ -554,7 +569,21 @@ impl Simulation<'_> {
                         atol,
                         &mut h_dp,
                         &mut stages,
-                    )?;
+                    )
+                    .map_err(|e| match e {
+                        Error::Diverged {
+                            time,
+                            joint,
+                            reason,
+                            value,
+                        } => Error::Diverged {
+                            time: t + time,
+                            joint,
+                            reason,
+                            value,
+                        },
+                        e => e,
+                    })?;
                 }
             }
         }

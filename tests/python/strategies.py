@@ -17,7 +17,7 @@ def junk(n: int, good_shapes=None):
         # non-contiguous views of right-shaped data
         hnp.arrays(dtype=np.float64, shape=st.sampled_from([(2 * s[0], *s[1:]) for s in good]),
                    elements=st.floats(-3, 3)).map(lambda a: a[::2]),
-        hnp.arrays(dtype=np.float64, shape=st.sampled_from([s[::-1] for s in good if len(s) == 2]),
+        hnp.arrays(dtype=np.float64, shape=st.sampled_from([s[::-1] for s in good if len(s) == 2] or [(n,)]),
                    elements=st.floats(-3, 3)).map(lambda a: a.T),
         st.lists(st.floats(allow_nan=True), max_size=8),
         st.just("text"),
