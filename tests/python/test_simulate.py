@@ -191,3 +191,14 @@ def test_fuzz_references(args, kind, t):
     except ValueError:
         return
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(qdd))
+
+
+def test_readme_example_runs(tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    import matplotlib
+    matplotlib.use("Agg")
+    text = (ROOT / "README.md").read_text()
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, "README.md", "exec"), {})
+    assert (tmp_path / "run.csv").stat().st_size > 0
