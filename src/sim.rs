@@ -425,7 +425,9 @@ impl Simulation<'_> {
             check("constant load", &load.constant, true)?;
             if let Some((t, extra)) = &load.step {
                 check("step load", extra, true)?;
-                check("step load time", &vec![*t; n], true)?;
+                if !t.is_finite() {
+                    return Err(Error::Config(format!("step load time is {t}")));
+                }
             }
         }
         if let Some((sq, sv, _)) = &self.measurement_noise {

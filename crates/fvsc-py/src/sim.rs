@@ -114,6 +114,13 @@ pub fn _reference_eval<'py>(
         let s = k * n..(k + 1) * n;
         let (a, b, c) = (&mut q[s.clone()], &mut qd[s.clone()], &mut qdd[s]);
         r.eval(*ti, a, b, c);
+        for (what, v) in [("q_des", &*a), ("qd_des", &*b), ("qdd_des", &*c)] {
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return Err(errors::NonFiniteError::new_err(format!(
+                    "the reference's {what} at t = {ti} is {x} (its parameters overflow)"
+                )));
+            }
+        }
     }
     Ok((
         PyArray1::from_vec(py, q),

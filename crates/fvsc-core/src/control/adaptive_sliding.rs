@@ -3,10 +3,9 @@
 
 use crate::control::adaptive::AdaptiveFuzzy;
 use crate::control::{
-    check_dt, check_gains, check_limits, inverse_dynamics, surface_acceleration, Controller,
-    ModelTerms, Sample, Terms,
+    check_gains, check_limits, surface_and_equivalent, Controller, ModelTerms, Sample, Terms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::Real;
 
 /// `τ = τ_eq + θᵀζ(S)`, `S = ė + λe` (eq. 55), `θ̇ = γ S ζ(S)` (eq. 70): the estimator learns
@@ -62,19 +61,15 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         dt: R,
         model: Option<&mut dyn ModelTerms<R, N>>,
     ) -> Result<&Terms<R, N>> {
-        check_dt(dt)?;
-        let (e, ed) = sample.errors()?;
-        for ((s, l), (e, ed)) in self.s.iter_mut().zip(&self.lambda).zip(e.iter().zip(&ed)) {
-            *s = *ed + *l * *e;
-        }
-        self.terms.model = [R::zero(); N];
-        if self.equivalent {
-            let m = model.ok_or(Error::NotReady {
-                reason: "the equivalent control needs model terms",
-            })?;
-            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
-            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
-        }
+        surface_and_equivalent(
+            sample,
+            dt,
+            &self.lambda,
+            &mut self.s,
+            self.equivalent,
+            model,
+            &mut self.terms.model,
+        )?;
         self.terms.pd = [R::zero(); N];
         self.terms.switching = self
             .estimator

@@ -2,10 +2,10 @@
 //! inference on `(S, Ṡ)` — the 49-rule table of [`crate::fuzzy::library::fsmc49`].
 
 use crate::control::{
-    check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
-    Controller, ModelTerms, Sample, Terms,
+    check_gains, check_limits, check_positive, surface_and_equivalent, Controller, ModelTerms,
+    Sample, Terms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::fuzzy::library::fsmc49;
 use crate::fuzzy::{Defuzzifier, Engine, Integration, NoFire, OperatorSet};
 use crate::Real;
@@ -73,19 +73,15 @@ impl<R: Real, const N: usize> Controller<R, N> for FuzzySlidingMode<R, N> {
         dt: R,
         model: Option<&mut dyn ModelTerms<R, N>>,
     ) -> Result<&Terms<R, N>> {
-        check_dt(dt)?;
-        let (e, ed) = sample.errors()?;
-        for ((s, l), (e, ed)) in self.s.iter_mut().zip(&self.lambda).zip(e.iter().zip(&ed)) {
-            *s = *ed + *l * *e;
-        }
-        self.terms.model = [R::zero(); N];
-        if self.equivalent {
-            let m = model.ok_or(Error::NotReady {
-                reason: "the equivalent control needs model terms",
-            })?;
-            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
-            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
-        }
+        surface_and_equivalent(
+            sample,
+            dt,
+            &self.lambda,
+            &mut self.s,
+            self.equivalent,
+            model,
+            &mut self.terms.model,
+        )?;
         let one = R::one();
         for j in 0..N {
             let (Some(s), Some(k), Some(ps), Some(pd)) = (

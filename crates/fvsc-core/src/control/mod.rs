@@ -169,6 +169,34 @@ pub(crate) fn inverse_dynamics<R: Real, const N: usize>(
     Ok(())
 }
 
+/// The common start of the sliding laws: checks `dt` and the sample, writes `S = ė + λe` into
+/// `s` and, when `equivalent`, the equivalent control `M̂(q̈_d + λė) + N̂` into `tau_eq` (zero
+/// otherwise; an error if the model is missing). Returns `ė`.
+pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
+    sample: &Sample<R, N>,
+    dt: R,
+    lambda: &[R; N],
+    s: &mut [R; N],
+    equivalent: bool,
+    model: Option<&mut dyn ModelTerms<R, N>>,
+    tau_eq: &mut [R; N],
+) -> Result<[R; N]> {
+    check_dt(dt)?;
+    let (e, ed) = sample.errors()?;
+    for ((s, l), (e, ed)) in s.iter_mut().zip(lambda).zip(e.iter().zip(&ed)) {
+        *s = *ed + *l * *e;
+    }
+    *tau_eq = [R::zero(); N];
+    if equivalent {
+        let m = model.ok_or(Error::NotReady {
+            reason: "the equivalent control needs model terms",
+        })?;
+        let qdd_r = surface_acceleration(sample, &ed, lambda);
+        inverse_dynamics(m, sample, &qdd_r, tau_eq)?;
+    }
+    Ok(ed)
+}
+
 /// `q̈_d + λ ė`, the reference acceleration of the surface `S = ė + λe`.
 pub(crate) fn surface_acceleration<R: Real, const N: usize>(
     sample: &Sample<R, N>,
