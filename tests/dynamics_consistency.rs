@@ -337,3 +337,34 @@ fn controller_model_serves_the_control_laws() {
     let want = rnea(&model, &mut data, &s.q, &s.qd, &s.qdd_des).unwrap();
     assert!(max_abs(&tau, want.as_slice()) < 1e-12, "{tau:?} vs {want}");
 }
+
+#[test]
+fn overflowing_arguments_are_errors_not_infinities() {
+    let m = puma560();
+    let mut d = Data::new(&m);
+    let q = [0.1; 6];
+    let huge = [1e200; 6];
+    let overflow = |r: Result<()>, what: &str| match r {
+        Err(Error::NonFinite { what: w, value }) => {
+            assert!(w.starts_with(what) && w.contains("overflow"), "{w}");
+            assert!(!value.is_finite());
+        }
+        other => panic!("{what}: {other:?}"),
+    };
+    overflow(rnea(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "tau[");
+    overflow(
+        nonlinear_effects(&m, &mut d, &q, &huge).map(|_| ()),
+        "nonlinear effects[",
+    );
+    overflow(
+        coriolis_matrix(&m, &mut d, &q, &huge).map(|_| ()),
+        "coriolis matrix[",
+    );
+    overflow(aba(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "ddq[");
+    overflow(
+        forward_dynamics(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()),
+        "ddq[",
+    );
+    // Large but representable results are still results.
+    assert!(rnea(&m, &mut d, &q, &[1e100; 6], &[1e100; 6]).is_ok());
+}

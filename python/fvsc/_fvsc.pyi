@@ -1,12 +1,13 @@
 """Type stubs of the compiled extension (crates/fvsc-py)."""
-from typing import Any, Dict, List, Optional, Sequence, Tuple, final
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "ShapeError",
-    "SimulationDiverged", "UrdfError", "_Controller", "_Engine", "_Robot", "_SimResult", "_fuzzy_limits", "_noise_sample",
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "Robot", "ShapeError",
+    "SimulationDiverged", "UrdfError", "_Controller", "_Engine", "_SimResult", "_fuzzy_limits", "_noise_sample",
     "_reference_eval", "_simulate", "_term_membership", "reproduce",
 ]
 
@@ -29,38 +30,60 @@ def reproduce(
     scenario_toml: Optional[str] = None,
 ) -> Tuple[str, List[Tuple[str, str, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]]]: ...
 
+_ArrayLike = Union[npt.ArrayLike, Sequence[float], Sequence[Sequence[float]]]
+
 @final
-class _Robot:
+class Robot:
+    """A robot model: puma-dyn's ``Model``, with Pinocchio's vocabulary and conventions
+    (spatial vectors ``[linear; angular]``, Jacobians in world axes at the frame origin).
+
+    Every algorithm takes 1-D arrays of length ``dof`` (one state) or 2-D arrays
+    ``(m, dof)`` (stacked states, stacked results; a 1-D argument is used for every row),
+    of any real dtype and memory order; results are float64. Batches run with the GIL
+    released, split across threads (``FVSC_NUM_THREADS`` caps how many)."""
+
     @staticmethod
-    def puma560(actuators: bool = True) -> _Robot: ...
+    def puma560(actuators: bool = True) -> Robot:
+        """The built-in PUMA 560, with or without the motor inertia and friction."""
     @staticmethod
-    def from_urdf(path: str) -> _Robot: ...
+    def from_urdf(path: Union[str, os.PathLike[str]]) -> Robot:
+        """Loads a URDF file (raises ``UrdfError``)."""
     @staticmethod
-    def from_urdf_string(text: str) -> _Robot: ...
+    def from_urdf_string(text: str) -> Robot:
+        """Loads URDF text (raises ``UrdfError``)."""
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Degrees of freedom."""
     @property
-    def joint_names(self) -> List[str]: ...
+    def joint_names(self) -> List[str]:
+        """Joint names, in index order."""
     @property
-    def gravity_vector(self) -> Tuple[float, float, float]: ...
-    def rigid(self) -> _Robot: ...
-    def locked(self, joints: Sequence[Tuple[str, float]]) -> _Robot: ...
-    def with_payload(self, mass: float, com: Sequence[float], inertia: Sequence[Sequence[float]]) -> _Robot: ...
-    def set_end_effector(self, frame: str) -> _Robot: ...
-    def _eval1(
-        self,
-        op: str,
-        a: npt.NDArray[np.float64],
-        b: Optional[npt.NDArray[np.float64]] = None,
-        c: Optional[npt.NDArray[np.float64]] = None,
-    ) -> npt.NDArray[np.float64]: ...
-    def _eval(
-        self,
-        op: str,
-        a: npt.NDArray[np.float64],
-        b: Optional[npt.NDArray[np.float64]] = None,
-        c: Optional[npt.NDArray[np.float64]] = None,
-    ) -> Tuple[npt.NDArray[np.float64], List[int]]: ...
+    def gravity_vector(self) -> _F64:
+        """Gravity (m/s², world frame), shape (3,)."""
+    def rigid(self) -> Robot:
+        """The same robot without actuator terms (rigid body only)."""
+    def locked(self, joints: Mapping[Union[str, int], float]) -> Robot:
+        """A reduced robot with the given joints (names or indices) held at the given values."""
+    def with_payload(self, mass: float, com: _ArrayLike, inertia: _ArrayLike) -> Robot:
+        """The robot carrying a payload (COM and inertia about it in the end-effector frame)."""
+    def with_end_effector(self, frame: str) -> Robot:
+        """The same robot with another end-effector frame (a URDF link name)."""
+    def rnea(self, q: _ArrayLike, qd: _ArrayLike, qdd: _ArrayLike) -> _F64:
+        """Inverse dynamics τ(q, q̇, q̈), including the actuator terms."""
+    def gravity(self, q: _ArrayLike) -> _F64:
+        """Gravity torques g(q)."""
+    def nonlinear_effects(self, q: _ArrayLike, qd: _ArrayLike) -> _F64:
+        """Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction)."""
+    def mass_matrix(self, q: _ArrayLike) -> _F64:
+        """The joint-space mass matrix M(q) (with armature), full and symmetric."""
+    def coriolis_matrix(self, q: _ArrayLike, qd: _ArrayLike) -> _F64:
+        """The Christoffel Coriolis matrix C(q, q̇)."""
+    def forward_dynamics(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64:
+        """q̈ = M⁻¹(τ − N) by the articulated-body algorithm."""
+    def forward_kinematics(self, q: _ArrayLike) -> _F64:
+        """The 4×4 end-effector pose in the world."""
+    def jacobian(self, q: _ArrayLike) -> _F64:
+        """The 6×n end-effector Jacobian, rows [linear; angular], world axes."""
 
 @final
 class _Engine:
@@ -91,7 +114,7 @@ def _fuzzy_limits() -> Tuple[int, int, int, int]: ...
 
 @final
 class _Controller:
-    def __new__(cls, kind: str, dof: int, params: Dict[str, Any], model: Optional[_Robot] = None) -> _Controller: ...
+    def __new__(cls, kind: str, dof: int, params: Dict[str, Any], model: Optional[Robot] = None) -> _Controller: ...
     @property
     def dof(self) -> int: ...
     def step(self, q: _F64, qd: _F64, q_des: _F64, qd_des: _F64, qdd_des: _F64, dt: float) -> _F64: ...
@@ -106,7 +129,7 @@ class _SimResult:
     def metrics(self, skip: float, cutoff_hz: float) -> List[Tuple[str, List[float]]]: ...
 
 def _simulate(
-    plant: _Robot,
+    plant: Robot,
     controller: Any,
     reference_kind: str,
     reference_values: Sequence[Sequence[float]],

@@ -84,7 +84,7 @@ class Law:
             return self._rust
         if model is not None and model.dof != dof:
             raise ShapeError(f"the model has {model.dof} joints, the controller {dof}")
-        self._rust = _fvsc._Controller(self._kind, dof, self._params, None if model is None else model._r)
+        self._rust = _fvsc._Controller(self._kind, dof, self._params, model)
         self._bound_model = model
         self._dof = dof
         return self._rust

@@ -161,7 +161,7 @@ def simulate(
             raise FvscError("measurement_noise must be (std_q, std_qd)")
         meas = (vec(measurement_noise[0], "std_q"), vec(measurement_noise[1], "std_qd"))
     r = _fvsc._simulate(
-        plant._r, ctl, kind, values,
+        plant, ctl, kind, values,
         finite_scalar(duration, "duration"), finite_scalar(control_dt, "control_dt"),
         integrator=integrator, substeps=int(substeps), rtol=float(rtol), atol=float(atol),
         q0=opt(q0, "q0"), qd0=opt(qd0, "qd0"),

@@ -98,6 +98,50 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     np.testing.assert_array_equal(robot.mass_matrix(Q[:3])[1], robot.mass_matrix(Q[1]))
     assert robot.gravity(np.zeros((0, 6))).shape == (0, 6)
     assert robot.rnea(Q.astype(np.float32), V, A).dtype == np.float64
+    # A 1-D argument is used for every row, numpy-style.
+    np.testing.assert_array_equal(robot.rnea(Q, V[7], A), np.array([robot.rnea(Q[k], V[7], A[k]) for k in range(50)]))
+    with pytest.raises(fvsc.ShapeError, match="qd has 49 rows, q has 50"):
+        robot.rnea(Q, V[1:], A)
+
+
+METHODS_OF_STATE = {"rnea": 3, "gravity": 1, "nonlinear_effects": 2, "mass_matrix": 1, "coriolis_matrix": 2, "forward_dynamics": 3, "forward_kinematics": 1, "jacobian": 1}
+
+
+@pytest.mark.parametrize("name", sorted(METHODS_OF_STATE))
+def test_threaded_batches_equal_rows_and_name_the_bad_row(name):
+    # 3000 rows: split across threads (each with its own workspace) on a multi-core machine.
+    robot, m = fvsc.Robot.puma560(), 3000
+    rng = np.random.default_rng(1)
+    args = [rng.normal(size=(m, 6)) for _ in range(METHODS_OF_STATE[name])]
+    f = getattr(robot, name)
+    batch = f(*args)
+    for k in (0, 1, 1499, 1500, 1501, 2999):
+        np.testing.assert_array_equal(batch[k], f(*(a[k] for a in args)))
+    args[-1][2200, 3] = np.nan
+    with pytest.raises(fvsc.NonFiniteError, match=r"row 2200: .*\[3\]"):
+        f(*args)
+
+
+def test_concurrent_callers_share_a_robot():
+    import threading
+
+    robot = fvsc.Robot.puma560()
+    rng = np.random.default_rng(2)
+    Q, V, A = (rng.normal(size=(600, 6)) for _ in range(3))
+    want = robot.rnea(Q, V, A)
+    bad = []
+
+    def work():
+        for k in range(200):
+            if not np.array_equal(robot.rnea(Q[k], V[k], A[k]), want[k]) or not np.array_equal(robot.rnea(Q, V, A), want):
+                bad.append(k)
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not bad
 
 
 def test_reduced_robot_and_payload():

@@ -3,7 +3,7 @@
 use nalgebra::{DVector, Vector6};
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_args, motion_subspace};
+use crate::algorithm::{check_args, check_result, motion_subspace};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
@@ -100,5 +100,6 @@ pub fn aba<'a>(
         data.ddq[i] = qdd;
         data.a[i] = ap + motion_subspace(model, i, qdd);
     }
+    check_result("ddq", data.ddq.as_slice(), model.nv())?;
     Ok(&data.ddq)
 }

@@ -3,10 +3,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::algorithm::check_args;
 use crate::algorithm::crba::crba_passes;
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::rnea::rnea_passes;
+use crate::algorithm::{check_args, check_result};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -79,5 +79,6 @@ pub fn forward_dynamics<'a>(
     }
     cholesky_in_place(&data.m, &mut data.chol)?;
     cholesky_solve(&data.chol, &mut data.ddq);
+    check_result("ddq", data.ddq.as_slice(), model.nv())?;
     Ok(&data.ddq)
 }

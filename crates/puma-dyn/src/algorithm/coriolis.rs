@@ -2,9 +2,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::algorithm::check_args;
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::rnea::rnea_passes;
+use crate::algorithm::{check_args, check_result};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -48,5 +48,6 @@ pub fn coriolis_matrix<'a>(
     data.scratch_a = h_v;
     data.scratch_b = x;
     data.scratch_c = h_e;
+    check_result("coriolis matrix", data.c.as_slice(), n)?;
     Ok(&data.c)
 }

@@ -70,3 +70,25 @@ pub(crate) fn project_force(model: &Model, i: usize, f: &crate::spatial::Force) 
         JointKind::Prismatic => model.axes[i].dot(&f.linear),
     }
 }
+
+/// Checks that a result computed from finite arguments is finite: huge (finite) velocities,
+/// accelerations or torques can overflow. `what` names the result, `rows` its row count
+/// (nalgebra's column-major storage, so `values[k]` is entry `(k % rows, k / rows)`).
+#[inline]
+pub(crate) fn check_result(what: &'static str, values: &[f64], rows: usize) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(Error::NonFinite {
+            what: if rows == values.len() {
+                format!("{what}[{k}] (overflow: the arguments are too large)")
+            } else {
+                format!(
+                    "{what}[{}, {}] (overflow: the arguments are too large)",
+                    k % rows,
+                    k / rows
+                )
+            },
+            value: values[k],
+        }),
+    }
+}

@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_args, motion_subspace, project_force};
+use crate::algorithm::{check_args, check_result, motion_subspace, project_force};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -88,6 +88,7 @@ pub fn rnea<'a>(
     for (i, act) in model.actuators.iter().enumerate() {
         data.tau[i] += act.armature * a[i] + act.friction(v[i]);
     }
+    check_result("tau", data.tau.as_slice(), model.nv())?;
     Ok(&data.tau)
 }
 
@@ -117,5 +118,6 @@ pub fn nonlinear_effects<'a>(
         data.tau[i] += act.friction(v[i]);
     }
     data.nle.copy_from(&data.tau);
+    check_result("nonlinear effects", data.nle.as_slice(), model.nv())?;
     Ok(&data.nle)
 }

@@ -1,0 +1,500 @@
+//! `fvsc.Robot`: puma-dyn's `Model` with its algorithms, called straight from Python.
+//!
+//! Every algorithm takes 1-D arrays of length `dof` (one state) or 2-D arrays `(m, dof)`
+//! (stacked states; a 1-D argument is then used for every row, numpy-style). C-contiguous
+//! float64 arrays are read in place; anything else goes through `fvsc._util.as_float` (any
+//! real dtype and memory order, or a `ShapeError`). Results are new float64 arrays.
+//!
+//! One state is computed with the GIL held: it takes a fraction of a microsecond, less than
+//! releasing and re-taking the GIL. Batches release the GIL and, from [`PAR_MIN_ROWS`] rows
+//! on, split across threads (each with its own `Data`); `FVSC_NUM_THREADS` caps the count.
+
+use std::sync::{Mutex, OnceLock};
+
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use puma_dyn::{Data, Model};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyString};
+
+use crate::errors::{dynamics as to_py, FvscError, ShapeError};
+
+/// Rows per thread below which a batch is not split.
+pub const PAR_MIN_ROWS: usize = 256;
+
+/// What one call computes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Rnea,
+    Gravity,
+    Nle,
+    MassMatrix,
+    Coriolis,
+    ForwardDynamics,
+    ForwardKinematics,
+    Jacobian,
+}
+
+impl Op {
+    /// Shape of one result for `n` DOF, as `(dims, ndim)`.
+    fn row_shape(self, n: usize) -> ([usize; 2], usize) {
+        match self {
+            Op::Rnea | Op::Gravity | Op::Nle | Op::ForwardDynamics => ([n, 0], 1),
+            Op::MassMatrix | Op::Coriolis => ([n, n], 2),
+            Op::ForwardKinematics => ([4, 4], 2),
+            Op::Jacobian => ([6, n], 2),
+        }
+    }
+}
+
+/// `op` for one state: `args` are the op's arguments (each of length `nv`), `out` its result,
+/// row-major.
+fn compute_row(
+    model: &Model,
+    data: &mut Data,
+    op: Op,
+    args: [&[f64]; 3],
+    out: &mut [f64],
+) -> Result<(), puma_dyn::Error> {
+    let [q, b, c] = args;
+    let n = model.nv();
+    let mut matrix = |m: &puma_dyn::nalgebra::DMatrix<f64>| {
+        for (i, row) in out.chunks_exact_mut(n).enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = m[(i, j)];
+            }
+        }
+    };
+    match op {
+        Op::Rnea => out.copy_from_slice(puma_dyn::rnea(model, data, q, b, c)?.as_slice()),
+        Op::Gravity => out.copy_from_slice(puma_dyn::gravity(model, data, q)?.as_slice()),
+        Op::Nle => out.copy_from_slice(puma_dyn::nonlinear_effects(model, data, q, b)?.as_slice()),
+        Op::ForwardDynamics => out.copy_from_slice(puma_dyn::aba(model, data, q, b, c)?.as_slice()),
+        Op::MassMatrix => matrix(puma_dyn::crba(model, data, q)?),
+        Op::Coriolis => matrix(puma_dyn::coriolis_matrix(model, data, q, b)?),
+        Op::ForwardKinematics => {
+            let h = puma_dyn::end_effector_placement(model, data, q)?.to_homogeneous();
+            for (k, x) in out.iter_mut().enumerate() {
+                *x = h[(k / 4, k % 4)];
+            }
+        }
+        Op::Jacobian => {
+            let jac = puma_dyn::jacobian(model, data, q)?;
+            for (k, x) in out.iter_mut().enumerate() {
+                *x = jac[(k / n, k % n)];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The inputs of one batch: each argument's data and row stride (`nv`, or 0 for a 1-D
+/// argument used for every row).
+#[derive(Clone, Copy)]
+struct Inputs<'a> {
+    data: [&'a [f64]; 3],
+    stride: [usize; 3],
+    nv: usize,
+}
+
+impl<'a> Inputs<'a> {
+    fn row(&self, k: usize) -> [&'a [f64]; 3] {
+        let n = self.nv;
+        core::array::from_fn(|i| {
+            let s = k * self.stride[i];
+            self.data[i].get(s..s + n).unwrap_or(&[])
+        })
+    }
+}
+
+/// Rows `first..` of a batch into `out` (`per` values per row); the error names its row.
+fn compute_rows(
+    model: &Model,
+    data: &mut Data,
+    op: Op,
+    inputs: Inputs<'_>,
+    first: usize,
+    out: &mut [f64],
+    per: usize,
+) -> Result<(), (usize, puma_dyn::Error)> {
+    for (k, row) in out.chunks_exact_mut(per).enumerate() {
+        compute_row(model, data, op, inputs.row(first + k), row).map_err(|e| (first + k, e))?;
+    }
+    Ok(())
+}
+
+/// How many threads a batch of `rows` may use (`FVSC_NUM_THREADS` caps it).
+fn threads_for(rows: usize) -> usize {
+    static MAX: OnceLock<usize> = OnceLock::new();
+    let max = *MAX.get_or_init(|| {
+        std::env::var("FVSC_NUM_THREADS")
+            .ok()
+            .and_then(|s| s.trim().parse::<usize>().ok())
+            .filter(|&t| t > 0)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()))
+    });
+    (rows / PAR_MIN_ROWS).clamp(1, max)
+}
+
+/// `x` as a C-contiguous float64 array: in place when it already is one, otherwise through
+/// `fvsc._util.as_float` (which raises `ShapeError` for non-real input).
+fn as_f64<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.clone());
+        }
+    }
+    static AS_FLOAT: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let py = x.py();
+    let f = AS_FLOAT.import(py, "fvsc._util", "as_float")?;
+    let a = f.call1((x, name))?;
+    Ok(a.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// The `(m, ...)` or `(...)` shape of an array as text, for messages.
+fn shape_text(s: &[usize]) -> String {
+    match s {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            s.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// A robot model: puma-dyn's `Model`, with Pinocchio's vocabulary and conventions (spatial
+/// vectors `[linear; angular]`, Jacobians in world axes at the frame origin).
+///
+/// Every algorithm takes 1-D arrays of length `dof` (one state) or 2-D arrays `(m, dof)`
+/// (stacked states, stacked results; a 1-D argument is used for every row), of any real dtype
+/// and memory order; results are float64. Batches run with the GIL released, split across
+/// threads (`FVSC_NUM_THREADS` caps how many).
+#[pyclass(name = "Robot", module = "fvsc", frozen)]
+pub struct PyRobot {
+    pub(crate) model: Model,
+    /// The workspace of calls on the calling thread (threads take turns).
+    data: Mutex<Data>,
+}
+
+impl PyRobot {
+    fn wrap(model: Model) -> Self {
+        let data = Mutex::new(Data::new(&model));
+        Self { model, data }
+    }
+
+    /// `f` on the shared workspace.
+    fn with_data<T>(&self, f: impl FnOnce(&mut Data) -> T) -> T {
+        let mut guard = self
+            .data
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        f(&mut guard)
+    }
+
+    /// `op` on its arguments `xs` (named `names`), one state or a batch.
+    fn eval<'py>(
+        &self,
+        op: Op,
+        xs: &[&Bound<'py, PyAny>],
+        names: &[&str],
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.model.nv();
+        let py = xs[0].py();
+        let mut arrays = Vec::with_capacity(3);
+        let mut rows: Option<usize> = None;
+        for (x, name) in xs.iter().zip(names) {
+            let a = as_f64(x, name)?;
+            match *a.shape() {
+                [k] if k == n => {}
+                [m, k] if k == n => match rows {
+                    Some(r) if r != m => {
+                        return Err(ShapeError::new_err(format!(
+                            "{name} has {m} rows, {} has {r}: stacked arguments need the same number of rows",
+                            names[0]
+                        )))
+                    }
+                    _ => rows = Some(m),
+                },
+                ref s => {
+                    return Err(ShapeError::new_err(format!(
+                        "{name} has shape {}, expected ({n},) or (m, {n})",
+                        shape_text(s)
+                    )))
+                }
+            }
+            arrays.push(a);
+        }
+        let borrowed = arrays
+            .iter()
+            .map(|a| a.try_readonly())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| FvscError::new_err(e.to_string()))?;
+        let mut data: [&[f64]; 3] = [&[]; 3];
+        let mut stride = [0; 3];
+        for (k, b) in borrowed.iter().enumerate() {
+            data[k] = b
+                .as_slice()
+                .map_err(|e| FvscError::new_err(e.to_string()))?;
+            stride[k] = if b.ndim() == 2 { n } else { 0 };
+        }
+        let inputs = Inputs {
+            data,
+            stride,
+            nv: n,
+        };
+        let (dims, ndim) = op.row_shape(n);
+        let per: usize = dims[..ndim].iter().product();
+        let mut shape = Vec::with_capacity(3);
+        shape.extend(rows);
+        shape.extend_from_slice(&dims[..ndim]);
+        // SAFETY: a fresh array, every element of which is written below before it is read
+        // (or the array is dropped on error).
+        let out = unsafe { PyArrayDyn::<f64>::new(py, shape, false) };
+        // SAFETY: `out` is new, C-contiguous and not yet visible to Python.
+        let buf = unsafe { out.as_slice_mut() }.map_err(|e| FvscError::new_err(e.to_string()))?;
+        let model = &self.model;
+        let result = match rows {
+            None => self
+                .with_data(|d| compute_rows(model, d, op, inputs, 0, buf, per))
+                .map_err(|(_, e)| to_py(e)),
+            Some(m) => py
+                .detach(|| {
+                    let t = threads_for(m);
+                    if t == 1 {
+                        return self.with_data(|d| compute_rows(model, d, op, inputs, 0, buf, per));
+                    }
+                    let chunk = m.div_ceil(t);
+                    std::thread::scope(|s| {
+                        let mut parts = buf.chunks_mut(chunk * per).enumerate();
+                        let first = parts.next();
+                        let handles: Vec<_> = parts
+                            .map(|(k, part)| {
+                                s.spawn(move || {
+                                    let mut d = Data::new(model);
+                                    compute_rows(model, &mut d, op, inputs, k * chunk, part, per)
+                                })
+                            })
+                            .collect();
+                        let mut result = match first {
+                            Some((_, part)) => {
+                                self.with_data(|d| compute_rows(model, d, op, inputs, 0, part, per))
+                            }
+                            None => Ok(()),
+                        };
+                        for h in handles {
+                            let r = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+                            if result.is_ok() {
+                                result = r;
+                            }
+                        }
+                        result
+                    })
+                })
+                .map_err(|(k, e)| {
+                    let err = to_py(e);
+                    let msg = format!("row {k}: {}", err.value(py));
+                    PyErr::from_type(err.get_type(py), msg)
+                }),
+        };
+        result.map(|()| out)
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The built-in PUMA 560 (the Robotics Toolbox's parameters), with or without the motor
+    /// inertia and friction.
+    #[staticmethod]
+    #[pyo3(signature = (actuators = true))]
+    fn puma560(actuators: bool) -> Self {
+        Self::wrap(if actuators {
+            puma_dyn::puma560()
+        } else {
+            puma_dyn::puma560_rigid()
+        })
+    }
+
+    /// Loads a URDF file (raises `UrdfError`).
+    #[staticmethod]
+    fn from_urdf(path: std::path::PathBuf) -> PyResult<Self> {
+        Ok(Self::wrap(
+            puma_dyn::model_from_urdf_file(path).map_err(to_py)?,
+        ))
+    }
+
+    /// Loads URDF text (raises `UrdfError`).
+    #[staticmethod]
+    fn from_urdf_string(text: &str) -> PyResult<Self> {
+        Ok(Self::wrap(
+            puma_dyn::model_from_urdf_str(text).map_err(to_py)?,
+        ))
+    }
+
+    /// Degrees of freedom.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.nv()
+    }
+
+    /// Joint names, in index order.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().to_vec()
+    }
+
+    /// Gravity (m/s², world frame), shape (3,).
+    #[getter]
+    fn gravity_vector<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let g = self.model.gravity();
+        PyArray1::from_slice(py, &[g.x, g.y, g.z])
+    }
+
+    /// The same robot without actuator terms (rigid body only).
+    fn rigid(&self) -> Self {
+        Self::wrap(self.model.rigid())
+    }
+
+    /// A reduced robot with the given joints (names or indices) held at the given values.
+    fn locked(&self, joints: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let names = self.model.joint_names();
+        let mut held = Vec::with_capacity(joints.len());
+        for (k, v) in joints.iter() {
+            let name = if let Ok(s) = k.cast::<PyString>() {
+                s.to_cow()?.into_owned()
+            } else if let (Ok(i), false) = (
+                k.extract::<i64>(),
+                k.is_instance_of::<pyo3::types::PyBool>(),
+            ) {
+                let found = usize::try_from(i).ok().and_then(|i| names.get(i));
+                found
+                    .ok_or_else(|| {
+                        FvscError::new_err(format!(
+                            "joint index {i} is out of range: the robot has {} joints",
+                            names.len()
+                        ))
+                    })?
+                    .clone()
+            } else {
+                return Err(FvscError::new_err(format!(
+                    "joint key {} is neither a name nor an index",
+                    k.repr()?
+                )));
+            };
+            let value: f64 = v.extract().map_err(|_| {
+                ShapeError::new_err(format!("the value of joint {name:?} is not a number"))
+            })?;
+            held.push((name, value));
+        }
+        let named: Vec<(&str, f64)> = held.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        Ok(Self::wrap(
+            self.model.locked_by_name(&named).map_err(to_py)?,
+        ))
+    }
+
+    /// The robot carrying a payload at the end effector: `mass` (kg), `com` (3,) and
+    /// `inertia` (3, 3) about the COM, in the end-effector frame.
+    fn with_payload(
+        &self,
+        mass: f64,
+        com: &Bound<'_, PyAny>,
+        inertia: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let fixed = |x: &Bound<'_, PyAny>, name: &str, want: &[usize]| -> PyResult<Vec<f64>> {
+            let a = as_f64(x, name)?;
+            if a.shape() != want {
+                return Err(ShapeError::new_err(format!(
+                    "{name} has shape {}, expected {}",
+                    shape_text(a.shape()),
+                    shape_text(want)
+                )));
+            }
+            Ok(a.to_vec()?)
+        };
+        let c = fixed(com, "com", &[3])?;
+        let i = fixed(inertia, "inertia", &[3, 3])?;
+        let i = puma_dyn::nalgebra::Matrix3::from_row_slice(&i);
+        let c = puma_dyn::nalgebra::Vector3::from_column_slice(&c);
+        Ok(Self::wrap(
+            self.model.with_payload(mass, c, i).map_err(to_py)?,
+        ))
+    }
+
+    /// The same robot with another end-effector frame (a URDF link name).
+    fn with_end_effector(&self, frame: &str) -> PyResult<Self> {
+        let mut m = self.model.clone();
+        m.set_end_effector(frame).map_err(to_py)?;
+        Ok(Self::wrap(m))
+    }
+
+    /// Inverse dynamics τ(q, q̇, q̈), including the actuator terms.
+    fn rnea<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Rnea, &[q, qd, qdd], &["q", "qd", "qdd"])
+    }
+
+    /// Gravity torques g(q).
+    fn gravity<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Gravity, &[q], &["q"])
+    }
+
+    /// Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction).
+    fn nonlinear_effects<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Nle, &[q, qd], &["q", "qd"])
+    }
+
+    /// The joint-space mass matrix M(q) (with armature), full and symmetric.
+    fn mass_matrix<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::MassMatrix, &[q], &["q"])
+    }
+
+    /// The Christoffel Coriolis matrix C(q, q̇) (Ṁ − 2C is skew-symmetric).
+    fn coriolis_matrix<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Coriolis, &[q, qd], &["q", "qd"])
+    }
+
+    /// q̈ = M⁻¹(τ − N) by the articulated-body algorithm.
+    fn forward_dynamics<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::ForwardDynamics, &[q, qd, tau], &["q", "qd", "tau"])
+    }
+
+    /// The 4×4 end-effector pose in the world.
+    fn forward_kinematics<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::ForwardKinematics, &[q], &["q"])
+    }
+
+    /// The 6×n end-effector Jacobian, rows [linear; angular], world axes.
+    fn jacobian<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Jacobian, &[q], &["q"])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot(dof={}, joints={:?})",
+            self.model.nv(),
+            self.model.joint_names()
+        )
+    }
+}
