@@ -70,6 +70,16 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
             black_box(puma_dyn::coriolis_matrix(model, &mut data, &q[i], &v[i]).is_ok())
         })
     });
+    // All 256 states in one call, eight per SIMD group; criterion reports the time per call.
+    let flat = |x: &[Vec<f64>]| x.concat();
+    let (qf, vf, af) = (flat(&q), flat(&v), flat(&a));
+    let mut tau = vec![0.0; STATES * n];
+    let mut batch = puma_dyn::BatchData::new(model);
+    group.bench_function(BenchmarkId::new("rnea_batch_256", n), |b| {
+        b.iter(|| {
+            black_box(puma_dyn::rnea_batch(model, &mut batch, &qf, &vf, &af, &mut tau).is_ok())
+        })
+    });
     group.finish();
 }
 

@@ -90,7 +90,11 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     Q, V, A = (rng.normal(size=(50, 6)) for _ in range(3))
     batch = robot.rnea(Q, V, A)
     rows = np.array([robot.rnea(Q[k], V[k], A[k]) for k in range(50)])
-    np.testing.assert_array_equal(batch, rows)
+    # Stacked rnea runs eight states at a time (SIMD, its own sin/cos): a few ulps from rows.
+    np.testing.assert_allclose(batch, rows, rtol=0, atol=16 * np.finfo(float).eps * (1 + np.abs(rows).max()))
+    for name, n in [("gravity", 1), ("mass_matrix", 1), ("nonlinear_effects", 2), ("forward_dynamics", 3)]:
+        f = getattr(robot, name)
+        np.testing.assert_array_equal(f(*[Q, V, A][:n]), np.array([f(*[Q[k], V[k], A[k]][:n]) for k in range(50)]))
     np.testing.assert_array_equal(robot.rnea(np.asfortranarray(Q), V.astype(np.longdouble), A.tolist()), batch)
     wide = np.zeros((50, 12))
     wide[:, ::2] = Q
@@ -100,6 +104,8 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     assert robot.rnea(Q.astype(np.float32), V, A).dtype == np.float64
     # A 1-D argument is used for every row, numpy-style.
     np.testing.assert_array_equal(robot.rnea(Q, V[7], A), np.array([robot.rnea(Q[k], V[7], A[k]) for k in range(50)]))
+    # Where a state sits in a batch does not change its torques.
+    np.testing.assert_array_equal(robot.rnea(Q[3:], V[3:], A[3:]), batch[3:])
     with pytest.raises(fvsc.ShapeError, match="qd has 49 rows, q has 50"):
         robot.rnea(Q, V[1:], A)
 
@@ -116,7 +122,10 @@ def test_threaded_batches_equal_rows_and_name_the_bad_row(name):
     f = getattr(robot, name)
     batch = f(*args)
     for k in (0, 1, 1499, 1500, 1501, 2999):
-        np.testing.assert_array_equal(batch[k], f(*(a[k] for a in args)))
+        one = f(*(a[k] for a in args))
+        np.testing.assert_allclose(batch[k], one, rtol=0, atol=16 * np.finfo(float).eps * (1 + np.abs(one).max()))
+        if name != "rnea":
+            np.testing.assert_array_equal(batch[k], one)
     args[-1][2200, 3] = np.nan
     with pytest.raises(fvsc.NonFiniteError, match=r"row 2200: .*\[3\]"):
         f(*args)
@@ -129,11 +138,12 @@ def test_concurrent_callers_share_a_robot():
     rng = np.random.default_rng(2)
     Q, V, A = (rng.normal(size=(600, 6)) for _ in range(3))
     want = robot.rnea(Q, V, A)
+    rows = np.array([robot.rnea(Q[k], V[k], A[k]) for k in range(200)])
     bad = []
 
     def work():
         for k in range(200):
-            if not np.array_equal(robot.rnea(Q[k], V[k], A[k]), want[k]) or not np.array_equal(robot.rnea(Q, V, A), want):
+            if not np.array_equal(robot.rnea(Q[k], V[k], A[k]), rows[k]) or not np.array_equal(robot.rnea(Q, V, A), want):
                 bad.append(k)
 
     threads = [threading.Thread(target=work) for _ in range(4)]

@@ -7,12 +7,14 @@
 //!
 //! One state is computed with the GIL held: it takes a fraction of a microsecond, less than
 //! releasing and re-taking the GIL. Batches release the GIL and, from [`PAR_MIN_ROWS`] rows
-//! on, split across threads (each with its own `Data`); `FVSC_NUM_THREADS` caps the count.
+//! per thread on, split across threads (each with its own `Data`); `FVSC_NUM_THREADS` caps the
+//! count. Stacked `rnea` runs eight states at a time (`puma_dyn::rnea_batch`, SIMD), which
+//! matches one-state `rnea` to a few ulps; every other batch equals its rows bit for bit.
 
 use std::sync::{Mutex, OnceLock};
 
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use puma_dyn::{Data, Model};
+use puma_dyn::{BatchData, Data, Model};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString};
@@ -108,6 +110,31 @@ impl<'a> Inputs<'a> {
 }
 
 /// Rows `first..` of a batch into `out` (`per` values per row); the error names its row.
+/// Inverse dynamics of stacked states goes eight at a time through `rnea_batch` (a few ulps
+/// from one-state `rnea`); on any error the rows are redone one by one, for the row's message.
+fn compute_chunk(
+    model: &Model,
+    data: &mut Data,
+    op: Op,
+    inputs: Inputs<'_>,
+    first: usize,
+    out: &mut [f64],
+    per: usize,
+) -> Result<(), (usize, puma_dyn::Error)> {
+    let n = inputs.nv;
+    let rows = out.len() / per.max(1);
+    if op == Op::Rnea && inputs.stride == [n; 3] && rows >= puma_dyn::algorithm::rnea_batch::LANES {
+        let span = first * n..(first + rows) * n;
+        let [q, v, a] = inputs.data.map(|d| d.get(span.clone()).unwrap_or(&[]));
+        let mut batch = BatchData::new(model);
+        if puma_dyn::rnea_batch(model, &mut batch, q, v, a, out).is_ok() {
+            return Ok(());
+        }
+    }
+    compute_rows(model, data, op, inputs, first, out, per)
+}
+
+/// Rows `first..` of a batch into `out`, one at a time.
 fn compute_rows(
     model: &Model,
     data: &mut Data,
@@ -258,13 +285,14 @@ impl PyRobot {
         let model = &self.model;
         let result = match rows {
             None => self
-                .with_data(|d| compute_rows(model, d, op, inputs, 0, buf, per))
+                .with_data(|d| compute_chunk(model, d, op, inputs, 0, buf, per))
                 .map_err(|(_, e)| to_py(e)),
             Some(m) => py
                 .detach(|| {
                     let t = threads_for(m);
                     if t == 1 {
-                        return self.with_data(|d| compute_rows(model, d, op, inputs, 0, buf, per));
+                        return self
+                            .with_data(|d| compute_chunk(model, d, op, inputs, 0, buf, per));
                     }
                     let chunk = m.div_ceil(t);
                     std::thread::scope(|s| {
@@ -274,14 +302,13 @@ impl PyRobot {
                             .map(|(k, part)| {
                                 s.spawn(move || {
                                     let mut d = Data::new(model);
-                                    compute_rows(model, &mut d, op, inputs, k * chunk, part, per)
+                                    compute_chunk(model, &mut d, op, inputs, k * chunk, part, per)
                                 })
                             })
                             .collect();
                         let mut result = match first {
-                            Some((_, part)) => {
-                                self.with_data(|d| compute_rows(model, d, op, inputs, 0, part, per))
-                            }
+                            Some((_, part)) => self
+                                .with_data(|d| compute_chunk(model, d, op, inputs, 0, part, per)),
                             None => Ok(()),
                         };
                         for h in handles {

@@ -8,6 +8,7 @@ pub mod crba;
 pub mod jacobian;
 pub mod kinematics;
 pub mod rnea;
+pub mod rnea_batch;
 
 use crate::data::Data;
 use crate::error::{Error, Result};

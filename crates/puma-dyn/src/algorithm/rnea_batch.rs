@@ -1,0 +1,610 @@
+//! Inverse dynamics over many states at once.
+//!
+//! The recursive Newton-Euler passes of [`crate::rnea`], written over eight states at a time
+//! (`[f64; 8]` lanes, which the compiler turns into SIMD; AVX-512 or AVX2 code is picked at run
+//! time on x86-64), about three times faster per state than one state at a time. Joint angles
+//! go through [`sin_cos`], a polynomial that vectorises (libm's does not). Every lane runs the
+//! same operations, so a state's torques do not depend on its neighbours or on the CPU; they
+//! match [`crate::rnea`] to a few ulps (not bit for bit: the one-state passes use nalgebra's
+//! operation order and libm).
+//!
+//! (Written once generically over the lane type, the passes also ran one state at a time, bit
+//! for bit equal to the batch, but 30–50 % slower than the nalgebra passes of [`crate::rnea`];
+//! the single-state speed won.)
+
+use core::ops::{Add, Mul, Neg, Sub};
+
+use crate::error::{Error, Result};
+use crate::model::{JointKind, Model};
+
+/// States per SIMD group in [`rnea_batch`].
+pub const LANES: usize = 8;
+
+/// What the passes compute with: the arithmetic of [`Lanes`], written as a trait so that the
+/// passes read like the one-state algorithm.
+pub(crate) trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    fn splat(x: f64) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+}
+
+/// Eight `f64` lanes; every operation acts lane by lane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct Lanes(pub [f64; LANES]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                Lanes(core::array::from_fn(|l| self.0[l] $op o.0[l]))
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Lanes(self.0.map(|x| -x))
+    }
+}
+
+impl Real for Lanes {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Lanes([x; LANES])
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (s[l], c[l]) = sin_cos_reduced(self.0[l]);
+        }
+        // Rare: arguments too large for the quick reduction (a scalar loop, not vectorised).
+        for l in 0..LANES {
+            if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
+                (s[l], c[l]) = self.0[l].sin_cos();
+            }
+        }
+        (Lanes(s), Lanes(c))
+    }
+}
+
+/// Below this |x|, [`sin_cos`] reduces by π/2 in three parts; above, it calls libm.
+const SIN_COS_LIMIT: f64 = 1e5;
+
+/// `(sin x, cos x)` within about one ulp of the exact values: reduction to |r| ≤ π/4 by a
+/// three-part π/2 (Cody and Waite), Taylor polynomials to degree 17 and 18 (truncation below
+/// 1e-19 there), libm beyond |x| = 1e5. Lane by lane, [`rnea_batch`] computes exactly this.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= SIN_COS_LIMIT {
+        sin_cos_reduced(x)
+    } else {
+        x.sin_cos()
+    }
+}
+
+#[inline(always)]
+fn sin_cos_reduced(x: f64) -> (f64, f64) {
+    // π/2 = P1 + P2 + P3, P1 and P2 with 33 significant bits (k·P1, k·P2 exact for |k| < 2^20).
+    const P1: f64 = 1.570_796_326_734_125_6;
+    const P2: f64 = 6.077_100_506_303_966e-11;
+    const P3: f64 = 2.022_266_248_795_950_6e-21;
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer (|y| < 2^51).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let r = ((x - k * P1) - k * P2) - k * P3;
+    let r2 = r * r;
+    let s = r + r
+        * r2
+        * (-1.0 / 6.0
+            + r2 * (1.0 / 120.0
+                + r2 * (-1.0 / 5040.0
+                    + r2 * (1.0 / 362_880.0
+                        + r2 * (-1.0 / 39_916_800.0
+                            + r2 * (1.0 / 6_227_020_800.0
+                                + r2 * (-1.0 / 1_307_674_368_000.0
+                                    + r2 * (1.0 / 355_687_428_096_000.0))))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0
+                                        + r2 * (-1.0 / 6_402_373_705_728_000.0)))))))));
+    // x = kπ/2 + r: turn (sin r, cos r) by k quarter turns.
+    let quadrant = k - 4.0 * (k * 0.25).floor();
+    let odd = quadrant == 1.0 || quadrant == 3.0;
+    let (a, b) = if odd { (c, s) } else { (s, c) };
+    let sin = if quadrant >= 2.0 { -a } else { a };
+    let cos = if quadrant == 1.0 || quadrant == 2.0 {
+        -b
+    } else {
+        b
+    };
+    (sin, cos)
+}
+
+/// Per-body state of the passes: the joint placement `liMi` (rotation column-major, translation)
+/// and the body velocity, acceleration and force (`[linear; angular]`, joint frame).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Body<S> {
+    rot: [S; 9],
+    pos: [S; 3],
+    v: [S; 6],
+    a: [S; 6],
+    f: [S; 6],
+}
+
+/// The per-body states of one pass.
+#[derive(Clone, Debug)]
+pub(crate) struct Work<S>(Vec<Body<S>>);
+
+impl<S: Real> Work<S> {
+    pub(crate) fn new(n: usize) -> Self {
+        let z = S::splat(0.0);
+        Self(vec![
+            Body {
+                rot: [z; 9],
+                pos: [z; 3],
+                v: [z; 6],
+                a: [z; 6],
+                f: [z; 6],
+            };
+            n
+        ])
+    }
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+}
+
+#[inline(always)]
+fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline(always)]
+fn add3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+#[inline(always)]
+fn splat3<S: Real>(x: &nalgebra::Vector3<f64>) -> [S; 3] {
+    [S::splat(x.x), S::splat(x.y), S::splat(x.z)]
+}
+
+/// `R x` for a column-major rotation.
+#[inline(always)]
+fn rot_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
+    core::array::from_fn(|row| r[row] * x[0] + r[3 + row] * x[1] + r[6 + row] * x[2])
+}
+
+/// `Rᵀ x` for a column-major rotation.
+#[inline(always)]
+fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
+    core::array::from_fn(|col| r[3 * col] * x[0] + r[3 * col + 1] * x[1] + r[3 * col + 2] * x[2])
+}
+
+/// `liMi` of joint `i` at angle or offset `q`: (rotation column-major, translation).
+#[inline(always)]
+fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
+    let placement = &model.placements[i];
+    let r0 = placement.rotation.as_slice();
+    let axis = &model.axes[i];
+    let mut rot: [S; 9] = core::array::from_fn(|k| S::splat(r0[k]));
+    let mut pos = splat3(&placement.translation);
+    match model.kinds[i] {
+        JointKind::Revolute => {
+            // About ±e_k: columns (ci, cj) of the placement turn in their plane.
+            let aligned = if axis.z.abs() == 1.0 {
+                Some((2, 0, 1))
+            } else if axis.x.abs() == 1.0 {
+                Some((0, 1, 2))
+            } else if axis.y.abs() == 1.0 {
+                Some((1, 2, 0))
+            } else {
+                None
+            };
+            if let Some((k, ci, cj)) = aligned {
+                let (s, c) = (q * S::splat(axis[k])).sin_cos();
+                for row in 0..3 {
+                    let (ri, rj) = (S::splat(r0[3 * ci + row]), S::splat(r0[3 * cj + row]));
+                    rot[3 * ci + row] = ri * c + rj * s;
+                    rot[3 * cj + row] = rj * c - ri * s;
+                }
+            } else {
+                // Rodrigues: Rj = c I + s [a]× + (1 − c) a aᵀ, then R = R0 Rj.
+                let (s, c) = q.sin_cos();
+                let one_c = S::splat(1.0) - c;
+                let a = splat3::<S>(axis);
+                let skew = [
+                    [S::splat(0.0), -a[2], a[1]],
+                    [a[2], S::splat(0.0), -a[0]],
+                    [-a[1], a[0], S::splat(0.0)],
+                ];
+                let rj: [[S; 3]; 3] = core::array::from_fn(|m| {
+                    core::array::from_fn(|col| {
+                        let d = if m == col { c } else { S::splat(0.0) };
+                        d + s * skew[m][col] + one_c * a[m] * a[col]
+                    })
+                });
+                for col in 0..3 {
+                    for row in 0..3 {
+                        rot[3 * col + row] = S::splat(r0[row]) * rj[0][col]
+                            + S::splat(r0[3 + row]) * rj[1][col]
+                            + S::splat(r0[6 + row]) * rj[2][col];
+                    }
+                }
+            }
+        }
+        JointKind::Prismatic => {
+            let ra = placement.rotation * axis;
+            pos = add3(
+                pos,
+                [S::splat(ra.x) * q, S::splat(ra.y) * q, S::splat(ra.z) * q],
+            );
+        }
+    }
+    (rot, pos)
+}
+
+/// A motion `m` of the parent frame, in the child frame: `(Rᵀ(lin − p × ang), Rᵀ ang)`.
+#[inline(always)]
+fn act_inv_motion<S: Real>(rot: &[S; 9], pos: [S; 3], m: &[S; 6]) -> [S; 6] {
+    let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
+    let l = rot_tr_mul(rot, sub3(lin, cross(pos, ang)));
+    let w = rot_tr_mul(rot, ang);
+    [l[0], l[1], l[2], w[0], w[1], w[2]]
+}
+
+#[inline(always)]
+fn sub3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The momentum `I m` of body `i`.
+#[inline(always)]
+fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
+    let inertia = &model.inertias[i];
+    let h = splat3::<S>(&inertia.first_moment);
+    let mass = S::splat(inertia.mass);
+    let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
+    let hw = cross(ang, h);
+    let r = inertia.rotational.as_slice();
+    let rw: [S; 3] = core::array::from_fn(|row| {
+        S::splat(r[row]) * ang[0] + S::splat(r[3 + row]) * ang[1] + S::splat(r[6 + row]) * ang[2]
+    });
+    let hv = cross(h, lin);
+    [
+        lin[0] * mass + hw[0],
+        lin[1] * mass + hw[1],
+        lin[2] * mass + hw[2],
+        rw[0] + hv[0],
+        rw[1] + hv[1],
+        rw[2] + hv[2],
+    ]
+}
+
+/// The rigid-body RNEA for one state (or one lane group): `q`, `v`, `a` of length `nv`,
+/// torques into `tau`. Gravity enters as the base acceleration `-g`.
+#[inline(always)]
+pub(crate) fn passes<S: Real>(
+    model: &Model,
+    w: &mut Work<S>,
+    q: &[S],
+    v: &[S],
+    a: &[S],
+    tau: &mut [S],
+) {
+    let n = model.nv();
+    let minus_g = splat3::<S>(&(-model.gravity));
+    for i in 0..n {
+        let (rot, pos) = joint_placement(model, i, q[i]);
+        let (vp, ap) = match model.parents[i] {
+            Some(p) => (
+                act_inv_motion(&rot, pos, &w.0[p].v),
+                act_inv_motion(&rot, pos, &w.0[p].a),
+            ),
+            None => {
+                let l = rot_tr_mul(&rot, minus_g);
+                let z = S::splat(0.0);
+                ([z; 6], [l[0], l[1], l[2], z, z, z])
+            }
+        };
+        let ax = splat3::<S>(&model.axes[i]);
+        let sv = [ax[0] * v[i], ax[1] * v[i], ax[2] * v[i]];
+        let sa = [ax[0] * a[i], ax[1] * a[i], ax[2] * a[i]];
+        let (mut vi, mut ai) = (vp, ap);
+        let (vl, vw) = match model.kinds[i] {
+            JointKind::Revolute => {
+                vi[3] = vi[3] + sv[0];
+                vi[4] = vi[4] + sv[1];
+                vi[5] = vi[5] + sv[2];
+                let (vl, vw) = ([vi[0], vi[1], vi[2]], [vi[3], vi[4], vi[5]]);
+                // vi × (0, sv), then + (0, sa).
+                let cl = cross(vl, sv);
+                let cw = cross(vw, sv);
+                for k in 0..3 {
+                    ai[k] = ai[k] + cl[k];
+                    ai[3 + k] = ai[3 + k] + cw[k] + sa[k];
+                }
+                (vl, vw)
+            }
+            JointKind::Prismatic => {
+                vi[0] = vi[0] + sv[0];
+                vi[1] = vi[1] + sv[1];
+                vi[2] = vi[2] + sv[2];
+                let (vl, vw) = ([vi[0], vi[1], vi[2]], [vi[3], vi[4], vi[5]]);
+                // vi × (sv, 0), then + (sa, 0).
+                let cl = cross(vw, sv);
+                for k in 0..3 {
+                    ai[k] = ai[k] + cl[k] + sa[k];
+                }
+                (vl, vw)
+            }
+        };
+        // f = I a + v ×* (I v).
+        let ia = mul_inertia(model, i, &ai);
+        let iv = mul_inertia(model, i, &vi);
+        let (fl, fw) = ([iv[0], iv[1], iv[2]], [iv[3], iv[4], iv[5]]);
+        let xl = cross(vw, fl);
+        let xw = add3(cross(vw, fw), cross(vl, fl));
+        w.0[i] = Body {
+            rot,
+            pos,
+            v: vi,
+            a: ai,
+            f: [
+                ia[0] + xl[0],
+                ia[1] + xl[1],
+                ia[2] + xl[2],
+                ia[3] + xw[0],
+                ia[4] + xw[1],
+                ia[5] + xw[2],
+            ],
+        };
+    }
+    for i in (0..n).rev() {
+        let Body { rot, pos, f, .. } = w.0[i];
+        let ax = splat3::<S>(&model.axes[i]);
+        let on = match model.kinds[i] {
+            JointKind::Revolute => [f[3], f[4], f[5]],
+            JointKind::Prismatic => [f[0], f[1], f[2]],
+        };
+        tau[i] = ax[0] * on[0] + ax[1] * on[1] + ax[2] * on[2];
+        if let Some(p) = model.parents[i] {
+            // The force in the parent frame: (R lin, R ang + p × R lin).
+            let l = rot_mul(&rot, [f[0], f[1], f[2]]);
+            let m = add3(rot_mul(&rot, [f[3], f[4], f[5]]), cross(pos, l));
+            let fp = &mut w.0[p].f;
+            for k in 0..3 {
+                fp[k] = fp[k] + l[k];
+                fp[3 + k] = fp[3 + k] + m[k];
+            }
+        }
+    }
+}
+
+/// `tau[i] += armature·a + friction(v)` for one state: the actuator terms of [`crate::rnea`].
+#[inline(always)]
+pub(crate) fn add_actuators(model: &Model, v: &[f64], a: &[f64], tau: &mut [f64]) {
+    for (i, act) in model.actuators.iter().enumerate() {
+        tau[i] += act.armature * a[i] + act.friction(v[i]);
+    }
+}
+
+/// The workspace of [`rnea_batch`], made once per model (and per thread).
+#[derive(Clone, Debug)]
+pub struct BatchData {
+    work: Work<Lanes>,
+    q: Vec<Lanes>,
+    v: Vec<Lanes>,
+    a: Vec<Lanes>,
+    tau: Vec<Lanes>,
+}
+
+impl BatchData {
+    /// A workspace for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.nv();
+        let z = Lanes::default();
+        Self {
+            work: Work::new(n),
+            q: vec![z; n],
+            v: vec![z; n],
+            a: vec![z; n],
+            tau: vec![z; n],
+        }
+    }
+}
+
+/// Inverse dynamics of `m` stacked states, eight at a time: [`crate::rnea`] row by row
+/// (actuator terms included) to a few ulps, about three times faster per state.
+///
+/// Arguments: `q`, `v`, `a` and `tau` are row-major `m × nv` (each of length `m · nv`, the
+/// same `m`); the inputs must be finite. Writes the torques into `tau`. Errors name the row
+/// and joint (`q[row, joint]`), and overflowing results are errors too.
+pub fn rnea_batch(
+    model: &Model,
+    data: &mut BatchData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &mut [f64],
+) -> Result<()> {
+    let n = model.nv();
+    if data.work.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "batch data (dof)",
+            expected: n,
+            got: data.work.len(),
+        });
+    }
+    let rows = tau.len().checked_div(n).unwrap_or(0);
+    for (what, x) in [("q", q), ("v", v), ("a", a), ("tau", &*tau)] {
+        if x.len() != rows * n || (n == 0 && !x.is_empty()) {
+            return Err(Error::SizeMismatch {
+                what,
+                expected: rows * n,
+                got: x.len(),
+            });
+        }
+    }
+    if dispatch(model, data, q, v, a, tau) {
+        return Ok(());
+    }
+    // Something was not finite (checked on the way, in one pass over the memory): find it.
+    for (what, x) in [("q", q), ("v", v), ("a", a)] {
+        if let Some(k) = x.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: format!("{what}[{}, {}]", k / n, k % n),
+                value: x[k],
+            });
+        }
+    }
+    if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            what: format!(
+                "tau[{}, {}] (overflow: the arguments are too large)",
+                k / n,
+                k % n
+            ),
+            value: tau[k],
+        });
+    }
+    Ok(())
+}
+
+/// Whether every input and every result was finite.
+type AllFinite = bool;
+
+#[cfg(target_arch = "x86_64")]
+fn dispatch(
+    model: &Model,
+    data: &mut BatchData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &mut [f64],
+) -> AllFinite {
+    #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
+    fn avx512(
+        m: &Model,
+        d: &mut BatchData,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        t: &mut [f64],
+    ) -> bool {
+        groups(m, d, q, v, a, t)
+    }
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+        groups(m, d, q, v, a, t)
+    }
+    if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq") {
+        // SAFETY: the features were detected on this CPU.
+        unsafe { avx512(model, data, q, v, a, tau) }
+    } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+        // SAFETY: as above.
+        unsafe { avx2(model, data, q, v, a, tau) }
+    } else {
+        groups(model, data, q, v, a, tau)
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn dispatch(
+    model: &Model,
+    data: &mut BatchData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &mut [f64],
+) -> AllFinite {
+    groups(model, data, q, v, a, tau)
+}
+
+/// The rows in groups of [`LANES`] (the last group padded with zeros), checking on the way
+/// that inputs and results are finite.
+#[inline(always)]
+fn groups(
+    model: &Model,
+    d: &mut BatchData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &mut [f64],
+) -> AllFinite {
+    let n = model.nv();
+    if n == 0 {
+        return true;
+    }
+    let rows = tau.len() / n;
+    let mut finite = true;
+    for first in (0..rows).step_by(LANES) {
+        let count = LANES.min(rows - first);
+        let base = first * n;
+        if count == LANES {
+            let (qs, vs, as_) = (
+                &q[base..base + LANES * n],
+                &v[base..base + LANES * n],
+                &a[base..base + LANES * n],
+            );
+            for i in 0..n {
+                for l in 0..LANES {
+                    let (x, y, z) = (qs[l * n + i], vs[l * n + i], as_[l * n + i]);
+                    finite &= x.is_finite() & y.is_finite() & z.is_finite();
+                    d.q[i].0[l] = x;
+                    d.v[i].0[l] = y;
+                    d.a[i].0[l] = z;
+                }
+            }
+        } else {
+            for i in 0..n {
+                for l in 0..LANES {
+                    let k = base + l * n + i;
+                    let (x, y, z) = if l < count {
+                        (q[k], v[k], a[k])
+                    } else {
+                        (0.0, 0.0, 0.0)
+                    };
+                    finite &= x.is_finite() & y.is_finite() & z.is_finite();
+                    d.q[i].0[l] = x;
+                    d.v[i].0[l] = y;
+                    d.a[i].0[l] = z;
+                }
+            }
+        }
+        passes(model, &mut d.work, &d.q, &d.v, &d.a, &mut d.tau);
+        for l in 0..count {
+            let k = base + l * n;
+            let out = &mut tau[k..k + n];
+            for i in 0..n {
+                out[i] = d.tau[i].0[l];
+            }
+            add_actuators(model, &v[k..k + n], &a[k..k + n], out);
+            for x in out.iter() {
+                finite &= x.is_finite();
+            }
+        }
+    }
+    finite
+}
