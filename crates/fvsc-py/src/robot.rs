@@ -22,7 +22,7 @@ use pyo3::types::{PyDict, PyString};
 use crate::errors::{dynamics as to_py, FvscError, ShapeError};
 
 /// Rows per thread below which a batch is not split.
-pub const PAR_MIN_ROWS: usize = 256;
+pub const PAR_MIN_ROWS: usize = 1024;
 
 /// What one call computes.
 #[derive(Clone, Copy, PartialEq, Eq)]

@@ -68,10 +68,16 @@ impl Real for Lanes {
         for l in 0..LANES {
             (s[l], c[l]) = sin_cos_reduced(self.0[l]);
         }
-        // Rare: arguments too large for the quick reduction (a scalar loop, not vectorised).
-        for l in 0..LANES {
-            if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
-                (s[l], c[l]) = self.0[l].sin_cos();
+        // Rare: arguments too large for the quick reduction (or NaN): libm, lane by lane.
+        let far = self
+            .0
+            .iter()
+            .fold(false, |far, x| far | (x.abs() > SIN_COS_LIMIT) | x.is_nan());
+        if far {
+            for l in 0..LANES {
+                if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
+                    (s[l], c[l]) = self.0[l].sin_cos();
+                }
             }
         }
         (Lanes(s), Lanes(c))
@@ -206,9 +212,15 @@ fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
 #[inline(always)]
 fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
     let placement = &model.placements[i];
-    let r0 = placement.rotation.as_slice();
+    // Column-major, as nalgebra stores it: r0[3 * col + row].
+    let r0: [f64; 9] = {
+        let c = placement.rotation.data.0;
+        [
+            c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2],
+        ]
+    };
     let axis = &model.axes[i];
-    let mut rot: [S; 9] = core::array::from_fn(|k| S::splat(r0[k]));
+    let mut rot: [S; 9] = r0.map(S::splat);
     let mut pos = splat3(&placement.translation);
     match model.kinds[i] {
         JointKind::Revolute => {
@@ -287,9 +299,9 @@ fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
     let mass = S::splat(inertia.mass);
     let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
     let hw = cross(ang, h);
-    let r = inertia.rotational.as_slice();
-    let rw: [S; 3] = core::array::from_fn(|row| {
-        S::splat(r[row]) * ang[0] + S::splat(r[3 + row]) * ang[1] + S::splat(r[6 + row]) * ang[2]
+    let [c0, c1, c2] = inertia.rotational.data.0;
+    let rw: [S; 3] = [0, 1, 2].map(|row| {
+        S::splat(c0[row]) * ang[0] + S::splat(c1[row]) * ang[1] + S::splat(c2[row]) * ang[2]
     });
     let hv = cross(h, lin);
     [
@@ -406,7 +418,9 @@ pub(crate) fn passes<S: Real>(
 #[inline(always)]
 pub(crate) fn add_actuators(model: &Model, v: &[f64], a: &[f64], tau: &mut [f64]) {
     for (i, act) in model.actuators.iter().enumerate() {
-        tau[i] += act.armature * a[i] + act.friction(v[i]);
+        if !act.is_zero() {
+            tau[i] += act.armature * a[i] + act.friction(v[i]);
+        }
     }
 }
 
