@@ -414,12 +414,21 @@ pub(crate) fn passes<S: Real>(
     }
 }
 
-/// `tau[i] += armature·a + friction(v)` for one state: the actuator terms of [`crate::rnea`].
+/// `tau[i] += armature·a + friction(v)` lane by lane: the actuator terms of [`crate::rnea`],
+/// in its order of operations.
 #[inline(always)]
-pub(crate) fn add_actuators(model: &Model, v: &[f64], a: &[f64], tau: &mut [f64]) {
+fn add_actuators(model: &Model, v: &[Lanes], a: &[Lanes], tau: &mut [Lanes]) {
     for (i, act) in model.actuators.iter().enumerate() {
-        if !act.is_zero() {
-            tau[i] += act.armature * a[i] + act.friction(v[i]);
+        if act.is_zero() {
+            continue;
+        }
+        let (qd, qdd, t) = (v[i].0, a[i].0, &mut tau[i].0);
+        let (arm, visc) = (act.armature, act.viscous);
+        let (pos, neg) = (act.coulomb_positive, act.coulomb_negative);
+        for l in 0..LANES {
+            // Two selects (which vectorise) instead of an if-chain.
+            let coulomb = if qd[l] > 0.0 { pos } else { 0.0 } + if qd[l] < 0.0 { neg } else { 0.0 };
+            t[l] += arm * qdd[l] + (visc * qd[l] + coulomb);
         }
     }
 }
@@ -608,13 +617,13 @@ fn groups(
             }
         }
         passes(model, &mut d.work, &d.q, &d.v, &d.a, &mut d.tau);
+        add_actuators(model, &d.v, &d.a, &mut d.tau);
         for l in 0..count {
             let k = base + l * n;
             let out = &mut tau[k..k + n];
             for i in 0..n {
                 out[i] = d.tau[i].0[l];
             }
-            add_actuators(model, &v[k..k + n], &a[k..k + n], out);
             for x in out.iter() {
                 finite &= x.is_finite();
             }
