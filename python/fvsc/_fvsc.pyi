@@ -40,7 +40,9 @@ class Robot:
     Every algorithm takes 1-D arrays of length ``dof`` (one state) or 2-D arrays
     ``(m, dof)`` (stacked states, stacked results; a 1-D argument is used for every row),
     of any real dtype and memory order; results are float64. Batches run with the GIL
-    released, split across threads (``FVSC_NUM_THREADS`` caps how many)."""
+    released, split across threads (``FVSC_NUM_THREADS`` caps how many); stacked ``rnea``
+    runs eight states at a time in SIMD lanes (within a few ulps of one-state calls; every
+    other batch equals its rows exactly)."""
 
     @staticmethod
     def puma560(actuators: bool = True) -> Robot:
