@@ -212,3 +212,33 @@ fn bad_batches_are_errors_naming_the_row() {
         Err(Error::SizeMismatch { .. })
     ));
 }
+
+#[test]
+fn every_instruction_set_computes_the_same_bits() {
+    use puma_dyn::algorithm::rnea_batch::Isa;
+    let mut seed = 13;
+    for (name, model) in models() {
+        let n = model.nv();
+        let rows = 5 * LANES + 3;
+        let mut gen =
+            |scale: f64| -> Vec<f64> { (0..rows * n).map(|_| lcg(&mut seed) * scale).collect() };
+        let (q, v, a) = (gen(4.0), gen(3.0), gen(10.0));
+        let run = |isa: Isa| {
+            let mut data = BatchData::with_isa(&model, isa)?;
+            assert_eq!(data.isa(), isa);
+            let mut tau = vec![0.0; rows * n];
+            rnea_batch(&model, &mut data, &q, &v, &a, &mut tau).unwrap();
+            Some(tau)
+        };
+        let portable = run(Isa::Portable).expect("always available");
+        let mut ran = vec!["portable"];
+        for (isa, label) in [(Isa::Avx2, "avx2"), (Isa::Avx512, "avx512")] {
+            if let Some(tau) = run(isa) {
+                assert_eq!(tau, portable, "{name}: {label} differs from portable");
+                ran.push(label);
+            }
+        }
+        assert_eq!(BatchData::new(&model).isa(), Isa::best());
+        println!("{name}: {ran:?} agree");
+    }
+}

@@ -436,6 +436,7 @@ fn add_actuators(model: &Model, v: &[Lanes], a: &[Lanes], tau: &mut [Lanes]) {
 /// The workspace of [`rnea_batch`], made once per model (and per thread).
 #[derive(Clone, Debug)]
 pub struct BatchData {
+    isa: Isa,
     work: Work<Lanes>,
     q: Vec<Lanes>,
     v: Vec<Lanes>,
@@ -444,11 +445,26 @@ pub struct BatchData {
 }
 
 impl BatchData {
-    /// A workspace for `model`.
+    /// A workspace for `model`, running on [`Isa::best`].
     pub fn new(model: &Model) -> Self {
+        Self::build(model, Isa::best())
+    }
+
+    /// A workspace for `model` running on `isa`, or `None` if this CPU lacks it.
+    pub fn with_isa(model: &Model, isa: Isa) -> Option<Self> {
+        isa.available().then(|| Self::build(model, isa))
+    }
+
+    /// The instructions this workspace runs on.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    fn build(model: &Model, isa: Isa) -> Self {
         let n = model.nv();
         let z = Lanes::default();
         Self {
+            isa,
             work: Work::new(n),
             q: vec![z; n],
             v: vec![z; n],
@@ -518,6 +534,47 @@ pub fn rnea_batch(
 /// Whether every input and every result was finite.
 type AllFinite = bool;
 
+/// Which instructions [`rnea_batch`] runs on. Every choice computes the same bits (the same
+/// operations, no fused multiply-adds); they differ in speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Isa {
+    /// x86-64 AVX-512F/DQ: one 512-bit register per lane group.
+    Avx512,
+    /// x86-64 AVX2 + FMA: two 256-bit registers per lane group.
+    Avx2,
+    /// Whatever the build's target allows (SSE2 on a default x86-64 build).
+    Portable,
+}
+
+impl Isa {
+    /// The fastest one this CPU has.
+    pub fn best() -> Isa {
+        [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .find(|isa| isa.available())
+            .unwrap_or(Isa::Portable)
+    }
+
+    /// Whether this CPU has it.
+    pub fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match self {
+                Isa::Avx512 => {
+                    is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq")
+                }
+                Isa::Avx2 => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
+                Isa::Portable => true,
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self == Isa::Portable
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 fn dispatch(
     model: &Model,
@@ -542,14 +599,12 @@ fn dispatch(
     fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
         groups(m, d, q, v, a, t)
     }
-    if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq") {
-        // SAFETY: the features were detected on this CPU.
-        unsafe { avx512(model, data, q, v, a, tau) }
-    } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+    match data.isa {
+        // SAFETY: `BatchData` only holds an `Isa` this CPU has (`Isa::available`).
+        Isa::Avx512 => unsafe { avx512(model, data, q, v, a, tau) },
         // SAFETY: as above.
-        unsafe { avx2(model, data, q, v, a, tau) }
-    } else {
-        groups(model, data, q, v, a, tau)
+        Isa::Avx2 => unsafe { avx2(model, data, q, v, a, tau) },
+        Isa::Portable => groups(model, data, q, v, a, tau),
     }
 }
 
