@@ -115,19 +115,23 @@ METHODS_OF_STATE = {"rnea": 3, "gravity": 1, "nonlinear_effects": 2, "mass_matri
 
 @pytest.mark.parametrize("name", sorted(METHODS_OF_STATE))
 def test_threaded_batches_equal_rows_and_name_the_bad_row(name):
-    # 3000 rows: split across threads (each with its own workspace) on a multi-core machine.
+    # 3000 rows: split across threads (each with its own workspace, taking 512-row pieces in
+    # turn) on a multi-core machine.
     robot, m = fvsc.Robot.puma560(), 3000
     rng = np.random.default_rng(1)
     args = [rng.normal(size=(m, 6)) for _ in range(METHODS_OF_STATE[name])]
     f = getattr(robot, name)
     batch = f(*args)
-    for k in (0, 1, 1499, 1500, 1501, 2999):
+    for k in (0, 1, 511, 512, 1023, 1024, 1500, 2047, 2048, 2999):  # around the 512-row pieces
         one = f(*(a[k] for a in args))
         np.testing.assert_allclose(batch[k], one, rtol=0, atol=16 * np.finfo(float).eps * (1 + np.abs(one).max()))
         if name != "rnea":
             np.testing.assert_array_equal(batch[k], one)
     args[-1][2200, 3] = np.nan
     with pytest.raises(fvsc.NonFiniteError, match=r"row 2200: .*\[3\]"):
+        f(*args)
+    args[0][700, 1] = np.inf  # two bad rows in different pieces: the first is named
+    with pytest.raises(fvsc.NonFiniteError, match=r"row 700: q\[1\]"):
         f(*args)
 
 

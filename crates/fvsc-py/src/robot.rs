@@ -24,6 +24,9 @@ use crate::errors::{dynamics as to_py, FvscError, ShapeError};
 /// Rows per thread below which a batch is not split.
 pub const PAR_MIN_ROWS: usize = 1024;
 
+/// Rows per piece of a split batch (a multiple of the SIMD width of `rnea_batch`).
+const PIECE_ROWS: usize = 512;
+
 /// What one call computes.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Op {
@@ -114,7 +117,7 @@ impl<'a> Inputs<'a> {
 /// from one-state `rnea`); on any error the rows are redone one by one, for the row's message.
 fn compute_chunk(
     model: &Model,
-    data: &mut Data,
+    (data, batch): (&mut Data, &mut Option<BatchData>),
     op: Op,
     inputs: Inputs<'_>,
     first: usize,
@@ -126,8 +129,8 @@ fn compute_chunk(
     if op == Op::Rnea && inputs.stride == [n; 3] && rows >= puma_dyn::algorithm::rnea_batch::LANES {
         let span = first * n..(first + rows) * n;
         let [q, v, a] = inputs.data.map(|d| d.get(span.clone()).unwrap_or(&[]));
-        let mut batch = BatchData::new(model);
-        if puma_dyn::rnea_batch(model, &mut batch, q, v, a, out).is_ok() {
+        let batch = batch.get_or_insert_with(|| BatchData::new(model));
+        if puma_dyn::rnea_batch(model, batch, q, v, a, out).is_ok() {
             return Ok(());
         }
     }
@@ -286,39 +289,48 @@ impl PyRobot {
         let model = &self.model;
         let result = match rows {
             None => self
-                .with_data(|d| compute_chunk(model, d, op, inputs, 0, buf, per))
+                .with_data(|d| compute_chunk(model, (d, &mut None), op, inputs, 0, buf, per))
                 .map_err(|(_, e)| to_py(e)),
             Some(m) => py
                 .detach(|| {
                     let t = threads_for(m);
                     if t == 1 {
-                        return self
-                            .with_data(|d| compute_chunk(model, d, op, inputs, 0, buf, per));
+                        return self.with_data(|d| {
+                            compute_chunk(model, (d, &mut None), op, inputs, 0, buf, per)
+                        });
                     }
-                    let chunk = m.div_ceil(t);
-                    std::thread::scope(|s| {
-                        let mut parts = buf.chunks_mut(chunk * per).enumerate();
-                        let first = parts.next();
-                        let handles: Vec<_> = parts
-                            .map(|(k, part)| {
-                                s.spawn(move || {
-                                    let mut d = Data::new(model);
-                                    compute_chunk(model, &mut d, op, inputs, k * chunk, part, per)
-                                })
-                            })
-                            .collect();
-                        let mut result = match first {
-                            Some((_, part)) => self
-                                .with_data(|d| compute_chunk(model, d, op, inputs, 0, part, per)),
-                            None => Ok(()),
-                        };
-                        for h in handles {
-                            let r = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-                            if result.is_ok() {
-                                result = r;
-                            }
+                    // Threads take pieces in turn, so a thread that the OS preempts does not
+                    // hold up the others with a fixed half of the rows.
+                    let pieces = Mutex::new(buf.chunks_mut(PIECE_ROWS * per).enumerate());
+                    let work = |d: &mut Data| {
+                        let mut batch = None;
+                        loop {
+                            let next = pieces
+                                .lock()
+                                .unwrap_or_else(|poisoned| poisoned.into_inner())
+                                .next();
+                            let Some((k, part)) = next else {
+                                return Ok(());
+                            };
+                            let first = k * PIECE_ROWS;
+                            compute_chunk(model, (d, &mut batch), op, inputs, first, part, per)?;
                         }
-                        result
+                    };
+                    std::thread::scope(|s| {
+                        let handles: Vec<_> = (1..t)
+                            .map(|_| s.spawn(|| work(&mut Data::new(model))))
+                            .collect();
+                        let mut results = vec![self.with_data(|d| work(d))];
+                        for h in handles {
+                            results.push(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+                        }
+                        // Pieces are handed out in order, so the lowest failing row is the
+                        // first bad row of the batch.
+                        results
+                            .into_iter()
+                            .filter_map(Result::err)
+                            .min_by_key(|(row, _)| *row)
+                            .map_or(Ok(()), Err)
                     })
                 })
                 .map_err(|(k, e)| {

@@ -40,7 +40,13 @@ macro_rules! lane_op {
             type Output = Lanes;
             #[inline(always)]
             fn $f(self, o: Lanes) -> Lanes {
-                Lanes(core::array::from_fn(|l| self.0[l] $op o.0[l]))
+                // A plain loop: `array::from_fn` and `map` are not always inlined (with LTO
+                // they were not), and an outlined lane operation costs more than the operation.
+                let mut out = [0.0; LANES];
+                for l in 0..LANES {
+                    out[l] = self.0[l] $op o.0[l];
+                }
+                Lanes(out)
             }
         }
     };
@@ -53,7 +59,11 @@ impl Neg for Lanes {
     type Output = Lanes;
     #[inline(always)]
     fn neg(self) -> Lanes {
-        Lanes(self.0.map(|x| -x))
+        let mut out = self.0;
+        for x in &mut out {
+            *x = -*x;
+        }
+        Lanes(out)
     }
 }
 
@@ -199,13 +209,21 @@ fn splat3<S: Real>(x: &nalgebra::Vector3<f64>) -> [S; 3] {
 /// `R x` for a column-major rotation.
 #[inline(always)]
 fn rot_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
-    core::array::from_fn(|row| r[row] * x[0] + r[3 + row] * x[1] + r[6 + row] * x[2])
+    [
+        r[0] * x[0] + r[3] * x[1] + r[6] * x[2],
+        r[1] * x[0] + r[4] * x[1] + r[7] * x[2],
+        r[2] * x[0] + r[5] * x[1] + r[8] * x[2],
+    ]
 }
 
 /// `Rᵀ x` for a column-major rotation.
 #[inline(always)]
 fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
-    core::array::from_fn(|col| r[3 * col] * x[0] + r[3 * col + 1] * x[1] + r[3 * col + 2] * x[2])
+    [
+        r[0] * x[0] + r[1] * x[1] + r[2] * x[2],
+        r[3] * x[0] + r[4] * x[1] + r[5] * x[2],
+        r[6] * x[0] + r[7] * x[1] + r[8] * x[2],
+    ]
 }
 
 /// `liMi` of joint `i` at angle or offset `q`: (rotation column-major, translation).
@@ -220,7 +238,10 @@ fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
         ]
     };
     let axis = &model.axes[i];
-    let mut rot: [S; 9] = r0.map(S::splat);
+    let mut rot = [S::splat(0.0); 9];
+    for (out, x) in rot.iter_mut().zip(r0) {
+        *out = S::splat(x);
+    }
     let mut pos = splat3(&placement.translation);
     match model.kinds[i] {
         JointKind::Revolute => {
@@ -251,12 +272,13 @@ fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
                     [a[2], S::splat(0.0), -a[0]],
                     [-a[1], a[0], S::splat(0.0)],
                 ];
-                let rj: [[S; 3]; 3] = core::array::from_fn(|m| {
-                    core::array::from_fn(|col| {
+                let mut rj = [[S::splat(0.0); 3]; 3];
+                for (m, row) in rj.iter_mut().enumerate() {
+                    for (col, x) in row.iter_mut().enumerate() {
                         let d = if m == col { c } else { S::splat(0.0) };
-                        d + s * skew[m][col] + one_c * a[m] * a[col]
-                    })
-                });
+                        *x = d + s * skew[m][col] + one_c * a[m] * a[col];
+                    }
+                }
                 for col in 0..3 {
                     for row in 0..3 {
                         rot[3 * col + row] = S::splat(r0[row]) * rj[0][col]
@@ -300,9 +322,10 @@ fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
     let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
     let hw = cross(ang, h);
     let [c0, c1, c2] = inertia.rotational.data.0;
-    let rw: [S; 3] = [0, 1, 2].map(|row| {
+    let rw = |row: usize| {
         S::splat(c0[row]) * ang[0] + S::splat(c1[row]) * ang[1] + S::splat(c2[row]) * ang[2]
-    });
+    };
+    let rw = [rw(0), rw(1), rw(2)];
     let hv = cross(h, lin);
     [
         lin[0] * mass + hw[0],
