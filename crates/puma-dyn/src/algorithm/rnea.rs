@@ -75,7 +75,7 @@ pub(crate) fn rnea_passes(
 /// Arguments: `q`, `v` (= q̇), `a` (= q̈), each of length `model.nv()` and finite.
 /// Includes the actuator terms (armature·q̈ + viscous·q̇ + Coulomb(q̇)); use
 /// [`Model::rigid`] for the rigid body alone. Result in `data.tau`. For many states at once,
-/// [`crate::rnea_batch`] is about three times faster per state.
+/// [`crate::rnea_batch`] is about four times faster per state.
 pub fn rnea<'a>(
     model: &Model,
     data: &'a mut Data,

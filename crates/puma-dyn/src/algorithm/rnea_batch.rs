@@ -2,7 +2,7 @@
 //!
 //! The recursive Newton-Euler passes of [`crate::rnea`], written over eight states at a time
 //! (`[f64; 8]` lanes, which the compiler turns into SIMD; AVX-512 or AVX2 code is picked at run
-//! time on x86-64), about three times faster per state than one state at a time. Joint angles
+//! time on x86-64), about four times faster per state than one state at a time. Joint angles
 //! go through [`sin_cos`], a polynomial that vectorises (libm's does not). Every lane runs the
 //! same operations, so a state's torques do not depend on its neighbours or on the CPU; they
 //! match [`crate::rnea`] to a few ulps (not bit for bit: the one-state passes use nalgebra's
@@ -498,7 +498,7 @@ impl BatchData {
 }
 
 /// Inverse dynamics of `m` stacked states, eight at a time: [`crate::rnea`] row by row
-/// (actuator terms included) to a few ulps, about three times faster per state.
+/// (actuator terms included) to a few ulps, about four times faster per state.
 ///
 /// Arguments: `q`, `v`, `a` and `tau` are row-major `m × nv` (each of length `m · nv`, the
 /// same `m`); the inputs must be finite. Writes the torques into `tau`. Errors name the row
