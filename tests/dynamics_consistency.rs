@@ -1,37 +1,22 @@
 //! The algorithms checked against each other (no peer needed).
 
+mod common;
+
+use common::lcg;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use puma_dyn::*;
-
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-}
 
 fn random_vec(seed: &mut u64, n: usize, scale: f64) -> Vec<f64> {
     (0..n).map(|_| lcg(seed) * scale).collect()
 }
 
 fn models() -> Vec<(&'static str, Model)> {
-    let root = env!("CARGO_MANIFEST_DIR");
-    vec![
-        ("puma560", puma560()),
-        ("puma560_rigid", puma560_rigid()),
-        (
-            "ur5",
-            model_from_urdf_file(format!("{root}/tests/fixtures/urdf/ur5.urdf")).unwrap(),
-        ),
-        (
-            "panda",
-            model_from_urdf_file(format!("{root}/tests/fixtures/urdf/panda.urdf")).unwrap(),
-        ),
-        (
-            "puma560_3dof",
-            puma560_three_dof([0.1, -0.2, 0.3], true).unwrap(),
-        ),
-    ]
+    let mut arms = common::arms();
+    arms.push((
+        "puma560_3dof",
+        puma560_three_dof([0.1, -0.2, 0.3], true).unwrap(),
+    ));
+    arms
 }
 
 fn max_abs(a: &[f64], b: &[f64]) -> f64 {

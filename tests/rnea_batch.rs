@@ -2,15 +2,11 @@
 //! joint kind and axis, and a state's torques do not depend on where it sits in the batch; its
 //! polynomial `sin_cos` is within an ulp of libm's; bad input is an error naming the row.
 
+mod common;
+
+use common::lcg;
 use puma_dyn::algorithm::rnea_batch::{sin_cos, LANES};
 use puma_dyn::*;
-
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-}
 
 /// A 4-DOF arm with what the URDF fixtures lack: axes off the coordinate axes, a negative
 /// axis, a prismatic joint off-axis, a branch (joint 3 hangs off joint 1), and actuators.
@@ -38,20 +34,9 @@ const ODD_ARM: &str = r#"<robot name="odd">
 </robot>"#;
 
 fn models() -> Vec<(&'static str, Model)> {
-    let root = env!("CARGO_MANIFEST_DIR");
-    vec![
-        ("puma560", puma560()),
-        ("puma560_rigid", puma560_rigid()),
-        (
-            "ur5",
-            model_from_urdf_file(format!("{root}/tests/fixtures/urdf/ur5.urdf")).unwrap(),
-        ),
-        (
-            "panda",
-            model_from_urdf_file(format!("{root}/tests/fixtures/urdf/panda.urdf")).unwrap(),
-        ),
-        ("odd", model_from_urdf_str(ODD_ARM).unwrap()),
-    ]
+    let mut arms = common::arms();
+    arms.push(("odd", model_from_urdf_str(ODD_ARM).unwrap()));
+    arms
 }
 
 #[test]

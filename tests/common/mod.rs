@@ -61,3 +61,25 @@ pub fn assert_rel(what: &str, got: &[f64], want: &[f64], tol: f64) {
         );
     }
 }
+
+/// A seeded uniform number in [-1, 1) (a 64-bit LCG).
+pub fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+/// The arms the dynamics tests run on: the PUMA 560 with and without actuators, UR5 and the
+/// Panda (9 DOF with its prismatic fingers, a tree).
+pub fn arms() -> Vec<(&'static str, puma_dyn::Model)> {
+    let urdf = |name: &str| {
+        puma_dyn::model_from_urdf_file(root().join("tests/fixtures/urdf").join(name)).unwrap()
+    };
+    vec![
+        ("puma560", puma_dyn::puma560()),
+        ("puma560_rigid", puma_dyn::puma560_rigid()),
+        ("ur5", urdf("ur5.urdf")),
+        ("panda", urdf("panda.urdf")),
+    ]
+}

@@ -6,6 +6,7 @@
 pub mod algorithm;
 mod data;
 mod error;
+mod lanes;
 mod model;
 mod puma560;
 mod reduce;

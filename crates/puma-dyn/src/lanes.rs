@@ -1,0 +1,157 @@
+//! Eight `f64` lanes for the batched algorithms ([`crate::rnea_batch`]): their arithmetic, lane
+//! by lane (which the compiler turns into SIMD), and a `sin_cos` that vectorises.
+
+use core::ops::{Add, Mul, Neg, Sub};
+
+/// States per SIMD group in [`crate::rnea_batch`].
+pub const LANES: usize = 8;
+
+/// What the passes compute with: the arithmetic of [`Lanes`], written as a trait so that the
+/// passes read like the one-state algorithm.
+pub(crate) trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    fn splat(x: f64) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+}
+
+/// Eight `f64` lanes; every operation acts lane by lane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct Lanes(pub [f64; LANES]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                // A plain loop: `array::from_fn` and `map` are not always inlined (with LTO
+                // they were not), and an outlined lane operation costs more than the operation.
+                let mut out = [0.0; LANES];
+                for l in 0..LANES {
+                    out[l] = self.0[l] $op o.0[l];
+                }
+                Lanes(out)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        let mut out = self.0;
+        for x in &mut out {
+            *x = -*x;
+        }
+        Lanes(out)
+    }
+}
+
+impl Real for Lanes {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Lanes([x; LANES])
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (s[l], c[l]) = sin_cos_reduced(self.0[l]);
+        }
+        // Rare: arguments too large for the quick reduction (or NaN): libm, lane by lane.
+        let far = self
+            .0
+            .iter()
+            .fold(false, |far, x| far | (x.abs() > SIN_COS_LIMIT) | x.is_nan());
+        if far {
+            for l in 0..LANES {
+                if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
+                    (s[l], c[l]) = self.0[l].sin_cos();
+                }
+            }
+        }
+        (Lanes(s), Lanes(c))
+    }
+}
+
+/// Below this |x|, [`sin_cos`] reduces by π/2 in three parts; above, it calls libm.
+const SIN_COS_LIMIT: f64 = 1e5;
+
+/// `(sin x, cos x)` within about one ulp of the exact values: reduction to |r| ≤ π/4 by a
+/// three-part π/2 (Cody and Waite), Taylor polynomials to degree 17 and 18 (truncation below
+/// 1e-19 there), libm beyond |x| = 1e5. Lane by lane, [`crate::rnea_batch`] computes exactly
+/// this.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= SIN_COS_LIMIT {
+        sin_cos_reduced(x)
+    } else {
+        x.sin_cos()
+    }
+}
+
+/// Taylor coefficients of `(sin r − r) / r³` and `(cos r − 1) / r²` in powers of `r²`:
+/// `(−1)^(k+1) / (2k+1)!` and `(−1)^(k+1) / (2k+2)!`, k = 1….
+const SIN_TAYLOR: [f64; 8] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 1_307_674_368_000.0,
+    1.0 / 355_687_428_096_000.0,
+];
+const COS_TAYLOR: [f64; 9] = [
+    -0.5,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 20_922_789_888_000.0,
+    -1.0 / 6_402_373_705_728_000.0,
+];
+
+/// `c[0] + x (c[1] + x (c[2] + …))`.
+#[inline(always)]
+fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
+    let mut p = c[K - 1];
+    for k in (0..K - 1).rev() {
+        p = c[k] + x * p;
+    }
+    p
+}
+
+#[inline(always)]
+fn sin_cos_reduced(x: f64) -> (f64, f64) {
+    // π/2 = P1 + P2 + P3, P1 and P2 with 33 significant bits (k·P1, k·P2 exact for |k| < 2^20).
+    const P1: f64 = 1.570_796_326_734_125_6;
+    const P2: f64 = 6.077_100_506_303_966e-11;
+    const P3: f64 = 2.022_266_248_795_950_6e-21;
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer (|y| < 2^51).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let r = ((x - k * P1) - k * P2) - k * P3;
+    let r2 = r * r;
+    let s = r + r * r2 * horner(&SIN_TAYLOR, r2);
+    let c = 1.0 + r2 * horner(&COS_TAYLOR, r2);
+    // x = kπ/2 + r: turn (sin r, cos r) by k quarter turns.
+    let quadrant = k - 4.0 * (k * 0.25).floor();
+    let odd = quadrant == 1.0 || quadrant == 3.0;
+    let (a, b) = if odd { (c, s) } else { (s, c) };
+    let sin = if quadrant >= 2.0 { -a } else { a };
+    let cos = if quadrant == 1.0 || quadrant == 2.0 {
+        -b
+    } else {
+        b
+    };
+    (sin, cos)
+}
