@@ -104,8 +104,9 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     assert robot.rnea(Q.astype(np.float32), V, A).dtype == np.float64
     # A 1-D argument is used for every row, numpy-style.
     np.testing.assert_array_equal(robot.rnea(Q, V[7], A), np.array([robot.rnea(Q[k], V[7], A[k]) for k in range(50)]))
-    # Where a state sits in a batch does not change its torques.
+    # Where a state sits in a batch does not change its torques, nor does the batch size.
     np.testing.assert_array_equal(robot.rnea(Q[3:], V[3:], A[3:]), batch[3:])
+    np.testing.assert_array_equal(robot.rnea(Q[5:6], V[5:6], A[5:6])[0], batch[5])
     with pytest.raises(fvsc.ShapeError, match="qd has 49 rows, q has 50"):
         robot.rnea(Q, V[1:], A)
 

@@ -113,8 +113,10 @@ impl<'a> Inputs<'a> {
 }
 
 /// Rows `first..` of a batch into `out` (`per` values per row); the error names its row.
-/// Inverse dynamics of stacked states goes eight at a time through `rnea_batch` (a few ulps
-/// from one-state `rnea`); on any error the rows are redone one by one, for the row's message.
+/// Inverse dynamics of stacked states (every argument 2-D) goes through `rnea_batch`, whatever
+/// the number of rows, so that a row's torques do not depend on where it sits (they are a few
+/// ulps from one-state `rnea`); on any error the rows are redone one by one, for the row's
+/// message.
 fn compute_chunk(
     model: &Model,
     (data, batch): (&mut Data, &mut Option<BatchData>),
@@ -126,7 +128,7 @@ fn compute_chunk(
 ) -> Result<(), (usize, puma_dyn::Error)> {
     let n = inputs.nv;
     let rows = out.len() / per.max(1);
-    if op == Op::Rnea && inputs.stride == [n; 3] && rows >= puma_dyn::algorithm::rnea_batch::LANES {
+    if op == Op::Rnea && inputs.stride == [n; 3] {
         let span = first * n..(first + rows) * n;
         let [q, v, a] = inputs.data.map(|d| d.get(span.clone()).unwrap_or(&[]));
         let batch = batch.get_or_insert_with(|| BatchData::new(model));
