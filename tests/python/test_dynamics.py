@@ -109,6 +109,8 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     np.testing.assert_array_equal(robot.rnea(Q[5:6], V[5:6], A[5:6])[0], batch[5])
     with pytest.raises(fvsc.ShapeError, match="qd has 49 rows, q has 50"):
         robot.rnea(Q, V[1:], A)
+    with pytest.raises(fvsc.ShapeError, match="qdd has 48 rows, qd has 49"):
+        robot.rnea(Q[0], V[1:], A[2:])
 
 
 METHODS_OF_STATE = {"rnea": 3, "gravity": 1, "nonlinear_effects": 2, "mass_matrix": 1, "coriolis_matrix": 2, "forward_dynamics": 3, "forward_kinematics": 1, "jacobian": 1}

@@ -237,19 +237,19 @@ impl PyRobot {
         let n = self.model.nv();
         let py = xs[0].py();
         let mut arrays = Vec::with_capacity(3);
-        let mut rows: Option<usize> = None;
+        // The row count of the stack and the argument that set it.
+        let mut stack: Option<(usize, &str)> = None;
         for (x, name) in xs.iter().zip(names) {
             let a = as_f64(x, name)?;
             match *a.shape() {
                 [k] if k == n => {}
-                [m, k] if k == n => match rows {
-                    Some(r) if r != m => {
+                [m, k] if k == n => match stack {
+                    Some((r, first)) if r != m => {
                         return Err(ShapeError::new_err(format!(
-                            "{name} has {m} rows, {} has {r}: stacked arguments need the same number of rows",
-                            names[0]
+                            "{name} has {m} rows, {first} has {r}: stacked arguments need the same number of rows"
                         )))
                     }
-                    _ => rows = Some(m),
+                    _ => stack = Some((m, name)),
                 },
                 ref s => {
                     return Err(ShapeError::new_err(format!(
@@ -260,6 +260,7 @@ impl PyRobot {
             }
             arrays.push(a);
         }
+        let rows = stack.map(|(m, _)| m);
         let borrowed = arrays
             .iter()
             .map(|a| a.try_readonly())
