@@ -59,8 +59,8 @@ def plot(traces, path: str) -> None:
             k = int(np.argmax(q_des[: len(t) // 2, j])) if np.ptp(q_des[:, j]) > 0 else len(t) // 4
             lo, hi = max(0, k - 300), min(len(t), k + 300)
             ins = ax.inset_axes([0.58, 0.06, 0.4, 0.35])
-            for series, style in ((q_des, "k--"), (q_pd, "r-"), (q_fv, "b-")):
-                ins.plot(t[lo:hi], series[lo:hi, j], style, lw=0.9)
+            for series, style in ((q_des, dict(color="k", ls="--")), (q_pd, dict(color="tab:red")), (q_fv, dict(color="tab:blue"))):
+                ins.plot(t[lo:hi], series[lo:hi, j], lw=0.9, **style)  # the main axes' colours
             ins.set_xticks([])
             ins.tick_params(labelsize=7)
             ax.indicate_inset_zoom(ins, edgecolor="0.5")
