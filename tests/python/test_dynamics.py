@@ -113,7 +113,10 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
         robot.rnea(Q[0], V[1:], A[2:])
 
 
-METHODS_OF_STATE = {"rnea": 3, "gravity": 1, "nonlinear_effects": 2, "mass_matrix": 1, "coriolis_matrix": 2, "forward_dynamics": 3, "forward_kinematics": 1, "jacobian": 1}
+
+
+METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
+METHODS_OF_STATE = dict(METHODS)
 
 
 @pytest.mark.parametrize("name", sorted(METHODS_OF_STATE))
@@ -187,7 +190,6 @@ def test_bad_files_and_text_raise_urdf_errors(tmp_path):
     assert issubclass(fvsc.UrdfError, ValueError) and issubclass(fvsc.ShapeError, ValueError)
 
 
-METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
 ROBOT = fvsc.Robot.puma560()
 
 arrays = junk(6)

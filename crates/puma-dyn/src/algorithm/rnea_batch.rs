@@ -462,7 +462,7 @@ impl Isa {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
+/// [`groups`] compiled for `data.isa`.
 fn dispatch(
     model: &Model,
     data: &mut BatchData,
@@ -471,40 +471,27 @@ fn dispatch(
     a: &[f64],
     tau: &mut [f64],
 ) -> AllFinite {
-    #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-    fn avx512(
-        m: &Model,
-        d: &mut BatchData,
-        q: &[f64],
-        v: &[f64],
-        a: &[f64],
-        t: &mut [f64],
-    ) -> bool {
-        groups(m, d, q, v, a, t)
-    }
-    #[target_feature(enable = "avx2,fma")]
-    fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
-        groups(m, d, q, v, a, t)
-    }
     match data.isa {
         // SAFETY: `BatchData` only holds an `Isa` this CPU has (`Isa::available`).
+        #[cfg(target_arch = "x86_64")]
         Isa::Avx512 => unsafe { avx512(model, data, q, v, a, tau) },
         // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => unsafe { avx2(model, data, q, v, a, tau) },
-        Isa::Portable => groups(model, data, q, v, a, tau),
+        _ => groups(model, data, q, v, a, tau),
     }
 }
 
-#[cfg(not(target_arch = "x86_64"))]
-fn dispatch(
-    model: &Model,
-    data: &mut BatchData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-    tau: &mut [f64],
-) -> AllFinite {
-    groups(model, data, q, v, a, tau)
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
+fn avx512(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+    groups(m, d, q, v, a, t)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+    groups(m, d, q, v, a, t)
 }
 
 /// The rows in groups of [`LANES`] (the last group padded with zeros), checking on the way
