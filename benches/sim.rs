@@ -3,39 +3,31 @@
 //! per control period.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fvsc::reference::Reference;
-use fvsc::sim::{Integrator, Simulation};
+use fvsc_sim::{Integrator, Record, Simulation};
 use std::hint::black_box;
 
 fn sim(c: &mut Criterion) {
     let plant = puma_dyn::puma560();
-    let reference = Reference::Sine {
-        amplitude: vec![0.5, 0.4, 0.4, 0.3, 0.3, 0.3],
-        frequency: vec![0.2; 6],
-        phase: vec![0.0; 6],
-        offset: vec![0.0, -0.6, 0.4, 0.0, 0.3, 0.0],
-    };
+    let reference = fvsc_sim::scenario::puma560_sine();
     let proto = fvsc_core::control::presets::puma560_pd_fvsc::<f64>().unwrap();
-    let sim = || Simulation {
-        plant: &plant,
-        reference: &reference,
-        duration: 10.0,
-        control_dt: 1e-3,
-        integrator: Integrator::Rk4 { substeps: 1 },
-        q0: None,
-        qd0: None,
-        noise: None,
-        load: None,
-        measurement_noise: None,
-        speed_limit: 100.0,
+    let sim = || {
+        Simulation::new(&plant, &reference, 10.0, 1e-3)
+            .integrator(Integrator::Rk4 { substeps: 1 })
+            .speed_limit(100.0)
     };
     let mut group = c.benchmark_group("sim");
     group.sample_size(10);
     group.bench_function("puma560_6dof_10s_1khz_rk4_pd_fvsc", |b| {
         b.iter(|| {
             let mut ctrl = proto;
-            let mut s = sim();
-            black_box(s.run::<6>(&mut ctrl, None).map(|r| r.t.len()))
+            black_box(sim().run::<6>(&mut ctrl, None).map(|r| r.steps))
+        })
+    });
+    group.bench_function("puma560_6dof_10s_1khz_rk4_pd_fvsc_metrics_only", |b| {
+        b.iter(|| {
+            let mut ctrl = proto;
+            let s = sim().record(Record::MetricsOnly);
+            black_box(s.run::<6>(&mut ctrl, None).map(|r| r.steps))
         })
     });
     let (kp, kv) = fvsc_core::control::presets::PUMA560_PD;
@@ -43,8 +35,7 @@ fn sim(c: &mut Criterion) {
     group.bench_function("puma560_6dof_10s_1khz_rk4_pd", |b| {
         b.iter(|| {
             let mut ctrl = pd;
-            let mut s = sim();
-            black_box(s.run::<6>(&mut ctrl, None).map(|r| r.t.len()))
+            black_box(sim().run::<6>(&mut ctrl, None).map(|r| r.steps))
         })
     });
     group.finish();

@@ -302,28 +302,6 @@ fn locking_rejects_bad_requests() {
 }
 
 #[test]
-fn controller_model_serves_the_control_laws() {
-    use fvsc_core::control::pd::ComputedTorque;
-    use fvsc_core::control::{Controller, Sample};
-    let model = puma560_three_dof([0.0; 3], true).unwrap();
-    assert!(ControllerModel::<6>::new(model.clone()).is_err());
-    let mut terms = ControllerModel::<3>::new(model.clone()).unwrap();
-    let mut ct = ComputedTorque::new([0.0; 3], [0.0; 3], [f64::INFINITY; 3]).unwrap();
-    let s = Sample {
-        q: [0.1, -0.5, 0.3],
-        qd: [0.2, 0.1, -0.3],
-        q_des: [0.1, -0.5, 0.3],
-        qd_des: [0.2, 0.1, -0.3],
-        qdd_des: [1.0, -2.0, 0.5],
-    };
-    // With zero gains and zero error, computed torque is inverse dynamics of the reference.
-    let tau = ct.step(&s, 1e-3, Some(&mut terms)).unwrap().torque;
-    let mut data = Data::new(&model);
-    let want = rnea(&model, &mut data, &s.q, &s.qd, &s.qdd_des).unwrap();
-    assert!(max_abs(&tau, want.as_slice()) < 1e-12, "{tau:?} vs {want}");
-}
-
-#[test]
 fn overflowing_arguments_are_errors_not_infinities() {
     let m = puma560();
     let mut d = Data::new(&m);

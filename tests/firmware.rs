@@ -105,15 +105,13 @@ fn numbers(text: &str) -> Vec<f64> {
 
 #[test]
 fn committed_inputs_are_what_the_generator_writes() {
-    // Compared as numbers: the host simulation's last bits depend on the optimisation level
-    // (libm sin/cos vs a fused sincos), which is not what this test guards.
-    let committed = numbers(&std::fs::read_to_string(format!("{FW}/src/inputs.rs")).unwrap());
-    let fresh = numbers(&gen::inputs_rs());
-    assert_eq!(committed.len(), fresh.len());
-    assert_eq!(committed.len(), 2 * 6 * shared::STEPS);
-    for (a, b) in committed.iter().zip(&fresh) {
-        assert!((a - b).abs() <= 1e-6 * (1.0 + b.abs()), "firmware/src/inputs.rs is stale ({a} vs {b}): run `cargo run --release --example gen_firmware_inputs`");
-    }
+    let committed = std::fs::read_to_string(format!("{FW}/src/inputs.rs")).unwrap();
+    let fresh = gen::inputs_rs();
+    assert_eq!(numbers(&fresh).len(), 2 * 6 * shared::STEPS);
+    assert!(
+        committed == fresh,
+        "firmware/src/inputs.rs is stale: run `cargo run --release --example gen_firmware_inputs`"
+    );
 }
 
 #[test]

@@ -6,7 +6,8 @@
 - ``fvsc.fuzzy``: fuzzy inference engines (builder API and MATLAB ``.fis`` import).
 - ``fvsc.control``: PD, PD + gravity, computed torque, sliding mode, fuzzy and adaptive fuzzy
   sliding mode, and the paper's PD + fuzzy VSC.
-- ``fvsc.trajectory``, ``fvsc.disturbance`` and ``fvsc.simulate``: closed-loop runs.
+- ``fvsc.reference``, ``fvsc.disturbance`` and ``fvsc.simulate``: closed-loop runs;
+  ``fvsc.reproduce``: the paper's comparison (the same Rust ``reproduce`` as ``fvsc reproduce``).
 
 Every error is a ``ValueError`` subclass (``fvsc.FvscError`` and below).
 """
@@ -26,10 +27,10 @@ from ._fvsc import (
 )
 
 __all__ = [
-    "Robot", "simulate", "SimulationResult", "fuzzy", "control", "trajectory", "disturbance",
+    "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance",
     "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
 
-from . import control, disturbance, fuzzy, trajectory  # noqa: E402
-from .simulation import SimulationResult, simulate  # noqa: E402
+from . import control, disturbance, fuzzy, reference  # noqa: E402
+from .simulation import Report, SimulationResult, reproduce, simulate  # noqa: E402

@@ -1,51 +1,35 @@
-"""``python -m fvsc reproduce [--plot PATH] [--json PATH] [--scenario FILE]``.
+"""``python -m fvsc reproduce [--plot PATH] [--json PATH] [--scenario FILE] [--seeds K]``.
 
-Runs the same scenarios as the Rust ``fvsc reproduce`` (the simulator is the same Rust code),
-prints the same table, and with ``--plot`` draws the analogues of the paper's Fig. 4 and Fig. 5:
-the three joints, PD vs the proposed controller vs the reference, with a zoomed inset, without
-(top row) and with (bottom row) the 40 % band-limited noise.
+Runs the same ``fvsc_sim::reproduce`` as the Rust ``fvsc reproduce`` and prints the same table
+(byte for byte), and with ``--plot`` draws the analogues of the paper's Fig. 4 and Fig. 5: the
+three joints, PD vs the proposed controller vs the reference, with a zoomed inset, without (top
+row) and with (bottom row) the 40 % band-limited noise.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from typing import Dict, List, Optional
+from typing import List, Optional
 
 import numpy as np
 
-from . import _fvsc
+from .simulation import Report, reproduce
 
-CONTROLLERS = ["pd", "pd_fvsc", "pd_fvsc_serial", "smc_sign", "smc_sat", "fuzzy_smc"]
-
-
-def _fmt(v: List[float], digits: int) -> str:
-    return " / ".join(f"{x:.{digits}f}" for x in v)
+from ._fvsc import PAPER_CASES as CASES, PD, PROPOSED  # noqa: E402  (fvsc_sim::scenario)
 
 
-def print_table(table: Dict) -> None:
-    """The same table as `fvsc reproduce`."""
-    for scenario, cells in sorted(table["scenarios"].items()):
-        print(f"\nscenario {scenario} (per joint 1 / 2 / 3)")
-        print(f"{'controller':<16} {'overshoot %':>22} {'RMS error (rad)':>28} {'max |e| (rad)':>28} {'chattering (N m/s)':>28} {'RMS torque (N m)':>24}")
-        for key in CONTROLLERS:
-            c = cells.get(key)
-            if c is not None:
-                print(f"{key:<16} {_fmt(c['overshoot_pct'], 2):>22} {_fmt(c['rms_error'], 5):>28} {_fmt(c['max_abs_error'], 5):>28} {_fmt(c['chattering'], 0):>28} {_fmt(c['rms_torque'], 1):>24}")
-
-
-def plot(traces, path: str) -> None:
-    """Fig. 4 / Fig. 5 analogues to `path` (PNG)."""
+def plot(report: Report, path: str) -> None:
+    """Fig. 4 / Fig. 5 analogues to `path` (PNG), from the report's traces of PD and the
+    proposed controller in both cases."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    runs = {(s, c): (t, q.reshape(len(t), -1), qd.reshape(len(t), -1)) for s, c, t, q, qd in traces}
     fig, axes = plt.subplots(2, 3, figsize=(15, 8), sharex=True)
-    for row, scenario in enumerate(["sine", "sine_noise"]):
-        t, q_pd, q_des = runs[(scenario, "pd")]
-        _, q_fv, _ = runs[(scenario, "pd_fvsc")]
+    for row, scenario in enumerate(CASES):
+        pd, fv = report.traces[(scenario, PD)], report.traces[(scenario, PROPOSED)]
+        t, q_pd, q_des, q_fv = pd.t, pd.q, pd.q_des, fv.q
         for j in range(3):
             ax = axes[row][j]
             ax.plot(t, q_des[:, j], "k--", lw=1.2, label="reference")
@@ -78,19 +62,16 @@ def main(argv: Optional[List[str]] = None) -> int:
     rp.add_argument("--scenario", help="scenario TOML (default: the built-in scenarios/paper.toml)")
     rp.add_argument("--plot", help="write the Fig. 4 / Fig. 5 analogues to this PNG")
     rp.add_argument("--json", help="write the table as JSON here")
+    rp.add_argument("--seeds", type=int, default=1, help="also run the noisy cases over K seeds (mean ± std)")
     args = ap.parse_args(argv)
-    text = None
-    if args.scenario:
-        with open(args.scenario) as f:
-            text = f.read()
-    table_json, traces = _fvsc.reproduce(text)
-    table = json.loads(table_json)
-    print_table(table)
+    traces = [(c, k) for c in CASES for k in (PD, PROPOSED)] if args.plot else []
+    report = reproduce(args.scenario, seeds=args.seeds, traces=traces)
+    print(report)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump(table, f, indent=1)
+            f.write(report.to_json())
     if args.plot:
-        plot(traces, args.plot)
+        plot(report, args.plot)
         print(f"\nwrote {args.plot}")
     return 0
 

@@ -6,9 +6,10 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "Robot", "ShapeError",
-    "SimulationDiverged", "UrdfError", "_Controller", "_Engine", "_SimResult", "_fuzzy_limits", "_noise_sample",
-    "_reference_eval", "_simulate", "_term_membership", "reproduce",
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "PAPER_CASES",
+    "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "ShapeError", "SimulationDiverged", "UrdfError",
+    "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
+    "_reference_dof", "_reference_eval", "_reproduce", "_simulate", "_term_membership",
 ]
 
 class FvscError(ValueError): ...
@@ -22,13 +23,23 @@ class FisError(FuzzyError): ...
 class ControlError(FvscError): ...
 
 MAX_JOINTS: int
+PAPER_TOML: str
+PAPER_CASES: List[str]
+PAPER_CONTROLLERS: List[str]
+PD: str
+PROPOSED: str
 
 _F64 = npt.NDArray[np.float64]
 _VariableSpec = Tuple[str, float, float, List[Tuple[str, str, List[float]]]]
 
-def reproduce(
-    scenario_toml: Optional[str] = None,
-) -> Tuple[str, List[Tuple[str, str, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]]]: ...
+_Spec = Dict[str, Any]
+
+@final
+class _Report:
+    def to_json(self) -> str: ...
+    def traces(self) -> List[Tuple[str, str, _SimResult]]: ...
+
+def _reproduce(scenario_toml: Optional[str] = None, seeds: int = 1, traces: Sequence[Tuple[str, str]] = ...) -> _Report: ...
 
 _ArrayLike = Union[npt.ArrayLike, Sequence[float], Sequence[Sequence[float]]]
 
@@ -81,7 +92,10 @@ class Robot:
     def coriolis_matrix(self, q: _ArrayLike, qd: _ArrayLike) -> _F64:
         """The Christoffel Coriolis matrix C(q, q̇)."""
     def forward_dynamics(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64:
-        """q̈ = M⁻¹(τ − N) by the articulated-body algorithm."""
+        """q̈ = M⁻¹(τ − N) by eq. 3: the CRBA mass matrix, Cholesky-factored
+        (`puma_dyn::forward_dynamics`)."""
+    def aba(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64:
+        """q̈ = M⁻¹(τ − N) by the articulated-body algorithm (`puma_dyn::aba`)."""
     def forward_kinematics(self, q: _ArrayLike) -> _F64:
         """The 4×4 end-effector pose in the world."""
     def jacobian(self, q: _ArrayLike) -> _F64:
@@ -114,11 +128,14 @@ class _Engine:
 def _term_membership(kind: str, parameters: Sequence[float], x: _F64) -> _F64: ...
 def _fuzzy_limits() -> Tuple[int, int, int, int]: ...
 
+def _law_spec(spec: _Spec) -> Tuple[_Spec, Optional[int], bool, bool]: ...
+
 @final
 class _Controller:
-    def __new__(cls, kind: str, dof: int, params: Dict[str, Any], model: Optional[Robot] = None) -> _Controller: ...
+    def __new__(cls, spec: _Spec, dof: int, model: Optional[Robot] = None) -> _Controller: ...
     @property
     def dof(self) -> int: ...
+    def spec(self) -> _Spec: ...
     def step(self, q: _F64, qd: _F64, q_des: _F64, qd_des: _F64, qdd_des: _F64, dt: float) -> _F64: ...
     def terms(self) -> Tuple[List[float], List[float], List[float], List[float], bool]: ...
     def parameters(self) -> List[float]: ...
@@ -127,27 +144,28 @@ class _Controller:
 @final
 class _SimResult:
     def arrays(self) -> Dict[str, _F64]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
     def to_csv(self, path: str) -> None: ...
-    def metrics(self, skip: float, cutoff_hz: float) -> List[Tuple[str, List[float]]]: ...
+    def metrics(self, transient: Optional[float] = None, cutoff_hz: Optional[float] = None) -> List[Tuple[str, List[Optional[float]]]]: ...
 
 def _simulate(
     plant: Robot,
     controller: Any,
-    reference_kind: str,
-    reference_values: Sequence[Sequence[float]],
+    reference: _Spec,
     duration: float,
     control_dt: float,
-    integrator: str = "rk4",
-    substeps: int = 10,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    integrator: _Spec,
     q0: Optional[Sequence[float]] = None,
     qd0: Optional[Sequence[float]] = None,
-    noise: Optional[Tuple[Sequence[float], str, float]] = None,
-    load: Optional[Tuple[Sequence[float], Optional[Tuple[float, Sequence[float]]]]] = None,
-    measurement_noise: Optional[Tuple[Sequence[float], Sequence[float]]] = None,
+    disturbance: Optional[_Spec] = None,
     speed_limit: float = 1e3,
-    seed: int = 0,
+    record: Any = None,
+    metrics: Optional[_Spec] = None,
 ) -> _SimResult: ...
-def _reference_eval(kind: str, values: Sequence[Sequence[float]], n: int, t: _F64) -> Tuple[_F64, _F64, _F64]: ...
-def _noise_sample(values: Sequence[float], mode: str, sample_time: float, seed: int, t: _F64) -> _F64: ...
+def _reference_dof(spec: _Spec) -> Optional[int]: ...
+def _reference_eval(spec: _Spec, n: int, t: _F64) -> Tuple[_F64, _F64, _F64]: ...
+def _noise_spec(spec: _Spec) -> Optional[int]: ...
+def _noise_sample(spec: _Spec, n: int, t: _F64) -> _F64: ...

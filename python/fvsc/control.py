@@ -10,23 +10,20 @@ none.
 """
 from __future__ import annotations
 
-import math
+import copy
 from dataclasses import dataclass
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, Optional, Type
 
 import numpy as np
 
 from . import _fvsc
 from ._fvsc import ControlError, ShapeError
-from ._util import joints_of, per_joint, vector
+from ._util import as_float, vector
 
 __all__ = [
     "Law", "Terms", "PD", "PDGravity", "ComputedTorque", "SlidingMode", "FuzzySlidingMode",
     "AdaptiveFuzzySlidingMode", "PDFuzzyVSC", "ControlError",
 ]
-
-_INF = math.inf
-
 
 @dataclass(frozen=True)
 class Terms:
@@ -40,35 +37,72 @@ class Terms:
     saturated: bool
 
 
+def _plain(v: Any, name: str) -> Any:
+    """A spec value as plain Python: numpy arrays, sequences and numpy scalars become (nested)
+    lists of floats and floats; everything else goes to Rust as it is, to be checked there."""
+    if isinstance(v, (bool, str, dict)) or v is None:
+        return v
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return as_float(v, name).tolist()
+    return v
+
+
 class Law:
-    """Base class of the control laws (not used directly)."""
+    """Base class of the control laws (not used directly). A law *is* its specification: the
+    dict ``spec()`` returns (fvsc-sim's ``LawSpec``, the same as a ``[controllers.*]`` table of
+    a scenario file, every default filled in by Rust) rebuilds it with ``Law.from_spec``."""
 
     _kind = ""
-    _per_joint: tuple = ()
 
-    def __init__(self, *, model: Any = None, torque_limit: Any = _INF, **params: Any) -> None:
+    def __init__(self, *, model: Any = None, **params: Any) -> None:
+        spec = {"law": self._kind}
+        for k, v in params.items():
+            if v is not None:
+                key = "lambda" if k == "lambda_" else k
+                spec[key] = _plain(v, k)
+        self._init(spec, model)
+
+    def _init(self, spec: Dict[str, Any], model: Any) -> None:
         from . import Robot
 
         if model is not None and not isinstance(model, Robot):
             raise ControlError(f"model must be an fvsc.Robot, got {type(model).__name__}")
         self.model = model
-        self._params: Dict[str, Any] = {}
-        for k, v in params.items():
-            self._params[k] = per_joint(v, k) if k in self._per_joint or k == "theta0" else v
-        self._params["torque_limit"] = per_joint(torque_limit, "torque_limit")
-        self._dof = joints_of(*(self._params[k] for k in (*self._per_joint, "torque_limit")))
+        self._spec, dof, self._uses_model, self._needs_model = _fvsc._law_spec(spec)
         if model is not None:
-            if self._dof is not None and self._dof != model.dof:
-                raise ShapeError(f"gains are for {self._dof} joints, the model has {model.dof}")
-            self._dof = model.dof
+            if dof is not None and dof != model.dof:
+                raise ShapeError(f"gains are for {dof} joints, the model has {model.dof}")
+            dof = model.dof
+        self._dof: Optional[int] = dof
         self._rust: Optional[_fvsc._Controller] = None
+        self._bound_model: Any = None
         if self._dof is not None:
-            self._bind(self._dof, None)  # checks every gain now
+            self._bind(self._dof, None)  # checks the lengths now
+
+    def spec(self) -> Dict[str, Any]:
+        """The law's specification (a new dict; ``Law.from_spec`` reads it back)."""
+        return copy.deepcopy(self._spec)
+
+    @staticmethod
+    def from_spec(spec: Dict[str, Any], *, model: Any = None) -> "Law":
+        """The law a specification dict describes (``{"law": "pd", "kp": ..., ...}``)."""
+        if not isinstance(spec, dict) or "law" not in spec:
+            raise ControlError(f"a law spec is a dict with a 'law' key, got {spec!r}")
+        cls = _CLASSES.get(spec["law"])
+        if cls is None:
+            raise ControlError(f"law: must be one of {', '.join(_CLASSES)}, got {spec['law']!r}")
+        law = cls.__new__(cls)
+        Law._init(law, {k: _plain(v, k) for k, v in spec.items()}, model)
+        return law
 
     @property
     def needs_model(self) -> bool:
         """Whether the law needs a nominal model to step."""
-        return False
+        return bool(self._needs_model)
 
     @property
     def dof(self) -> Optional[int]:
@@ -79,20 +113,15 @@ class Law:
         """The Rust law for ``dof`` joints, with this law's model, else ``fallback`` if it uses one."""
         if self._rust is not None and self._rust.dof != dof:
             raise ShapeError(f"the controller is for {self._rust.dof} joints, got {dof}")
-        model = self.model if self.model is not None else (fallback if self._uses_model() else None)
+        model = self.model if self.model is not None else (fallback if self._uses_model else None)
         if self._rust is not None and model is self._bound_model:
             return self._rust
         if model is not None and model.dof != dof:
             raise ShapeError(f"the model has {model.dof} joints, the controller {dof}")
-        self._rust = _fvsc._Controller(self._kind, dof, self._params, model)
+        self._rust = _fvsc._Controller(self._spec, dof, model)
         self._bound_model = model
         self._dof = dof
         return self._rust
-
-    _bound_model: Any = None
-
-    def _uses_model(self) -> bool:
-        return self.needs_model
 
     def step(self, q: Any, qd: Any, q_des: Any, qd_des: Any, qdd_des: Any, dt: float) -> np.ndarray:
         """The torque for one control period ``dt`` (float64, one per joint)."""
@@ -126,7 +155,7 @@ class Law:
             self._rust.reset()
 
     def __repr__(self) -> str:
-        gains = ", ".join(f"{k}={v if not isinstance(v, list) or len(v) > 1 else v[0]}" for k, v in self._params.items())
+        gains = ", ".join(f"{'lambda_' if k == 'lambda' else k}={v!r}" for k, v in self._spec.items() if k != "law")
         return f"{type(self).__name__}({gains})"
 
 
@@ -134,9 +163,8 @@ class PD(Law):
     """Independent-joint PD, eq. 5: ``τ = Kp e + Kv ė``, clamped to ``±torque_limit``."""
 
     _kind = "pd"
-    _per_joint = ("kp", "kv")
 
-    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = _INF) -> None:
+    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = None) -> None:
         super().__init__(kp=kp, kv=kv, torque_limit=torque_limit)
 
 
@@ -144,85 +172,63 @@ class PDGravity(Law):
     """PD plus the model's gravity (and friction) compensation, eq. 41."""
 
     _kind = "pd_gravity"
-    _per_joint = ("kp", "kv")
 
-    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = _INF, model: Any = None) -> None:
+    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = None, model: Any = None) -> None:
         super().__init__(kp=kp, kv=kv, torque_limit=torque_limit, model=model)
-
-    @property
-    def needs_model(self) -> bool:
-        return True
 
 
 class ComputedTorque(Law):
     """``τ = M̂(q)(q̈_d + Kv ė + Kp e) + N̂(q, q̇)``."""
 
     _kind = "computed_torque"
-    _per_joint = ("kp", "kv")
 
-    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = _INF, model: Any = None) -> None:
+    def __init__(self, *, kp: Any, kv: Any, torque_limit: Any = None, model: Any = None) -> None:
         super().__init__(kp=kp, kv=kv, torque_limit=torque_limit, model=model)
 
-    @property
-    def needs_model(self) -> bool:
-        return True
 
-
-class _Equivalent(Law):
-    @property
-    def needs_model(self) -> bool:
-        return bool(self._params["equivalent"])
-
-
-class SlidingMode(_Equivalent):
+class SlidingMode(Law):
     """Sliding mode, eqs. 16–28: ``τ = τ_eq + K·switch(S)``, ``switching`` ``"sign"``,
     ``"saturation"`` or ``"tanh"`` (boundary layer ``phi``), ``surface`` ``"pd"`` or
     ``"integral"``; ``equivalent=False`` drops the model-based ``τ_eq``."""
 
     _kind = "sliding_mode"
-    _per_joint = ("lambda_", "k", "phi")
 
-    def __init__(self, *, lambda_: Any, k: Any, phi: Any = 0.1, switching: str = "saturation", surface: str = "pd",
-                 equivalent: bool = True, torque_limit: Any = _INF, model: Any = None) -> None:
+    def __init__(self, *, lambda_: Any, k: Any, phi: Any = None, switching: Optional[str] = None,
+                 surface: Optional[str] = None, equivalent: Optional[bool] = None, torque_limit: Any = None,
+                 model: Any = None) -> None:
         super().__init__(lambda_=lambda_, k=k, phi=phi, switching=switching, surface=surface,
-                         equivalent=bool(equivalent), torque_limit=torque_limit, model=model)
+                         equivalent=equivalent, torque_limit=torque_limit, model=model)
 
 
-class FuzzySlidingMode(_Equivalent):
+class FuzzySlidingMode(Law):
     """Fuzzy sliding mode: ``τ = τ_eq + K·FIS(S/φ_s, Ṡ/φ_d)`` with the 49-rule table;
     ``operators`` ``"max_min"`` (default), ``"sum_min"``, ``"max_bounded_product"``,
     ``"max_drastic_product"``, ``"max_bounded_sum"``, ``"max_algebraic_sum"``, ``"min_max"``."""
 
     _kind = "fuzzy_sliding_mode"
-    _per_joint = ("lambda_", "k", "phi_s", "phi_ds")
 
-    def __init__(self, *, lambda_: Any, k: Any, phi_s: Any = 1.0, phi_ds: Any = 1.0, operators: str = "max_min",
-                 equivalent: bool = True, torque_limit: Any = _INF, model: Any = None) -> None:
+    def __init__(self, *, lambda_: Any, k: Any, phi_s: Any = None, phi_ds: Any = None,
+                 operators: Optional[str] = None, equivalent: Optional[bool] = None, torque_limit: Any = None,
+                 model: Any = None) -> None:
         super().__init__(lambda_=lambda_, k=k, phi_s=phi_s, phi_ds=phi_ds, operators=operators,
-                         equivalent=bool(equivalent), torque_limit=torque_limit, model=model)
+                         equivalent=equivalent, torque_limit=torque_limit, model=model)
 
 
-def _adaptive(n_terms: Any, theta_bound: Any, sigma: Any, dead_zone: Any) -> Dict[str, Any]:
-    if isinstance(n_terms, bool) or not isinstance(n_terms, (int, np.integer)) or n_terms not in (3, 5, 7, 9, 11):
-        raise ControlError(f"n_terms must be 3, 5, 7, 9 or 11, got {n_terms!r}")
-    return dict(n_terms=float(n_terms), theta_bound=float(theta_bound), sigma=float(sigma), dead_zone=float(dead_zone))
-
-
-class AdaptiveFuzzySlidingMode(_Equivalent):
+class AdaptiveFuzzySlidingMode(Law):
     """Adaptive fuzzy sliding mode: ``τ = τ_eq + θᵀζ(S)``, ``θ̇ = γ S ζ(S)`` (eqs. 55, 65–70),
     ``n_terms`` triangular terms on ``S/estimator_phi``; ``theta_bound`` projects θ onto
     ``±bound`` (``inf``: the pure gradient law), ``sigma`` is σ-modification, ``dead_zone``
     freezes adaptation for ``|S|`` below it."""
 
     _kind = "adaptive_fuzzy_sliding_mode"
-    _per_joint = ("lambda_", "gamma", "estimator_phi")
 
-    def __init__(self, *, lambda_: Any, gamma: Any, estimator_phi: Any = 1.0, n_terms: int = 7, theta0: Any = 0.0,
-                 theta_bound: float = _INF, sigma: float = 0.0, dead_zone: float = 0.0, equivalent: bool = True,
-                 torque_limit: Any = _INF, model: Any = None) -> None:
-        super().__init__(lambda_=lambda_, gamma=gamma, estimator_phi=estimator_phi, theta0=theta0,
-                         equivalent=bool(equivalent), torque_limit=torque_limit, model=model,
-                         **_adaptive(n_terms, theta_bound, sigma, dead_zone))
+    def __init__(self, *, lambda_: Any, gamma: Any, estimator_phi: Any = None, n_terms: Optional[int] = None,
+                 theta0: Any = None, theta_bound: Optional[float] = None, sigma: Optional[float] = None,
+                 dead_zone: Optional[float] = None, equivalent: Optional[bool] = None, torque_limit: Any = None,
+                 model: Any = None) -> None:
+        super().__init__(lambda_=lambda_, gamma=gamma, estimator_phi=estimator_phi, n_terms=n_terms, theta0=theta0,
+                         theta_bound=theta_bound, sigma=sigma, dead_zone=dead_zone, equivalent=equivalent,
+                         torque_limit=torque_limit, model=model)
 
 
 class PDFuzzyVSC(Law):
@@ -232,19 +238,15 @@ class PDFuzzyVSC(Law):
     starting at θ = 1 (plain PD); ``τ_eq`` from the model when there is one, else zero."""
 
     _kind = "pd_fvsc"
-    _per_joint = ("kp", "kv", "lambda_", "k", "phi", "gamma", "estimator_phi")
 
-    def __init__(self, *, kp: Any, kv: Any, lambda_: Any, gamma: Any, structure: str = "additive", k: Any = 0.0,
-                 phi: Any = 1.0, estimator_phi: Any = 1.0, n_terms: int = 7, theta0: Any = None,
-                 theta_bound: float = _INF, sigma: float = 0.0, dead_zone: float = 0.0, torque_limit: Any = _INF,
-                 model: Any = None) -> None:
-        if structure not in ("additive", "serial"):
-            raise ControlError(f"structure must be 'additive' or 'serial', got {structure!r}")
-        if theta0 is None:
-            theta0 = 1.0 if structure == "serial" else 0.0
+    def __init__(self, *, kp: Any, kv: Any, lambda_: Any, gamma: Any, structure: Optional[str] = None, k: Any = None,
+                 phi: Any = None, estimator_phi: Any = None, n_terms: Optional[int] = None, theta0: Any = None,
+                 theta_bound: Optional[float] = None, sigma: Optional[float] = None, dead_zone: Optional[float] = None,
+                 torque_limit: Any = None, model: Any = None) -> None:
         super().__init__(kp=kp, kv=kv, lambda_=lambda_, gamma=gamma, structure=structure, k=k, phi=phi,
-                         estimator_phi=estimator_phi, theta0=theta0, torque_limit=torque_limit, model=model,
-                         **_adaptive(n_terms, theta_bound, sigma, dead_zone))
+                         estimator_phi=estimator_phi, n_terms=n_terms, theta0=theta0, theta_bound=theta_bound,
+                         sigma=sigma, dead_zone=dead_zone, torque_limit=torque_limit, model=model)
 
-    def _uses_model(self) -> bool:
-        return self._params["structure"] == "serial"
+
+_CLASSES: Dict[str, Type[Law]] = {c._kind: c for c in (PD, PDGravity, ComputedTorque, SlidingMode, FuzzySlidingMode,
+                                                   AdaptiveFuzzySlidingMode, PDFuzzyVSC)}

@@ -2,6 +2,7 @@
 the controller under zero-order hold at ``control_dt``."""
 from __future__ import annotations
 
+import json
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -11,17 +12,19 @@ from ._fvsc import FvscError, ShapeError
 from ._util import finite_scalar, vector
 from .control import Law
 from .disturbance import BandLimitedWhiteNoise
-from .trajectory import Reference
+from .reference import Reference
 
-__all__ = ["simulate", "SimulationResult"]
+__all__ = ["simulate", "SimulationResult", "reproduce", "Report"]
 
 ControllerArg = Union[Law, Callable[..., Any]]
 
 
 class SimulationResult:
-    """One run, one row per control instant: ``t`` ``(m,)``; ``q``, ``qd``, ``q_des``,
-    ``error`` (``q_des − q``), ``tau`` (sent), ``disturbance``, ``tau_pd``, ``tau_model``,
-    ``tau_switching`` ``(m, dof)``; ``theta`` ``(m, p)`` (adaptive parameters, flattened)."""
+    """One run: ``t`` ``(rows,)``; ``q``, ``qd``, ``q_des``, ``error`` (``q_des − q``), ``tau``
+    (sent), ``disturbance``, ``tau_pd``, ``tau_model``, ``tau_switching`` ``(rows, dof)``;
+    ``theta`` ``(rows, p)`` (adaptive parameters, flattened). ``rows`` is every control
+    instant (``record="all"``), every n-th (``record=n``) or none (``record="metrics"``);
+    ``metrics()`` always covers every control instant."""
 
     t: np.ndarray
     q: np.ndarray
@@ -43,25 +46,37 @@ class SimulationResult:
     @property
     def dof(self) -> int:
         """Joints."""
-        return int(self.q.shape[1])
+        return int(self._r.dof)
 
-    def metrics(self, *, skip: float = 0.0, cutoff_hz: float = 50.0) -> Dict[str, np.ndarray]:
-        """Per-joint metrics: ``overshoot_pct`` (tracking overshoot after ``skip`` seconds, or
-        step overshoot), ``rms_error``, ``max_abs_error``, ``iae``, ``ise``, ``itae``,
-        ``steady_state_error`` (mean over the last 10 %), ``settling_time`` (2 %, steps only,
-        else NaN), ``rms_torque``, ``chattering`` (total variation of τ per second) and
-        ``high_frequency_share`` (torque power above ``cutoff_hz``)."""
-        return {k: np.array(v) for k, v in self._r.metrics(float(skip), float(cutoff_hz))}
+    @property
+    def steps(self) -> int:
+        """Control instants simulated (recorded or not)."""
+        return int(self._r.steps)
+
+    def metrics(self, *, transient: Optional[float] = None, cutoff_hz: Optional[float] = None) -> Dict[str, np.ndarray]:
+        """Per-joint metrics over every control instant (fvsc-sim's ``JointMetrics``):
+        ``overshoot_pct`` (tracking overshoot after ``transient`` seconds, or step overshoot),
+        ``rms_error``, ``max_abs_error``, ``iae``, ``ise``, ``itae``, ``steady_state_error``
+        (mean over the last 10 %), ``settling_time`` (2 %; steps only), ``rms_torque``,
+        ``peak_torque``, ``chattering`` (total variation of τ per second) and
+        ``high_frequency_share`` (torque power above ``cutoff_hz``; only with the full trace).
+        A metric that does not apply is left out. ``transient``/``cutoff_hz`` default to the
+        run's; other values recompute from the trace (``record="all"`` only)."""
+        t = None if transient is None else finite_scalar(transient, "transient")
+        c = None if cutoff_hz is None else finite_scalar(cutoff_hz, "cutoff_hz")
+        return {k: np.array(v, dtype=np.float64) for k, v in self._r.metrics(t, c) if all(x is not None for x in v)}
 
     def to_csv(self, path: str) -> None:
-        """Writes every column as CSV (header ``t, q0.., qd0.., q_des0.., e0.., tau0.., ...``)."""
+        """Writes every recorded column as CSV (header ``t, q0.., qd0.., q_des0.., error0.., tau0.., ...``)."""
         self._r.to_csv(str(path))
 
     def plot(self, joints: Optional[Sequence[int]] = None, *, torque: bool = True) -> Any:
         """A matplotlib figure: position and reference per joint (and torque); needs
-        ``fvsc[plot]``."""
+        ``fvsc[plot]`` and a recorded trace."""
         import matplotlib.pyplot as plt
 
+        if len(self.t) == 0:
+            raise FvscError("nothing was recorded (record=\"metrics\"): nothing to plot")
         js = list(range(self.dof)) if joints is None else list(joints)
         rows = 2 if torque else 1
         fig, axes = plt.subplots(rows, len(js), figsize=(4 * len(js), 3 * rows), squeeze=False)
@@ -81,7 +96,16 @@ class SimulationResult:
         return fig
 
     def __repr__(self) -> str:
-        return f"SimulationResult({len(self.t)} samples, {self.dof} joints, t = {self.t[0]}..{self.t[-1]} s)"
+        span = f", t = {self.t[0]}..{self.t[-1]} s" if len(self.t) else ""
+        return f"SimulationResult({self.steps} steps, {len(self.t)} recorded, {self.dof} joints{span})"
+
+
+def _record(record: Any) -> Any:
+    if isinstance(record, str) and record in ("all", "metrics"):
+        return "all" if record == "all" else "metrics_only"
+    if isinstance(record, (int, np.integer)) and not isinstance(record, bool) and record >= 1:
+        return {"every": int(record)}
+    raise FvscError(f"record must be 'all', 'metrics' or an integer n >= 1 (every n-th instant), got {record!r}")
 
 
 def simulate(
@@ -104,18 +128,24 @@ def simulate(
     load_step: Any = None,
     measurement_noise: Any = None,
     speed_limit: float = 1e3,
+    record: Union[str, int] = "all",
+    transient: float = 0.0,
+    cutoff_hz: float = 50.0,
 ) -> SimulationResult:
     """Simulates ``controller`` on ``plant`` (default: ``robot``) tracking ``reference`` for
     ``duration`` s, the controller sampled every ``control_dt`` s. ``robot`` is the nominal
     model model-based laws use when they were given none. ``controller`` is an
     ``fvsc.control`` law (run entirely in Rust without the GIL) or a Python callable
     ``f(q, qd, q_des, qd_des, qdd_des, dt) -> tau`` called from the Rust loop (slower, for
-    prototyping; its exceptions propagate). ``integrator``: ``"rk4"`` with ``substeps`` per
-    control period, or ``"dopri5"`` with ``rtol``/``atol``. ``q0``/``qd0`` default to the
-    reference at t = 0 and rest; ``load`` is a constant joint torque, ``load_step`` a
-    ``(time, torques)`` added from ``time``; ``measurement_noise`` is ``(std_q, std_qd)``.
-    ``seed`` seeds the noise. Raises ``SimulationDiverged`` when the state blows up or a joint
-    exceeds ``speed_limit`` rad/s."""
+    prototyping; its exceptions propagate as themselves). ``integrator``: ``"rk4"`` with
+    ``substeps`` per control period, or ``"dopri5"`` with ``rtol``/``atol``. ``q0``/``qd0``
+    default to the reference at t = 0 and rest; ``load`` is a constant joint torque,
+    ``load_step`` a ``(time, torques)`` added from ``time``; ``measurement_noise`` is
+    ``(std_q, std_qd)``. ``seed`` seeds the noise (the measurement noise with ``seed + 1``).
+    ``record``: ``"all"`` (every control instant), ``n`` (every n-th) or ``"metrics"`` (no
+    trace, constant memory); ``transient`` (s, left out of the tracking overshoot) and
+    ``cutoff_hz`` set the metrics. Raises ``SimulationDiverged`` when the state blows up or a
+    joint exceeds ``speed_limit`` rad/s."""
     from . import Robot
 
     if not isinstance(robot, Robot):
@@ -124,13 +154,13 @@ def simulate(
     if not isinstance(plant, Robot):
         raise FvscError(f"plant must be an fvsc.Robot, got {type(plant).__name__}")
     if not isinstance(reference, Reference):
-        raise FvscError(f"reference must be an fvsc.trajectory reference, got {type(reference).__name__}")
+        raise FvscError(f"reference must be an fvsc.reference reference, got {type(reference).__name__}")
     if disturbance is not None and not isinstance(disturbance, BandLimitedWhiteNoise):
         raise FvscError(f"disturbance must be a BandLimitedWhiteNoise, got {type(disturbance).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise FvscError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 10_000:
-        raise FvscError(f"substeps must be an integer in [1, 10000], got {substeps!r}")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
+        raise FvscError(f"substeps must be an integer, got {substeps!r}")
     n = plant.dof
     if robot.dof != n:
         raise ShapeError(f"robot has {robot.dof} joints, plant {n}")
@@ -140,32 +170,76 @@ def simulate(
         ctl = controller
     else:
         raise FvscError(f"controller must be an fvsc.control law or a callable, got {type(controller).__name__}")
-    kind, values = reference._spec(n)
+
     def vec(x: Any, name: str) -> List[float]:
         return [float(v) for v in vector(x, n, name)]
 
     def opt(x: Any, name: str) -> Optional[List[float]]:
         return None if x is None else vec(x, name)
 
-    load_spec: Optional[Tuple[List[float], Optional[Tuple[float, List[float]]]]] = None
-    if load is not None or load_step is not None:
-        step: Optional[Tuple[float, List[float]]] = None
-        if load_step is not None:
-            if not isinstance(load_step, (tuple, list)) or len(load_step) != 2:
-                raise FvscError("load_step must be (time, torques)")
-            step = (finite_scalar(load_step[0], "load_step time"), vec(load_step[1], "load_step torques"))
-        load_spec = (vec(load, "load") if load is not None else [0.0] * n, step)
-    meas: Optional[Tuple[List[float], List[float]]] = None
+    if integrator == "rk4":
+        integ: Dict[str, Any] = {"kind": "rk4", "substeps": int(substeps)}
+    elif integrator == "dopri5":
+        integ = {"kind": "dopri5", "rtol": float(rtol), "atol": float(atol)}
+    else:
+        raise FvscError(f"integrator must be 'rk4' or 'dopri5', got {integrator!r}")
+    dist: Dict[str, Any] = {}
+    if disturbance is not None:
+        dist["noise"] = disturbance.spec(int(seed))
+    if load is not None:
+        dist["load"] = vec(load, "load")
+    if load_step is not None:
+        if not isinstance(load_step, (tuple, list)) or len(load_step) != 2:
+            raise FvscError("load_step must be (time, torques)")
+        dist["load_step"] = {"time": finite_scalar(load_step[0], "load_step time"),
+                             "torque": vec(load_step[1], "load_step torques")}
     if measurement_noise is not None:
         if not isinstance(measurement_noise, (tuple, list)) or len(measurement_noise) != 2:
             raise FvscError("measurement_noise must be (std_q, std_qd)")
-        meas = (vec(measurement_noise[0], "std_q"), vec(measurement_noise[1], "std_qd"))
+        dist["measurement_noise"] = {"std_q": vec(measurement_noise[0], "std_q"),
+                                     "std_qd": vec(measurement_noise[1], "std_qd"), "seed": (int(seed) + 1) % 2**64}
     r = _fvsc._simulate(
-        plant, ctl, kind, values,
-        finite_scalar(duration, "duration"), finite_scalar(control_dt, "control_dt"),
-        integrator=integrator, substeps=int(substeps), rtol=float(rtol), atol=float(atol),
-        q0=opt(q0, "q0"), qd0=opt(qd0, "qd0"),
-        noise=None if disturbance is None else disturbance._spec(n),
-        load=load_spec, measurement_noise=meas, speed_limit=float(speed_limit), seed=int(seed),
+        plant, ctl, reference._spec_for(n),
+        finite_scalar(duration, "duration"), finite_scalar(control_dt, "control_dt"), integ,
+        q0=opt(q0, "q0"), qd0=opt(qd0, "qd0"), disturbance=dist, speed_limit=float(speed_limit),
+        record=_record(record), metrics={"transient": finite_scalar(transient, "transient"),
+                                         "cutoff_hz": finite_scalar(cutoff_hz, "cutoff_hz")},
     )
     return SimulationResult(r)
+
+
+class Report:
+    """What ``reproduce`` measured: ``str(report)`` is the table ``fvsc reproduce`` prints,
+    ``table`` its JSON as a dict (case → controller → metric → per-joint list), ``traces`` the
+    full runs asked for, ``{(case, controller): SimulationResult}``."""
+
+    def __init__(self, inner: "_fvsc._Report") -> None:
+        self._r = inner
+        self.table: Dict[str, Any] = json.loads(inner.to_json())
+        self.traces: Dict[Tuple[str, str], SimulationResult] = {
+            (c, k): SimulationResult(r) for c, k, r in inner.traces()
+        }
+
+    def to_json(self) -> str:
+        """The table as JSON text (the Rust ``--json`` output)."""
+        return str(self._r.to_json())
+
+    def __str__(self) -> str:
+        return str(self._r)
+
+    def __repr__(self) -> str:
+        return f"Report({', '.join(self.table['scenarios'])})"
+
+
+def reproduce(scenario: Optional[str] = None, *, seeds: int = 1,
+              traces: Sequence[Tuple[str, str]] = ()) -> Report:
+    """Runs a scenario like ``fvsc reproduce``: ``scenario`` is a TOML file path (default: the
+    built-in ``scenarios/paper.toml``); ``seeds`` > 1 adds the seed study of the noisy cases;
+    ``traces`` names the ``(case, controller)`` runs to keep in full."""
+    text = None
+    if scenario is not None:
+        with open(scenario) as f:
+            text = f.read()
+    if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or not 1 <= seeds <= 10_000:
+        raise FvscError(f"seeds must be an integer in [1, 10000], got {seeds!r}")
+    return Report(_fvsc._reproduce(text, int(seeds), [(str(c), str(k)) for c, k in traces]))

@@ -102,7 +102,7 @@ def test_errors():
         control.PD(kp=-1.0, kv=1.0, torque_limit=[1.0] * N)
     with pytest.raises(fvsc.ControlError, match="dt"):
         control.PD(kp=1.0, kv=1.0).step(*x, 0.0)
-    with pytest.raises(fvsc.ShapeError, match="different lengths"):
+    with pytest.raises(fvsc.ShapeError, match=r"kv \(as many as kp\): has 3 values, expected 2"):
         control.PD(kp=[1.0, 2.0], kv=[1.0, 2.0, 3.0])
     with pytest.raises(fvsc.ShapeError):
         control.PD(kp=[1.0] * N, kv=1.0).step(np.zeros(3), *x[1:], 1e-3)
@@ -114,7 +114,7 @@ def test_errors():
         control.PDFuzzyVSC(kp=1.0, kv=1.0, lambda_=1.0, gamma=1.0, structure="parallel")
     with pytest.raises(fvsc.ControlError, match="switching"):
         control.SlidingMode(lambda_=1.0, k=1.0, switching="sigmoid", equivalent=False).step(*x, 1e-3)
-    with pytest.raises(fvsc.ControlError, match="initial theta"):
+    with pytest.raises(fvsc.ControlError, match="theta0: must lie inside"):
         control.AdaptiveFuzzySlidingMode(lambda_=1.0, gamma=1.0, theta0=9.0, theta_bound=1.0, equivalent=False).step(*x, 1e-3)
     with pytest.raises(fvsc.ShapeError, match="1..=9"):
         control.PD(kp=[1.0] * 12, kv=1.0)

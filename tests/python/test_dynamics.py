@@ -45,7 +45,8 @@ def test_equals_pinocchio(name):
     g = robot.gravity(q_ours)
     nle = robot.nonlinear_effects(q_ours, v_ours)
     C = robot.coriolis_matrix(q_ours, v_ours)
-    ddq = robot.forward_dynamics(q_ours, v_ours, t_ours)
+    ddq = robot.aba(q_ours, v_ours, t_ours)
+    ddq_chol = robot.forward_dynamics(q_ours, v_ours, t_ours)
     fk = robot.forward_kinematics(q_ours)
     J = robot.jacobian(q_ours)
     fid = model.getFrameId(ee)
@@ -59,6 +60,7 @@ def test_equals_pinocchio(name):
         np.testing.assert_allclose(nle[k][perm], pin.nonLinearEffects(model, data, q, v), atol=1e-10)
         np.testing.assert_allclose(C[k][np.ix_(perm, perm)], pin.computeCoriolisMatrix(model, data, q, v), atol=1e-10)
         np.testing.assert_allclose(ddq[k][perm], pin.aba(model, data, q, v, tau), atol=1e-9 * max(1.0, np.abs(ddq[k]).max()))
+        np.testing.assert_allclose(ddq_chol[k][perm], pin.aba(model, data, q, v, tau), atol=1e-9 * max(1.0, np.abs(ddq[k]).max()))
         pin.framesForwardKinematics(model, data, q)
         np.testing.assert_allclose(fk[k], data.oMf[fid].homogeneous, atol=1e-10)
         Jp = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
@@ -79,6 +81,7 @@ def test_puma_equals_the_robotics_toolbox_with_actuators():
         rel(robot.mass_matrix(q), p.inertia(q))
         rel(robot.gravity(q), p.gravload(q))
         rel(robot.coriolis_matrix(q, v), p.coriolis(q, v))
+        rel(robot.aba(q, v, tau), p.accel(q, v, tau))
         rel(robot.forward_dynamics(q, v, tau), p.accel(q, v, tau))
         np.testing.assert_allclose(robot.forward_kinematics(q), p.fkine(q).A, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(q), p.jacob0(q), atol=1e-12)
@@ -92,7 +95,7 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
     rows = np.array([robot.rnea(Q[k], V[k], A[k]) for k in range(50)])
     # Stacked rnea runs eight states at a time (SIMD, its own sin/cos): a few ulps from rows.
     np.testing.assert_allclose(batch, rows, rtol=0, atol=16 * np.finfo(float).eps * (1 + np.abs(rows).max()))
-    for name, n in [("gravity", 1), ("mass_matrix", 1), ("nonlinear_effects", 2), ("forward_dynamics", 3)]:
+    for name, n in [("gravity", 1), ("mass_matrix", 1), ("nonlinear_effects", 2), ("aba", 3), ("forward_dynamics", 3)]:
         f = getattr(robot, name)
         np.testing.assert_array_equal(f(*[Q, V, A][:n]), np.array([f(*[Q[k], V[k], A[k]][:n]) for k in range(50)]))
     np.testing.assert_array_equal(robot.rnea(np.asfortranarray(Q), V.astype(np.longdouble), A.tolist()), batch)
@@ -115,7 +118,7 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
 
 
 
-METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
+METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("aba", 3), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
 METHODS_OF_STATE = dict(METHODS)
 
 

@@ -12,8 +12,8 @@ def test_reproduce_writes_the_table_and_the_figure(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 50_000
     table = json.loads(js.read_text())
     for scenario in ("sine", "sine_noise"):
-        cells = table["scenarios"][scenario]
-        assert set(cells) == {"pd", "pd_fvsc", "pd_fvsc_serial", "smc_sign", "smc_sat", "fuzzy_smc"}
+        cells = table["scenarios"][scenario]["cells"]
+        assert list(cells) == ["pd", "pd_fvsc", "pd_fvsc_serial", "smc_sign", "smc_sat", "fuzzy_smc"]
         assert max(cells["pd_fvsc"]["overshoot_pct"]) <= 1.0
         for key in ("overshoot_pct", "rms_error", "max_abs_error", "iae", "chattering", "rms_torque"):
             assert len(cells["pd"][key]) == 3

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import fvsc
-from fvsc import control, disturbance, trajectory
+from fvsc import control, disturbance, reference
 from strategies import junk
 
 if sys.version_info >= (3, 11):
@@ -28,28 +28,101 @@ PUMA3_RIGID = fvsc.Robot.puma560(actuators=False).locked({3: 0.0, 4: 0.0, 5: 0.0
 
 @pytest.mark.skipif(tomllib is None, reason="tomllib needs Python 3.11")
 def test_python_api_reproduces_the_rust_experiment():
-    cfg = tomllib.loads((ROOT / "scenarios/paper.toml").read_text())
-    _, traces = fvsc._fvsc.reproduce()
-    want = {c: (t, q.reshape(len(t), 3)) for s, c, t, q, _ in traces if s == "sine"}
-    r, c = cfg["reference"], cfg["controllers"]
-    ref = trajectory.Sine(r["amplitude"], r["frequency"], r["phase"], r["offset"])
-    lim = cfg["torque"]["limit"]
-    g = c["pd_fvsc"]
-    laws = {
-        "pd": control.PD(kp=c["pd"]["kp"], kv=c["pd"]["kv"], torque_limit=lim),
-        "pd_fvsc": control.PDFuzzyVSC(kp=g["kp"], kv=g["kv"], lambda_=g["lambda"], gamma=g["gamma"], phi=g["phi"],
-                                      estimator_phi=g["phi"], theta_bound=g["theta_bound"], torque_limit=lim),
-    }
-    for name, law in laws.items():
+    """Every controller of the paper's file, built in Python from its [controllers.*] table
+    (Law.from_spec) and run by fvsc.simulate, equals the Rust reproduce() trace bit for bit."""
+    cfg = tomllib.loads(fvsc._fvsc.PAPER_TOML)
+    names = list(cfg["controllers"])
+    report = fvsc.reproduce(traces=[("sine", c) for c in names])
+    ref = reference.Reference.from_spec(cfg["reference"])
+    for name in names:
+        law = control.Law.from_spec(cfg["controllers"][name])
         res = fvsc.simulate(PUMA3_RIGID, law, ref, cfg["duration"], cfg["control_dt"], plant=PUMA3,
-                            substeps=cfg["substeps"], speed_limit=cfg["speed_limit"])
-        t, q = want[name]
-        np.testing.assert_array_equal(res.t, t)
-        np.testing.assert_allclose(res.q, q, rtol=0, atol=1e-12, err_msg=name)
+                            substeps=cfg["integrator"]["substeps"], speed_limit=cfg["speed_limit"],
+                            transient=cfg["metrics"]["transient"])
+        want = report.traces[("sine", name)]
+        np.testing.assert_array_equal(res.t, want.t)
+        np.testing.assert_array_equal(res.q, want.q, err_msg=name)
+        np.testing.assert_array_equal(res.tau, want.tau, err_msg=name)
+        cell = report.table["scenarios"]["sine"]["cells"][name]
+        np.testing.assert_array_equal(res.metrics()["rms_error"], cell["rms_error"])
+
+
+def test_laws_from_toml_and_from_python_dicts_step_bit_identically():
+    """The one factory: each law of the paper's file, built from its TOML table in Rust
+    (reproduce) and from the same table as a Python dict, steps to the same torques, and its
+    spec() round-trips through Law.from_spec."""
+    cfg = tomllib.loads(fvsc._fvsc.PAPER_TOML) if tomllib else None
+    if cfg is None:
+        pytest.skip("tomllib needs Python 3.11")
+    rng = np.random.default_rng(7)
+    for name, table in cfg["controllers"].items():
+        a = control.Law.from_spec(table, model=PUMA3_RIGID)
+        b = control.Law.from_spec(a.spec(), model=PUMA3_RIGID)
+        assert b.spec() == a.spec() and a.spec()["law"] == table["law"]
+        for k in range(1000):
+            x = [rng.normal(0, 0.3, 3) for _ in range(5)]
+            np.testing.assert_array_equal(a.step(*x, 1e-3), b.step(*x, 1e-3), err_msg=f"{name} step {k}")
+
+
+def test_record_modes_keep_the_metrics_of_the_full_trace():
+    """record="metrics" and record=n keep every metric of the full trace (the high-frequency
+    share needs the whole torque signal and is left out without it)."""
+    cfg = tomllib.loads(fvsc._fvsc.PAPER_TOML) if tomllib else None
+    if cfg is None:
+        pytest.skip("tomllib needs Python 3.11")
+    ref = reference.Reference.from_spec(cfg["reference"])
+    noise = disturbance.BandLimitedWhiteNoise(std=[20.0, 30.0, 10.0])
+    for name, table in cfg["controllers"].items():
+        runs = {rec: fvsc.simulate(PUMA3_RIGID, control.Law.from_spec(table), ref, 2.0, 1e-3, plant=PUMA3,
+                                   substeps=2, disturbance=noise, seed=1, transient=1.0, record=rec)
+                for rec in ("all", 100, "metrics")}
+        full = runs["all"].metrics()
+        assert "high_frequency_share" in full
+        for rec in (100, "metrics"):
+            m = runs[rec].metrics()
+            assert set(full) - set(m) == {"high_frequency_share"}, (name, rec)
+            for k, v in m.items():
+                np.testing.assert_allclose(v, full[k], rtol=1e-12, atol=0, err_msg=f"{name} {rec} {k}")
+        assert runs["metrics"].t.shape == (0,) and runs["metrics"].q.shape == (0, 3)
+        assert runs[100].t.shape == (21,) and runs["metrics"].steps == 2001
+        with pytest.raises(fvsc.FvscError, match="full trace"):
+            runs["metrics"].metrics(transient=0.5)
+
+
+def test_a_callables_exception_surfaces_as_itself_with_its_traceback():
+    def law(q, qd, q_des, qd_des, qdd_des, dt):
+        if len(calls) == 7:
+            return {}["missing gain"]
+        calls.append(1)
+        return np.zeros(6)
+
+    calls: list = []
+    with pytest.raises(KeyError, match="missing gain") as info:
+        fvsc.simulate(PUMA, law, reference.Sine(0.1, 0.5), 0.1, 1e-3)
+    frames = [f.name for f in info.traceback]
+    assert "law" in frames, frames
+    calls.clear()
+    with pytest.raises(fvsc.ShapeError, match=r"returned 2 values at step 3 \(t = 0.003 s\)"):
+        fvsc.simulate(PUMA, lambda *a: np.zeros(6) if len(calls.append(1) or calls) <= 3 else [0.0, 0.0],
+                      reference.Sine(0.1, 0.5), 0.1, 1e-3)
+
+
+def test_reproduce_prints_the_rust_table_byte_for_byte(tmp_path):
+    import subprocess
+
+    exe = ROOT / "target/release/fvsc"
+    if not exe.exists():
+        subprocess.run(["cargo", "build", "--release", "--bin", "fvsc"], cwd=ROOT, check=True)
+    rust = subprocess.run([str(exe), "reproduce"], capture_output=True, check=True, cwd=tmp_path).stdout
+    module = subprocess.run([sys.executable, "-m", "fvsc", "reproduce"], capture_output=True, check=True,
+                            cwd=tmp_path).stdout
+    api = subprocess.run([sys.executable, "-c", "import fvsc; print(fvsc.reproduce())"], capture_output=True,
+                         check=True, cwd=tmp_path).stdout
+    assert rust == module == api and b"scenario sine_noise" in rust
 
 
 def test_callable_equals_the_rust_law():
-    ref = trajectory.Sine(0.3, [0.5, 0.4, 0.3, 0.2, 0.2, 0.2])
+    ref = reference.Sine(0.3, [0.5, 0.4, 0.3, 0.2, 0.2, 0.2])
     kp, kv = 400.0, 40.0
     native = fvsc.simulate(PUMA, control.PD(kp=kp, kv=kv), ref, 1.0, 1e-3)
     calls = []
@@ -65,14 +138,15 @@ def test_callable_equals_the_rust_law():
 
 
 def test_computed_torque_on_the_exact_model_tracks():
-    ref = trajectory.Quintic([0.0] * 6, [0.5, -0.4, 0.3, 0.2, -0.2, 0.1], 0.0, 1.5)
+    ref = reference.Quintic([0.0] * 6, [0.5, -0.4, 0.3, 0.2, -0.2, 0.1], 0.0, 1.5)
     rigid = PUMA.rigid()
     res = fvsc.simulate(rigid, control.ComputedTorque(kp=100.0, kv=20.0), ref, 2.0, 1e-3, integrator="dopri5",
                         rtol=1e-10, atol=1e-12)
     # Zero-order hold over 1 ms is the only mismatch: the error stays at the hold's level.
     assert np.abs(res.error).max() < 1e-4, np.abs(res.error).max()
     m = res.metrics()
-    assert set(m) >= {"rms_error", "iae", "chattering", "settling_time"} and m["rms_error"].shape == (6,)
+    assert set(m) >= {"rms_error", "iae", "chattering", "high_frequency_share"} and m["rms_error"].shape == (6,)
+    assert "settling_time" not in m  # a tracking run has none
     # With Coulomb friction at rest the adaptive integrator cannot settle: a clear error, not a hang.
     with pytest.raises(fvsc.SimulationDiverged, match="stalled"):
         fvsc.simulate(PUMA, control.ComputedTorque(kp=100.0, kv=20.0), ref, 2.0, 1e-3, integrator="dopri5",
@@ -81,7 +155,7 @@ def test_computed_torque_on_the_exact_model_tracks():
 
 def test_relative_noise_and_seeds():
     law = control.PD(kp=400.0, kv=40.0)
-    ref = trajectory.Sine(0.3, 0.5)
+    ref = reference.Sine(0.3, 0.5)
     clean = fvsc.simulate(PUMA, law, ref, 4.0, 1e-3)
     noise = disturbance.BandLimitedWhiteNoise(relative=0.4, sample_time=0.01)
     a = fvsc.simulate(PUMA, law, ref, 4.0, 1e-3, disturbance=noise, seed=3)
@@ -107,9 +181,9 @@ def test_noise_block_statistics():
 
 
 @pytest.mark.parametrize("ref", [
-    trajectory.Sine([0.3, 0.1], [0.5, 1.0], [0.0, 1.0], [0.1, -0.2]),
-    trajectory.Quintic([0.0, 1.0], [1.0, -1.0], 0.5, 2.5),
-    trajectory.Samples([0, 1, 2, 3], [[0, 0], [1, 0.5], [0.5, 1], [0, 0]]),
+    reference.Sine([0.3, 0.1], [0.5, 1.0], [0.0, 1.0], [0.1, -0.2]),
+    reference.Quintic([0.0, 1.0], [1.0, -1.0], 0.5, 2.5),
+    reference.Samples([0, 1, 2, 3], [[0, 0], [1, 0.5], [0.5, 1], [0, 0]]),
 ])
 def test_references_are_consistent(ref):
     t = np.linspace(0.6, 2.4, 50)
@@ -123,7 +197,7 @@ def test_references_are_consistent(ref):
 
 
 def test_step_reference_metrics_and_outputs(tmp_path):
-    ref = trajectory.Step([0.0] * 6, [0.2] * 6, 0.0)
+    ref = reference.Step([0.0] * 6, [0.2] * 6, 0.0)
     res = fvsc.simulate(PUMA, control.PDGravity(kp=400.0, kv=60.0), ref, 2.0, 1e-3)
     m = res.metrics()
     assert np.all(np.isfinite(m["settling_time"])) and np.all(m["settling_time"] < 2.0)
@@ -140,26 +214,26 @@ def test_step_reference_metrics_and_outputs(tmp_path):
 
 
 def test_errors():
-    ref = trajectory.Sine(0.1, 0.5)
+    ref = reference.Sine(0.1, 0.5)
     with pytest.raises(ZeroDivisionError):
         fvsc.simulate(PUMA, lambda *a: 1 / 0, ref, 0.1, 1e-3)
-    with pytest.raises(fvsc.ShapeError, match="returned 2"):
+    with pytest.raises(fvsc.ShapeError, match="returned 2 values at step 0"):
         fvsc.simulate(PUMA, lambda *a: [0.0, 0.0], ref, 0.1, 1e-3)
     with pytest.raises(fvsc.NonFiniteError):
         fvsc.simulate(PUMA, lambda *a: np.full(6, np.nan), ref, 0.1, 1e-3)
     with pytest.raises(fvsc.SimulationDiverged):
-        fvsc.simulate(PUMA.rigid(), control.PD(kp=0.0, kv=0.0), trajectory.Step([1.5] * 6, [1.5] * 6), 3.0, 1e-3,
+        fvsc.simulate(PUMA.rigid(), control.PD(kp=0.0, kv=0.0), reference.Step([1.5] * 6, [1.5] * 6), 3.0, 1e-3,
                       speed_limit=0.5)
     with pytest.raises(fvsc.ShapeError, match="joints"):
         fvsc.simulate(PUMA, control.PD(kp=[1.0] * 3, kv=1.0), ref, 0.1, 1e-3)
     with pytest.raises(fvsc.ShapeError):
-        fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), trajectory.Sine([0.1, 0.2], 0.5), 0.1, 1e-3)
+        fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), reference.Sine([0.1, 0.2], 0.5), 0.1, 1e-3)
     with pytest.raises(fvsc.FvscError, match="integrator"):
         fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), ref, 0.1, 1e-3, integrator="euler")
     with pytest.raises(fvsc.FvscError, match="reference"):
         fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), "sine", 0.1, 1e-3)
-    with pytest.raises(fvsc.FvscError, match="samples|times"):
-        trajectory.Samples([0, 0], [[0] * 6, [1] * 6]).evaluate(0.0)
+    with pytest.raises(fvsc.FvscError, match="times"):
+        reference.Samples([0, 0], [[0] * 6, [1] * 6]).evaluate(0.0)
 
 
 @settings(max_examples=150, deadline=None)
@@ -169,7 +243,7 @@ def test_errors():
        substeps=st.integers(-1, 3))
 def test_fuzz_simulate(duration, dt, q0, seed, substeps):
     try:
-        r = fvsc.simulate(PUMA, control.PD(kp=10.0, kv=1.0), trajectory.Sine(0.1, 0.5), duration, dt, q0=q0,
+        r = fvsc.simulate(PUMA, control.PD(kp=10.0, kv=1.0), reference.Sine(0.1, 0.5), duration, dt, q0=q0,
                           seed=seed, substeps=substeps)
     except ValueError:
         return
@@ -182,11 +256,11 @@ def test_fuzz_simulate(duration, dt, q0, seed, substeps):
 def test_fuzz_references(args, kind, t):
     try:
         if kind == "sine":
-            r = trajectory.Sine(*args[:4])
+            r = reference.Sine(*args[:4])
         elif kind == "step":
-            r = trajectory.Step(*args[:2])
+            r = reference.Step(*args[:2])
         else:
-            r = trajectory.Quintic(args[0], args[1], 0.0, 1.0)
+            r = reference.Quintic(args[0], args[1], 0.0, 1.0)
         q, qd, qdd = r.evaluate(t, dof=2)
     except ValueError:
         return

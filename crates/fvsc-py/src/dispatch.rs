@@ -14,14 +14,3 @@ macro_rules! with_const {
     };
 }
 pub(crate) use with_const;
-
-/// Joint counts the Python controllers and simulator support.
-pub const MAX_JOINTS: usize = 9;
-
-/// `with_joints!(n, N => body, otherwise)` for `n` in `1..=MAX_JOINTS`.
-macro_rules! with_joints {
-    ($v:expr, $n:ident => $body:expr, $else:expr) => {
-        $crate::dispatch::with_const!($v, $n, [1 2 3 4 5 6 7 8 9] => $body, $else)
-    };
-}
-pub(crate) use with_joints;

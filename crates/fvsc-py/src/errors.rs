@@ -91,32 +91,50 @@ pub fn dynamics(e: puma_dyn::Error) -> PyErr {
     }
 }
 
-/// Where an fvsc-core error came from, which decides its class when the variant does not.
-#[derive(Clone, Copy)]
-pub enum Context {
-    Fuzzy,
-    Control,
-}
-
-/// An fvsc-core error as the matching exception; `prefix` (e.g. "row 3: ") is prepended.
-pub fn core(e: fvsc_core::Error, ctx: Context, prefix: &str) -> PyErr {
+/// An fvsc-core error from the fuzzy engine as the matching exception; `prefix` (e.g.
+/// "row 3: ") is prepended.
+pub fn core(e: fvsc_core::Error, prefix: &str) -> PyErr {
     use fvsc_core::Error as E;
     let msg = format!("{prefix}{e}");
-    match (e, ctx) {
-        (E::Fis { .. }, _) => FisError::new_err(msg),
-        (E::NonFinite { .. }, _) => NonFiniteError::new_err(msg),
-        (E::SizeMismatch { .. }, _) => ShapeError::new_err(msg),
-        (_, Context::Fuzzy) => FuzzyError::new_err(msg),
-        (_, Context::Control) => ControlError::new_err(msg),
+    match e {
+        E::Fis { .. } => FisError::new_err(msg),
+        E::NonFinite { .. } => NonFiniteError::new_err(msg),
+        E::SizeMismatch { .. } => ShapeError::new_err(msg),
+        _ => FuzzyError::new_err(msg),
     }
 }
 
-/// A simulator error as the matching exception.
-pub fn sim(e: fvsc::Error) -> PyErr {
+/// A simulator error as the matching exception; a Python callable's own exception comes back
+/// as itself (class, message and traceback).
+pub fn sim(e: fvsc_sim::SimError) -> PyErr {
+    use fvsc_sim::SimError as E;
+    let msg = e.to_string();
     match e {
-        fvsc::Error::Diverged { .. } => SimulationDiverged::new_err(e.to_string()),
-        fvsc::Error::Dynamics(d) => dynamics(d),
-        fvsc::Error::Controller(c) => core(c, Context::Control, "controller: "),
-        _ => FvscError::new_err(e.to_string()),
+        E::Callback { source, .. } => match source.downcast::<PyErr>() {
+            Ok(py_err) => *py_err,
+            Err(other) => FvscError::new_err(other.to_string()),
+        },
+        E::Diverged { .. } => SimulationDiverged::new_err(msg),
+        E::Dynamics { source } => dynamics(source),
+        E::Controller { source, .. } | E::Core { source, .. } => match source {
+            fvsc_core::Error::NonFinite { .. } => NonFiniteError::new_err(msg),
+            fvsc_core::Error::SizeMismatch { .. } => ShapeError::new_err(msg),
+            _ => ControlError::new_err(msg),
+        },
+        E::SizeMismatch { .. } => ShapeError::new_err(msg),
+        E::BadValue { value, .. } if !value.is_finite() => NonFiniteError::new_err(msg),
+        E::Cancelled { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
+        _ => FvscError::new_err(msg),
+    }
+}
+
+/// A law-spec error as a `ControlError` (or `ShapeError` for lengths).
+pub fn law(e: fvsc_sim::SimError) -> PyErr {
+    use fvsc_sim::SimError as E;
+    match e {
+        E::Spec { .. } | E::BadValue { .. } | E::BadChoice { .. } => {
+            ControlError::new_err(e.to_string())
+        }
+        e => sim(e),
     }
 }

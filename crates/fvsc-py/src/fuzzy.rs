@@ -12,7 +12,7 @@ use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::dispatch::with_const;
-use crate::errors::{core, Context, FuzzyError, ShapeError};
+use crate::errors::{core, FuzzyError, ShapeError};
 
 /// Inputs an engine may have.
 pub const MAX_INPUTS: usize = 6;
@@ -26,7 +26,7 @@ pub const MAX_RULES: usize = 1024;
 type Sized<const NI: usize, const NO: usize> = Engine<f64, NI, NO, MAX_TERMS, MAX_RULES>;
 
 fn fuzzy_err(e: fvsc_core::Error) -> PyErr {
-    core(e, Context::Fuzzy, "")
+    core(e, "")
 }
 
 /// An engine of any supported size.
@@ -239,7 +239,7 @@ fn build<const NI: usize, const NO: usize>(s: &Spec) -> PyResult<Box<dyn DynEngi
     for (k, text) in s.rules.iter().enumerate() {
         let rule = Rule::parse(text, &in_names, &out_names)
             .and_then(|r| engine.add_rule(r).map(|_| ()))
-            .map_err(|e| core(e, Context::Fuzzy, &format!("rule {k} ({text:?}): ")));
+            .map_err(|e| core(e, &format!("rule {k} ({text:?}): ")));
         rule?;
     }
     engine.is_ready().map_err(fuzzy_err)?;
@@ -282,7 +282,7 @@ impl PyEngine {
             } else {
                 String::new()
             };
-            core(e, Context::Fuzzy, &prefix)
+            core(e, &prefix)
         })
     }
 }

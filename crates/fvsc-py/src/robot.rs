@@ -35,6 +35,7 @@ enum Op {
     Nle,
     MassMatrix,
     Coriolis,
+    Aba,
     ForwardDynamics,
     ForwardKinematics,
     Jacobian,
@@ -44,7 +45,7 @@ impl Op {
     /// Shape of one result for `n` DOF, as `(dims, ndim)`.
     fn row_shape(self, n: usize) -> ([usize; 2], usize) {
         match self {
-            Op::Rnea | Op::Gravity | Op::Nle | Op::ForwardDynamics => ([n, 0], 1),
+            Op::Rnea | Op::Gravity | Op::Nle | Op::Aba | Op::ForwardDynamics => ([n, 0], 1),
             Op::MassMatrix | Op::Coriolis => ([n, n], 2),
             Op::ForwardKinematics => ([4, 4], 2),
             Op::Jacobian => ([6, n], 2),
@@ -74,7 +75,10 @@ fn compute_row(
         Op::Rnea => out.copy_from_slice(puma_dyn::rnea(model, data, q, b, c)?.as_slice()),
         Op::Gravity => out.copy_from_slice(puma_dyn::gravity(model, data, q)?.as_slice()),
         Op::Nle => out.copy_from_slice(puma_dyn::nonlinear_effects(model, data, q, b)?.as_slice()),
-        Op::ForwardDynamics => out.copy_from_slice(puma_dyn::aba(model, data, q, b, c)?.as_slice()),
+        Op::Aba => out.copy_from_slice(puma_dyn::aba(model, data, q, b, c)?.as_slice()),
+        Op::ForwardDynamics => {
+            out.copy_from_slice(puma_dyn::forward_dynamics(model, data, q, b, c)?.as_slice())
+        }
         Op::MassMatrix => matrix(puma_dyn::crba(model, data, q)?),
         Op::Coriolis => matrix(puma_dyn::coriolis_matrix(model, data, q, b)?),
         Op::ForwardKinematics => {
@@ -510,7 +514,18 @@ impl PyRobot {
         self.eval(Op::Coriolis, &[q, qd], &["q", "qd"])
     }
 
-    /// q̈ = M⁻¹(τ − N) by the articulated-body algorithm.
+    /// q̈ = M⁻¹(τ − N) by the articulated-body algorithm (`puma_dyn::aba`).
+    fn aba<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.eval(Op::Aba, &[q, qd, tau], &["q", "qd", "tau"])
+    }
+
+    /// q̈ = M⁻¹(τ − N) by eq. 3: the CRBA mass matrix, Cholesky-factored
+    /// (`puma_dyn::forward_dynamics`).
     fn forward_dynamics<'py>(
         &self,
         q: &Bound<'py, PyAny>,

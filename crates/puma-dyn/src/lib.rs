@@ -11,7 +11,6 @@ mod model;
 mod puma560;
 mod reduce;
 pub mod spatial;
-mod terms;
 mod urdf;
 
 pub use algorithm::aba::aba;
@@ -30,5 +29,4 @@ pub use model::{
 pub use nalgebra;
 pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
 pub use spatial::{Force, Inertia, Motion, Se3};
-pub use terms::ControllerModel;
 pub use urdf::{model_from_urdf_file, model_from_urdf_str};

@@ -59,10 +59,23 @@ pub struct BandLimitedWhiteNoise {
 impl BandLimitedWhiteNoise {
     /// Noise of `power` (per channel, ≥ 0) held for `sample_time` (> 0), seeded.
     pub fn new(power: Vec<f64>, sample_time: f64, seed: u64) -> crate::Result<Self> {
-        if !(sample_time > 0.0 && sample_time.is_finite())
-            || power.iter().any(|p| !(p.is_finite() && *p >= 0.0))
+        if !(sample_time > 0.0 && sample_time.is_finite()) {
+            return Err(crate::SimError::bad(
+                "noise.sample_time",
+                "must be finite and > 0",
+                sample_time,
+            ));
+        }
+        if let Some((i, p)) = power
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p.is_finite() && **p >= 0.0))
         {
-            return Err(crate::Error::Config(format!("band-limited white noise needs power >= 0 and sample time > 0, got {power:?}, {sample_time}")));
+            return Err(crate::SimError::bad(
+                format!("noise.power[{i}]"),
+                "must be finite and >= 0",
+                *p,
+            ));
         }
         let n = power.len();
         Ok(Self {

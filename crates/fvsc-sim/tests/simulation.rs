@@ -2,16 +2,17 @@
 //! The simulator: integrator orders, energy conservation, the noise generator, metrics on
 //! signals with known answers, divergence, and the paper's claims on the committed scenario.
 
-use fvsc::disturbance::BandLimitedWhiteNoise;
-use fvsc::metrics::*;
-use fvsc::reference::Reference;
-use fvsc::scenario::{ScenarioFile, CONTROLLERS};
-use fvsc::sim::{
-    dormand_prince, dormand_prince_step, rk4_step, Integrator, Load, Simulation, Stages,
-};
 use fvsc_core::control::pd::Pd;
+use fvsc_sim::disturbance::BandLimitedWhiteNoise;
+use fvsc_sim::integrator::{dormand_prince, dormand_prince_step, rk4_step, Stages};
+use fvsc_sim::metrics::*;
+use fvsc_sim::reproduce::Options;
+use fvsc_sim::scenario::{PAPER_CONTROLLERS, PD, PROPOSED};
+use fvsc_sim::{
+    reproduce, Integrator, Load, MeasurementNoise, Reference, ScenarioSpec, SimError, Simulation,
+};
 
-fn oscillator(x: &[f64], dx: &mut [f64]) -> fvsc::Result<()> {
+fn oscillator(x: &[f64], dx: &mut [f64]) -> fvsc_sim::Result<()> {
     dx[0] = x[1];
     dx[1] = -x[0];
     Ok(())
@@ -71,7 +72,7 @@ fn integrators_converge_at_their_orders() {
 fn energy(model: &puma_dyn::Model, q: &[f64], qd: &[f64]) -> f64 {
     let mut data = puma_dyn::Data::new(model);
     let m = puma_dyn::crba(model, &mut data, q).unwrap().clone();
-    let v = nalgebra::DVector::from_column_slice(qd);
+    let v = puma_dyn::nalgebra::DVector::from_column_slice(qd);
     let kinetic = 0.5 * (v.transpose() * &m * &v)[0];
     puma_dyn::forward_kinematics(model, &mut data, q).unwrap();
     let g = model.gravity();
@@ -94,34 +95,25 @@ fn free_motion_conserves_energy() {
     };
     let q0 = vec![0.3, -0.8, 0.5, 0.2, -0.4, 0.1];
     let qd0 = vec![0.5, -0.3, 0.8, 0.0, 0.2, -0.1];
-    let mut sim = Simulation {
-        plant: &plant,
-        reference: &reference,
-        duration: 10.0,
-        control_dt: 0.01,
-        integrator: Integrator::DormandPrince {
+    let sim = Simulation::new(&plant, &reference, 10.0, 0.01)
+        .integrator(Integrator::DormandPrince {
             rtol: 1e-11,
             atol: 1e-12,
-        },
-        q0: Some(q0.clone()),
-        qd0: Some(qd0.clone()),
-        noise: None,
-        load: None,
-        measurement_noise: None,
-        speed_limit: 1e3,
-    };
+        })
+        .q0(Some(q0.clone()))
+        .qd0(Some(qd0.clone()));
     let mut zero = Pd::new([0.0; 6], [0.0; 6], [f64::INFINITY; 6]).unwrap();
     let r = sim.run::<6>(&mut zero, None).unwrap();
+    let tr = &r.trace;
     let e0 = energy(&plant, &q0, &qd0);
     let mut worst = 0.0f64;
-    for k in (0..r.t.len()).step_by(50) {
-        let e = energy(&plant, &r.q[k], &r.qd[k]);
+    for k in (0..tr.rows()).step_by(50) {
+        let e = energy(&plant, tr.row(&tr.q, k), tr.row(&tr.qd, k));
         worst = worst.max(((e - e0) / e0).abs());
     }
     assert!(worst < 1e-6, "relative energy drift {worst:e}");
     assert!(
-        r.q.last()
-            .unwrap()
+        tr.row(&tr.q, tr.rows() - 1)
             .iter()
             .zip(&q0)
             .any(|(a, b)| (a - b).abs() > 0.1),
@@ -190,8 +182,10 @@ fn metrics_on_known_signals() {
     assert!((rms(&sine) - 2.0 / 2f64.sqrt()).abs() < 1e-3);
     // Tracking overshoot: q = 1.05 q_d overshoots by 5 %.
     let q: Vec<f64> = sine.iter().map(|x| 1.05 * x).collect();
-    assert!((overshoot_tracking(&q, &sine, 0) - 5.0).abs() < 1e-6);
-    assert_eq!(overshoot_tracking(&sine, &sine, 0), 0.0);
+    let opts = MetricsOptions::default();
+    let track = |q: &[f64], d: &[f64], tau: &[f64]| joint_metrics(&t, q, d, tau, dt, None, &opts);
+    assert!((track(&q, &sine, &sine).overshoot_pct - 5.0).abs() < 1e-6);
+    assert_eq!(track(&sine, &sine, &sine).overshoot_pct, 0.0);
     // Step: second-order response with 16.3 % overshoot (ζ = 0.5).
     let (z, wn) = (0.5f64, 10.0f64);
     let wd = wn * (1.0 - z * z).sqrt();
@@ -202,12 +196,13 @@ fn metrics_on_known_signals() {
         })
         .collect();
     let os = 100.0 * (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+    let step = joint_metrics(&t, &y, &vec![1.0; y.len()], &y, dt, Some((0.0, 1.0)), &opts);
     assert!(
-        (overshoot_step(&y, 0.0, 1.0) - os).abs() < 0.01,
+        (step.overshoot_pct - os).abs() < 0.01,
         "{}",
-        overshoot_step(&y, 0.0, 1.0)
+        step.overshoot_pct
     );
-    let ts = settling_time(&t, &y, 0.0, 1.0);
+    let ts = step.settling_time.unwrap();
     assert!(
         ts > 0.6 && ts < 0.9,
         "2 % settling of ζ=0.5, ωn=10 is about 4/(ζωn) = 0.8 s: {ts}"
@@ -216,7 +211,7 @@ fn metrics_on_known_signals() {
     let sq: Vec<f64> = (0..10_000)
         .map(|k| if (k / 100) % 2 == 0 { 1.0 } else { -1.0 })
         .collect();
-    let tv = total_variation_rate(&sq, dt);
+    let tv = track(&sq, &sq, &sq).chattering;
     assert!(
         (tv - 2.0 * 99.0 / (dt * 9999.0)).abs() < 1e-9,
         "99 jumps of 2 over 9.999 s: {tv}"
@@ -232,7 +227,12 @@ fn metrics_on_known_signals() {
         .collect();
     assert!(high_frequency_share(&low, dt, 50.0) < 0.01);
     assert!(high_frequency_share(&high, dt, 50.0) > 0.99);
-    let m = joint_metrics(&t, &q, &sine, &sine, dt, None, 0, 50.0);
+    let m = track(&q, &sine, &sine);
+    assert!(m.high_frequency_share.unwrap() < 0.01);
+    assert_eq!(
+        m.peak_torque,
+        sine.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+    );
     let e: Vec<f64> = sine.iter().map(|x| -0.05 * x).collect();
     assert!((m.rms_error - rms(&e)).abs() < 1e-12);
     assert!(
@@ -257,8 +257,7 @@ fn metrics_on_known_signals() {
         &ramp,
         dt,
         Some((0.0, 0.0)),
-        0,
-        50.0,
+        &opts,
     );
     assert!(
         (s.steady_state_error - 0.3).abs() < 1e-12,
@@ -275,80 +274,65 @@ fn divergence_is_an_error_naming_time_and_joint() {
         target: vec![0.5, 0.0, 0.0],
         time: 0.0,
     };
-    let mut sim = Simulation {
-        plant: &plant,
-        reference: &reference,
-        duration: 5.0,
-        control_dt: 0.02,
-        integrator: Integrator::Rk4 { substeps: 1 },
-        q0: None,
-        qd0: None,
-        noise: None,
-        load: None,
-        measurement_noise: None,
-        speed_limit: 50.0,
-    };
+    let sim = Simulation::new(&plant, &reference, 5.0, 0.02)
+        .integrator(Integrator::Rk4 { substeps: 1 })
+        .speed_limit(50.0);
     let mut wild = Pd::new([1e6; 3], [1e5; 3], [f64::INFINITY; 3]).unwrap();
     match sim.run::<3>(&mut wild, None) {
-        Err(fvsc::Error::Diverged { time, joint, .. }) => assert!(time > 0.0 && joint < 3),
-        other => panic!("expected divergence, got {:?}", other.map(|r| r.t.len())),
+        Err(SimError::Diverged { t, joint, .. }) => assert!(t > 0.0 && joint < 3),
+        other => panic!("expected divergence, got {:?}", other.map(|r| r.steps)),
     }
 }
 
 #[test]
 fn the_paper_claims_hold_on_the_committed_scenario() {
-    let file = ScenarioFile::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/paper.toml"
-    )))
-    .unwrap();
-    let std = file.noise_std().unwrap();
-    let cell = |c: &str, noisy: bool| {
-        file.cell(
-            &file
-                .run(
-                    c,
-                    if noisy { Some(&std[..]) } else { None },
-                    file.noise.seed,
-                )
-                .unwrap(),
-        )
-    };
-    for noisy in [false, true] {
-        let pd = cell("pd", noisy);
-        let prop = cell("pd_fvsc", noisy);
-        let sign = cell("smc_sign", noisy);
+    let spec = ScenarioSpec::paper();
+    let report = reproduce(&spec, &Options::default()).unwrap();
+    for case in ["sine", "sine_noise"] {
+        let cells = &report.scenarios[case].cells;
+        let (pd, prop, sign) = (&cells[PD], &cells[PROPOSED], &cells["smc_sign"]);
+        let noisy = case == "sine_noise";
         for j in 0..3 {
+            let (p, q, s) = (&pd.joints[j], &prop.joints[j], &sign.joints[j]);
             assert!(
-                prop.overshoot_pct[j] <= 1.0,
-                "noisy {noisy} joint {j}: proposed overshoot {}",
-                prop.overshoot_pct[j]
+                q.overshoot_pct <= 1.0,
+                "{case} joint {j}: proposed overshoot {}",
+                q.overshoot_pct
             );
             assert!(
-                sign.chattering[j] >= 10.0 * prop.chattering[j],
-                "noisy {noisy} joint {j}: sgn-SMC chattering {} vs {}",
-                sign.chattering[j],
-                prop.chattering[j]
+                s.chattering >= 10.0 * q.chattering,
+                "{case} joint {j}: sgn-SMC chattering {} vs {}",
+                s.chattering,
+                q.chattering
             );
             if noisy {
                 assert!(
-                    pd.rms_error[j] >= 2.0 * prop.rms_error[j],
+                    p.rms_error >= 2.0 * q.rms_error,
                     "joint {j}: PD RMS {} vs proposed {}",
-                    pd.rms_error[j],
-                    prop.rms_error[j]
+                    p.rms_error,
+                    q.rms_error
                 );
             }
         }
-        let pd_max = pd.overshoot_pct.iter().cloned().fold(0.0, f64::max);
-        let prop_max = prop.overshoot_pct.iter().cloned().fold(0.0, f64::max);
+        let max = |c: &fvsc_sim::reproduce::Cell| {
+            c.column(|m| m.overshoot_pct)
+                .into_iter()
+                .fold(0.0, f64::max)
+        };
         assert!(
-            pd_max > 2.0 * prop_max.max(0.5),
-            "noisy {noisy}: PD overshoot {pd_max} vs proposed {prop_max}"
+            max(pd) > 2.0 * max(prop).max(0.5),
+            "{case}: PD overshoot {} vs proposed {}",
+            max(pd),
+            max(prop)
         );
     }
-    for c in CONTROLLERS {
-        assert!(file.controller(c).is_ok(), "{c}");
-    }
+    assert_eq!(
+        spec.controllers
+            .keys()
+            .map(|k| k.as_str())
+            .collect::<Vec<_>>(),
+        PAPER_CONTROLLERS
+    );
 }
 
 #[test]
@@ -425,42 +409,39 @@ fn references_are_self_consistent() {
 
 #[test]
 fn loads_closures_and_adaptive_parameters_are_recorded() {
-    use fvsc::sim::{FnController, Load};
+    use fvsc_sim::FnController;
     let plant = puma_dyn::puma560_three_dof([0.0; 3], false).unwrap();
     let reference = Reference::Step {
         initial: vec![0.0, -0.5, 0.3],
         target: vec![0.0, -0.5, 0.3],
         time: 0.0,
     };
-    let make = |load: Option<Load>| Simulation {
-        plant: &plant,
-        reference: &reference,
-        duration: 0.2,
-        control_dt: 1e-3,
-        integrator: Integrator::Rk4 { substeps: 1 },
-        q0: None,
-        qd0: None,
-        noise: None,
-        load,
-        measurement_noise: None,
-        speed_limit: 100.0,
+    let make = |load: Option<Load>| {
+        Simulation::new(&plant, &reference, 0.2, 1e-3)
+            .integrator(Integrator::Rk4 { substeps: 1 })
+            .speed_limit(100.0)
+            .load(load)
     };
-    let mut closure =
-        FnController::<_, 3>::new(|s: &fvsc_core::control::Sample<f64, 3>, _dt: f64| {
+    let mut closure = FnController::<_, 3>::new(
+        |s: &fvsc_core::control::Sample<f64, 3>,
+         _dt: f64|
+         -> Result<[f64; 3], fvsc_sim::BoxError> {
             let mut t = [0.0; 3];
             for j in 0..3 {
                 t[j] = 400.0 * (s.q_des[j] - s.q[j]) + 40.0 * (s.qd_des[j] - s.qd[j]);
             }
-            t
-        });
+            Ok(t)
+        },
+    );
     let load = Load {
         constant: vec![1.0, 2.0, 3.0],
         step: Some((0.1, vec![10.0, 0.0, 0.0])),
     };
     let r = make(Some(load)).run::<3>(&mut closure, None).unwrap();
-    assert_eq!(r.disturbance[50], vec![1.0, 2.0, 3.0]);
-    assert_eq!(r.disturbance[150], vec![11.0, 2.0, 3.0]);
-    assert!(r.theta.iter().all(|t| t.is_empty()));
+    let tr = &r.trace;
+    assert_eq!(tr.row(&tr.disturbance, 50), [1.0, 2.0, 3.0]);
+    assert_eq!(tr.row(&tr.disturbance, 150), [11.0, 2.0, 3.0]);
+    assert!(tr.theta.is_empty() && tr.n_parameters == 0);
     let est = fvsc_core::control::adaptive::AdaptiveFuzzy::<f64, 3, 7>::new(
         [0.5; 3],
         [100.0; 3],
@@ -480,16 +461,52 @@ fn loads_closures_and_adaptive_parameters_are_recorded() {
     )
     .unwrap();
     let r = make(None).run::<3>(&mut fvsc_ctrl, None).unwrap();
-    assert_eq!(r.theta[0].len(), 21);
+    let tr = &r.trace;
+    assert_eq!(tr.n_parameters, 21);
     assert!(
-        r.theta.last().unwrap().iter().any(|t| *t != 0.0),
+        tr.theta[tr.theta.len() - 21..].iter().any(|t| *t != 0.0),
         "theta adapted against gravity"
     );
     let dir = std::env::temp_dir().join("fvsc_csv_test.csv");
-    r.to_csv(&dir).unwrap();
+    tr.to_csv(&dir).unwrap();
     let text = std::fs::read_to_string(&dir).unwrap();
     assert!(text.lines().next().unwrap().ends_with("theta20"));
-    assert_eq!(text.lines().count(), r.t.len() + 1);
+    assert_eq!(text.lines().count(), tr.rows() + 1);
+}
+
+#[test]
+fn a_closures_error_ends_the_run_and_keeps_its_cause() {
+    #[derive(Debug)]
+    struct Refused(usize);
+    impl std::fmt::Display for Refused {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "refused at call {}", self.0)
+        }
+    }
+    impl std::error::Error for Refused {}
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], false).unwrap();
+    let reference = Reference::sine(&[0.1; 3], &[0.5; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+    let sim = Simulation::new(&plant, &reference, 0.1, 1e-3);
+    let mut calls = 0;
+    let mut c =
+        fvsc_sim::FnController::<_, 3>::new(|_s: &fvsc_core::control::Sample<f64, 3>, _dt: f64| {
+            calls += 1;
+            if calls == 5 {
+                Err(Box::new(Refused(calls)) as fvsc_sim::BoxError)
+            } else {
+                Ok([0.0; 3])
+            }
+        });
+    match sim.run::<3>(&mut c, None) {
+        Err(SimError::Callback { step, t, source }) => {
+            assert_eq!((step, t), (4, 4.0 * 1e-3));
+            assert_eq!(source.downcast_ref::<Refused>().map(|r| r.0), Some(5));
+        }
+        other => panic!(
+            "expected the closure's error, got {:?}",
+            other.map(|r| r.steps)
+        ),
+    }
 }
 
 #[test]
@@ -500,58 +517,85 @@ fn wrong_lengths_and_values_are_errors_not_panics() {
         target: vec![0.1; 3],
         time: 0.0,
     };
-    let base = || Simulation {
-        plant: &plant,
-        reference: &reference,
-        duration: 0.05,
-        control_dt: 0.01,
-        integrator: Integrator::Rk4 { substeps: 1 },
-        q0: None,
-        qd0: None,
-        noise: None,
-        load: None,
-        measurement_noise: None,
-        speed_limit: 1e3,
+    let base = || {
+        Simulation::new(&plant, &reference, 0.05, 0.01).integrator(Integrator::Rk4 { substeps: 1 })
     };
     let mut pd = Pd::new([10.0; 3], [1.0; 3], [f64::INFINITY; 3]).unwrap();
     assert!(base().run::<3>(&mut pd, None).is_ok());
-    type Change = Box<dyn Fn(&mut Simulation)>;
+    type Change = Box<dyn for<'a> Fn(Simulation<'a>) -> Simulation<'a>>;
     let cases: Vec<(&str, Change)> = vec![
-        ("q0", Box::new(|s| s.q0 = Some(vec![0.0; 2]))),
-        ("qd0", Box::new(|s| s.qd0 = Some(vec![0.0, f64::NAN, 0.0]))),
         (
-            "noise channels",
+            "q0: has 2 values, expected 3",
+            Box::new(|s| s.q0(Some(vec![0.0; 2]))),
+        ),
+        (
+            "qd0[1]: must be finite",
+            Box::new(|s| s.qd0(Some(vec![0.0, f64::NAN, 0.0]))),
+        ),
+        (
+            "noise.power: has 4 values",
             Box::new(|s| {
-                s.noise = Some(BandLimitedWhiteNoise::with_std(&[1.0; 4], 0.01, 0).unwrap())
+                s.noise(Some(
+                    BandLimitedWhiteNoise::with_std(&[1.0; 4], 0.01, 0).unwrap(),
+                ))
             }),
         ),
         (
-            "constant load",
+            "load.constant: has 6 values",
             Box::new(|s| {
-                s.load = Some(Load {
+                s.load(Some(Load {
                     constant: vec![0.0; 6],
                     step: None,
-                })
+                }))
             }),
         ),
         (
-            "step load",
+            "load.step: has 1 values",
             Box::new(|s| {
-                s.load = Some(Load {
+                s.load(Some(Load {
                     constant: vec![0.0; 3],
                     step: Some((0.1, vec![1.0])),
-                })
+                }))
             }),
         ),
         (
-            "measurement noise",
-            Box::new(|s| s.measurement_noise = Some((vec![0.0; 3], vec![0.0; 1], 0))),
+            "measurement_noise.std_qd: has 1 values",
+            Box::new(|s| {
+                s.measurement_noise(Some(MeasurementNoise {
+                    std_q: vec![0.0; 3],
+                    std_qd: vec![0.0; 1],
+                    seed: 0,
+                }))
+            }),
         ),
-        ("speed limit", Box::new(|s| s.speed_limit = f64::NAN)),
+        (
+            "speed_limit: must be > 0, got NaN",
+            Box::new(|s| s.speed_limit(f64::NAN)),
+        ),
+        (
+            "integrator.substeps",
+            Box::new(|s| s.integrator(Integrator::Rk4 { substeps: 0 })),
+        ),
     ];
     for (what, change) in cases {
-        let mut sim = base();
-        change(&mut sim);
+        let sim = change(base());
+        let err = sim.run::<3>(&mut pd, None).unwrap_err().to_string();
+        assert!(err.contains(what), "{what}: {err}");
+    }
+    for (what, sim) in [
+        (
+            "more than the cap",
+            Simulation::new(&plant, &reference, 1e12, 1e-3),
+        ),
+        (
+            "control_dt: must be finite and > 0",
+            Simulation::new(&plant, &reference, 1.0, 0.0),
+        ),
+        (
+            "duration: must be finite and > 0",
+            Simulation::new(&plant, &reference, f64::NAN, 1e-3),
+        ),
+    ] {
         let err = sim.run::<3>(&mut pd, None).unwrap_err().to_string();
         assert!(err.contains(what), "{what}: {err}");
     }

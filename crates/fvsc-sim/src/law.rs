@@ -1,0 +1,908 @@
+//! The one law factory: a [`LawSpec`] (TOML table, Python dict, JSON) is normalised (the
+//! defaults filled in), checked field by field, and built into an [`AnyLaw`] for `N` joints,
+//! or a [`DynLaw`] whose joint count is chosen at run time.
+//!
+//! | `law` | fvsc-core type | parameters (defaults) |
+//! | --- | --- | --- |
+//! | `pd` | `Pd` (eq. 5) | `kp`, `kv` |
+//! | `pd_gravity` | `Pd::with_gravity_compensation` (eq. 41) | `kp`, `kv` |
+//! | `computed_torque` | `ComputedTorque` | `kp`, `kv` |
+//! | `sliding_mode` | `SlidingMode` (eqs. 16–28) | `lambda`, `k`, `phi` (0.1), `switching` (`saturation`), `surface` (`pd`), `equivalent` (true) |
+//! | `fuzzy_sliding_mode` | `FuzzySlidingMode` | `lambda`, `k`, `phi_s` (1), `phi_ds` (1), `operators` (`max_min`), `equivalent` (true) |
+//! | `adaptive_fuzzy_sliding_mode` | `AdaptiveFuzzySlidingMode` (eqs. 55, 65–70) | `lambda`, `gamma`, `estimator_phi` (1), `n_terms` (7), `theta0` (0), `theta_bound` (none), `sigma` (0), `dead_zone` (0), `equivalent` (true) |
+//! | `pd_fvsc` | `PdFvsc` (eqs. 55–77) | `kp`, `kv`, `lambda`, `gamma`, `structure` (`additive`), `k` (0), `phi` (1), `estimator_phi` (1), `n_terms` (7), `theta0` (0 additive, 1 serial), `theta_bound`, `sigma`, `dead_zone` |
+//!
+//! Every law also takes `torque_limit` (per joint, none by default).
+
+use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
+use fvsc_core::control::adaptive_sliding::AdaptiveFuzzySlidingMode;
+use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
+use fvsc_core::control::pd::{ComputedTorque, Pd};
+use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
+use fvsc_core::control::sliding::{SlidingMode, Surface, Switching};
+use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
+use fvsc_core::fuzzy::OperatorSet;
+use puma_dyn::Model;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SimError};
+use crate::model_terms::ControllerModel;
+use crate::sim::{NominalModel, SimResult, Simulation};
+use crate::spec::{PerJoint, Rule};
+
+/// The control laws, by their specification name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// Independent-joint PD.
+    Pd,
+    /// PD plus the model's gravity.
+    PdGravity,
+    /// Computed torque.
+    ComputedTorque,
+    /// Sliding mode.
+    SlidingMode,
+    /// Fuzzy sliding mode (the 49-rule table).
+    FuzzySlidingMode,
+    /// Adaptive fuzzy sliding mode.
+    AdaptiveFuzzySlidingMode,
+    /// The paper's PD + fuzzy VSC.
+    PdFvsc,
+}
+
+/// Every law name, in the table's order.
+pub const LAW_NAMES: [&str; 7] = [
+    "pd",
+    "pd_gravity",
+    "computed_torque",
+    "sliding_mode",
+    "fuzzy_sliding_mode",
+    "adaptive_fuzzy_sliding_mode",
+    "pd_fvsc",
+];
+
+/// `switching` of `sliding_mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum SwitchingName {
+    Sign,
+    Saturation,
+    Tanh,
+}
+
+/// `surface` of `sliding_mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum SurfaceName {
+    Pd,
+    Integral,
+}
+
+/// `structure` of `pd_fvsc`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum StructureName {
+    Additive,
+    Serial,
+}
+
+/// `operators` of `fuzzy_sliding_mode`: the paper's seven operator sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum OperatorsName {
+    MaxMin,
+    SumMin,
+    MaxBoundedProduct,
+    MaxDrasticProduct,
+    MaxBoundedSum,
+    MaxAlgebraicSum,
+    MinMax,
+}
+
+/// The initial adaptive parameters θ(0): one number, `n_terms` numbers (every joint),
+/// `dof × n_terms` numbers (row-major), or one row per joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Theta0 {
+    /// One row per joint.
+    Rows(Vec<Vec<f64>>),
+    /// One number, or a flat list.
+    Flat(PerJoint),
+}
+
+impl Theta0 {
+    fn table<const N: usize, const M: usize>(&self, path: &str) -> Result<[[f64; M]; N]> {
+        let flat: Vec<f64> = match self {
+            Theta0::Rows(r) => {
+                if r.len() != N {
+                    return Err(SimError::SizeMismatch {
+                        what: format!("{path} (rows, one per joint)"),
+                        expected: N,
+                        got: r.len(),
+                    });
+                }
+                if let Some((j, row)) = r.iter().enumerate().find(|(_, row)| row.len() != M) {
+                    return Err(SimError::SizeMismatch {
+                        what: format!("{path}[{j}] (one value per term)"),
+                        expected: M,
+                        got: row.len(),
+                    });
+                }
+                r.iter().flatten().copied().collect()
+            }
+            Theta0::Flat(p) => p.values().to_vec(),
+        };
+        Rule::Finite.check(path, &flat)?;
+        match flat.len() {
+            1 => Ok([[flat[0]; M]; N]),
+            l if l == M => Ok([std::array::from_fn(|k| flat[k]); N]),
+            l if l == N * M => Ok(std::array::from_fn(|j| {
+                std::array::from_fn(|k| flat[j * M + k])
+            })),
+            l => Err(SimError::SizeMismatch {
+                what: format!("{path} (1, n_terms = {M} or dof × n_terms = {})", N * M),
+                expected: N * M,
+                got: l,
+            }),
+        }
+    }
+}
+
+/// A control law as a specification: `law` names it, the other fields are its parameters
+/// (see the module's table). Fields a law does not take are an error; the ones it takes but
+/// are not given get their defaults in [`LawSpec::normalised`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct LawSpec {
+    /// Which law.
+    pub law: LawKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kv: Option<PerJoint>,
+    /// Surface slope λ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<PerJoint>,
+    /// Switching gain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<PerJoint>,
+    /// Boundary layer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switching: Option<SwitchingName>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceName>,
+    /// Whether to add the model-based equivalent control.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub equivalent: Option<bool>,
+    /// Input scale of `S` (fuzzy sliding mode).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_s: Option<PerJoint>,
+    /// Input scale of `Ṡ` (fuzzy sliding mode).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_ds: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operators: Option<OperatorsName>,
+    /// Adaptation rate γ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<PerJoint>,
+    /// Input scale of the estimator (`S/φ` onto its partition of [−1, 1]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator_phi: Option<PerJoint>,
+    /// Fuzzy terms per joint: 3, 5, 7, 9 or 11.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_terms: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta0: Option<Theta0>,
+    /// Projection of θ onto `±theta_bound` (absent or infinite: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_bound: Option<f64>,
+    /// σ-modification.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
+    /// Dead zone on |S| below which θ is frozen.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dead_zone: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub structure: Option<StructureName>,
+    /// Per-joint torque limits (absent or infinite: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_limit: Option<PerJoint>,
+}
+
+/// The fields each law takes: `(name, required)`.
+fn fields(kind: LawKind) -> &'static [(&'static str, bool)] {
+    const PD: &[(&str, bool)] = &[("kp", true), ("kv", true), ("torque_limit", false)];
+    match kind {
+        LawKind::Pd | LawKind::PdGravity | LawKind::ComputedTorque => PD,
+        LawKind::SlidingMode => &[
+            ("lambda", true),
+            ("k", true),
+            ("phi", false),
+            ("switching", false),
+            ("surface", false),
+            ("equivalent", false),
+            ("torque_limit", false),
+        ],
+        LawKind::FuzzySlidingMode => &[
+            ("lambda", true),
+            ("k", true),
+            ("phi_s", false),
+            ("phi_ds", false),
+            ("operators", false),
+            ("equivalent", false),
+            ("torque_limit", false),
+        ],
+        LawKind::AdaptiveFuzzySlidingMode => &[
+            ("lambda", true),
+            ("gamma", true),
+            ("estimator_phi", false),
+            ("n_terms", false),
+            ("theta0", false),
+            ("theta_bound", false),
+            ("sigma", false),
+            ("dead_zone", false),
+            ("equivalent", false),
+            ("torque_limit", false),
+        ],
+        LawKind::PdFvsc => &[
+            ("kp", true),
+            ("kv", true),
+            ("lambda", true),
+            ("gamma", true),
+            ("structure", false),
+            ("k", false),
+            ("phi", false),
+            ("estimator_phi", false),
+            ("n_terms", false),
+            ("theta0", false),
+            ("theta_bound", false),
+            ("sigma", false),
+            ("dead_zone", false),
+            ("torque_limit", false),
+        ],
+    }
+}
+
+fn name_of(kind: LawKind) -> &'static str {
+    LAW_NAMES[kind as usize]
+}
+
+impl LawSpec {
+    /// A spec of `law` with no parameters set (fill them in, then [`normalised`](Self::normalised)).
+    pub fn new(law: LawKind) -> Self {
+        Self {
+            law,
+            kp: None,
+            kv: None,
+            lambda: None,
+            k: None,
+            phi: None,
+            switching: None,
+            surface: None,
+            equivalent: None,
+            phi_s: None,
+            phi_ds: None,
+            operators: None,
+            gamma: None,
+            estimator_phi: None,
+            n_terms: None,
+            theta0: None,
+            theta_bound: None,
+            sigma: None,
+            dead_zone: None,
+            structure: None,
+            torque_limit: None,
+        }
+    }
+
+    /// Which fields are set, by name.
+    fn given(&self) -> [(&'static str, bool); 19] {
+        [
+            ("kp", self.kp.is_some()),
+            ("kv", self.kv.is_some()),
+            ("lambda", self.lambda.is_some()),
+            ("k", self.k.is_some()),
+            ("phi", self.phi.is_some()),
+            ("switching", self.switching.is_some()),
+            ("surface", self.surface.is_some()),
+            ("equivalent", self.equivalent.is_some()),
+            ("phi_s", self.phi_s.is_some()),
+            ("phi_ds", self.phi_ds.is_some()),
+            ("operators", self.operators.is_some()),
+            ("gamma", self.gamma.is_some()),
+            ("estimator_phi", self.estimator_phi.is_some()),
+            ("n_terms", self.n_terms.is_some()),
+            ("theta0", self.theta0.is_some()),
+            ("theta_bound", self.theta_bound.is_some()),
+            ("sigma", self.sigma.is_some()),
+            ("dead_zone", self.dead_zone.is_some()),
+            ("structure", self.structure.is_some()),
+        ]
+    }
+
+    /// The spec with every default filled in, after checking that each field belongs to the
+    /// law, the required ones are there, and every value is in its domain. `path` prefixes
+    /// field names in errors (`controllers.pd_fvsc.`).
+    pub fn normalised(&self, path: &str) -> Result<LawSpec> {
+        let allowed = fields(self.law);
+        for (name, set) in self.given() {
+            if set && !allowed.iter().any(|(a, _)| *a == name) {
+                return Err(SimError::spec(
+                    format!("{path}{name}"),
+                    format!("not a parameter of law {}", name_of(self.law)),
+                ));
+            }
+        }
+        let mut s = self.clone();
+        let given = s.given();
+        for (name, required) in allowed {
+            let set = given.iter().any(|(g, v)| g == name && *v) || *name == "torque_limit";
+            if *required && !set {
+                return Err(SimError::spec(
+                    format!("{path}{name}"),
+                    format!("law {} needs this parameter", name_of(self.law)),
+                ));
+            }
+        }
+        let one = |x: f64| Some(PerJoint::One(x));
+        match s.law {
+            LawKind::Pd | LawKind::PdGravity | LawKind::ComputedTorque => {}
+            LawKind::SlidingMode => {
+                s.phi = s.phi.or(one(0.1));
+                s.switching = s.switching.or(Some(SwitchingName::Saturation));
+                s.surface = s.surface.or(Some(SurfaceName::Pd));
+                s.equivalent = s.equivalent.or(Some(true));
+            }
+            LawKind::FuzzySlidingMode => {
+                s.phi_s = s.phi_s.or(one(1.0));
+                s.phi_ds = s.phi_ds.or(one(1.0));
+                s.operators = s.operators.or(Some(OperatorsName::MaxMin));
+                s.equivalent = s.equivalent.or(Some(true));
+            }
+            LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => {
+                if s.law == LawKind::PdFvsc {
+                    s.structure = s.structure.or(Some(StructureName::Additive));
+                    s.k = s.k.or(one(0.0));
+                    s.phi = s.phi.or(one(1.0));
+                } else {
+                    s.equivalent = s.equivalent.or(Some(true));
+                }
+                s.estimator_phi = s.estimator_phi.or(one(1.0));
+                s.n_terms = s.n_terms.or(Some(7));
+                let theta0 = if s.structure == Some(StructureName::Serial) {
+                    1.0
+                } else {
+                    0.0
+                };
+                s.theta0 = s.theta0.or(Some(Theta0::Flat(PerJoint::One(theta0))));
+                s.sigma = s.sigma.or(Some(0.0));
+                s.dead_zone = s.dead_zone.or(Some(0.0));
+            }
+        }
+        if s.theta_bound.is_some_and(|b| b == f64::INFINITY) {
+            s.theta_bound = None;
+        }
+        if let Some(l) = &s.torque_limit {
+            if l.values().iter().all(|x| *x == f64::INFINITY) {
+                s.torque_limit = None;
+            }
+        }
+        s.check(path)?;
+        Ok(s)
+    }
+
+    /// The per-joint fields that are set, with their names.
+    fn per_joint(&self) -> Vec<(&'static str, &PerJoint)> {
+        [
+            ("kp", &self.kp),
+            ("kv", &self.kv),
+            ("lambda", &self.lambda),
+            ("k", &self.k),
+            ("phi", &self.phi),
+            ("phi_s", &self.phi_s),
+            ("phi_ds", &self.phi_ds),
+            ("gamma", &self.gamma),
+            ("estimator_phi", &self.estimator_phi),
+            ("torque_limit", &self.torque_limit),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.as_ref().map(|v| (n, v)))
+        .collect()
+    }
+
+    fn check(&self, path: &str) -> Result<()> {
+        for (name, v) in self.per_joint() {
+            let rule = match name {
+                "phi" | "phi_s" | "phi_ds" | "estimator_phi" => Rule::Positive,
+                "torque_limit" => Rule::PositiveOrInf,
+                _ => Rule::NonNegative,
+            };
+            if v.values().is_empty() {
+                return Err(SimError::spec(format!("{path}{name}"), "is empty"));
+            }
+            rule.check(&format!("{path}{name}"), v.values())?;
+        }
+        if let Some(m) = self.n_terms {
+            if ![3, 5, 7, 9, 11].contains(&m) {
+                return Err(SimError::BadChoice {
+                    path: format!("{path}n_terms"),
+                    allowed: "3, 5, 7, 9, 11",
+                    got: m.to_string(),
+                });
+            }
+        }
+        if let Some(b) = self.theta_bound {
+            Rule::Positive.check(&format!("{path}theta_bound"), &[b])?;
+        }
+        for (name, v) in [("sigma", self.sigma), ("dead_zone", self.dead_zone)] {
+            if let Some(v) = v {
+                Rule::NonNegative.check(&format!("{path}{name}"), &[v])?;
+            }
+        }
+        self.dof(path)?;
+        Ok(())
+    }
+
+    /// The joint count the per-joint values imply (`None` when each is a single number);
+    /// an error when two of them disagree.
+    pub fn dof(&self, path: &str) -> Result<Option<usize>> {
+        PerJoint::implied(&self.per_joint()).map_err(|e| e.within(path.trim_end_matches('.')))
+    }
+
+    /// Whether the law cannot step without a nominal model.
+    pub fn needs_model(&self) -> bool {
+        match self.law {
+            LawKind::PdGravity | LawKind::ComputedTorque => true,
+            LawKind::SlidingMode
+            | LawKind::FuzzySlidingMode
+            | LawKind::AdaptiveFuzzySlidingMode => self.equivalent.unwrap_or(true),
+            LawKind::PdFvsc | LawKind::Pd => false,
+        }
+    }
+
+    /// Whether the law uses a nominal model when it has one (the serial PD + fuzzy VSC adds
+    /// its equivalent control then, and none without).
+    pub fn uses_model(&self) -> bool {
+        self.needs_model() || self.structure == Some(StructureName::Serial)
+    }
+
+    /// The law for `N` joints: normalises, checks and builds (`path` prefixes errors).
+    pub fn build<const N: usize>(&self, path: &str) -> Result<AnyLaw<N>> {
+        let s = self.normalised(path)?;
+        let arr = |v: &Option<PerJoint>, name: &str| -> Result<[f64; N]> {
+            v.as_ref()
+                .ok_or_else(|| SimError::spec(format!("{path}{name}"), "missing"))?
+                .array::<N>(&format!("{path}{name}"))
+        };
+        let limit = match &s.torque_limit {
+            Some(l) => l.array::<N>(&format!("{path}torque_limit"))?,
+            None => [f64::INFINITY; N],
+        };
+        let core = |e: fvsc_core::Error| SimError::Core {
+            path: path.trim_end_matches('.').to_string(),
+            source: e,
+        };
+        Ok(match s.law {
+            LawKind::Pd => {
+                AnyLaw::Pd(Pd::new(arr(&s.kp, "kp")?, arr(&s.kv, "kv")?, limit).map_err(core)?)
+            }
+            LawKind::PdGravity => AnyLaw::Pd(
+                Pd::new(arr(&s.kp, "kp")?, arr(&s.kv, "kv")?, limit)
+                    .map_err(core)?
+                    .with_gravity_compensation(),
+            ),
+            LawKind::ComputedTorque => AnyLaw::ComputedTorque(
+                ComputedTorque::new(arr(&s.kp, "kp")?, arr(&s.kv, "kv")?, limit).map_err(core)?,
+            ),
+            LawKind::SlidingMode => AnyLaw::SlidingMode(
+                SlidingMode::new(
+                    arr(&s.lambda, "lambda")?,
+                    arr(&s.k, "k")?,
+                    arr(&s.phi, "phi")?,
+                    limit,
+                    match s.surface {
+                        Some(SurfaceName::Integral) => Surface::Integral,
+                        _ => Surface::Pd,
+                    },
+                    match s.switching {
+                        Some(SwitchingName::Sign) => Switching::Sign,
+                        Some(SwitchingName::Tanh) => Switching::Tanh,
+                        _ => Switching::Saturation,
+                    },
+                    s.equivalent.unwrap_or(true),
+                )
+                .map_err(core)?,
+            ),
+            LawKind::FuzzySlidingMode => AnyLaw::FuzzySlidingMode(Box::new(
+                FuzzySlidingMode::new(
+                    arr(&s.lambda, "lambda")?,
+                    arr(&s.k, "k")?,
+                    arr(&s.phi_s, "phi_s")?,
+                    arr(&s.phi_ds, "phi_ds")?,
+                    limit,
+                    match s.operators.unwrap_or(OperatorsName::MaxMin) {
+                        OperatorsName::MaxMin => OperatorSet::MaxMin,
+                        OperatorsName::SumMin => OperatorSet::SumMin,
+                        OperatorsName::MaxBoundedProduct => OperatorSet::MaxBoundedProduct,
+                        OperatorsName::MaxDrasticProduct => OperatorSet::MaxDrasticProduct,
+                        OperatorsName::MaxBoundedSum => OperatorSet::MaxBoundedSum,
+                        OperatorsName::MaxAlgebraicSum => OperatorSet::MaxAlgebraicSum,
+                        OperatorsName::MinMax => OperatorSet::MinMax,
+                    },
+                    s.equivalent.unwrap_or(true),
+                )
+                .map_err(core)?,
+            )),
+            LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => match s.n_terms.unwrap_or(7) {
+                3 => adaptive::<N, 3>(&s, path, limit)?,
+                5 => adaptive::<N, 5>(&s, path, limit)?,
+                7 => adaptive::<N, 7>(&s, path, limit)?,
+                9 => adaptive::<N, 9>(&s, path, limit)?,
+                _ => adaptive::<N, 11>(&s, path, limit)?,
+            },
+        })
+    }
+}
+
+/// The adaptive laws with `M` terms per joint (`s` normalised).
+fn adaptive<const N: usize, const M: usize>(
+    s: &LawSpec,
+    path: &str,
+    limit: [f64; N],
+) -> Result<AnyLaw<N>>
+where
+    AnyLaw<N>: From<AdaptiveFuzzySlidingMode<f64, N, M>> + From<PdFvsc<f64, N, M>>,
+{
+    let arr = |v: &Option<PerJoint>, name: &str| -> Result<[f64; N]> {
+        v.as_ref()
+            .ok_or_else(|| SimError::spec(format!("{path}{name}"), "missing"))?
+            .array::<N>(&format!("{path}{name}"))
+    };
+    let core = |e: fvsc_core::Error| SimError::Core {
+        path: path.trim_end_matches('.').to_string(),
+        source: e,
+    };
+    let law = AdaptationLaw {
+        projection: s.theta_bound.map(|b| (-b, b)),
+        sigma: s.sigma.unwrap_or(0.0),
+        dead_zone: s.dead_zone.unwrap_or(0.0),
+    };
+    let theta0 = s
+        .theta0
+        .as_ref()
+        .unwrap_or(&Theta0::Flat(PerJoint::One(0.0)))
+        .table::<N, M>(&format!("{path}theta0"))?;
+    if let Some(b) = s.theta_bound {
+        if let Some(x) = theta0.iter().flatten().find(|x| x.abs() > b) {
+            return Err(SimError::bad(
+                format!("{path}theta0"),
+                "must lie inside ±theta_bound",
+                *x,
+            ));
+        }
+    }
+    let est = AdaptiveFuzzy::<f64, N, M>::new(
+        arr(&s.estimator_phi, "estimator_phi")?,
+        arr(&s.gamma, "gamma")?,
+        theta0,
+        law,
+    )
+    .map_err(core)?;
+    Ok(match s.law {
+        LawKind::AdaptiveFuzzySlidingMode => AdaptiveFuzzySlidingMode::new(
+            arr(&s.lambda, "lambda")?,
+            limit,
+            est,
+            s.equivalent.unwrap_or(true),
+        )
+        .map_err(core)?
+        .into(),
+        _ => PdFvsc::new(
+            arr(&s.kp, "kp")?,
+            arr(&s.kv, "kv")?,
+            arr(&s.lambda, "lambda")?,
+            arr(&s.k, "k")?,
+            arr(&s.phi, "phi")?,
+            limit,
+            match s.structure {
+                Some(StructureName::Serial) => Structure::Serial,
+                _ => Structure::Additive,
+            },
+            est,
+        )
+        .map_err(core)?
+        .into(),
+    })
+}
+
+macro_rules! any_law {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        /// Any law the factory builds, for `N` joints (`Clone`: copying a law copies its
+        /// state, θ included).
+        #[derive(Clone, Debug)]
+        #[allow(missing_docs)]
+        pub enum AnyLaw<const N: usize> {
+            $($variant($ty),)*
+        }
+
+        impl<const N: usize> Controller<f64, N> for AnyLaw<N> {
+            fn step(
+                &mut self,
+                sample: &Sample<f64, N>,
+                dt: f64,
+                model: Option<&mut dyn ModelTerms<f64, N>>,
+            ) -> fvsc_core::Result<&Terms<f64, N>> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.step(sample, dt, model),)*
+                }
+            }
+            fn reset(&mut self) {
+                match self {
+                    $(AnyLaw::$variant(l) => l.reset(),)*
+                }
+            }
+            fn parameters(&self) -> &[f64] {
+                match self {
+                    $(AnyLaw::$variant(l) => l.parameters(),)*
+                }
+            }
+        }
+    };
+}
+
+macro_rules! adaptive_from {
+    ($($m:literal => $afsm:ident, $fvsc:ident);* $(;)?) => {
+        $(
+            impl<const N: usize> From<AdaptiveFuzzySlidingMode<f64, N, $m>> for AnyLaw<N> {
+                fn from(l: AdaptiveFuzzySlidingMode<f64, N, $m>) -> Self {
+                    AnyLaw::$afsm(l)
+                }
+            }
+            impl<const N: usize> From<PdFvsc<f64, N, $m>> for AnyLaw<N> {
+                fn from(l: PdFvsc<f64, N, $m>) -> Self {
+                    AnyLaw::$fvsc(l)
+                }
+            }
+        )*
+    };
+}
+
+any_law! {
+    Pd(Pd<f64, N>),
+    ComputedTorque(ComputedTorque<f64, N>),
+    SlidingMode(SlidingMode<f64, N>),
+    FuzzySlidingMode(Box<FuzzySlidingMode<f64, N>>),
+    AdaptiveSliding3(AdaptiveFuzzySlidingMode<f64, N, 3>),
+    AdaptiveSliding5(AdaptiveFuzzySlidingMode<f64, N, 5>),
+    AdaptiveSliding7(AdaptiveFuzzySlidingMode<f64, N, 7>),
+    AdaptiveSliding9(AdaptiveFuzzySlidingMode<f64, N, 9>),
+    AdaptiveSliding11(AdaptiveFuzzySlidingMode<f64, N, 11>),
+    PdFvsc3(PdFvsc<f64, N, 3>),
+    PdFvsc5(PdFvsc<f64, N, 5>),
+    PdFvsc7(PdFvsc<f64, N, 7>),
+    PdFvsc9(PdFvsc<f64, N, 9>),
+    PdFvsc11(PdFvsc<f64, N, 11>),
+}
+
+adaptive_from! {
+    3 => AdaptiveSliding3, PdFvsc3;
+    5 => AdaptiveSliding5, PdFvsc5;
+    7 => AdaptiveSliding7, PdFvsc7;
+    9 => AdaptiveSliding9, PdFvsc9;
+    11 => AdaptiveSliding11, PdFvsc11;
+}
+
+/// Most joints a [`DynLaw`] (and so the Python layer) supports.
+pub const MAX_JOINTS: usize = 9;
+
+/// Calls `$body` with `$n` bound to a const `N` in `1..=MAX_JOINTS`, or evaluates `$none`.
+#[macro_export]
+macro_rules! with_joints {
+    ($dof:expr, $n:ident => $body:expr, $none:expr) => {
+        match $dof {
+            1 => {
+                const $n: usize = 1;
+                $body
+            }
+            2 => {
+                const $n: usize = 2;
+                $body
+            }
+            3 => {
+                const $n: usize = 3;
+                $body
+            }
+            4 => {
+                const $n: usize = 4;
+                $body
+            }
+            5 => {
+                const $n: usize = 5;
+                $body
+            }
+            6 => {
+                const $n: usize = 6;
+                $body
+            }
+            7 => {
+                const $n: usize = 7;
+                $body
+            }
+            8 => {
+                const $n: usize = 8;
+                $body
+            }
+            9 => {
+                const $n: usize = 9;
+                $body
+            }
+            _ => $none,
+        }
+    };
+}
+
+/// The last step's terms, per joint.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TermsVec {
+    /// PD part.
+    pub pd: Vec<f64>,
+    /// Model-based part.
+    pub model: Vec<f64>,
+    /// Switching / fuzzy / adaptive part.
+    pub switching: Vec<f64>,
+    /// The torque sent.
+    pub torque: Vec<f64>,
+    /// Whether any joint saturated.
+    pub saturated: bool,
+}
+
+/// A law and its nominal model with the joint count chosen at run time (1..=[`MAX_JOINTS`]).
+pub trait DynLaw: Send {
+    /// Joints.
+    fn dof(&self) -> usize;
+    /// The spec it was built from (normalised).
+    fn spec(&self) -> &LawSpec;
+    /// One step on slices `[q, qd, q_des, qd_des, qdd_des]` of length `dof` (checked by the
+    /// caller); returns the torque.
+    fn step(&mut self, x: [&[f64]; 5], dt: f64) -> Result<Vec<f64>>;
+    /// The last step's terms (zeros before the first).
+    fn terms(&self) -> TermsVec;
+    /// Adaptive parameters, flattened joint-major.
+    fn parameters(&self) -> Vec<f64>;
+    /// Back to the initial state.
+    fn reset(&mut self);
+    /// Runs `sim` with this law and its model.
+    fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult>;
+    /// An independent copy, state included.
+    fn clone_box(&self) -> Box<dyn DynLaw>;
+}
+
+#[derive(Clone)]
+struct LawOf<const N: usize> {
+    spec: LawSpec,
+    law: AnyLaw<N>,
+    model: Option<ControllerModel<N>>,
+    terms: Terms<f64, N>,
+}
+
+impl<const N: usize> DynLaw for LawOf<N> {
+    fn dof(&self) -> usize {
+        N
+    }
+    fn spec(&self) -> &LawSpec {
+        &self.spec
+    }
+    fn step(&mut self, x: [&[f64]; 5], dt: f64) -> Result<Vec<f64>> {
+        let a = |v: &[f64]| -> [f64; N] { std::array::from_fn(|i| v[i]) };
+        let sample = Sample {
+            q: a(x[0]),
+            qd: a(x[1]),
+            q_des: a(x[2]),
+            qd_des: a(x[3]),
+            qdd_des: a(x[4]),
+        };
+        let model = self
+            .model
+            .as_mut()
+            .map(|m| m as &mut dyn ModelTerms<f64, N>);
+        match self.law.step(&sample, dt, model) {
+            Ok(t) => {
+                self.terms = *t;
+                Ok(self.terms.torque.to_vec())
+            }
+            Err(source) => match self.model.as_mut().and_then(|m| m.take_error()) {
+                Some(cause) => Err(SimError::Dynamics { source: cause }),
+                None => Err(SimError::Core {
+                    path: "step".into(),
+                    source,
+                }),
+            },
+        }
+    }
+    fn terms(&self) -> TermsVec {
+        TermsVec {
+            pd: self.terms.pd.to_vec(),
+            model: self.terms.model.to_vec(),
+            switching: self.terms.switching.to_vec(),
+            torque: self.terms.torque.to_vec(),
+            saturated: self.terms.saturated,
+        }
+    }
+    fn parameters(&self) -> Vec<f64> {
+        self.law.parameters().to_vec()
+    }
+    fn reset(&mut self) {
+        self.law.reset();
+        self.terms = Terms::default();
+    }
+    fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult> {
+        let LawOf { law, model, .. } = self;
+        let model: Option<&mut dyn NominalModel<N>> = match model.as_mut() {
+            Some(m) => Some(m),
+            None => None,
+        };
+        sim.run::<N>(law, model)
+    }
+    fn clone_box(&self) -> Box<dyn DynLaw> {
+        Box::new(self.clone())
+    }
+}
+
+impl LawSpec {
+    /// The law for `dof` joints with `model` as its nominal model (checked: `dof` joints;
+    /// required when [`LawSpec::needs_model`]).
+    pub fn build_dyn(
+        &self,
+        dof: usize,
+        model: Option<&Model>,
+        path: &str,
+    ) -> Result<Box<dyn DynLaw>> {
+        fn bind<const N: usize>(
+            spec: &LawSpec,
+            model: Option<&Model>,
+            path: &str,
+        ) -> Result<Box<dyn DynLaw>> {
+            let spec = spec.normalised(path)?;
+            let law = spec.build::<N>(path)?;
+            let model = model
+                .map(|m| ControllerModel::<N>::new(m.clone()))
+                .transpose()?;
+            Ok(Box::new(LawOf {
+                spec,
+                law,
+                model,
+                terms: Terms::default(),
+            }))
+        }
+        if let Some(d) = self.dof(path)? {
+            if d != dof {
+                return Err(SimError::SizeMismatch {
+                    what: format!("{path}(per-joint gains)").replace(".(", " ("),
+                    expected: dof,
+                    got: d,
+                });
+            }
+        }
+        if let Some(m) = model {
+            if m.nv() != dof {
+                return Err(SimError::SizeMismatch {
+                    what: "nominal model joints".into(),
+                    expected: dof,
+                    got: m.nv(),
+                });
+            }
+        }
+        with_joints!(dof, N => bind::<N>(self, model, path), Err(SimError::SizeMismatch {
+            what: format!("joints (1..={MAX_JOINTS})"),
+            expected: MAX_JOINTS,
+            got: dof,
+        }))
+    }
+}

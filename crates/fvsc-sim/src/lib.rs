@@ -1,0 +1,32 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+// `!(x > y)` is deliberate where NaN must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops mirror the numerical methods' textbook form (stage s, component i).
+#![allow(clippy::needless_range_loop)]
+
+pub mod disturbance;
+mod error;
+pub mod integrator;
+pub mod law;
+pub mod metrics;
+mod model_terms;
+pub mod reference;
+pub mod reproduce;
+pub mod scenario;
+pub mod sim;
+pub mod spec;
+
+pub use error::{BoxError, Result, SimError};
+pub use integrator::Integrator;
+pub use law::{AnyLaw, DynLaw, LawKind, LawSpec, MAX_JOINTS};
+pub use metrics::{JointMetrics, MetricsOptions};
+pub use model_terms::ControllerModel;
+pub use reference::{Reference, ReferenceSpec};
+pub use reproduce::{reproduce, Report};
+pub use scenario::{ScenarioSpec, PAPER_TOML};
+pub use sim::{
+    FnController, Load, MeasurementNoise, Record, SimController, SimResult, Simulation, Trace,
+    MAX_STEPS,
+};
+pub use spec::PerJoint;

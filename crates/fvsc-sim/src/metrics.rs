@@ -1,0 +1,403 @@
+//! Per-joint performance metrics of a run, computed online.
+//!
+//! [`MetricsAccumulator`] is the one implementation: it takes one control instant at a time
+//! (so a run that keeps no trace still gets every metric in constant memory), and
+//! [`joint_metrics`] feeds it a recorded trace. The one exception is
+//! [`JointMetrics::high_frequency_share`], a periodogram of the whole torque signal: it is
+//! computed only where the whole signal is at hand (a fully recorded run, or
+//! [`joint_metrics`]), and is `None` otherwise.
+
+use serde::Serialize;
+
+/// Metrics of one joint, SI units (rad, N m, s).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct JointMetrics {
+    /// Overshoot in %. Tracking: how far `q` goes beyond the reference's own extremes, in % of
+    /// the reference's half range, `100·max(0, max q − max q_d, min q_d − min q) / ((max q_d −
+    /// min q_d)/2)`, measured after the transient. Step: `100·max(0, peak beyond the target) /
+    /// |target − initial|`.
+    pub overshoot_pct: f64,
+    /// RMS of the error `e = q_d − q`.
+    pub rms_error: f64,
+    /// Largest |e|.
+    pub max_abs_error: f64,
+    /// ∫|e| dt (trapezoidal).
+    pub iae: f64,
+    /// ∫e² dt.
+    pub ise: f64,
+    /// ∫t|e| dt.
+    pub itae: f64,
+    /// Mean error over the last 10 % of the samples.
+    pub steady_state_error: f64,
+    /// 2 % settling time for steps: the first time after which |q − target| stays within 2 %
+    /// of the step (the last time if it never settles); `None` for tracking.
+    pub settling_time: Option<f64>,
+    /// RMS torque.
+    pub rms_torque: f64,
+    /// Largest |τ| (N m).
+    pub peak_torque: f64,
+    /// Chattering: total variation of τ per second (N m / s).
+    pub chattering: f64,
+    /// Share of the torque's power (mean removed, zero-padded periodogram) above the cut-off
+    /// frequency, in [0, 1]; `None` when the run kept no full torque trace.
+    pub high_frequency_share: Option<f64>,
+}
+
+/// What the metrics need besides the signals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsOptions {
+    /// Seconds excluded from the tracking overshoot (start-up is not overshoot).
+    #[serde(default)]
+    pub transient: f64,
+    /// Cut-off (Hz) of [`JointMetrics::high_frequency_share`].
+    #[serde(default = "default_cutoff")]
+    pub cutoff_hz: f64,
+}
+
+fn default_cutoff() -> f64 {
+    50.0
+}
+
+impl Default for MetricsOptions {
+    fn default() -> Self {
+        Self {
+            transient: 0.0,
+            cutoff_hz: default_cutoff(),
+        }
+    }
+}
+
+impl MetricsOptions {
+    /// Checks the options (`transient ≥ 0`, `cutoff_hz > 0`, both finite).
+    pub fn validate(&self, path: &str) -> crate::Result<()> {
+        if !(self.transient >= 0.0 && self.transient.is_finite()) {
+            return Err(crate::SimError::bad(
+                format!("{path}transient"),
+                "must be finite and >= 0",
+                self.transient,
+            ));
+        }
+        if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
+            return Err(crate::SimError::bad(
+                format!("{path}cutoff_hz"),
+                "must be finite and > 0",
+                self.cutoff_hz,
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Root mean square.
+pub fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// Running sums of one joint.
+#[derive(Clone, Debug)]
+struct Joint {
+    n: usize,
+    sum_e2: f64,
+    max_abs: f64,
+    // Trapezoids: dt·(Σ f − (f_first + f_last)/2).
+    sum_abs: f64,
+    sum_t_abs: f64,
+    first: (f64, f64, f64),
+    last: (f64, f64, f64),
+    tail_sum: f64,
+    tail_n: usize,
+    // Tracking overshoot, after the transient.
+    q_des_range: (f64, f64),
+    q_range: (f64, f64),
+    // Step overshoot and settling.
+    beyond: f64,
+    last_violation: Option<usize>,
+    settled_at: Option<f64>,
+    t_first: f64,
+    t_last: f64,
+    sum_tau2: f64,
+    peak_tau: f64,
+    total_variation: f64,
+    tau_prev: f64,
+}
+
+impl Joint {
+    fn new() -> Self {
+        Self {
+            n: 0,
+            sum_e2: 0.0,
+            max_abs: 0.0,
+            sum_abs: 0.0,
+            sum_t_abs: 0.0,
+            first: (0.0, 0.0, 0.0),
+            last: (0.0, 0.0, 0.0),
+            tail_sum: 0.0,
+            tail_n: 0,
+            q_des_range: (f64::INFINITY, f64::NEG_INFINITY),
+            q_range: (f64::INFINITY, f64::NEG_INFINITY),
+            beyond: 0.0,
+            last_violation: None,
+            settled_at: None,
+            t_first: 0.0,
+            t_last: 0.0,
+            sum_tau2: 0.0,
+            peak_tau: 0.0,
+            total_variation: 0.0,
+            tau_prev: 0.0,
+        }
+    }
+}
+
+/// Online metrics of every joint of a run whose length is known in advance.
+///
+/// Feed it every control instant with [`push`](Self::push), then [`finish`](Self::finish).
+/// Memory is constant unless `keep_torque` asks for the torque columns (for the
+/// high-frequency share).
+#[derive(Clone, Debug)]
+pub struct MetricsAccumulator {
+    dt: f64,
+    skip: usize,
+    tail_start: usize,
+    step: Option<Vec<(f64, f64)>>,
+    cutoff_hz: f64,
+    joints: Vec<Joint>,
+    torque: Option<Vec<Vec<f64>>>,
+}
+
+impl MetricsAccumulator {
+    /// For `dof` joints over `samples` instants at spacing `dt`; `step` gives `(initial,
+    /// target)` per joint for a set-point reference (step metrics), `None` for tracking.
+    pub fn new(
+        dof: usize,
+        samples: usize,
+        dt: f64,
+        options: &MetricsOptions,
+        step: Option<Vec<(f64, f64)>>,
+        keep_torque: bool,
+    ) -> Self {
+        let skip = if options.transient > 0.0 {
+            (options.transient / dt).round() as usize
+        } else {
+            0
+        };
+        Self {
+            dt,
+            // The overshoot is measured over at least the last sample.
+            skip: skip.min(samples.saturating_sub(1)),
+            tail_start: samples - (samples / 10).max(1).min(samples),
+            step,
+            cutoff_hz: options.cutoff_hz,
+            joints: (0..dof).map(|_| Joint::new()).collect(),
+            torque: keep_torque.then(|| vec![Vec::with_capacity(samples); dof]),
+        }
+    }
+
+    /// Instant `k` (0, 1, 2, … in order) at time `t`: positions, desired positions, torques.
+    pub fn push(&mut self, k: usize, t: f64, q: &[f64], q_des: &[f64], tau: &[f64]) {
+        for (j, acc) in self.joints.iter_mut().enumerate() {
+            let (qj, dj, tj) = (q[j], q_des[j], tau[j]);
+            let e = dj - qj;
+            let a = e.abs();
+            acc.sum_e2 += e * e;
+            acc.max_abs = acc.max_abs.max(a);
+            acc.sum_abs += a;
+            acc.sum_t_abs += t * a;
+            let cur = (a, e * e, t * a);
+            if acc.n == 0 {
+                acc.first = cur;
+                acc.t_first = t;
+            }
+            acc.last = cur;
+            acc.t_last = t;
+            if k >= self.tail_start {
+                acc.tail_sum += e;
+                acc.tail_n += 1;
+            }
+            if k >= self.skip {
+                acc.q_des_range = (acc.q_des_range.0.min(dj), acc.q_des_range.1.max(dj));
+                acc.q_range = (acc.q_range.0.min(qj), acc.q_range.1.max(qj));
+            }
+            if let Some(steps) = &self.step {
+                let (initial, target) = steps[j];
+                let span = target - initial;
+                acc.beyond = acc.beyond.max((qj - target) * span.signum());
+                if (qj - target).abs() > 0.02 * span.abs() {
+                    acc.last_violation = Some(k);
+                } else if acc.last_violation.is_some_and(|v| v + 1 == k) {
+                    acc.settled_at = Some(t);
+                }
+            }
+            acc.sum_tau2 += tj * tj;
+            acc.peak_tau = acc.peak_tau.max(tj.abs());
+            if acc.n > 0 {
+                acc.total_variation += (tj - acc.tau_prev).abs();
+            }
+            acc.tau_prev = tj;
+            acc.n += 1;
+            if let Some(cols) = self.torque.as_mut() {
+                cols[j].push(tj);
+            }
+        }
+    }
+
+    /// The metrics of every joint.
+    pub fn finish(&self) -> Vec<JointMetrics> {
+        let dt = self.dt;
+        self.joints
+            .iter()
+            .enumerate()
+            .map(|(j, a)| {
+                let n = a.n as f64;
+                let trapezoid = |sum: f64, f: f64, l: f64| {
+                    if a.n < 2 {
+                        0.0
+                    } else {
+                        dt * (sum - 0.5 * (f + l))
+                    }
+                };
+                let (overshoot_pct, settling_time) = match &self.step {
+                    Some(steps) => {
+                        let (initial, target) = steps[j];
+                        let span = target - initial;
+                        let os = if span == 0.0 {
+                            0.0
+                        } else {
+                            100.0 * a.beyond / span.abs()
+                        };
+                        let settle = match a.last_violation {
+                            None => a.t_first,
+                            Some(v) if v + 1 == a.n => a.t_last,
+                            Some(_) => a.settled_at.unwrap_or(a.t_last),
+                        };
+                        (os, Some(settle))
+                    }
+                    None => {
+                        let (dmin, dmax) = a.q_des_range;
+                        let (qmin, qmax) = a.q_range;
+                        let half = (dmax - dmin) / 2.0;
+                        let os = if a.n == 0 || !(half > 0.0) {
+                            0.0
+                        } else {
+                            100.0 * (qmax - dmax).max(dmin - qmin).max(0.0) / half
+                        };
+                        (os, None)
+                    }
+                };
+                JointMetrics {
+                    overshoot_pct,
+                    rms_error: if a.n == 0 { 0.0 } else { (a.sum_e2 / n).sqrt() },
+                    max_abs_error: a.max_abs,
+                    iae: trapezoid(a.sum_abs, a.first.0, a.last.0),
+                    ise: trapezoid(a.sum_e2, a.first.1, a.last.1),
+                    itae: trapezoid(a.sum_t_abs, a.first.2, a.last.2),
+                    steady_state_error: if a.tail_n == 0 {
+                        0.0
+                    } else {
+                        a.tail_sum / a.tail_n as f64
+                    },
+                    settling_time,
+                    rms_torque: if a.n == 0 {
+                        0.0
+                    } else {
+                        (a.sum_tau2 / n).sqrt()
+                    },
+                    peak_torque: a.peak_tau,
+                    chattering: if a.n < 2 {
+                        0.0
+                    } else {
+                        a.total_variation / (dt * (n - 1.0))
+                    },
+                    high_frequency_share: self
+                        .torque
+                        .as_ref()
+                        .map(|c| high_frequency_share(&c[j], dt, self.cutoff_hz)),
+                }
+            })
+            .collect()
+    }
+}
+
+/// In-place radix-2 FFT of (re, im), length a power of two.
+fn fft(re: &mut [f64], im: &mut [f64]) {
+    let n = re.len();
+    let mut j = 0;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let mut len = 2;
+    while len <= n {
+        let ang = -2.0 * std::f64::consts::PI / len as f64;
+        for start in (0..n).step_by(len) {
+            for k in 0..len / 2 {
+                let (s, c) = (ang * k as f64).sin_cos();
+                let (a, b) = (start + k, start + k + len / 2);
+                let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
+                re[b] = re[a] - tr;
+                im[b] = im[a] - ti;
+                re[a] += tr;
+                im[a] += ti;
+            }
+        }
+        len <<= 1;
+    }
+}
+
+/// Share of the signal's power (mean removed, zero-padded periodogram) above `cutoff` Hz.
+pub fn high_frequency_share(x: &[f64], dt: f64, cutoff: f64) -> f64 {
+    if x.len() < 4 {
+        return 0.0;
+    }
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let n = x.len().next_power_of_two();
+    let mut re = vec![0.0; n];
+    let mut im = vec![0.0; n];
+    for (r, v) in re.iter_mut().zip(x) {
+        *r = v - mean;
+    }
+    fft(&mut re, &mut im);
+    let (mut total, mut high) = (0.0, 0.0);
+    for k in 1..=n / 2 {
+        let p = re[k] * re[k] + im[k] * im[k];
+        total += p;
+        if k as f64 / (n as f64 * dt) > cutoff {
+            high += p;
+        }
+    }
+    if total > 0.0 {
+        high / total
+    } else {
+        0.0
+    }
+}
+
+/// All metrics of one joint from its recorded columns at spacing `dt` (times `t`, from
+/// `t[0]`); `step` is `(initial, target)` for a set-point reference. Runs the same
+/// [`MetricsAccumulator`] the simulator runs online, plus the high-frequency share.
+pub fn joint_metrics(
+    t: &[f64],
+    q: &[f64],
+    q_des: &[f64],
+    tau: &[f64],
+    dt: f64,
+    step: Option<(f64, f64)>,
+    options: &MetricsOptions,
+) -> JointMetrics {
+    let mut acc = MetricsAccumulator::new(1, t.len(), dt, options, step.map(|s| vec![s]), true);
+    for k in 0..t.len() {
+        acc.push(k, t[k], &q[k..=k], &q_des[k..=k], &tau[k..=k]);
+    }
+    acc.finish().remove(0)
+}

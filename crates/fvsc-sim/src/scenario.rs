@@ -1,0 +1,596 @@
+//! Scenarios: a plant, its nominal model, a reference, run options, named controllers and
+//! named disturbance cases — one TOML file (`scenarios/paper.toml` is the paper's), one
+//! [`ScenarioSpec`]; [`ScenarioSpec::run`] runs one (case, controller) pair.
+
+use std::sync::atomic::AtomicBool;
+
+use indexmap::IndexMap;
+use puma_dyn::nalgebra::{Matrix3, Vector3};
+use puma_dyn::Model;
+use serde::{Deserialize, Serialize};
+
+use crate::disturbance::BandLimitedWhiteNoise;
+use crate::error::{Result, SimError};
+use crate::integrator::Integrator;
+use crate::law::{DynLaw, LawSpec};
+use crate::metrics::MetricsOptions;
+use crate::reference::{Reference, ReferenceSpec};
+use crate::sim::{Load, MeasurementNoise, Record, SimResult, Simulation};
+use crate::spec::{PerJoint, Rule};
+
+/// The committed `scenarios/paper.toml`, built in (an installed package needs no file).
+pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
+/// The paper's disturbance cases, in `scenarios/paper.toml`.
+pub const PAPER_CASES: [&str; 2] = ["sine", "sine_noise"];
+/// The paper's controllers, in `scenarios/paper.toml`, in table order.
+pub const PAPER_CONTROLLERS: [&str; 6] = [
+    "pd",
+    "pd_fvsc",
+    "pd_fvsc_serial",
+    "smc_sign",
+    "smc_sat",
+    "fuzzy_smc",
+];
+/// PD, the baseline, in the paper's table.
+pub const PD: &str = "pd";
+/// The proposed controller (additive reading) in the paper's table.
+pub const PROPOSED: &str = "pd_fvsc";
+
+/// The 6-DOF PUMA 560 sine reference of the speed bench and the firmware example:
+/// `offset + A sin(2π·0.2 t)`, A = 0.5 / 0.4 / 0.4 / 0.3 / 0.3 / 0.3 rad, offsets 0 / −0.6 /
+/// 0.4 / 0 / 0.3 / 0 rad (its gains: `fvsc_core::control::presets`).
+pub fn puma560_sine() -> Reference {
+    Reference::Sine {
+        amplitude: vec![0.5, 0.4, 0.4, 0.3, 0.3, 0.3],
+        frequency: vec![0.2; 6],
+        phase: vec![0.0; 6],
+        offset: vec![0.0, -0.6, 0.4, 0.0, 0.3, 0.0],
+    }
+}
+
+/// A payload rigidly attached to the end effector.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the end-effector frame (m).
+    #[serde(default)]
+    pub com: [f64; 3],
+    /// Rotational inertia about the centre of mass, row-major (kg m²); default zero (a
+    /// point mass).
+    #[serde(default)]
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// An arm: the built-in PUMA 560 or a URDF file, with joints locked, a payload, and its
+/// actuator terms kept or dropped.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// A built-in robot: `"puma560"` (RTB's PUMA 560 with motor inertia and friction).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// A URDF file instead (relative paths from the working directory).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// Joints held at a position: joint name (or 0-based index) → angle (rad or m).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub lock: IndexMap<String, f64>,
+    /// Keep the actuator terms (armature, friction); `false` gives the rigid body only.
+    #[serde(default = "yes")]
+    pub actuators: bool,
+    /// A payload at the end effector.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadSpec>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl PlantSpec {
+    /// Builds the model (`path` prefixes field names in errors).
+    pub fn build(&self, path: &str) -> Result<Model> {
+        let base = match (&self.robot, &self.urdf) {
+            (Some(r), None) if r == "puma560" => puma_dyn::puma560(),
+            (Some(r), None) => {
+                return Err(SimError::BadChoice {
+                    path: format!("{path}robot"),
+                    allowed: "\"puma560\"",
+                    got: format!("{r:?}"),
+                })
+            }
+            (None, Some(u)) => puma_dyn::model_from_urdf_file(std::path::Path::new(u))?,
+            _ => {
+                return Err(SimError::spec(
+                    path.trim_end_matches('.'),
+                    "give exactly one of robot or urdf",
+                ))
+            }
+        };
+        let base = if self.actuators { base } else { base.rigid() };
+        let mut locks = Vec::with_capacity(self.lock.len());
+        for (name, value) in &self.lock {
+            let index = match name.parse::<usize>() {
+                Ok(i) => i,
+                Err(_) => base.joint_index(name)?,
+            };
+            Rule::Finite.check(&format!("{path}lock.{name}"), &[*value])?;
+            locks.push((index, *value));
+        }
+        let m = if locks.is_empty() {
+            base
+        } else {
+            base.locked(&locks)?
+        };
+        Ok(match &self.payload {
+            None => m,
+            Some(p) => m.with_payload(
+                p.mass,
+                Vector3::from(p.com),
+                Matrix3::from_fn(|i, j| p.inertia[i][j]),
+            )?,
+        })
+    }
+    /// The same arm without its actuator terms (the default nominal model).
+    pub fn rigid(&self) -> PlantSpec {
+        PlantSpec {
+            actuators: false,
+            ..self.clone()
+        }
+    }
+}
+
+/// Band-limited white noise: exactly one of `std`, `power` or `relative` (× each joint's peak
+/// |τ| in a noise-free run of `calibrate_with`, or of the same controller when absent).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Standard deviation per joint (N m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub std: Option<PerJoint>,
+    /// Power spectral density per joint (Simulink's "noise power").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub power: Option<PerJoint>,
+    /// Standard deviation as a fraction of the peak |τ| of a noise-free run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative: Option<PerJoint>,
+    /// The controller whose noise-free run sets `relative`'s scale.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrate_with: Option<String>,
+    /// Hold time (s).
+    #[serde(default = "hold")]
+    pub sample_time: f64,
+    /// Seed.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn hold() -> f64 {
+    0.01
+}
+
+/// How a [`NoiseSpec`]'s level is given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoiseLevel {
+    /// Standard deviation per joint.
+    Std(Vec<f64>),
+    /// Power per joint.
+    Power(Vec<f64>),
+    /// Fraction of the peak |τ| of a noise-free run.
+    Relative(Vec<f64>),
+}
+
+impl NoiseSpec {
+    /// The level for `n` joints, checked.
+    pub fn level(&self, n: usize, path: &str) -> Result<NoiseLevel> {
+        let one = |v: &PerJoint, name: &str| -> Result<Vec<f64>> {
+            let p = format!("{path}{name}");
+            let v = v.resolve(n, &p)?;
+            Rule::NonNegative.check(&p, &v)?;
+            Ok(v)
+        };
+        let level = match (&self.std, &self.power, &self.relative) {
+            (Some(s), None, None) => NoiseLevel::Std(one(s, "std")?),
+            (None, Some(p), None) => NoiseLevel::Power(one(p, "power")?),
+            (None, None, Some(r)) => NoiseLevel::Relative(one(r, "relative")?),
+            _ => {
+                return Err(SimError::spec(
+                    path.trim_end_matches('.'),
+                    "give exactly one of std, power or relative",
+                ))
+            }
+        };
+        Rule::Positive.check(&format!("{path}sample_time"), &[self.sample_time])?;
+        if self.calibrate_with.is_some() && !matches!(level, NoiseLevel::Relative(_)) {
+            return Err(SimError::spec(
+                format!("{path}calibrate_with"),
+                "only goes with relative",
+            ));
+        }
+        Ok(level)
+    }
+    /// The block with standard deviations `std`, seeded with `seed`.
+    pub fn block(&self, std: &[f64], seed: u64) -> Result<BandLimitedWhiteNoise> {
+        BandLimitedWhiteNoise::with_std(std, self.sample_time, seed)
+    }
+}
+
+/// The standard deviations of `relative` noise: `relative[j] × peak |τ_j|` of `clean`.
+pub fn calibrated_std(relative: &[f64], clean: &SimResult) -> Vec<f64> {
+    relative
+        .iter()
+        .zip(&clean.metrics)
+        .map(|(r, m)| r * m.peak_torque)
+        .collect()
+}
+
+/// A load step: `torque` added from `time` on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadStepSpec {
+    /// When (s).
+    pub time: f64,
+    /// Extra torque per joint (N m).
+    pub torque: PerJoint,
+}
+
+/// Gaussian measurement noise on `(q, q̇)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementNoiseSpec {
+    /// Standard deviation on q (rad).
+    pub std_q: PerJoint,
+    /// Standard deviation on q̇ (rad/s).
+    pub std_qd: PerJoint,
+    /// Seed.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// One disturbance case: torque noise, loads, measurement noise (all optional: an empty
+/// table is the noise-free case).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    /// Band-limited white torque noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
+    /// A constant load torque per joint (N m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<PerJoint>,
+    /// A load step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_step: Option<LoadStepSpec>,
+    /// Noise on the measured state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement_noise: Option<MeasurementNoiseSpec>,
+}
+
+impl DisturbanceSpec {
+    /// The load for `n` joints (`None` when there is none).
+    pub fn load(&self, n: usize, path: &str) -> Result<Option<Load>> {
+        if self.load.is_none() && self.load_step.is_none() {
+            return Ok(None);
+        }
+        let constant = match &self.load {
+            Some(l) => l.resolve(n, &format!("{path}load"))?,
+            None => vec![0.0; n],
+        };
+        let step = match &self.load_step {
+            Some(s) => Some((
+                s.time,
+                s.torque.resolve(n, &format!("{path}load_step.torque"))?,
+            )),
+            None => None,
+        };
+        Ok(Some(Load { constant, step }))
+    }
+    /// The measurement noise for `n` joints.
+    pub fn measurement(&self, n: usize, path: &str) -> Result<Option<MeasurementNoise>> {
+        self.measurement_noise
+            .as_ref()
+            .map(|m| {
+                Ok(MeasurementNoise {
+                    std_q: m
+                        .std_q
+                        .resolve(n, &format!("{path}measurement_noise.std_q"))?,
+                    std_qd: m
+                        .std_qd
+                        .resolve(n, &format!("{path}measurement_noise.std_qd"))?,
+                    seed: m.seed,
+                })
+            })
+            .transpose()
+    }
+}
+
+fn rk4_default() -> Integrator {
+    Integrator::Rk4 { substeps: 10 }
+}
+
+fn speed_default() -> f64 {
+    1e3
+}
+
+/// A scenario file: see `scenarios/paper.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Run length (s).
+    pub duration: f64,
+    /// Control period (s), zero-order hold.
+    pub control_dt: f64,
+    /// Plant integrator (default RK4, 10 steps per control period).
+    #[serde(default = "rk4_default")]
+    pub integrator: Integrator,
+    /// Divergence guard (rad/s).
+    #[serde(default = "speed_default")]
+    pub speed_limit: f64,
+    /// Initial positions (default: the reference at t = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q0: Option<PerJoint>,
+    /// Initial velocities (default: rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd0: Option<PerJoint>,
+    /// Metrics options.
+    #[serde(default)]
+    pub metrics: MetricsOptions,
+    /// The simulated ("true") arm.
+    pub plant: PlantSpec,
+    /// The nominal model model-based laws get (default: the plant without actuator terms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<PlantSpec>,
+    /// The reference.
+    pub reference: ReferenceSpec,
+    /// Named disturbance cases, in table order (default: one noise-free case, `nominal`).
+    #[serde(default)]
+    pub cases: IndexMap<String, DisturbanceSpec>,
+    /// Named controllers, in table order.
+    pub controllers: IndexMap<String, LawSpec>,
+}
+
+/// A scenario built: the models and the reference, ready to run any (case, controller).
+pub struct Scenario {
+    /// The specification.
+    pub spec: ScenarioSpec,
+    /// The simulated arm.
+    pub plant: Model,
+    /// The nominal model.
+    pub model: Model,
+    /// The reference for the plant's joints.
+    pub reference: Reference,
+}
+
+impl ScenarioSpec {
+    /// Parses TOML text (errors name the field path).
+    pub fn from_toml(text: &str) -> Result<Self> {
+        crate::spec::from_toml(text)
+    }
+    /// Reads a TOML file.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml(&text)
+    }
+    /// The paper's scenario (`scenarios/paper.toml`).
+    pub fn paper() -> Self {
+        // The committed file is checked by the tests; it always parses.
+        Self::from_toml(PAPER_TOML).unwrap_or_else(|e| unreachable!("scenarios/paper.toml: {e}"))
+    }
+    /// The case names (`nominal` when there are none).
+    pub fn case_names(&self) -> Vec<String> {
+        if self.cases.is_empty() {
+            vec!["nominal".into()]
+        } else {
+            self.cases.keys().cloned().collect()
+        }
+    }
+    /// Builds the models and the reference and checks every controller and case.
+    pub fn build(&self) -> Result<Scenario> {
+        let plant = self.plant.build("plant.")?;
+        let model = match &self.model {
+            Some(m) => m.build("model.")?,
+            None => self.plant.rigid().build("plant.")?,
+        };
+        if model.nv() != plant.nv() {
+            return Err(SimError::SizeMismatch {
+                what: "model joints (the plant's)".into(),
+                expected: plant.nv(),
+                got: model.nv(),
+            });
+        }
+        let n = plant.nv();
+        let reference = self.reference.build(n)?;
+        if self.controllers.is_empty() {
+            return Err(SimError::spec(
+                "controllers",
+                "needs at least one controller",
+            ));
+        }
+        for (name, law) in &self.controllers {
+            law.build_dyn(n, Some(&model), &format!("controllers.{name}."))?;
+        }
+        for (name, case) in &self.cases {
+            let path = format!("cases.{name}.");
+            if let Some(noise) = &case.noise {
+                noise.level(n, &format!("{path}noise."))?;
+                if let Some(c) = &noise.calibrate_with {
+                    if !self.controllers.contains_key(c) {
+                        return Err(SimError::spec(
+                            format!("{path}noise.calibrate_with"),
+                            format!("no controller named {c:?}"),
+                        ));
+                    }
+                }
+            }
+            case.load(n, &path)?;
+            case.measurement(n, &path)?;
+        }
+        let s = Scenario {
+            spec: self.clone(),
+            plant,
+            model,
+            reference,
+        };
+        s.simulation(Record::MetricsOnly)?.steps()?;
+        Ok(s)
+    }
+}
+
+impl Scenario {
+    /// The case named `case`.
+    pub fn case(&self, case: &str) -> Result<DisturbanceSpec> {
+        if self.spec.cases.is_empty() && case == "nominal" {
+            return Ok(DisturbanceSpec::default());
+        }
+        self.spec
+            .cases
+            .get(case)
+            .cloned()
+            .ok_or_else(|| SimError::spec("cases", format!("no case named {case:?}")))
+    }
+
+    /// The noise standard deviations of `case` for `controller` (`None` without noise):
+    /// `relative` runs the calibrating controller in the case without its noise first.
+    pub fn noise_std(
+        &self,
+        case: &str,
+        controller: &str,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Option<Vec<f64>>> {
+        let c = self.case(case)?;
+        let by = c
+            .noise
+            .as_ref()
+            .and_then(|n| n.calibrate_with.as_deref())
+            .unwrap_or(controller);
+        let mut law = self.law(by)?;
+        let sim = self.simulation(Record::MetricsOnly)?.cancel(cancel);
+        noise_std(&sim, &c, &mut |s| law.simulate(s))
+    }
+
+    /// The simulation without disturbances.
+    fn simulation(&self, record: Record) -> Result<Simulation<'_>> {
+        let n = self.plant.nv();
+        let s = &self.spec;
+        let opt =
+            |v: &Option<PerJoint>, name: &str| v.as_ref().map(|v| v.resolve(n, name)).transpose();
+        Ok(
+            Simulation::new(&self.plant, &self.reference, s.duration, s.control_dt)
+                .integrator(s.integrator)
+                .speed_limit(s.speed_limit)
+                .q0(opt(&s.q0, "q0")?)
+                .qd0(opt(&s.qd0, "qd0")?)
+                .metrics(s.metrics)
+                .record(record),
+        )
+    }
+
+    /// Controller `name`, built for the plant with the nominal model.
+    pub fn law(&self, name: &str) -> Result<Box<dyn DynLaw>> {
+        let spec = self.spec.controllers.get(name).ok_or_else(|| {
+            SimError::spec("controllers", format!("no controller named {name:?}"))
+        })?;
+        spec.build_dyn(
+            self.plant.nv(),
+            Some(&self.model),
+            &format!("controllers.{name}."),
+        )
+    }
+
+    /// Runs `controller` in `case`; `seed_offset` is added to the case's noise seed (0 for
+    /// the file's seed). `noise_std` reuses a calibration (see [`Scenario::noise_std`]).
+    pub fn run(
+        &self,
+        case: &str,
+        controller: &str,
+        seed_offset: u64,
+        noise_std: Option<&[f64]>,
+        record: Record,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<SimResult> {
+        let c = self.case(case)?;
+        let calibration = match (&c.noise, noise_std) {
+            (Some(n), None) if n.calibrate_with.is_some() => {
+                self.noise_std(case, controller, cancel)?
+            }
+            (_, s) => s.map(|s| s.to_vec()),
+        };
+        let mut law = self.law(controller)?;
+        let sim = self.simulation(record)?.cancel(cancel);
+        run_disturbed(sim, &c, seed_offset, calibration.as_deref(), &mut |s| {
+            law.simulate(s)
+        })
+    }
+}
+
+/// A run of `sim` (its options; the disturbance comes from `case`), by `run`.
+pub type Runner<'r> = dyn FnMut(&Simulation<'_>) -> Result<SimResult> + 'r;
+
+/// The standard deviations of `case`'s noise on `sim`'s plant (`None` without noise);
+/// `relative` runs `run` in the case without its noise first (`calibrated_std`).
+pub fn noise_std(
+    sim: &Simulation<'_>,
+    case: &DisturbanceSpec,
+    run: &mut Runner<'_>,
+) -> Result<Option<Vec<f64>>> {
+    let Some(noise) = &case.noise else {
+        return Ok(None);
+    };
+    let n = sim.plant().nv();
+    Ok(Some(match noise.level(n, "noise.")? {
+        NoiseLevel::Std(s) => s,
+        NoiseLevel::Power(p) => p.iter().map(|p| (p / noise.sample_time).sqrt()).collect(),
+        NoiseLevel::Relative(r) => {
+            let quiet = DisturbanceSpec {
+                noise: None,
+                ..case.clone()
+            };
+            let clean =
+                run(&with_disturbance(sim.clone(), &quiet, None)?.record(Record::MetricsOnly))?;
+            calibrated_std(&r, &clean)
+        }
+    }))
+}
+
+/// `sim` with `case`'s loads and measurement noise and, when given, torque noise of
+/// standard deviations `std` seeded by the case's seed + `seed_offset`.
+fn with_disturbance<'a>(
+    sim: Simulation<'a>,
+    case: &DisturbanceSpec,
+    noise: Option<(&[f64], u64)>,
+) -> Result<Simulation<'a>> {
+    let n = sim.plant().nv();
+    let block = match (&case.noise, noise) {
+        (Some(spec), Some((std, offset))) => Some(spec.block(std, spec.seed.wrapping_add(offset))?),
+        _ => None,
+    };
+    Ok(sim
+        .load(case.load(n, "")?)
+        .measurement_noise(case.measurement(n, "")?)
+        .noise(block))
+}
+
+/// Runs `run` on `sim` under `case`: loads, measurement noise and torque noise, whose level
+/// is `calibration` when given, else [`noise_std`] (a `relative` level calibrates on the same
+/// runner without the noise). The noise seed is the case's seed + `seed_offset`.
+pub fn run_disturbed(
+    sim: Simulation<'_>,
+    case: &DisturbanceSpec,
+    seed_offset: u64,
+    calibration: Option<&[f64]>,
+    run: &mut Runner<'_>,
+) -> Result<SimResult> {
+    let std = match (&case.noise, calibration) {
+        (None, _) => None,
+        (Some(_), Some(c)) => Some(c.to_vec()),
+        (Some(_), None) => noise_std(&sim, case, run)?,
+    };
+    let sim = with_disturbance(sim, case, std.as_deref().map(|s| (s, seed_offset)))?;
+    run(&sim)
+}
