@@ -39,6 +39,9 @@ pub fn inputs_rs() -> String {
         }
         let _ = writeln!(s, "];\n");
     }
+    // rustfmt's form: one newline at the end of the file.
+    s.truncate(s.trim_end().len());
+    s.push('\n');
     s
 }
 

@@ -56,14 +56,14 @@ def main():
     calls = {
         "rnea": (lambda: robot.rnea(q, v, a), lambda: pin.rnea(model, data, q, v, a), lambda: p.rne(q, v, a)),
         "mass_matrix": (lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q), lambda: p.inertia(q)),
-        "forward_dynamics": (lambda: robot.forward_dynamics(q, v, a), lambda: pin.aba(model, data, q, v, a), lambda: p.accel(q, v, a)),
+        "aba": (lambda: robot.aba(q, v, a), lambda: pin.aba(model, data, q, v, a), lambda: p.accel(q, v, a)),
     }
     batches = {
         "rnea": (lambda: robot.rnea(Q, V, A), lambda: [pin.rnea(model, data, Q[i], V[i], A[i]) for i in range(m)],
                  lambda: p.rne(Q[:m_rtb], V[:m_rtb], A[:m_rtb])),
         "mass_matrix": (lambda: robot.mass_matrix(Q), lambda: [pin.crba(model, data, Q[i]) for i in range(m)],
                         lambda: p.inertia(Q[:m_rtb])),
-        "forward_dynamics": (lambda: robot.forward_dynamics(Q, V, A), lambda: [pin.aba(model, data, Q[i], V[i], A[i]) for i in range(m)],
+        "aba": (lambda: robot.aba(Q, V, A), lambda: [pin.aba(model, data, Q[i], V[i], A[i]) for i in range(m)],
                              lambda: p.accel(Q[:m_rtb], V[:m_rtb], A[:m_rtb])),
     }
     n1 = 20_000

@@ -15,6 +15,14 @@ python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin=
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
 python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis==6.173.2 mypy==2.4.1
 
+echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws"
+if cargo tree -p fvsc-py -e normal --prefix none | grep -E "^(clap|indicatif|fvsc) "; then
+  echo "fvsc-py depends on the CLI's crates" >&2; exit 1
+fi
+if cargo tree -p puma-dyn -e normal --prefix none | grep -E "^fvsc"; then
+  echo "puma-dyn depends on an fvsc crate" >&2; exit 1
+fi
+
 echo "== format and lints"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings

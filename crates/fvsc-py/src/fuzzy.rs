@@ -11,8 +11,8 @@ use fvsc_core::fuzzy::{
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use crate::dispatch::with_const;
 use crate::errors::{core, FuzzyError, ShapeError};
+use fvsc_sim::with_const;
 
 /// Inputs an engine may have.
 pub const MAX_INPUTS: usize = 6;

@@ -5,7 +5,6 @@
 //! every Rust error becomes an exception that subclasses `ValueError`.
 
 mod control;
-mod dispatch;
 mod errors;
 mod fuzzy;
 mod robot;

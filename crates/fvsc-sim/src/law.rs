@@ -61,48 +61,6 @@ pub const LAW_NAMES: [&str; 7] = [
     "pd_fvsc",
 ];
 
-/// `switching` of `sliding_mode`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[allow(missing_docs)]
-pub enum SwitchingName {
-    Sign,
-    Saturation,
-    Tanh,
-}
-
-/// `surface` of `sliding_mode`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[allow(missing_docs)]
-pub enum SurfaceName {
-    Pd,
-    Integral,
-}
-
-/// `structure` of `pd_fvsc`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[allow(missing_docs)]
-pub enum StructureName {
-    Additive,
-    Serial,
-}
-
-/// `operators` of `fuzzy_sliding_mode`: the paper's seven operator sets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[allow(missing_docs)]
-pub enum OperatorsName {
-    MaxMin,
-    SumMin,
-    MaxBoundedProduct,
-    MaxDrasticProduct,
-    MaxBoundedSum,
-    MaxAlgebraicSum,
-    MinMax,
-}
-
 /// The initial adaptive parameters θ(0): one number, `n_terms` numbers (every joint),
 /// `dof × n_terms` numbers (row-major), or one row per joint.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -175,9 +133,9 @@ pub struct LawSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phi: Option<PerJoint>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub switching: Option<SwitchingName>,
+    pub switching: Option<Switching>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub surface: Option<SurfaceName>,
+    pub surface: Option<Surface>,
     /// Whether to add the model-based equivalent control.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub equivalent: Option<bool>,
@@ -188,7 +146,7 @@ pub struct LawSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phi_ds: Option<PerJoint>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub operators: Option<OperatorsName>,
+    pub operators: Option<OperatorSet>,
     /// Adaptation rate γ.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gamma: Option<PerJoint>,
@@ -210,7 +168,7 @@ pub struct LawSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dead_zone: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub structure: Option<StructureName>,
+    pub structure: Option<Structure>,
     /// Per-joint torque limits (absent or infinite: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<PerJoint>,
@@ -356,19 +314,19 @@ impl LawSpec {
             LawKind::Pd | LawKind::PdGravity | LawKind::ComputedTorque => {}
             LawKind::SlidingMode => {
                 s.phi = s.phi.or(one(0.1));
-                s.switching = s.switching.or(Some(SwitchingName::Saturation));
-                s.surface = s.surface.or(Some(SurfaceName::Pd));
+                s.switching = s.switching.or(Some(Switching::Saturation));
+                s.surface = s.surface.or(Some(Surface::Pd));
                 s.equivalent = s.equivalent.or(Some(true));
             }
             LawKind::FuzzySlidingMode => {
                 s.phi_s = s.phi_s.or(one(1.0));
                 s.phi_ds = s.phi_ds.or(one(1.0));
-                s.operators = s.operators.or(Some(OperatorsName::MaxMin));
+                s.operators = s.operators.or(Some(OperatorSet::MaxMin));
                 s.equivalent = s.equivalent.or(Some(true));
             }
             LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => {
                 if s.law == LawKind::PdFvsc {
-                    s.structure = s.structure.or(Some(StructureName::Additive));
+                    s.structure = s.structure.or(Some(Structure::Additive));
                     s.k = s.k.or(one(0.0));
                     s.phi = s.phi.or(one(1.0));
                 } else {
@@ -376,7 +334,7 @@ impl LawSpec {
                 }
                 s.estimator_phi = s.estimator_phi.or(one(1.0));
                 s.n_terms = s.n_terms.or(Some(7));
-                let theta0 = if s.structure == Some(StructureName::Serial) {
+                let theta0 = if s.structure == Some(Structure::Serial) {
                     1.0
                 } else {
                     0.0
@@ -470,7 +428,7 @@ impl LawSpec {
     /// Whether the law uses a nominal model when it has one (the serial PD + fuzzy VSC adds
     /// its equivalent control then, and none without).
     pub fn uses_model(&self) -> bool {
-        self.needs_model() || self.structure == Some(StructureName::Serial)
+        self.needs_model() || self.structure == Some(Structure::Serial)
     }
 
     /// The law for `N` joints: normalises, checks and builds (`path` prefixes errors).
@@ -507,15 +465,8 @@ impl LawSpec {
                     arr(&s.k, "k")?,
                     arr(&s.phi, "phi")?,
                     limit,
-                    match s.surface {
-                        Some(SurfaceName::Integral) => Surface::Integral,
-                        _ => Surface::Pd,
-                    },
-                    match s.switching {
-                        Some(SwitchingName::Sign) => Switching::Sign,
-                        Some(SwitchingName::Tanh) => Switching::Tanh,
-                        _ => Switching::Saturation,
-                    },
+                    s.surface.unwrap_or(Surface::Pd),
+                    s.switching.unwrap_or(Switching::Saturation),
                     s.equivalent.unwrap_or(true),
                 )
                 .map_err(core)?,
@@ -527,26 +478,15 @@ impl LawSpec {
                     arr(&s.phi_s, "phi_s")?,
                     arr(&s.phi_ds, "phi_ds")?,
                     limit,
-                    match s.operators.unwrap_or(OperatorsName::MaxMin) {
-                        OperatorsName::MaxMin => OperatorSet::MaxMin,
-                        OperatorsName::SumMin => OperatorSet::SumMin,
-                        OperatorsName::MaxBoundedProduct => OperatorSet::MaxBoundedProduct,
-                        OperatorsName::MaxDrasticProduct => OperatorSet::MaxDrasticProduct,
-                        OperatorsName::MaxBoundedSum => OperatorSet::MaxBoundedSum,
-                        OperatorsName::MaxAlgebraicSum => OperatorSet::MaxAlgebraicSum,
-                        OperatorsName::MinMax => OperatorSet::MinMax,
-                    },
+                    s.operators.unwrap_or(OperatorSet::MaxMin),
                     s.equivalent.unwrap_or(true),
                 )
                 .map_err(core)?,
             )),
-            LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => match s.n_terms.unwrap_or(7) {
-                3 => adaptive::<N, 3>(&s, path, limit)?,
-                5 => adaptive::<N, 5>(&s, path, limit)?,
-                7 => adaptive::<N, 7>(&s, path, limit)?,
-                9 => adaptive::<N, 9>(&s, path, limit)?,
-                _ => adaptive::<N, 11>(&s, path, limit)?,
-            },
+            LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => {
+                crate::with_const!(s.n_terms.unwrap_or(7), M, [3 5 7 9] => adaptive::<N, M>(&s, path, limit)?,
+                    adaptive::<N, 11>(&s, path, limit)?)
+            }
         })
     }
 }
@@ -611,10 +551,7 @@ where
             arr(&s.k, "k")?,
             arr(&s.phi, "phi")?,
             limit,
-            match s.structure {
-                Some(StructureName::Serial) => Structure::Serial,
-                _ => Structure::Additive,
-            },
+            s.structure.unwrap_or(Structure::Additive),
             est,
         )
         .map_err(core)?
@@ -702,49 +639,26 @@ adaptive_from! {
 /// Most joints a [`DynLaw`] (and so the Python layer) supports.
 pub const MAX_JOINTS: usize = 9;
 
-/// Calls `$body` with `$n` bound to a const `N` in `1..=MAX_JOINTS`, or evaluates `$none`.
+/// `with_const!(v, N, [1 2 3] => body, otherwise)`: runs `body` with `const N: usize = v` for
+/// each listed value, `otherwise` for any other (run-time sizes onto const generics).
+#[macro_export]
+macro_rules! with_const {
+    ($v:expr, $n:ident, [$($k:literal)*] => $body:expr, $else:expr) => {
+        match $v {
+            $( $k => {
+                const $n: usize = $k;
+                $body
+            } )*
+            _ => $else,
+        }
+    };
+}
+
+/// `with_joints!(dof, N => body, otherwise)` for `dof` in `1..=MAX_JOINTS`.
 #[macro_export]
 macro_rules! with_joints {
-    ($dof:expr, $n:ident => $body:expr, $none:expr) => {
-        match $dof {
-            1 => {
-                const $n: usize = 1;
-                $body
-            }
-            2 => {
-                const $n: usize = 2;
-                $body
-            }
-            3 => {
-                const $n: usize = 3;
-                $body
-            }
-            4 => {
-                const $n: usize = 4;
-                $body
-            }
-            5 => {
-                const $n: usize = 5;
-                $body
-            }
-            6 => {
-                const $n: usize = 6;
-                $body
-            }
-            7 => {
-                const $n: usize = 7;
-                $body
-            }
-            8 => {
-                const $n: usize = 8;
-                $body
-            }
-            9 => {
-                const $n: usize = 9;
-                $body
-            }
-            _ => $none,
-        }
+    ($v:expr, $n:ident => $body:expr, $else:expr) => {
+        $crate::with_const!($v, $n, [1 2 3 4 5 6 7 8 9] => $body, $else)
     };
 }
 

@@ -122,12 +122,12 @@ impl Trace {
             &self.tau_switching,
         ]
     }
-    /// Column `j` of a per-joint table.
+    /// Column `j < dof` of a per-joint table.
     pub fn column(&self, table: &[f64], j: usize) -> Vec<f64> {
-        table
-            .chunks(self.dof.max(1))
-            .map(|r| r[j.min(r.len() - 1)])
-            .collect()
+        if j >= self.dof {
+            return Vec::new();
+        }
+        table.iter().skip(j).step_by(self.dof).copied().collect()
     }
     /// Row `k` of a per-joint table.
     pub fn row<'t>(&self, table: &'t [f64], k: usize) -> &'t [f64] {

@@ -3,7 +3,9 @@
 // Index loops mirror the algorithms' textbook form (joint i, parent λ(i)).
 #![allow(clippy::needless_range_loop)]
 
+mod actuator;
 pub mod algorithm;
+mod builder;
 mod data;
 mod error;
 mod lanes;

@@ -110,7 +110,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     pub fn regressor(&self, j: usize, s: R) -> [R; M] {
         let mut z = [R::zero(); M];
         let phi = self.phi.get(j).copied().unwrap_or(R::one());
-        self.basis.basis(&[s / phi], &mut z);
+        self.basis.basis(&[s / phi], &mut z); // eq. 66
         z
     }
 
@@ -150,11 +150,11 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 th.get(i).copied().unwrap_or(R::zero()),
                 th.get(i + 1).copied().unwrap_or(R::zero()),
             );
-            *o = a * (R::one() - w) + b * w;
+            *o = a * (R::one() - w) + b * w; // eq. 65
             if sj.abs() < self.law.dead_zone {
                 continue;
             }
-            let g = dt * gj * sj * rj;
+            let g = dt * gj * sj * rj; // eq. 70
             let leak = dt * gj * self.law.sigma;
             let clamp = |x: R| match self.law.projection {
                 Some((lo, hi)) => x.max(lo).min(hi),
@@ -205,6 +205,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 continue;
             };
             for (t, zi) in th.iter_mut().zip(&z) {
+                // eq. 70
                 let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * *t);
                 if let Some((lo, hi)) = self.law.projection {
                     next = next.max(lo).min(hi);

@@ -3,6 +3,20 @@
 //! estimator (eqs. 65–70) with the adaptive fuzzy sliding mode law built on it, and the paper's
 //! PD + fuzzy VSC compensator.
 //!
+//! | paper | what | where (`grep -rnw "eq. N"` finds the line that computes it) |
+//! | --- | --- | --- |
+//! | eq. 5 | PD `τ = Kp e + Kv ė` | [`pd::Pd`] |
+//! | eq. 16 | sliding surface `S = ė + λe` | the sliding laws' common prologue |
+//! | eq. 20 | switching `K·sgn(S)` (and its `sat`/`tanh` boundary layers) | [`sliding::SlidingMode`] |
+//! | eq. 26 | equivalent control `M̂(q̈_d + λė) + N̂` (our reading) | `inverse_dynamics` |
+//! | eq. 40 | error `e = q_d − q` | [`Sample::errors`] |
+//! | eq. 41 | PD + gravity compensation | [`pd::Pd::with_gravity_compensation`] |
+//! | eq. 55 | the compensator's surface `S = ė + λe` | [`pd_fvsc::PdFvsc`] |
+//! | eq. 65 | estimate `K_j = θ_jᵀζ_j(S_j)` | [`adaptive::AdaptiveFuzzy`] |
+//! | eq. 66 | regressor `ζ_j(S_j)` (normalised firing strengths) | [`adaptive::AdaptiveFuzzy::regressor`] |
+//! | eq. 70 | adaptation `θ̇_j = γ_j S_j ζ_j(S_j)` | [`adaptive::AdaptiveFuzzy`] |
+//! | eq. 76 | serial form `f̂(S)·U_PD` | [`pd_fvsc::Structure::Serial`] |
+//!
 //! **Sign convention (used everywhere):** the error is `e = q_d − q` (eq. 40), so `ė = q̇_d − q̇`,
 //! the PD action is `Kp e + Kv ė` (pushing toward the reference), the sliding variable is
 //! `S = ė + λe` and the switching action is `+K·sgn(S)`. The paper's eq. 4 writes the error the
@@ -56,14 +70,14 @@ impl<R: Real, const N: usize> Sample<R, N> {
         }
         let mut e = [R::zero(); N];
         let mut ed = [R::zero(); N];
-        for (((e, ed), (qd_, q)), (vd, v)) in e
+        for (((e, ed), (q_des, q)), (qd_des, qd)) in e
             .iter_mut()
             .zip(ed.iter_mut())
             .zip(self.q_des.iter().zip(&self.q))
             .zip(self.qd_des.iter().zip(&self.qd))
         {
-            *e = *qd_ - *q;
-            *ed = *vd - *v;
+            *e = *q_des - *q; // eq. 40
+            *ed = *qd_des - *qd;
         }
         Ok((e, ed))
     }
@@ -161,6 +175,7 @@ pub(crate) fn inverse_dynamics<R: Real, const N: usize>(
     let mut nle = [R::zero(); N];
     m.nonlinear_effects(&sample.q, &sample.qd, &mut nle)?;
     for ((o, row), n) in out.iter_mut().zip(&mass).zip(&nle) {
+        // eq. 26
         *o = row
             .iter()
             .zip(qdd_r)
@@ -184,7 +199,7 @@ pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
     check_dt(dt)?;
     let (e, ed) = sample.errors()?;
     for ((s, l), (e, ed)) in s.iter_mut().zip(lambda).zip(e.iter().zip(&ed)) {
-        *s = *ed + *l * *e;
+        *s = *ed + *l * *e; // eq. 16
     }
     *tau_eq = [R::zero(); N];
     if equivalent {

@@ -53,14 +53,14 @@ impl<R: Real, const N: usize> Controller<R, N> for Pd<R, N> {
             .zip(&self.kv)
             .zip(e.iter().zip(&ed))
         {
-            *p = *kp * *e + *kv * *ed;
+            *p = *kp * *e + *kv * *ed; // eq. 5
         }
         self.terms.model = [R::zero(); N];
         if self.gravity {
             let m = model.ok_or(Error::NotReady {
                 reason: "gravity compensation needs model terms",
             })?;
-            m.gravity(&s.q, &mut self.terms.model)?;
+            m.gravity(&s.q, &mut self.terms.model)?; // eq. 41
         }
         self.terms.switching = [R::zero(); N];
         self.terms.finish(&self.limit);

@@ -20,6 +20,8 @@ use crate::Real;
 
 /// Which reading of the paper's controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Structure {
     /// `τ = PD + θᵀζ(S)`.
     Additive,
@@ -103,7 +105,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
             .zip(e.iter().zip(&ed).zip(&self.lambda))
         {
             *u = *kp * *e + *kv * *ed;
-            *s = *ed + *l * *e;
+            *s = *ed + *l * *e; // eq. 55
         }
         self.terms.model = [R::zero(); N];
         match self.structure {
@@ -128,7 +130,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                     .zip(&f)
                     .zip(self.k.iter().zip(&self.s).zip(&self.phi))
                 {
-                    *p = *fj * *u;
+                    *p = *fj * *u; // eq. 76
                     *sw = *k * (*s / *phi).max(-R::one()).min(R::one());
                 }
             }

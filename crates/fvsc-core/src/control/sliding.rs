@@ -10,6 +10,8 @@ use crate::Real;
 /// The sliding surface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Surface {
     /// `S = ė + λe` (eq. 16; the paper's PD-SMC).
     Pd,
@@ -20,6 +22,8 @@ pub enum Surface {
 /// The switching function applied to `S`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Switching {
     /// `sgn(S)` (eqs. 20–21): ideal, chatters.
     Sign,
@@ -123,7 +127,7 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
             .zip(qdd_r.iter_mut())
             .zip(0..N)
         {
-            *s = *ed + *l * *e;
+            *s = *ed + *l * *e; // eq. 16
             *a = *a + *l * *ed;
             if self.surface == Surface::Integral {
                 *i = *i + *e * dt;
@@ -146,7 +150,7 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
             .zip(&self.s)
             .zip(&self.phi)
         {
-            *sw = *k * self.switching.apply(*s, *phi);
+            *sw = *k * self.switching.apply(*s, *phi); // eq. 20
         }
         self.terms.pd = [R::zero(); N];
         self.terms.finish(&self.limit);

@@ -103,6 +103,8 @@ impl SNorm {
 /// implied by max (`max(w, μ)`), which no rule can lift above its firing strength.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum OperatorSet {
     /// aggregation Maximum, implication Minimum (clipping) — Mamdani's.
     MaxMin,

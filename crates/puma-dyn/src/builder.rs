@@ -1,0 +1,233 @@
+//! [`ModelBuilder`]: a [`Model`] joint by joint, each entry validated.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::error::{Error, Result};
+use crate::model::{Frame, JointSpec, Model};
+use crate::spatial::{Inertia, Se3};
+
+/// Builds a [`Model`] joint by joint, validating each entry.
+#[derive(Clone, Debug)]
+pub struct ModelBuilder {
+    pub(crate) model: Model,
+}
+
+pub(crate) fn check_finite(what: impl Fn() -> String, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(Error::NonFinite {
+            what: what(),
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+fn check_se3(what: impl Fn() -> String, m: &Se3) -> Result<()> {
+    check_finite(&what, m.rotation.as_slice())?;
+    check_finite(what, m.translation.as_slice())
+}
+
+/// Checks mass and the rotational inertia about the centre of mass of a body.
+pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<()> {
+    if !mass.is_finite() || mass < 0.0 {
+        return Err(Error::BadMass {
+            link: link.to_string(),
+            value: mass,
+        });
+    }
+    check_finite(|| format!("link {link:?} inertia"), i_com.as_slice())?;
+    let sym = (i_com + i_com.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(sym).eigenvalues;
+    let min = eig.min();
+    let scale = 1.0 + eig.abs().max();
+    if min < -1e-12 * scale {
+        return Err(Error::BadInertia {
+            link: link.to_string(),
+            eigenvalue: min,
+        });
+    }
+    Ok(())
+}
+
+impl ModelBuilder {
+    /// An empty model named `name` with gravity `[0, 0, -9.81]`.
+    pub fn new(name: impl Into<String>) -> Self {
+        Self {
+            model: Model {
+                name: name.into(),
+                joint_names: Vec::new(),
+                body_names: Vec::new(),
+                parents: Vec::new(),
+                placements: Vec::new(),
+                kinds: Vec::new(),
+                axes: Vec::new(),
+                inertias: Vec::new(),
+                limits: Vec::new(),
+                actuators: Vec::new(),
+                frames: Vec::new(),
+                end_effector: 0,
+                gravity: Vector3::new(0.0, 0.0, -9.81),
+            },
+        }
+    }
+
+    /// Adds a joint and its body; returns the joint index.
+    pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize> {
+        let m = &mut self.model;
+        let n = m.joint_names.len();
+        if m.joint_names.contains(&spec.name) {
+            return Err(Error::DuplicateJoint { name: spec.name });
+        }
+        if let Some(p) = spec.parent {
+            if p >= n {
+                return Err(Error::IndexOutOfRange {
+                    what: "parent joint",
+                    index: p,
+                    len: n,
+                });
+            }
+        }
+        let name = &spec.name;
+        check_se3(|| format!("joint {name:?} placement"), &spec.placement)?;
+        check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
+        let norm = spec.axis.norm();
+        if norm < 1e-12 {
+            return Err(Error::ZeroAxis {
+                joint: spec.name,
+                axis: [spec.axis.x, spec.axis.y, spec.axis.z],
+            });
+        }
+        let inertia = spec.inertia;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            &[inertia.mass],
+        )?;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            inertia.first_moment.as_slice(),
+        )?;
+        check_finite(
+            || format!("body {:?} inertia", spec.body_name),
+            inertia.rotational.as_slice(),
+        )?;
+        check_body(
+            &spec.body_name,
+            inertia.mass,
+            &inertia.rotational_about_com(),
+        )?;
+        let l = spec.limits;
+        for (field, v) in [
+            ("lower/upper", l.lower),
+            ("lower/upper", l.upper),
+            ("velocity", l.velocity),
+            ("effort", l.effort),
+        ] {
+            if v.is_nan() {
+                return Err(Error::NonFinite {
+                    what: format!("joint {name:?} limit {field}"),
+                    value: v,
+                });
+            }
+        }
+        if l.lower > l.upper {
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "lower/upper",
+                value: l.lower,
+            });
+        }
+        if l.velocity < 0.0 {
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "velocity",
+                value: l.velocity,
+            });
+        }
+        if l.effort < 0.0 {
+            return Err(Error::BadLimit {
+                joint: spec.name,
+                field: "effort",
+                value: l.effort,
+            });
+        }
+        spec.actuator.validate(&spec.name)?;
+        m.joint_names.push(spec.name);
+        m.body_names.push(spec.body_name);
+        m.parents.push(spec.parent);
+        m.placements.push(spec.placement);
+        m.kinds.push(spec.kind);
+        m.axes.push(spec.axis / norm);
+        m.inertias.push(inertia);
+        m.limits.push(l);
+        m.actuators.push(spec.actuator);
+        Ok(n)
+    }
+
+    /// Adds `inertia` (in joint `joint`'s frame) to that joint's body; `joint` must exist.
+    pub(crate) fn add_inertia(&mut self, joint: usize, inertia: Inertia) -> Result<()> {
+        let sum = self.model.inertias[joint] + inertia;
+        let body = &self.model.body_names[joint];
+        check_finite(|| format!("body {body:?} merged inertia"), &[sum.mass])?;
+        check_finite(
+            || format!("body {body:?} merged inertia"),
+            sum.first_moment.as_slice(),
+        )?;
+        check_finite(
+            || format!("body {body:?} merged inertia"),
+            sum.rotational.as_slice(),
+        )?;
+        self.model.inertias[joint] = sum;
+        Ok(())
+    }
+
+    /// Adds a named frame on joint `parent`'s body (or on the base); returns the frame index.
+    pub fn add_frame(
+        &mut self,
+        name: impl Into<String>,
+        parent: Option<usize>,
+        placement: Se3,
+    ) -> Result<usize> {
+        let name = name.into();
+        let n = self.model.joint_names.len();
+        if let Some(p) = parent {
+            if p >= n {
+                return Err(Error::IndexOutOfRange {
+                    what: "parent joint",
+                    index: p,
+                    len: n,
+                });
+            }
+        }
+        check_se3(|| format!("frame {name:?} placement"), &placement)?;
+        self.model.frames.push(Frame {
+            name,
+            parent,
+            placement,
+        });
+        Ok(self.model.frames.len() - 1)
+    }
+
+    /// Sets the gravity vector (m/s², world frame).
+    pub fn gravity(&mut self, g: Vector3<f64>) -> Result<&mut Self> {
+        check_finite(|| "gravity".to_string(), g.as_slice())?;
+        self.model.gravity = g;
+        Ok(self)
+    }
+
+    /// Finishes the model. The end effector defaults to the last frame on the deepest joint
+    /// chain (see [`Model::set_end_effector`]); with no frames one is made per body.
+    pub fn build(mut self) -> Model {
+        let m = &mut self.model;
+        if m.frames.is_empty() {
+            for i in 0..m.joint_names.len() {
+                m.frames.push(Frame {
+                    name: m.body_names[i].clone(),
+                    parent: Some(i),
+                    placement: Se3::identity(),
+                });
+            }
+        }
+        m.end_effector = m.default_end_effector();
+        self.model
+    }
+}
