@@ -154,6 +154,23 @@ class Law:
         if self._rust is not None:
             self._rust.reset()
 
+    def __reduce__(self) -> Any:
+        """Pickles as the spec, the model and the whole state (θ, integrators, last terms), so
+        the unpickled law steps exactly like this one."""
+        state = None if self._rust is None else (self._rust.dof, self._rust._state(), self._bound_model)
+        return (_restore, (type(self), self._spec, self.model, state))
+
+    def __copy__(self) -> "Law":
+        """An independent law in the same state (stepping the copy leaves this one alone)."""
+        law = type(self).__new__(type(self))
+        law.__dict__.update(self.__dict__)
+        law._spec = copy.deepcopy(self._spec)
+        law._rust = None if self._rust is None else self._rust._clone()
+        return law
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Law":
+        return self.__copy__()  # the models are immutable; everything else is copied
+
     def __repr__(self) -> str:
         gains = ", ".join(f"{'lambda_' if k == 'lambda' else k}={v!r}" for k, v in self._spec.items() if k != "law")
         return f"{type(self).__name__}({gains})"
@@ -246,6 +263,16 @@ class PDFuzzyVSC(Law):
         super().__init__(kp=kp, kv=kv, lambda_=lambda_, gamma=gamma, structure=structure, k=k, phi=phi,
                          estimator_phi=estimator_phi, n_terms=n_terms, theta0=theta0, theta_bound=theta_bound,
                          sigma=sigma, dead_zone=dead_zone, torque_limit=torque_limit, model=model)
+
+
+def _restore(cls: Type[Law], spec: Dict[str, Any], model: Any, state: Any) -> Law:
+    """A law from its ``__reduce__`` state."""
+    law = cls.__new__(cls)
+    Law._init(law, spec, model)
+    if state is not None:
+        dof, values, bound = state
+        law._bind(dof, bound)._set_state(list(values))
+    return law
 
 
 _CLASSES: Dict[str, Type[Law]] = {c._kind: c for c in (PD, PDGravity, ComputedTorque, SlidingMode, FuzzySlidingMode,

@@ -16,7 +16,7 @@ or load a MATLAB ``.fis`` file with ``Engine.from_fis``.
 from __future__ import annotations
 
 import os
-from typing import Any, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -268,6 +268,7 @@ class Engine:
         self.rules: List[str] = []
         self._compiled: Optional[_fvsc._Engine] = None
         self._fis = False
+        self._fis_text: Optional[str] = None
         for v in inputs:
             self._adopt(v, self.inputs)
         for o in outputs:
@@ -289,7 +290,20 @@ class Engine:
         engine = cls(integration=integration, resolution=resolution)
         engine._compiled = _fvsc._Engine.from_fis(text, integration, engine.resolution)
         engine._fis = True
+        engine._fis_text = text
         return engine
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """Pickling: the recipe (variables, terms, rules, operators, or the .fis text); the
+        compiled engine is rebuilt on load (a ``hold`` output starts again from its default)."""
+        state = dict(self.__dict__)
+        state["_compiled"] = None
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self._fis and self._fis_text is not None:
+            self._compiled = _fvsc._Engine.from_fis(self._fis_text, self.integration, self.resolution)
 
     def _adopt(self, v: Any, into: list) -> None:
         kind = InputVariable if into is self.inputs else OutputVariable

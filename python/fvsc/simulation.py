@@ -43,6 +43,9 @@ class SimulationResult:
         for k, v in inner.arrays().items():
             setattr(self, k, v)
 
+    def __reduce__(self) -> Any:
+        return (SimulationResult, (self._r,))
+
     @property
     def dof(self) -> int:
         """Joints."""
@@ -214,18 +217,19 @@ class Report:
     full runs asked for, ``{(case, controller): SimulationResult}``."""
 
     def __init__(self, inner: "_fvsc._Report") -> None:
-        self._r = inner
-        self.table: Dict[str, Any] = json.loads(inner.to_json())
+        self._text = str(inner)
+        self._json = str(inner.to_json())
+        self.table: Dict[str, Any] = json.loads(self._json)
         self.traces: Dict[Tuple[str, str], SimulationResult] = {
             (c, k): SimulationResult(r) for c, k, r in inner.traces()
         }
 
     def to_json(self) -> str:
         """The table as JSON text (the Rust ``--json`` output)."""
-        return str(self._r.to_json())
+        return self._json
 
     def __str__(self) -> str:
-        return str(self._r)
+        return self._text
 
     def __repr__(self) -> str:
         return f"Report({', '.join(self.table['scenarios'])})"

@@ -111,8 +111,7 @@ def test_reproduce_prints_the_rust_table_byte_for_byte(tmp_path):
     import subprocess
 
     exe = ROOT / "target/release/fvsc"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "--bin", "fvsc"], cwd=ROOT, check=True)
+    subprocess.run(["cargo", "build", "--release", "--bin", "fvsc"], cwd=ROOT, check=True)  # a no-op when fresh
     rust = subprocess.run([str(exe), "reproduce"], capture_output=True, check=True, cwd=tmp_path).stdout
     module = subprocess.run([sys.executable, "-m", "fvsc", "reproduce"], capture_output=True, check=True,
                             cwd=tmp_path).stdout
@@ -171,7 +170,9 @@ def test_relative_noise_and_seeds():
 
 def test_noise_block_statistics():
     n = disturbance.BandLimitedWhiteNoise(power=[0.02, 0.5], sample_time=0.01)
-    x = n.sample(np.arange(0, 200, 0.01), seed=5)
+    # Mid-interval times: k·0.01/0.01 rounds down to k − 1 for 6 % of the k (floating point),
+    # which samples one hold twice.
+    x = n.sample(np.arange(0, 200, 0.01) + 0.005, seed=5)
     np.testing.assert_allclose(x.std(axis=0), np.sqrt(np.array([0.02, 0.5]) / 0.01), rtol=0.05)
     assert abs(np.corrcoef(x[:-1, 0], x[1:, 0])[0, 1]) < 0.05
     with pytest.raises(fvsc.FvscError):

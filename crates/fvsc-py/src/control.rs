@@ -119,4 +119,19 @@ impl PyController {
     fn reset(&self) {
         self.lock().reset();
     }
+    /// An independent copy, state included.
+    fn _clone(&self) -> Self {
+        Self {
+            inner: std::sync::Mutex::new(self.lock().clone_box()),
+            dof: self.dof,
+        }
+    }
+    /// The whole state (θ, integrators, last terms), for pickling.
+    fn _state(&self) -> Vec<f64> {
+        self.lock().state()
+    }
+    /// Restores a `_state()` of a law built from the same spec.
+    fn _set_state(&self, state: Vec<f64>) -> PyResult<()> {
+        self.lock().set_state(&state).map_err(sim_err)
+    }
 }

@@ -5,55 +5,55 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 create_exception!(
-    _fvsc,
+    fvsc,
     FvscError,
     PyValueError,
     "Base class of every fvsc error (a ValueError)."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     UrdfError,
     FvscError,
     "A URDF that cannot be read or is invalid."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     ShapeError,
     FvscError,
     "An argument of the wrong shape."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     NonFiniteError,
     FvscError,
     "A NaN or infinity where a finite number is needed."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     DynamicsError,
     FvscError,
     "A dynamics computation that has no answer (singular mass matrix, ...)."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     SimulationDiverged,
     FvscError,
     "A simulation whose state became non-finite or too fast."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     FuzzyError,
     FvscError,
     "An invalid fuzzy term, variable, rule or engine."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     FisError,
     FuzzyError,
     "A MATLAB .fis file that cannot be read (the message names the line)."
 );
 create_exception!(
-    _fvsc,
+    fvsc,
     ControlError,
     FvscError,
     "An invalid control-law parameter, or a law used without what it needs."
@@ -72,6 +72,18 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FisError", py.get_type::<FisError>())?;
     m.add("ControlError", py.get_type::<ControlError>())?;
     Ok(())
+}
+
+/// An empty vector with room for `len` values, or a `MemoryError` naming `what` (buffers whose
+/// size the caller chose are allocated fallibly: never an abort).
+pub fn try_vec(len: usize, what: &str) -> PyResult<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{what}: cannot allocate {len} float64 values"
+        ))
+    })?;
+    Ok(v)
 }
 
 /// A puma-dyn error as the matching exception.
@@ -124,6 +136,7 @@ pub fn sim(e: fvsc_sim::SimError) -> PyErr {
         E::SizeMismatch { .. } => ShapeError::new_err(msg),
         E::BadValue { value, .. } if !value.is_finite() => NonFiniteError::new_err(msg),
         E::Cancelled { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
+        E::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(msg),
         _ => FvscError::new_err(msg),
     }
 }

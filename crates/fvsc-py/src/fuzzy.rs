@@ -11,7 +11,7 @@ use fvsc_core::fuzzy::{
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use crate::errors::{core, FuzzyError, ShapeError};
+use crate::errors::{core, try_vec, FuzzyError, ShapeError};
 use fvsc_sim::with_const;
 
 /// Inputs an engine may have.
@@ -271,9 +271,9 @@ impl PyEngine {
     fn process(&self, py: Python<'_>, x: Vec<f64>, rows: usize) -> PyResult<Vec<f64>> {
         let inner = &self.inner;
         let no = self.dims.1;
+        let mut out = try_vec(rows.saturating_mul(no), "the outputs")?;
         py.detach(|| {
             let mut guard = inner.lock().unwrap_or_else(|p| p.into_inner());
-            let mut out = Vec::with_capacity(rows * no);
             guard.process_rows(&x, rows, &mut out).map(|_| out)
         })
         .map_err(|(k, e)| {
@@ -393,7 +393,9 @@ impl PyEngine {
                 self.dims.0
             )));
         }
-        let out = self.process(py, v.iter().copied().collect(), v.nrows())?;
+        let mut rows = try_vec(v.len(), "the inputs")?;
+        rows.extend(v.iter().copied());
+        let out = self.process(py, rows, v.nrows())?;
         Ok(PyArray1::from_vec(py, out))
     }
 }
@@ -407,7 +409,9 @@ pub fn _term_membership<'py>(
     x: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let t = term(kind, &parameters)?;
-    let out: Vec<f64> = x.as_array().iter().map(|v| t.membership(*v)).collect();
+    let x = x.as_array();
+    let mut out = try_vec(x.len(), "the membership degrees")?;
+    out.extend(x.iter().map(|v| t.membership(*v)));
     Ok(PyArray1::from_vec(py, out))
 }
 

@@ -7,6 +7,7 @@
 mod control;
 mod errors;
 mod fuzzy;
+mod interrupt;
 mod robot;
 mod sim;
 
@@ -70,9 +71,14 @@ fn _reproduce(
         progress: None,
         cancel: None,
     };
-    let report = py
-        .detach(|| fvsc_sim::reproduce(&spec, &options))
-        .map_err(errors::sim)?;
+    let report = interrupt::interruptible(py, |cancel| {
+        let options = Options {
+            cancel: Some(cancel),
+            ..options
+        };
+        fvsc_sim::reproduce(&spec, &options)
+    })?
+    .map_err(errors::sim)?;
     Ok(PyReport {
         report,
         metrics: spec.metrics,

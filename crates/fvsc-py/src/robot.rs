@@ -159,17 +159,28 @@ fn compute_rows(
     Ok(())
 }
 
-/// How many threads a batch of `rows` may use (`FVSC_NUM_THREADS` caps it).
-fn threads_for(rows: usize) -> usize {
-    static MAX: OnceLock<usize> = OnceLock::new();
-    let max = *MAX.get_or_init(|| {
-        std::env::var("FVSC_NUM_THREADS")
-            .ok()
-            .and_then(|s| s.trim().parse::<usize>().ok())
-            .filter(|&t| t > 0)
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()))
-    });
-    (rows / PAR_MIN_ROWS).clamp(1, max)
+/// The thread cap: the available parallelism, lowered by `FVSC_NUM_THREADS` (a positive
+/// integer; anything else is an error naming it). Never above the core count.
+fn thread_cap() -> PyResult<usize> {
+    static MAX: OnceLock<Result<usize, String>> = OnceLock::new();
+    let cores = std::thread::available_parallelism().map_or(1, |t| t.get());
+    MAX.get_or_init(|| match std::env::var("FVSC_NUM_THREADS") {
+        Err(std::env::VarError::NotPresent) => Ok(cores),
+        Err(e) => Err(format!("FVSC_NUM_THREADS is not valid text: {e}")),
+        Ok(s) => match s.trim().parse::<usize>() {
+            Ok(t) if t > 0 => Ok(t.min(cores)),
+            _ => Err(format!(
+                "FVSC_NUM_THREADS must be a positive integer (threads, at most the {cores} cores are used), got {s:?}"
+            )),
+        },
+    })
+    .clone()
+    .map_err(FvscError::new_err)
+}
+
+/// How many threads a batch of `rows` uses, at most `cap`.
+fn threads_for(rows: usize, cap: usize) -> usize {
+    (rows / PAR_MIN_ROWS).clamp(1, cap.max(1))
 }
 
 /// `x` as a C-contiguous float64 array: in place when it already is one, otherwise through
@@ -185,6 +196,38 @@ fn as_f64<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArray
     let f = AS_FLOAT.import(py, "fvsc._util", "as_float")?;
     let a = f.call1((x, name))?;
     Ok(a.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// Elements from which an output is allocated by `numpy.empty` (a failed allocation is then a
+/// `MemoryError`) instead of directly (faster, for the small arrays of one state).
+const BIG_OUTPUT: usize = 1 << 16;
+
+/// A new C-contiguous float64 array of `shape`, its contents unset (every element is written
+/// before Python sees it, or the array is dropped on error).
+pub(crate) fn new_output<'py>(
+    py: Python<'py>,
+    shape: Vec<usize>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let total = shape
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .and_then(|n| n.checked_mul(8).map(|_| n));
+    match total {
+        Some(n) if n < BIG_OUTPUT => {
+            // SAFETY: see the function's contract.
+            Ok(unsafe { PyArrayDyn::<f64>::new(py, shape, false) })
+        }
+        Some(_) => {
+            static EMPTY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+            let empty = EMPTY.import(py, "numpy", "empty")?;
+            let dims = pyo3::types::PyTuple::new(py, &shape)?;
+            Ok(empty.call1((dims,))?.cast_into::<PyArrayDyn<f64>>()?)
+        }
+        None => Err(pyo3::exceptions::PyMemoryError::new_err(format!(
+            "an output of shape {} does not fit in memory",
+            shape_text(&shape)
+        ))),
+    }
 }
 
 /// The `(m, ...)` or `(...)` shape of an array as text, for messages.
@@ -288,11 +331,17 @@ impl PyRobot {
         let mut shape = Vec::with_capacity(3);
         shape.extend(rows);
         shape.extend_from_slice(&dims[..ndim]);
-        // SAFETY: a fresh array, every element of which is written below before it is read
-        // (or the array is dropped on error).
-        let out = unsafe { PyArrayDyn::<f64>::new(py, shape, false) };
+        let out = new_output(py, shape)?;
         // SAFETY: `out` is new, C-contiguous and not yet visible to Python.
         let buf = unsafe { out.as_slice_mut() }.map_err(|e| FvscError::new_err(e.to_string()))?;
+        if per == 0 {
+            // A zero-DOF robot: every result is empty (its shape says how many rows).
+            return Ok(out);
+        }
+        let cap = match rows {
+            Some(m) if m >= 2 * PAR_MIN_ROWS => thread_cap()?,
+            _ => 1,
+        };
         let model = &self.model;
         let result = match rows {
             None => self
@@ -300,7 +349,7 @@ impl PyRobot {
                 .map_err(|(_, e)| to_py(e)),
             Some(m) => py
                 .detach(|| {
-                    let t = threads_for(m);
+                    let t = threads_for(m, cap);
                     if t == 1 {
                         return self.with_data(|d| {
                             compute_chunk(model, (d, &mut None), op, inputs, 0, buf, per)
@@ -546,6 +595,25 @@ impl PyRobot {
     /// The 6×n end-effector Jacobian, rows [linear; angular], world axes.
     fn jacobian<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.eval(Op::Jacobian, &[q], &["q"])
+    }
+
+    /// Pickling: the model itself (every joint, body, frame, actuator and gravity).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        let py = slf.py();
+        let state = pythonize::pythonize(py, &slf.get().model)
+            .map_err(|e| FvscError::new_err(e.to_string()))?;
+        Ok((slf.getattr("_from_state")?, (state,)))
+    }
+
+    /// The robot a `__reduce__` state describes.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut de = pythonize::Depythonizer::from_object(state);
+        let model: Model = serde::Deserialize::deserialize(&mut de)
+            .map_err(|e| FvscError::new_err(format!("not a pickled Robot: {e}")))?;
+        Ok(Self::wrap(model))
     }
 
     fn __repr__(&self) -> String {

@@ -55,11 +55,13 @@ pub fn _reference_eval<'py>(
     if let Some(x) = t.iter().find(|x| !x.is_finite()) {
         return Err(errors::NonFiniteError::new_err(format!("t contains {x}")));
     }
-    let (mut q, mut qd, mut qdd) = (
-        vec![0.0; t.len() * n],
-        vec![0.0; t.len() * n],
-        vec![0.0; t.len() * n],
-    );
+    let len = t.len().saturating_mul(n);
+    let zeros = |what| -> PyResult<Vec<f64>> {
+        let mut v = errors::try_vec(len, what)?;
+        v.resize(len, 0.0);
+        Ok(v)
+    };
+    let (mut q, mut qd, mut qdd) = (zeros("q_des")?, zeros("qd_des")?, zeros("qdd_des")?);
     for (k, ti) in t.iter().enumerate() {
         let s = k * n..(k + 1) * n;
         let (a, b, c) = (&mut q[s.clone()], &mut qd[s.clone()], &mut qdd[s]);
@@ -115,7 +117,7 @@ pub fn _noise_sample<'py>(
     if t.iter().any(|x| !x.is_finite()) || t.windows(2).into_iter().any(|w| w[1] < w[0]) {
         return Err(FvscError::new_err("t must be finite and non-decreasing"));
     }
-    let mut out = Vec::with_capacity(t.len() * n);
+    let mut out = errors::try_vec(t.len().saturating_mul(n), "the noise samples")?;
     for ti in t.iter() {
         out.extend_from_slice(b.value(*ti));
     }
@@ -159,13 +161,28 @@ impl PySimResult {
     }
 }
 
+/// A new `shape` array holding `flat` (a `MemoryError` when it does not fit).
+fn filled<'py>(
+    py: Python<'py>,
+    flat: &[f64],
+    shape: Vec<usize>,
+) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+    let out = crate::robot::new_output(py, shape)?;
+    // SAFETY: `out` is new, C-contiguous, of `rows × cols = flat.len()` elements and not yet
+    // visible to Python.
+    unsafe { out.as_slice_mut() }
+        .map_err(|e| FvscError::new_err(e.to_string()))?
+        .copy_from_slice(flat);
+    Ok(out)
+}
+
 fn table<'py>(
     py: Python<'py>,
     flat: &[f64],
     rows: usize,
     cols: usize,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    PyArray1::from_slice(py, flat).reshape([rows, cols])
+    Ok(filled(py, flat, vec![rows, cols])?.cast_into::<PyArray2<f64>>()?)
 }
 
 /// Metric name → one value per joint (`None` where a metric does not apply).
@@ -195,13 +212,127 @@ fn metrics_table(m: &[fvsc_sim::JointMetrics]) -> MetricsTable {
     ]
 }
 
+/// The pickled form of a run: scalars, step targets, metrics and every table as raw f64 bytes.
+type SimState<'py> = (
+    (usize, usize, usize, f64, bool, f64, f64),
+    Option<Vec<(f64, f64)>>,
+    Bound<'py, PyAny>,
+    Vec<Bound<'py, pyo3::types::PyBytes>>,
+);
+
+fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, pyo3::types::PyBytes> {
+    let mut b = Vec::with_capacity(v.len() * 8);
+    for x in v {
+        b.extend_from_slice(&x.to_le_bytes());
+    }
+    pyo3::types::PyBytes::new(py, &b)
+}
+
+fn bytes_f64(b: &[u8]) -> PyResult<Vec<f64>> {
+    if !b.chunks_exact(8).remainder().is_empty() {
+        return Err(FvscError::new_err(
+            "not a pickled SimulationResult: a table is cut short",
+        ));
+    }
+    Ok(b.chunks_exact(8)
+        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect())
+}
+
 #[pymethods]
 impl PySimResult {
+    /// Pickling: the whole run (trace, metrics, options).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (SimState<'py>,))> {
+        let py = slf.py();
+        let s = slf.get();
+        let tr = &s.r.trace;
+        let metrics = pythonize::pythonize(py, &s.r.metrics)
+            .map_err(|e| FvscError::new_err(e.to_string()))?;
+        let mut tables: Vec<_> = std::iter::once(&tr.t[..])
+            .chain(tr.tables())
+            .map(|t| f64_bytes(py, t))
+            .collect();
+        tables.push(f64_bytes(py, &tr.theta));
+        let head = (
+            tr.dof,
+            tr.n_parameters,
+            s.r.steps,
+            s.r.control_dt,
+            s.full,
+            s.metrics.transient,
+            s.metrics.cutoff_hz,
+        );
+        Ok((
+            slf.getattr("_from_state")?,
+            ((head, s.step.clone(), metrics, tables),),
+        ))
+    }
+
+    /// The run a `__reduce__` state describes.
+    #[staticmethod]
+    fn _from_state(state: SimState<'_>) -> PyResult<Self> {
+        let (
+            (dof, n_parameters, steps, control_dt, full, transient, cutoff_hz),
+            step,
+            metrics,
+            tables,
+        ) = state;
+        let mut de = pythonize::Depythonizer::from_object(&metrics);
+        let metrics: Vec<fvsc_sim::JointMetrics> = serde::Deserialize::deserialize(&mut de)
+            .map_err(|e| FvscError::new_err(format!("not a pickled SimulationResult: {e}")))?;
+        let mut t: Vec<Vec<f64>> = tables
+            .iter()
+            .map(|b| bytes_f64(b.as_bytes()))
+            .collect::<PyResult<_>>()?;
+        if t.len() != 11 {
+            return Err(FvscError::new_err(
+                "not a pickled SimulationResult: 11 tables expected",
+            ));
+        }
+        let mut take = || t.remove(0);
+        let trace = fvsc_sim::Trace {
+            dof,
+            n_parameters,
+            t: take(),
+            q: take(),
+            qd: take(),
+            q_des: take(),
+            error: take(),
+            tau: take(),
+            disturbance: take(),
+            tau_pd: take(),
+            tau_model: take(),
+            tau_switching: take(),
+            theta: take(),
+        };
+        let rows = trace.rows();
+        if trace.tables().iter().any(|x| x.len() != rows * dof)
+            || trace.theta.len() != rows * n_parameters
+        {
+            return Err(FvscError::new_err(
+                "not a pickled SimulationResult: table sizes disagree",
+            ));
+        }
+        Ok(Self {
+            r: SimResult {
+                trace,
+                metrics,
+                steps,
+                control_dt,
+            },
+            full,
+            metrics: MetricsOptions {
+                transient,
+                cutoff_hz,
+            },
+            step,
+        })
+    }
     /// Every recorded column as float64 arrays (`t` 1-D, the rest `(rows, ·)`).
     fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let tr = &self.r.trace;
-        d.set_item("t", PyArray1::from_slice(py, &tr.t))?;
+        d.set_item("t", filled(py, &tr.t, vec![tr.rows()])?)?;
         for (name, flat) in TABLES.iter().zip(tr.tables()) {
             d.set_item(*name, table(py, flat, tr.rows(), tr.dof)?)?;
         }
@@ -270,6 +401,10 @@ fn run_callable<const N: usize>(
         |s: &Sample<f64, N>, dt: f64| -> Result<[f64; N], BoxError> {
             let k = step.get();
             step.set(k + 1);
+            if k % 64 == 63 {
+                // A callable written in C (a numpy ufunc, ...) runs no bytecode: look here too.
+                py.check_signals().map_err(|e| Box::new(e) as BoxError)?;
+            }
             let a = |x: &[f64; N]| PyArray1::from_slice(py, x);
             let out = f
                 .call1((
@@ -366,10 +501,12 @@ pub fn _simulate(
     let r = match &native {
         Some(c) => {
             let c = c.get();
-            py.detach(|| {
+            crate::interrupt::interruptible(py, |cancel| {
                 let mut law = c.lock();
-                run_disturbed(sim, &case, 0, None, &mut |s| law.simulate(s))
-            })
+                run_disturbed(sim.cancel(Some(cancel)), &case, 0, None, &mut |s| {
+                    law.simulate(s)
+                })
+            })?
         }
         None => fvsc_sim::with_joints!(n, N => run_disturbed(sim, &case, 0, None, &mut |s| run_callable::<N>(py, controller, s)),
             return Err(ShapeError::new_err(format!("simulate supports 1..={} joints, the plant has {n}", fvsc_sim::MAX_JOINTS)))),

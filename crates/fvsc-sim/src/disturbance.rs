@@ -43,15 +43,29 @@ impl Normal {
     }
 }
 
+/// The seed of hold interval `k` of a stream seeded `seed` (SplitMix64's finaliser of the
+/// pair): every interval's draw is a function of `(seed, k)` alone.
+fn hold_seed(seed: u64, k: u64) -> u64 {
+    let mut z = seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(17);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// Simulink's Band-Limited White Noise block, one channel per joint: every `sample_time` it
 /// outputs `sqrt(power / sample_time)·N(0, 1)` and holds it (zero-order hold), so the output's
 /// variance is `power / sample_time` and its power spectral density `power` below the
 /// Nyquist frequency.
+///
+/// The draw of hold interval `k = ⌊t / sample_time⌋` is computed from `(seed, k)` directly
+/// (a fresh generator per interval), so [`value`](Self::value) costs the same at any `t`, in
+/// any order: no loop over the intervals in between (`k` saturates at `u64::MAX`).
 #[derive(Clone, Debug)]
 pub struct BandLimitedWhiteNoise {
     power: Vec<f64>,
+    scale: Vec<f64>,
     sample_time: f64,
-    rng: Normal,
+    seed: u64,
     held: Vec<f64>,
     index: Option<u64>,
 }
@@ -78,10 +92,19 @@ impl BandLimitedWhiteNoise {
             ));
         }
         let n = power.len();
+        let scale: Vec<f64> = power.iter().map(|p| (p / sample_time).sqrt()).collect();
+        if let Some((i, s)) = scale.iter().enumerate().find(|(_, s)| !s.is_finite()) {
+            return Err(crate::SimError::bad(
+                format!("noise.power[{i}] / sample_time"),
+                "must stay finite (the output's variance overflows)",
+                *s,
+            ));
+        }
         Ok(Self {
             power,
+            scale,
             sample_time,
-            rng: Normal::new(seed),
+            seed,
             held: vec![0.0; n],
             index: None,
         })
@@ -95,15 +118,16 @@ impl BandLimitedWhiteNoise {
             seed,
         )
     }
-    /// Output at time `t` (non-decreasing between calls; each hold interval draws once).
+    /// Output at time `t` (any order; times before 0 are in the first interval).
     pub fn value(&mut self, t: f64) -> &[f64] {
+        // `as` saturates: NaN gives 0, beyond u64::MAX gives u64::MAX.
         let k = (t / self.sample_time).floor().max(0.0) as u64;
-        while self.index.map_or(true, |i| i < k) {
-            let next = self.index.map_or(0, |i| i + 1);
-            for (h, p) in self.held.iter_mut().zip(&self.power) {
-                *h = (p / self.sample_time).sqrt() * self.rng.sample();
+        if self.index != Some(k) {
+            let mut rng = Normal::new(hold_seed(self.seed, k));
+            for (h, s) in self.held.iter_mut().zip(&self.scale) {
+                *h = s * rng.sample();
             }
-            self.index = Some(next);
+            self.index = Some(k);
         }
         &self.held
     }

@@ -95,6 +95,14 @@ pub enum SimError {
         /// fvsc-core's error.
         source: fvsc_core::Error,
     },
+    /// A buffer whose size the caller chose could not be allocated.
+    #[error("{what}: cannot allocate {bytes} bytes")]
+    OutOfMemory {
+        /// What it was for.
+        what: String,
+        /// Its size.
+        bytes: f64,
+    },
     /// The run was cancelled through its cancellation flag.
     #[error("cancelled at t = {t} s")]
     Cancelled {

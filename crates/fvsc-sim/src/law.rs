@@ -590,6 +590,21 @@ macro_rules! any_law {
                     $(AnyLaw::$variant(l) => l.parameters(),)*
                 }
             }
+            fn state_len(&self) -> usize {
+                match self {
+                    $(AnyLaw::$variant(l) => l.state_len(),)*
+                }
+            }
+            fn save_state(&self, out: &mut [f64]) -> fvsc_core::Result<()> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.save_state(out),)*
+                }
+            }
+            fn load_state(&mut self, state: &[f64]) -> fvsc_core::Result<()> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.load_state(state),)*
+                }
+            }
         }
     };
 }
@@ -696,6 +711,11 @@ pub trait DynLaw: Send {
     fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult>;
     /// An independent copy, state included.
     fn clone_box(&self) -> Box<dyn DynLaw>;
+    /// The whole state: the law's (θ, integrators, last sliding variable) and the last step's
+    /// terms, so that [`DynLaw::set_state`] on a law built from the same spec continues exactly.
+    fn state(&self) -> Vec<f64>;
+    /// Restores a [`DynLaw::state`] of a law with the same spec and joint count.
+    fn set_state(&mut self, state: &[f64]) -> Result<()>;
 }
 
 #[derive(Clone)]
@@ -766,6 +786,45 @@ impl<const N: usize> DynLaw for LawOf<N> {
     }
     fn clone_box(&self) -> Box<dyn DynLaw> {
         Box::new(self.clone())
+    }
+    fn state(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.law.state_len()];
+        // The buffer has the length the law asks for.
+        let _ = self.law.save_state(&mut out);
+        let t = &self.terms;
+        for part in [&t.pd, &t.model, &t.switching, &t.torque] {
+            out.extend_from_slice(part);
+        }
+        out.push(if t.saturated { 1.0 } else { 0.0 });
+        out
+    }
+    fn set_state(&mut self, state: &[f64]) -> Result<()> {
+        let k = self.law.state_len();
+        if state.len() != k + 4 * N + 1 {
+            return Err(SimError::SizeMismatch {
+                what: "law state".into(),
+                expected: k + 4 * N + 1,
+                got: state.len(),
+            });
+        }
+        let core = |source| SimError::Core {
+            path: "state".into(),
+            source,
+        };
+        self.law.load_state(&state[..k]).map_err(core)?;
+        let rest = &state[k..];
+        if let Some(x) = rest.iter().find(|x| !x.is_finite()) {
+            return Err(SimError::bad("state (terms)", "must be finite", *x));
+        }
+        let arr = |i: usize| -> [f64; N] { std::array::from_fn(|j| rest[i * N + j]) };
+        self.terms = Terms {
+            pd: arr(0),
+            model: arr(1),
+            switching: arr(2),
+            torque: arr(3),
+            saturated: rest[4 * N] != 0.0,
+        };
+        Ok(())
     }
 }
 

@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 /// Metrics of one joint, SI units (rad, N m, s).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct JointMetrics {
     /// Overshoot in %. Tracking: how far `q` goes beyond the reference's own extremes, in % of
     /// the reference's half range, `100·max(0, max q − max q_d, min q_d − min q) / ((max q_d −

@@ -28,9 +28,6 @@ use crate::reference::Reference;
 /// Most control instants one run may take (1e8: a day at 1 kHz).
 pub const MAX_STEPS: u64 = 100_000_000;
 
-/// Control instants between two looks at the cancellation flag.
-const CANCEL_EVERY: usize = 1024;
-
 /// What a run keeps besides its metrics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -419,7 +416,7 @@ impl<'a> Simulation<'a> {
         self
     }
     /// A flag that, once set, stops the run with [`SimError::Cancelled`] (looked at every
-    /// 1024 control instants).
+    /// control instant).
     pub fn cancel(mut self, flag: Option<&'a AtomicBool>) -> Self {
         self.cancel = flag;
         self
@@ -577,13 +574,13 @@ impl<'a> Simulation<'a> {
             Record::Every(e) => steps / e + 1,
             Record::MetricsOnly => 0,
         };
-        reserve(&mut trace, rows, n, n_parameters);
+        reserve(&mut trace, rows, n, n_parameters)?;
         let mut h_dp = self.control_dt / 4.0;
         let mut stages = Stages::new(2 * n);
         let mut applied = [0.0; N];
         for k in 0..=steps {
             let t = k as f64 * self.control_dt;
-            if k % CANCEL_EVERY == 0 && self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return Err(SimError::Cancelled { t });
             }
             for j in 0..n {
@@ -712,9 +709,14 @@ impl<'a> Simulation<'a> {
     }
 }
 
-/// Reserves the trace's rows up front (one allocation per table, not a doubling per growth).
-fn reserve(trace: &mut Trace, rows: usize, n: usize, p: usize) {
-    trace.t.reserve_exact(rows);
+/// Reserves the trace's rows up front (one allocation per table, not a doubling per growth);
+/// a trace too large for memory is an error, not an abort.
+fn reserve(trace: &mut Trace, rows: usize, n: usize, p: usize) -> Result<()> {
+    let oom = |per_row: usize| SimError::OutOfMemory {
+        what: format!("the trace ({rows} rows; record fewer with Record::Every or MetricsOnly)"),
+        bytes: rows as f64 * per_row as f64 * 8.0,
+    };
+    trace.t.try_reserve_exact(rows).map_err(|_| oom(1))?;
     for v in [
         &mut trace.q,
         &mut trace.qd,
@@ -726,7 +728,10 @@ fn reserve(trace: &mut Trace, rows: usize, n: usize, p: usize) {
         &mut trace.tau_model,
         &mut trace.tau_switching,
     ] {
-        v.reserve_exact(rows * n);
+        let len = rows.checked_mul(n).ok_or_else(|| oom(n))?;
+        v.try_reserve_exact(len).map_err(|_| oom(n))?;
     }
-    trace.theta.reserve_exact(rows * p);
+    let len = rows.checked_mul(p).ok_or_else(|| oom(p))?;
+    trace.theta.try_reserve_exact(len).map_err(|_| oom(p))?;
+    Ok(())
 }

@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 /// `B`, Coulomb friction `Tc⁺`/`Tc⁻` behind a gear ratio `G`:
 /// `armature = G²·Jm`, `viscous = G²·B`, `coulomb_± = |G|·Tc±` (see [`Actuator::from_motor`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Actuator {
     /// Reflected rotor inertia (kg m², or kg for prismatic joints).
     pub armature: f64,

@@ -14,6 +14,7 @@ mod puma560;
 mod reduce;
 pub mod spatial;
 mod urdf;
+mod xml;
 
 pub use algorithm::aba::aba;
 pub use algorithm::cholesky::forward_dynamics;
@@ -31,4 +32,4 @@ pub use model::{
 pub use nalgebra;
 pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
 pub use spatial::{Force, Inertia, Motion, Se3};
-pub use urdf::{model_from_urdf_file, model_from_urdf_str};
+pub use urdf::{model_from_urdf_file, model_from_urdf_str, WELDED_INERTIA_TOLERANCE};

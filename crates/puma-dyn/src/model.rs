@@ -11,6 +11,7 @@ use crate::spatial::{rotation_axis_angle, Inertia, Se3};
 /// How a one-degree-of-freedom joint moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum JointKind {
     /// Rotation about the joint axis (URDF `revolute` and `continuous`).
     Revolute,
@@ -20,6 +21,7 @@ pub enum JointKind {
 
 /// Position, velocity and effort limits of a joint; `±inf` where there is none.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct JointLimits {
     /// Lower position limit (rad or m).
     pub lower: f64,
@@ -44,6 +46,7 @@ impl Default for JointLimits {
 
 /// A named frame rigidly attached to a joint's body (or to the fixed base).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Frame {
     /// Its name (the URDF link name for link frames).
     pub name: String,
@@ -91,6 +94,7 @@ pub struct ConsistencyIssue {
 ///
 /// Joints are numbered in topological order (`parent(i) < i`); `nq == nv == dof`.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Model {
     pub(crate) name: String,
     pub(crate) joint_names: Vec<String>,

@@ -8,6 +8,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 /// A rigid transform `aMb`: rotation `rotation` and translation `translation` of frame `b`
 /// expressed in frame `a`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Se3 {
     /// Rotation of `b` in `a` (columns are `b`'s axes in `a`).
     pub rotation: Matrix3<f64>,
@@ -304,6 +305,7 @@ impl core::ops::AddAssign for Force {
 /// `m`, first moment `h = m c` and rotational inertia `i_o` about the origin, so that bodies of
 /// zero mass and sums of bodies need no division.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Inertia {
     /// Mass (kg).
     pub mass: f64,

@@ -45,8 +45,9 @@ fn parse(text: &str) -> Result<urdf_rs::Robot> {
             })
         }
     }
+    let text = crate::xml::prepare(text)?;
     // The XML stack below urdf-rs is not ours; keep a panic inside it from escaping.
-    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(&text));
     match parsed {
         Ok(Ok(robot)) => Ok(robot),
         Ok(Err(e)) => Err(Error::Parse {
@@ -90,6 +91,10 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
     Ok(Inertia::from_com(mass, Vector3::zeros(), ic).transformed(&frame))
 }
 
+/// How indefinite (kg m², the most negative principal moment) the inertia of a link welded to
+/// the fixed base may be: such a link never moves, so its inertia is never used.
+pub const WELDED_INERTIA_TOLERANCE: f64 = 1e-6;
+
 /// Builds a [`Model`] from URDF text.
 ///
 /// - Revolute, continuous and prismatic joints become model joints (continuous: no position
@@ -98,6 +103,11 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
 /// - `<limit>` gives position, velocity and effort limits; `<dynamics damping friction>` gives
 ///   viscous and (symmetric) Coulomb friction as the joint's [`Actuator`] terms.
 /// - `<mimic>` is ignored: a mimic joint is an independent joint (as in Pinocchio by default).
+/// - `<visual>`, `<collision>`, `<material>`, `<gazebo>` and `<transmission>` are never read
+///   (an oddity there, a texture without a file name or a missing mesh, refuses nothing);
+///   elements nested deeper than 256 levels are an error, not a stack overflow.
+/// - A link welded to the fixed base never moves: an inertia indefinite by at most
+///   [`WELDED_INERTIA_TOLERANCE`] is accepted there; on a moving body it is an error.
 /// - One frame per link, named after it. Joints are numbered depth-first from the root link,
 ///   children in document order.
 pub fn model_from_urdf_str(text: &str) -> Result<Model> {
@@ -181,11 +191,19 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
     while let Some((link, incoming)) = stack.pop() {
         visited[link] = true;
         let l = &robot.links[link];
-        let body = link_inertia(l)?;
         let (carrier, offset) = match incoming {
             Incoming::Fixed { carrier, offset } => {
-                if let Some(j) = carrier {
-                    builder.add_inertia(j, body.transformed(&offset))?;
+                match carrier {
+                    Some(j) => builder.add_inertia(j, link_inertia(l)?.transformed(&offset))?,
+                    // Welded to the fixed base: it never moves and its inertia is never used,
+                    // so a slightly indefinite one (rounding in a CAD export) is accepted.
+                    None => match link_inertia(l) {
+                        Err(Error::BadInertia { eigenvalue, .. })
+                            if eigenvalue >= -WELDED_INERTIA_TOLERANCE => {}
+                        r => {
+                            r?;
+                        }
+                    },
                 }
                 (carrier, offset)
             }
@@ -194,6 +212,7 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
                 parent,
                 placement,
             } => {
+                let body = link_inertia(l)?;
                 let spec = moving_joint(
                     &robot.joints[joint],
                     parent,

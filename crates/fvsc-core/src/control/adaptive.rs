@@ -235,6 +235,24 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         v
     }
 
+    /// Sets θ (values checked finite and inside the projection bounds).
+    pub fn set_theta(&mut self, theta: &[[R; M]; N]) -> Result<()> {
+        for t in theta.iter().flatten() {
+            let inside = self
+                .law
+                .projection
+                .map_or(true, |(lo, hi)| *t >= lo && *t <= hi);
+            if !(t.is_finite() && inside) {
+                return Err(Error::BadParameter {
+                    what: "theta",
+                    value: t.to_f64_lossless(),
+                });
+            }
+        }
+        self.theta = *theta;
+        Ok(())
+    }
+
     /// Back to `θ(0)`.
     pub fn reset(&mut self) {
         self.theta = self.theta0;

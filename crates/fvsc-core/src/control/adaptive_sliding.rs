@@ -80,6 +80,21 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
     fn parameters(&self) -> &[R] {
         self.estimator.theta().as_flattened()
     }
+    fn state_len(&self) -> usize {
+        N * M + N
+    }
+    fn save_state(&self, out: &mut [R]) -> Result<()> {
+        super::write_parts(out, &[self.estimator.theta().as_flattened(), &self.s])
+    }
+    fn load_state(&mut self, state: &[R]) -> Result<()> {
+        super::expect_len("state", state, N * M + N)?;
+        let mut theta = [[R::zero(); M]; N];
+        let mut s = [R::zero(); N];
+        super::read_parts(state, &mut [theta.as_flattened_mut(), &mut s]);
+        self.estimator.set_theta(&theta)?;
+        self.s = s;
+        Ok(())
+    }
     fn reset(&mut self) {
         self.estimator.reset();
         self.s = [R::zero(); N];

@@ -108,6 +108,24 @@ impl<R: Real, const N: usize> Controller<R, N> for FuzzySlidingMode<R, N> {
         self.terms.finish(&self.limit);
         Ok(&self.terms)
     }
+    fn state_len(&self) -> usize {
+        2 * N + 1
+    }
+    fn save_state(&self, out: &mut [R]) -> Result<()> {
+        let (flag, prev) = match self.s_prev {
+            Some(p) => (R::one(), p),
+            None => (R::zero(), [R::zero(); N]),
+        };
+        super::write_parts(out, &[&self.s, &[flag], &prev])
+    }
+    fn load_state(&mut self, state: &[R]) -> Result<()> {
+        super::expect_len("state", state, 2 * N + 1)?;
+        let (mut s, mut flag, mut prev) = ([R::zero(); N], [R::zero()], [R::zero(); N]);
+        super::read_parts(state, &mut [&mut s, &mut flag, &mut prev]);
+        self.s = s;
+        self.s_prev = (flag[0] != R::zero()).then_some(prev);
+        Ok(())
+    }
     fn reset(&mut self) {
         self.s = [R::zero(); N];
         self.s_prev = None;

@@ -160,6 +160,71 @@ pub trait Controller<R: Real, const N: usize> {
     fn parameters(&self) -> &[R] {
         &[]
     }
+    /// How many numbers [`Controller::save_state`] writes: the law's whole internal state
+    /// (adaptive parameters, integrators, the last sliding variable), so that a law rebuilt
+    /// from its parameters and given this state steps exactly like the original.
+    fn state_len(&self) -> usize {
+        0
+    }
+    /// Writes the internal state into `out[..state_len()]` (fails if `out` is shorter).
+    fn save_state(&self, out: &mut [R]) -> Result<()> {
+        let _ = out;
+        Ok(())
+    }
+    /// Restores a state written by [`Controller::save_state`] of the same law (length
+    /// checked; non-finite values rejected).
+    fn load_state(&mut self, state: &[R]) -> Result<()> {
+        expect_len("state", state, 0)
+    }
+}
+
+/// Checks a state buffer's length.
+pub(crate) fn expect_len<R: Real>(what: &'static str, v: &[R], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::SizeMismatch {
+            what,
+            expected: n,
+            got: v.len(),
+        });
+    }
+    if let Some((index, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            what,
+            index,
+            value: x.to_f64_lossless(),
+        });
+    }
+    Ok(())
+}
+
+/// Copies `parts` one after the other into `out`.
+pub(crate) fn write_parts<R: Real>(out: &mut [R], parts: &[&[R]]) -> Result<()> {
+    let total: usize = parts.iter().map(|p| p.len()).sum();
+    if out.len() < total {
+        return Err(Error::SizeMismatch {
+            what: "state buffer",
+            expected: total,
+            got: out.len(),
+        });
+    }
+    let mut at = 0;
+    for p in parts {
+        for (o, x) in out.iter_mut().skip(at).zip(p.iter()) {
+            *o = *x;
+        }
+        at += p.len();
+    }
+    Ok(())
+}
+
+/// Copies `state` one piece after the other into `parts` (lengths checked by the caller).
+pub(crate) fn read_parts<R: Real>(state: &[R], parts: &mut [&mut [R]]) {
+    let mut it = state.iter();
+    for p in parts.iter_mut() {
+        for (x, s) in p.iter_mut().zip(&mut it) {
+            *x = *s;
+        }
+    }
 }
 
 /// `M̂(q) q̈_r + N̂(q, q̇)` from the supplied model: the equivalent (model-based) part of the

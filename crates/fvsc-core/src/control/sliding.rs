@@ -156,6 +156,17 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
         self.terms.finish(&self.limit);
         Ok(&self.terms)
     }
+    fn state_len(&self) -> usize {
+        2 * N
+    }
+    fn save_state(&self, out: &mut [R]) -> Result<()> {
+        super::write_parts(out, &[&self.integral, &self.s])
+    }
+    fn load_state(&mut self, state: &[R]) -> Result<()> {
+        super::expect_len("state", state, 2 * N)?;
+        super::read_parts(state, &mut [&mut self.integral, &mut self.s]);
+        Ok(())
+    }
     fn reset(&mut self) {
         self.integral = [R::zero(); N];
         self.s = [R::zero(); N];
