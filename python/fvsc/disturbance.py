@@ -40,8 +40,8 @@ class BandLimitedWhiteNoise:
         return {**copy.deepcopy(self._spec), "seed": int(seed)}
 
     def sample(self, t: Any, dof: Optional[int] = None, seed: int = 0) -> np.ndarray:
-        """The noise at non-decreasing times ``t``: ``(len(t), dof)`` (not for ``relative``,
-        which a run sizes)."""
+        """The noise at times ``t`` (any order; each hold interval's draw depends on the seed
+        and the interval alone): ``(len(t), dof)`` (not for ``relative``, which a run sizes)."""
         n = dof if dof is not None else (self._dof or 1)
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 1024:
             raise ShapeError(f"dof must be an integer in [1, 1024], got {n!r}")

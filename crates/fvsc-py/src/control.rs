@@ -45,6 +45,11 @@ impl PyController {
     pub(crate) fn lock(&self) -> std::sync::MutexGuard<'_, Box<dyn DynLaw>> {
         self.inner.lock().unwrap_or_else(|p| p.into_inner())
     }
+    /// `f` on the law, waiting for it (when another thread steps or simulates it) without the
+    /// GIL, so that other Python threads run meanwhile.
+    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Box<dyn DynLaw>) -> T + Send) -> T {
+        py.detach(|| f(&mut self.lock()))
+    }
 }
 
 #[pymethods]
@@ -71,7 +76,7 @@ impl PyController {
     }
     /// The normalised spec (a dict).
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let s = self.lock().spec().clone();
+        let s = self.with(py, |l| l.spec().clone());
         spec_to(py, &s)
     }
     /// One control step on float64 vectors of length `dof`.
@@ -107,31 +112,31 @@ impl PyController {
     }
     /// `(pd, model, switching, torque, saturated)` of the last step.
     #[allow(clippy::type_complexity)]
-    fn terms(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, bool) {
-        let t = self.lock().terms();
+    fn terms(&self, py: Python<'_>) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, bool) {
+        let t = self.with(py, |l| l.terms());
         (t.pd, t.model, t.switching, t.torque, t.saturated)
     }
     /// The adaptive parameters, flattened joint-major.
-    fn parameters(&self) -> Vec<f64> {
-        self.lock().parameters()
+    fn parameters(&self, py: Python<'_>) -> Vec<f64> {
+        self.with(py, |l| l.parameters())
     }
     /// Back to the initial state.
-    fn reset(&self) {
-        self.lock().reset();
+    fn reset(&self, py: Python<'_>) {
+        self.with(py, |l| l.reset());
     }
     /// An independent copy, state included.
-    fn _clone(&self) -> Self {
+    fn _clone(&self, py: Python<'_>) -> Self {
         Self {
-            inner: std::sync::Mutex::new(self.lock().clone_box()),
+            inner: std::sync::Mutex::new(self.with(py, |l| l.clone_box())),
             dof: self.dof,
         }
     }
     /// The whole state (θ, integrators, last terms), for pickling.
-    fn _state(&self) -> Vec<f64> {
-        self.lock().state()
+    fn _state(&self, py: Python<'_>) -> Vec<f64> {
+        self.with(py, |l| l.state())
     }
     /// Restores a `_state()` of a law built from the same spec.
-    fn _set_state(&self, state: Vec<f64>) -> PyResult<()> {
-        self.lock().set_state(&state).map_err(sim_err)
+    fn _set_state(&self, py: Python<'_>, state: Vec<f64>) -> PyResult<()> {
+        self.with(py, |l| l.set_state(&state)).map_err(sim_err)
     }
 }

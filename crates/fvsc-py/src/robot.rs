@@ -265,13 +265,15 @@ impl PyRobot {
         Self { model, data }
     }
 
-    /// `f` on the shared workspace.
+    /// `f` on the shared workspace, or on a fresh one when another thread holds it: calls
+    /// never wait for each other, and a child process forked while a parent thread held the
+    /// workspace does not deadlock on the inherited lock.
     fn with_data<T>(&self, f: impl FnOnce(&mut Data) -> T) -> T {
-        let mut guard = self
-            .data
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
-        f(&mut guard)
+        match self.data.try_lock() {
+            Ok(mut guard) => f(&mut guard),
+            Err(std::sync::TryLockError::Poisoned(p)) => f(&mut p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
+        }
     }
 
     /// `op` on its arguments `xs` (named `names`), one state or a batch.
@@ -413,20 +415,18 @@ impl PyRobot {
         })
     }
 
-    /// Loads a URDF file (raises `UrdfError`).
+    /// Loads a URDF file (raises `UrdfError`); parsed without the GIL.
     #[staticmethod]
-    fn from_urdf(path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(Self::wrap(
-            puma_dyn::model_from_urdf_file(path).map_err(to_py)?,
-        ))
+    fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let model = py.detach(|| puma_dyn::model_from_urdf_file(path));
+        Ok(Self::wrap(model.map_err(to_py)?))
     }
 
-    /// Loads URDF text (raises `UrdfError`).
+    /// Loads URDF text (raises `UrdfError`); parsed without the GIL.
     #[staticmethod]
-    fn from_urdf_string(text: &str) -> PyResult<Self> {
-        Ok(Self::wrap(
-            puma_dyn::model_from_urdf_str(text).map_err(to_py)?,
-        ))
+    fn from_urdf_string(py: Python<'_>, text: String) -> PyResult<Self> {
+        let model = py.detach(|| puma_dyn::model_from_urdf_str(&text));
+        Ok(Self::wrap(model.map_err(to_py)?))
     }
 
     /// Degrees of freedom.

@@ -92,7 +92,7 @@ pub fn _noise_spec(spec: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
 }
 
 /// Band-limited white noise (a `NoiseSpec` dict with `std` or `power`) for `n` channels,
-/// sampled at each non-decreasing time: `(len(t) × n)` flattened.
+/// sampled at each time (any order): `(len(t) × n)` flattened.
 #[pyfunction]
 pub fn _noise_sample<'py>(
     py: Python<'py>,
@@ -114,8 +114,8 @@ pub fn _noise_sample<'py>(
     };
     let mut b: BandLimitedWhiteNoise = s.block(&std, s.seed).map_err(errors::sim)?;
     let t = t.as_array();
-    if t.iter().any(|x| !x.is_finite()) || t.windows(2).into_iter().any(|w| w[1] < w[0]) {
-        return Err(FvscError::new_err("t must be finite and non-decreasing"));
+    if let Some(x) = t.iter().find(|x| !x.is_finite()) {
+        return Err(errors::NonFiniteError::new_err(format!("t contains {x}")));
     }
     let mut out = errors::try_vec(t.len().saturating_mul(n), "the noise samples")?;
     for ti in t.iter() {

@@ -1,0 +1,304 @@
+"""Reliability under hostile input (issue 13): every case that used to crash, hang, abort or
+misbehave, each in a subprocess where it could take the interpreter down or hang, with a time
+limit. The row numbers are the issue's."""
+import concurrent.futures
+import copy
+import multiprocessing
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import fvsc
+from fvsc import control, disturbance, fuzzy, reference
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PUMA = fvsc.Robot.puma560()
+PUMA3 = PUMA.locked({3: 0.0, 4: 0.0, 5: 0.0})
+
+
+def run_py(code: str, timeout: float = 60.0, memory_mb: int = 0) -> subprocess.CompletedProcess:
+    """`code` in a fresh interpreter (optionally under an address-space cap)."""
+    pre = ""
+    if memory_mb:
+        pre = f"import resource; resource.setrlimit(resource.RLIMIT_AS, ({memory_mb} << 20, {memory_mb} << 20))\n"
+    return subprocess.run([sys.executable, "-c", pre + textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+# Row 1: deep nesting was a segfault (stack overflow in the XML parser).
+def test_deeply_nested_urdf_is_an_error_not_a_segfault():
+    p = run_py("""
+        import fvsc
+        text = '<robot name="r"><link name="a">' + '<x>' * 20000 + '</x>' * 20000 + '</link></robot>'
+        try:
+            fvsc.Robot.from_urdf_string(text)
+        except fvsc.UrdfError as e:
+            print("UrdfError:", e)
+    """)
+    assert p.returncode == 0, p.stderr
+    assert "nested deeper than 256" in p.stdout
+
+
+# Row 17: visual-only oddities never refuse a robot; a slightly indefinite inertia on a link
+# welded to the base is accepted, on a moving link it is not.
+def test_visual_oddities_and_welded_inertia_are_accepted():
+    text = (ROOT + "/tests/fixtures/urdf/ur5.urdf")
+    base = open(text).read()
+    odd = base.replace("</robot>", '<material name="m"><texture/></material></robot>')
+    odd = odd.replace("<inertial>", '<visual><geometry><mesh filename="missing.stl"/></geometry>'
+                      '<material name="t"><texture/></material></visual><inertial>', 1)
+    r = fvsc.Robot.from_urdf_string(odd)
+    np.testing.assert_array_equal(r.gravity(np.ones(6)), fvsc.Robot.from_urdf_string(base).gravity(np.ones(6)))
+    welded = '''<robot name="w"><link name="base"><inertial><mass value="1"/>
+      <inertia ixx="1e-3" iyy="1e-3" izz="-3.5e-8" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="l1"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'''
+    assert fvsc.Robot.from_urdf_string(welded).dof == 1
+    moving = welded.replace('izz="-3.5e-8"', 'izz="1e-3"').replace('izz="0.1"', 'izz="-3.5e-8"')
+    with pytest.raises(fvsc.UrdfError, match="inertia"):
+        fvsc.Robot.from_urdf_string(moving)
+
+
+# Row 2: a zero-DOF robot panicked ("chunk size must be non-zero").
+def test_zero_dof_robot_gives_empty_results():
+    r = PUMA.locked({i: 0.0 for i in range(6)})
+    assert r.dof == 0
+    z = np.zeros(0)
+    assert r.gravity(z).shape == (0,)
+    assert r.nonlinear_effects(z, z).shape == (0,)
+    assert r.mass_matrix(z).shape == (0, 0)
+    assert r.coriolis_matrix(z, z).shape == (0, 0)
+    assert r.forward_dynamics(z, z, z).shape == (0,)
+    assert r.aba(z, z, z).shape == (0,)
+    assert r.jacobian(z).shape == (6, 0)
+    assert r.forward_kinematics(z).shape == (4, 4)
+    zs = np.zeros((3000, 0))
+    assert r.rnea(zs, zs, zs).shape == (3000, 0)
+    assert r.mass_matrix(zs).shape == (3000, 0, 0)
+    assert r.forward_kinematics(zs).shape == (3000, 4, 4)
+
+
+# Row 3: the noise block stepped through every hold interval (hung, ignored Ctrl-C).
+def test_noise_is_constant_time_at_any_time():
+    n = disturbance.BandLimitedWhiteNoise(std=1.0, sample_time=1e-300)
+    t0 = time.perf_counter()
+    x = n.sample([0.0, 0.5, 1.0], dof=1)
+    far = disturbance.BandLimitedWhiteNoise(std=1.0, sample_time=1.0).sample([1e300, 0.0, 1e300], dof=2, seed=3)
+    assert time.perf_counter() - t0 < 5.0  # bounded, not a speed claim: it used to never end
+    assert np.all(np.isfinite(x)) and np.all(np.isfinite(far))
+    np.testing.assert_array_equal(far[0], far[2])  # a function of (seed, interval) alone
+    with pytest.raises(fvsc.FvscError, match=r"noise.power\[0\]"):
+        disturbance.BandLimitedWhiteNoise(power=1e308, sample_time=1e-10).sample([0.0], dof=1)
+
+
+# Row 4: huge buffers were a SIGABRT ("memory allocation failed"), now MemoryError.
+@pytest.mark.parametrize("code", [
+    """fvsc.simulate(fvsc.Robot.puma560().locked({1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0, 5: 0.0}), control.PD(kp=10.0, kv=1.0),
+                     reference.Sine(0.1, 0.5), 1e5, 1e-3, substeps=1)""",
+    """fvsc.Robot.puma560().mass_matrix(np.broadcast_to(np.zeros(6), (10**8, 6)))""",
+    """reference.Sine(0.1, 0.5).evaluate(np.broadcast_to(np.zeros(1), (10**8,)), dof=6)""",
+])
+def test_allocation_failure_is_memory_error(code):
+    p = run_py(f"""
+        import numpy as np, fvsc
+        from fvsc import control, reference
+        try:
+            {code}
+        except MemoryError as e:
+            print("MemoryError:", e)
+    """, memory_mb=1500, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "MemoryError" in p.stdout and "Panic" not in p.stderr
+
+
+LAWS = [
+    lambda: control.PD(kp=[900.0, 1600.0, 700.0], kv=[60.0, 90.0, 40.0], torque_limit=300.0),
+    lambda: control.PDGravity(kp=900.0, kv=60.0, model=PUMA3),
+    lambda: control.ComputedTorque(kp=100.0, kv=20.0, model=PUMA3),
+    lambda: control.SlidingMode(lambda_=5.0, k=10.0, surface="integral", model=PUMA3),
+    lambda: control.FuzzySlidingMode(lambda_=5.0, k=10.0, phi_s=0.2, phi_ds=5.0, model=PUMA3),
+    lambda: control.AdaptiveFuzzySlidingMode(lambda_=5.0, gamma=100.0, theta_bound=50.0, model=PUMA3),
+    lambda: control.PDFuzzyVSC(kp=900.0, kv=60.0, lambda_=15.0, gamma=4000.0, theta_bound=200.0),
+    lambda: control.PDFuzzyVSC(kp=900.0, kv=60.0, lambda_=15.0, gamma=20.0, k=20.0, structure="serial",
+                               theta_bound=5.0, model=PUMA3),
+]
+
+
+def _samples(seed, n=3, k=20):
+    rng = np.random.default_rng(seed)
+    return [[rng.normal(0, 0.3, n) for _ in range(5)] for _ in range(k)]
+
+
+# Rows 5 and 14: pickling and copying of every public class.
+@pytest.mark.parametrize("make", LAWS)
+def test_laws_pickle_and_copy_with_their_state(make):
+    law = make()
+    for x in _samples(0):
+        law.step(*x, 1e-3)
+    clones = [pickle.loads(pickle.dumps(law)), copy.copy(law), copy.deepcopy(law)]
+    for c in clones:
+        assert type(c) is type(law) and c.spec() == law.spec()
+        np.testing.assert_array_equal(c.parameters, law.parameters)
+    for x in _samples(1):
+        want = law.step(*x, 1e-3)
+        for c in clones:
+            np.testing.assert_array_equal(c.step(*x, 1e-3), want)
+    # The copies are independent: stepping one leaves the original's θ alone.
+    c = copy.copy(law)
+    before = law.parameters.copy()
+    for x in _samples(2):
+        c.step(*x, 1e-3)
+    np.testing.assert_array_equal(law.parameters, before)
+
+
+def test_robots_results_engines_references_and_exceptions_pickle():
+    for r in (PUMA, PUMA3.with_payload(2.0, np.array([0.0, 0.0, 0.1]), np.eye(3) * 1e-3), PUMA.rigid(),
+              fvsc.Robot.from_urdf(ROOT + "/tests/fixtures/urdf/ur5.urdf")):
+        u = pickle.loads(pickle.dumps(r))
+        q = np.linspace(-1, 1, r.dof)
+        np.testing.assert_array_equal(u.rnea(q, q, q), r.rnea(q, q, q))
+        np.testing.assert_array_equal(u.mass_matrix(q), r.mass_matrix(q))
+        assert u.joint_names == r.joint_names
+    res = fvsc.simulate(PUMA3, LAWS[6](), reference.Sine(0.2, 0.5), 0.5, 1e-3)
+    u = pickle.loads(pickle.dumps(res))
+    for k in ("t", "q", "tau", "theta", "error"):
+        np.testing.assert_array_equal(getattr(u, k), getattr(res, k))
+    assert u.metrics().keys() == res.metrics().keys()
+    np.testing.assert_array_equal(u.metrics(transient=0.1)["overshoot_pct"], res.metrics(transient=0.1)["overshoot_pct"])
+    report = fvsc.reproduce(traces=[("sine", "pd")])
+    u = pickle.loads(pickle.dumps(report))
+    assert str(u) == str(report)
+    np.testing.assert_array_equal(u.traces[("sine", "pd")].q, report.traces[("sine", "pd")].q)
+    for ref in (reference.Sine(0.2, [0.5, 0.4, 0.3]), reference.Step(0.0, 1.0, 0.5), reference.Quintic(0.0, 1.0, 0.0, 1.0),
+                reference.Samples([0, 1, 2], [[0.0], [1.0], [0.5]]), disturbance.BandLimitedWhiteNoise(std=0.3)):
+        u = pickle.loads(pickle.dumps(ref))
+        assert u.spec() == ref.spec() and repr(u) == repr(ref)
+    fis = fuzzy.Engine.from_fis(ROOT + "/tests/fixtures/fis/fsmc49.fis")
+    built = fuzzy.Engine()
+    built.add_input("e", -1, 1).term("N", fuzzy.Triangle(-2, -1, 0)).term("P", fuzzy.Triangle(0, 1, 2))
+    built.add_output("u", -1, 1).term("N", fuzzy.Triangle(-2, -1, 0)).term("P", fuzzy.Triangle(0, 1, 2))
+    built.add_rule("if e is N then u is P").add_rule("if e is P then u is N")
+    for e in (fis, built):
+        x = np.full((5, e.n_inputs), 0.3)
+        np.testing.assert_array_equal(pickle.loads(pickle.dumps(e)).evaluate(x), e.evaluate(x))
+    for cls in (fvsc.FvscError, fvsc.UrdfError, fvsc.ShapeError, fvsc.NonFiniteError, fvsc.DynamicsError,
+                fvsc.SimulationDiverged, fvsc.FuzzyError, fvsc.FisError, fvsc.ControlError):
+        assert cls.__module__ == "fvsc"
+        e = pickle.loads(pickle.dumps(cls("boom")))
+        assert type(e) is cls and str(e) == "boom"
+
+
+def _rnea_row(args):
+    robot, q = args
+    return robot.rnea(q, q, q)
+
+
+def _raise(_):
+    fvsc.Robot.puma560().rnea(np.zeros(3), np.zeros(6), np.zeros(6))
+
+
+def _law_torque(law):
+    return law.step(*_samples(1)[0], 1e-3)
+
+
+def test_process_pools_ship_robots_laws_and_exceptions():
+    qs = [np.full(6, 0.1 * k) for k in range(4)]
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        out = pool.map(_rnea_row, [(PUMA, q) for q in qs])
+        for q, tau in zip(qs, out):
+            np.testing.assert_array_equal(tau, PUMA.rnea(q, q, q))
+        with pytest.raises(fvsc.ShapeError):
+            pool.map(_raise, [0])
+    law = LAWS[6]()
+    for x in _samples(0):
+        law.step(*x, 1e-3)
+    want = copy.copy(law).step(*_samples(1)[0], 1e-3)
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=ctx) as ex:
+        np.testing.assert_array_equal(ex.submit(_law_torque, law).result(timeout=120), want)
+        with pytest.raises(fvsc.ShapeError):
+            ex.submit(_raise, 0).result(timeout=120)
+    joblib = pytest.importorskip("joblib")
+    got = joblib.Parallel(n_jobs=2)(joblib.delayed(_law_torque)(law) for _ in range(2))
+    for g in got:
+        np.testing.assert_array_equal(g, want)
+
+
+# Row 7: FVSC_NUM_THREADS=10000 spawned 9765 threads and panicked; a bad value was ignored.
+def test_thread_count_is_capped_and_checked():
+    p = run_py("""
+        import os, numpy as np, fvsc
+        r = fvsc.Robot.puma560()
+        q = np.zeros((200_000, 6))
+        print(r.gravity(q).shape)
+    """)
+    env = dict(os.environ, FVSC_NUM_THREADS="10000")
+    p = subprocess.run([sys.executable, "-c", "import numpy as np, fvsc; print(fvsc.Robot.puma560().gravity(np.zeros((200000, 6))).shape)"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert p.returncode == 0 and "(200000, 6)" in p.stdout, p.stderr
+    env["FVSC_NUM_THREADS"] = "lots"
+    p = subprocess.run([sys.executable, "-c", "import numpy as np, fvsc\ntry:\n    fvsc.Robot.puma560().gravity(np.zeros((200000, 6)))\nexcept fvsc.FvscError as e:\n    print('FvscError:', e)"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert "FVSC_NUM_THREADS must be a positive integer" in p.stdout, p.stdout + p.stderr
+
+
+# Rows 8 and 9: Ctrl-C during reproduce panicked, during simulate it waited for the run's end.
+@pytest.mark.parametrize("code", [
+    "fvsc.simulate(r, control.PD(kp=100.0, kv=10.0), reference.Sine(0.1, 0.5), 1e4, 1e-3, record='metrics')",
+    "fvsc.reproduce(scenario=path, seeds=50)",
+])
+def test_ctrl_c_stops_long_runs(code, tmp_path):
+    path = tmp_path / "long.toml"
+    path.write_text(fvsc._fvsc.PAPER_TOML.replace("duration = 10.0", "duration = 200.0"))
+    script = f"""
+import sys, time, fvsc
+from fvsc import control, reference
+r = fvsc.Robot.puma560()
+path = {str(path)!r}
+print("ready", flush=True)
+t0 = time.perf_counter()
+try:
+    {code}
+    print("finished")
+except KeyboardInterrupt:
+    print("interrupted after", time.perf_counter() - t0, flush=True)
+"""
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(1.0)
+    t = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    waited = time.perf_counter() - t
+    assert "interrupted after" in out, out + err
+    assert "Panic" not in err and p.returncode == 0, err
+    assert waited < 10.0, waited  # a generous bound: the old code waited for the whole run
+
+
+# Row 16: a child forked while a parent thread held the robot's workspace deadlocked.
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_fork_while_a_thread_computes_does_not_deadlock():
+    p = run_py("""
+        import os, threading, numpy as np, fvsc
+        r = fvsc.Robot.puma560()
+        q = np.zeros((400_000, 6))
+        t = threading.Thread(target=lambda: [r.mass_matrix(q) for _ in range(3)])
+        t.start()
+        import time; time.sleep(0.2)
+        pid = os.fork()
+        if pid == 0:
+            g = r.gravity(np.zeros(6))
+            os._exit(0 if g.shape == (6,) else 3)
+        _, status = os.waitpid(pid, 0)
+        t.join()
+        print("child", os.waitstatus_to_exitcode(status))
+    """, timeout=120)
+    assert "child 0" in p.stdout, p.stdout + p.stderr
