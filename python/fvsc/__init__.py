@@ -26,9 +26,16 @@ from ._fvsc import (
     UrdfError,
 )
 
+class ArgumentError(FvscError, TypeError):
+    """An argument of the wrong type (a ``TypeError`` too); the message names it, and the
+    original exception, if any, is its ``__cause__``."""
+
+
+ArgumentError.__module__ = "fvsc"
+
 __all__ = [
     "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance",
-    "FvscError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
+    "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
 

@@ -287,6 +287,8 @@ class Engine:
                     text = f.read()
             except OSError as err:
                 raise _fvsc.FisError(f"cannot read {text!r}: {err.strerror}") from None
+            except UnicodeDecodeError as err:
+                raise _fvsc.FisError(f"{text!r} is not a text file (a .fis file is UTF-8 text)") from err
         engine = cls(integration=integration, resolution=resolution)
         engine._compiled = _fvsc._Engine.from_fis(text, integration, engine.resolution)
         engine._fis = True

@@ -302,3 +302,108 @@ def test_fork_while_a_thread_computes_does_not_deadlock():
         print("child", os.waitstatus_to_exitcode(status))
     """, timeout=120)
     assert "child 0" in p.stdout, p.stdout + p.stderr
+
+
+# Row 10: a huge URDF origin or payload gave silent NaN/inf from mass_matrix, gravity, jacobian, FK.
+def test_overflowing_models_raise_non_finite_errors():
+    base = open(ROOT + "/tests/fixtures/urdf/ur5.urdf").read()
+    assert 'xyz="0.0 0.13585 0.0"' in base  # the shoulder-lift joint: a lever of 1e308 m
+    huge = fvsc.Robot.from_urdf_string(base.replace('xyz="0.0 0.13585 0.0"', 'xyz="1e308 0 0"', 1))
+    q = np.full(6, 0.3)
+    for call in (lambda r: r.mass_matrix(q), lambda r: r.gravity(q), lambda r: r.rnea(q, q, q),
+                 lambda r: r.nonlinear_effects(q, q)):
+        with pytest.raises(fvsc.NonFiniteError, match="overflow"):
+            call(huge)
+    with pytest.raises((fvsc.NonFiniteError, fvsc.DynamicsError)):
+        huge.aba(q, q, q)
+    for call in (lambda r: r.jacobian(q), lambda r: r.forward_kinematics(q)):  # finite here, or an error
+        try:
+            assert np.all(np.isfinite(call(huge)))
+        except fvsc.NonFiniteError:
+            pass
+    heavy = PUMA.with_payload(1e308, np.zeros(3), np.eye(3) * 1e308)
+    for call in (lambda r: r.mass_matrix(np.zeros(6)), lambda r: r.gravity(np.full(6, 0.5))):
+        with pytest.raises(fvsc.NonFiniteError):
+            call(heavy)
+
+
+# Rows 11 and 12: laws, fuzzy outputs and metrics gave ±inf or NaN.
+def test_overflowing_laws_and_fuzzy_outputs_raise():
+    x = [np.full(3, 2.0), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)]
+    with pytest.raises(fvsc.NonFiniteError, match="torque"):
+        control.PD(kp=1e308, kv=1e308).step(*x, 1e-3)
+    law = control.PDFuzzyVSC(kp=1.0, kv=1.0, lambda_=1.0, gamma=1e308)
+    with pytest.raises(fvsc.NonFiniteError):
+        for _ in range(3000):  # θ grows by ~2e305 a step: inf within ~900 steps
+            law.step(*x, 1e-3)
+    with pytest.raises(fvsc.NonFiniteError):
+        control.ComputedTorque(kp=1.0, kv=1.0, model=PUMA3).step(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3),
+                                                                 np.full(3, 1e308), 1e-3)
+    e = fuzzy.Engine()
+    e.add_input("a", -1e308, 1e308).term("N", fuzzy.Triangle(-1e308, -1e308, 0)).term("P", fuzzy.Triangle(0, 1e308, 1e308))
+    e.add_output("u", -1e308, 1e308).term("N", fuzzy.Triangle(-1e308, -1e308, 0)).term("P", fuzzy.Triangle(0, 1e308, 1e308))
+    e.add_rule("if a is N then u is P").add_rule("if a is P then u is N")
+    try:
+        out = e.evaluate([1e307])
+        assert np.all(np.isfinite(out))
+    except fvsc.NonFiniteError:
+        pass
+    with pytest.raises(fvsc.NonFiniteError):
+        fuzzy.Triangle(0, 1, 2).membership([np.nan])
+
+
+# Row 13: a documented operator set always raised ControlError.
+@pytest.mark.parametrize("ops", ["max_min", "sum_min", "max_bounded_product", "max_drastic_product",
+                                 "max_bounded_sum", "max_algebraic_sum", "min_max"])
+def test_every_operator_set_of_the_fuzzy_sliding_mode_steps(ops):
+    law = control.FuzzySlidingMode(lambda_=5.0, k=10.0, operators=ops, equivalent=False)
+    tau = law.step(np.zeros(3), np.zeros(3), np.full(3, 0.1), np.zeros(3), np.zeros(3), 1e-3)
+    assert np.all(np.isfinite(tau)) and np.all(tau > 0)
+
+
+# Row 19: relative noise ran a callable twice without a reset between.
+def test_a_callable_is_reset_before_each_run():
+    class PD:
+        def __init__(self):
+            self.calls, self.resets = 0, 0
+
+        def reset(self):
+            self.resets += 1
+            self.calls = 0
+
+        def __call__(self, q, qd, q_des, qd_des, qdd_des, dt):
+            self.calls += 1
+            return 100.0 * (q_des - q) + 10.0 * (qd_des - qd)
+
+    pd = PD()
+    fvsc.simulate(PUMA3, pd, reference.Sine(0.1, 0.5), 0.2, 1e-3,
+                  disturbance=disturbance.BandLimitedWhiteNoise(relative=0.4))
+    assert pd.resets == 2 and pd.calls == 201
+
+
+# Rows 20 and 21: type errors and silent coercions at the boundary.
+def test_bad_argument_types_are_argument_errors_naming_the_argument():
+    cases = [
+        (lambda: fvsc.Robot.from_urdf(5), "path"),
+        (lambda: fvsc.Robot.from_urdf(b"/p"), "path"),
+        (lambda: fvsc.Robot.from_urdf_string(5), "text"),
+        (lambda: PUMA.locked([(1, 0)]), "joints"),
+        (lambda: PUMA.with_payload("1", np.zeros(3), np.eye(3)), "mass"),
+        (lambda: PUMA.with_payload(10**400, np.zeros(3), np.eye(3)), "mass"),
+        (lambda: fvsc.Robot.puma560(actuators=0), "actuators"),
+        (lambda: PUMA.locked({1: "x"}), "joint"),
+    ]
+    for call, name in cases:
+        with pytest.raises(fvsc.ArgumentError, match=name) as info:
+            call()
+        assert isinstance(info.value, TypeError) and isinstance(info.value, ValueError)
+    assert isinstance(pickle.loads(pickle.dumps(fvsc.ArgumentError("x"))), fvsc.ArgumentError)
+    with pytest.raises(fvsc.FisError, match="not a text file"):
+        fuzzy.Engine.from_fis(sys.executable)
+    with pytest.raises(fvsc.FvscError, match="given twice"):
+        PUMA.locked({1: 0.0, "joint2": 0.5})  # index 1 is joint2
+    with pytest.raises(fvsc.FvscError, match="integrator"):
+        fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), reference.Sine(0.1, 0.5), 0.1, 1e-3, integrator=None)
+    for dof in (-1, 10**12, 2.7):
+        with pytest.raises(fvsc.ShapeError, match="dof"):
+            reference.Sine(0.1, 0.5).evaluate(0.0, dof=dof)

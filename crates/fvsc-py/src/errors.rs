@@ -3,6 +3,7 @@
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 
 create_exception!(
     fvsc,
@@ -72,6 +73,95 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FisError", py.get_type::<FisError>())?;
     m.add("ControlError", py.get_type::<ControlError>())?;
     Ok(())
+}
+
+/// `fvsc.ArgumentError` (an `FvscError` and a `TypeError`, defined in `fvsc/__init__.py`)
+/// with message `msg`, chaining `cause`.
+pub fn argument_error(py: Python<'_>, msg: String, cause: Option<PyErr>) -> PyErr {
+    static CLS: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
+    match CLS.import(py, "fvsc", "ArgumentError") {
+        Ok(cls) => {
+            let e = PyErr::from_type(cls.clone(), msg);
+            e.set_cause(py, cause);
+            e
+        }
+        Err(e) => e,
+    }
+}
+
+fn type_name(x: &Bound<'_, PyAny>) -> String {
+    x.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into())
+}
+
+/// A Python `bool` (or numpy bool) argument.
+pub fn arg_bool(x: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    if x.is_instance_of::<pyo3::types::PyBool>() || type_name(x) == "bool_" {
+        return x.is_truthy();
+    }
+    Err(argument_error(
+        x.py(),
+        format!(
+            "{name} must be True or False, got {} {}",
+            type_name(x),
+            x.repr()?
+        ),
+        None,
+    ))
+}
+
+/// A real-number argument (int or float, not bool, not text), as f64.
+pub fn arg_f64(x: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let py = x.py();
+    if x.is_instance_of::<pyo3::types::PyBool>() || x.is_instance_of::<PyString>() {
+        return Err(argument_error(
+            py,
+            format!(
+                "{name} must be a real number, got {} {}",
+                type_name(x),
+                x.repr()?
+            ),
+            None,
+        ));
+    }
+    x.extract::<f64>().map_err(|e| {
+        argument_error(
+            py,
+            format!(
+                "{name} must be a real number (a float64), got {} {}",
+                type_name(x),
+                x.repr().map(|r| r.to_string()).unwrap_or_default()
+            ),
+            Some(e),
+        )
+    })
+}
+
+/// A file-system path argument: `str` or an `os.PathLike` giving one.
+pub fn arg_path(x: &Bound<'_, PyAny>, name: &str) -> PyResult<std::path::PathBuf> {
+    let py = x.py();
+    let fspath = py.import("os")?.getattr("fspath")?;
+    match fspath.call1((x,)) {
+        Ok(p) if p.is_instance_of::<PyString>() => {
+            Ok(std::path::PathBuf::from(p.extract::<String>()?))
+        }
+        Ok(_) => Err(argument_error(
+            py,
+            format!("{name} must be a str path, got bytes {}", x.repr()?),
+            None,
+        )),
+        Err(e) => Err(argument_error(
+            py,
+            format!(
+                "{name} must be a path (str or os.PathLike), got {} {}",
+                type_name(x),
+                x.repr()?
+            ),
+            Some(e),
+        )),
+    }
 }
 
 /// An empty vector with room for `len` values, or a `MemoryError` naming `what` (buffers whose

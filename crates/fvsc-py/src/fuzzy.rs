@@ -410,6 +410,11 @@ pub fn _term_membership<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let t = term(kind, &parameters)?;
     let x = x.as_array();
+    if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(crate::errors::NonFiniteError::new_err(format!(
+            "x[{i}] is not finite: {v}"
+        )));
+    }
     let mut out = try_vec(x.len(), "the membership degrees")?;
     out.extend(x.iter().map(|v| t.membership(*v)));
     Ok(PyArray1::from_vec(py, out))

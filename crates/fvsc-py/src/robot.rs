@@ -406,25 +406,33 @@ impl PyRobot {
     /// The built-in PUMA 560 (the Robotics Toolbox's parameters), with or without the motor
     /// inertia and friction.
     #[staticmethod]
-    #[pyo3(signature = (actuators = true))]
-    fn puma560(actuators: bool) -> Self {
-        Self::wrap(if actuators {
+    #[pyo3(signature = (actuators = None))]
+    fn puma560(actuators: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let actuators = match actuators {
+            Some(a) => crate::errors::arg_bool(a, "actuators")?,
+            None => true,
+        };
+        Ok(Self::wrap(if actuators {
             puma_dyn::puma560()
         } else {
             puma_dyn::puma560_rigid()
-        })
+        }))
     }
 
     /// Loads a URDF file (raises `UrdfError`); parsed without the GIL.
     #[staticmethod]
-    fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+    fn from_urdf(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path = crate::errors::arg_path(path, "path")?;
         let model = py.detach(|| puma_dyn::model_from_urdf_file(path));
         Ok(Self::wrap(model.map_err(to_py)?))
     }
 
     /// Loads URDF text (raises `UrdfError`); parsed without the GIL.
     #[staticmethod]
-    fn from_urdf_string(py: Python<'_>, text: String) -> PyResult<Self> {
+    fn from_urdf_string(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text: String = text.extract().map_err(|e| {
+            crate::errors::argument_error(py, "text must be a str holding URDF XML".into(), Some(e))
+        })?;
         let model = py.detach(|| puma_dyn::model_from_urdf_str(&text));
         Ok(Self::wrap(model.map_err(to_py)?))
     }
@@ -454,7 +462,21 @@ impl PyRobot {
     }
 
     /// A reduced robot with the given joints (names or indices) held at the given values.
-    fn locked(&self, joints: &Bound<'_, PyDict>) -> PyResult<Self> {
+    fn locked(&self, joints: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let joints = joints.cast::<PyDict>().map_err(|_| {
+            crate::errors::argument_error(
+                joints.py(),
+                format!(
+                    "joints must be a dict {{name or index: value}}, got {}",
+                    joints
+                        .get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
+                ),
+                None,
+            )
+        })?;
         let names = self.model.joint_names();
         let mut held = Vec::with_capacity(joints.len());
         for (k, v) in joints.iter() {
@@ -479,9 +501,12 @@ impl PyRobot {
                     k.repr()?
                 )));
             };
-            let value: f64 = v.extract().map_err(|_| {
-                ShapeError::new_err(format!("the value of joint {name:?} is not a number"))
-            })?;
+            let value = crate::errors::arg_f64(&v, &format!("the value of joint {name:?}"))?;
+            if held.iter().any(|(n, _)| *n == name) {
+                return Err(FvscError::new_err(format!(
+                    "joint {name:?} is given twice (by name and by index?)"
+                )));
+            }
             held.push((name, value));
         }
         let named: Vec<(&str, f64)> = held.iter().map(|(n, v)| (n.as_str(), *v)).collect();
@@ -494,10 +519,11 @@ impl PyRobot {
     /// `inertia` (3, 3) about the COM, in the end-effector frame.
     fn with_payload(
         &self,
-        mass: f64,
+        mass: &Bound<'_, PyAny>,
         com: &Bound<'_, PyAny>,
         inertia: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
+        let mass = crate::errors::arg_f64(mass, "mass")?;
         let fixed = |x: &Bound<'_, PyAny>, name: &str, want: &[usize]| -> PyResult<Vec<f64>> {
             let a = as_f64(x, name)?;
             if a.shape() != want {

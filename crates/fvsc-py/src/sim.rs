@@ -189,27 +189,13 @@ fn table<'py>(
 type MetricsTable = Vec<(String, Vec<Option<f64>>)>;
 
 fn metrics_table(m: &[fvsc_sim::JointMetrics]) -> MetricsTable {
-    let col = |f: &dyn Fn(&fvsc_sim::JointMetrics) -> Option<f64>| m.iter().map(f).collect();
-    vec![
-        ("overshoot_pct".into(), col(&|x| Some(x.overshoot_pct))),
-        ("rms_error".into(), col(&|x| Some(x.rms_error))),
-        ("max_abs_error".into(), col(&|x| Some(x.max_abs_error))),
-        ("iae".into(), col(&|x| Some(x.iae))),
-        ("ise".into(), col(&|x| Some(x.ise))),
-        ("itae".into(), col(&|x| Some(x.itae))),
-        (
-            "steady_state_error".into(),
-            col(&|x| Some(x.steady_state_error)),
-        ),
-        ("settling_time".into(), col(&|x| x.settling_time)),
-        ("rms_torque".into(), col(&|x| Some(x.rms_torque))),
-        ("peak_torque".into(), col(&|x| Some(x.peak_torque))),
-        ("chattering".into(), col(&|x| Some(x.chattering))),
-        (
-            "high_frequency_share".into(),
-            col(&|x| x.high_frequency_share),
-        ),
-    ]
+    let rows: Vec<_> = m.iter().map(|j| j.values()).collect();
+    let names = fvsc_sim::JointMetrics::default().values().map(|(n, _)| n);
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (n.to_string(), rows.iter().map(|r| r[k].1).collect()))
+        .collect()
 }
 
 /// The pickled form of a run: scalars, step targets, metrics and every table as raw f64 bytes.
@@ -395,8 +381,17 @@ fn run_callable<const N: usize>(
     f: &Bound<'_, PyAny>,
     sim: &Simulation<'_>,
 ) -> fvsc_sim::Result<SimResult> {
-    // Counts this run's control instants (a relative-noise calibration is a run of its own).
+    // Counts this run's control instants (a relative-noise calibration is a run of its own,
+    // so the callable's `reset()`, when it has one, is called before each run).
     let step = std::cell::Cell::new(0usize);
+    if f.hasattr("reset").unwrap_or(false) {
+        f.call_method0("reset")
+            .map_err(|e| fvsc_sim::SimError::Callback {
+                step: 0,
+                t: 0.0,
+                source: Box::new(e),
+            })?;
+    }
     let mut c = FnController::new(
         |s: &Sample<f64, N>, dt: f64| -> Result<[f64; N], BoxError> {
             let k = step.get();

@@ -43,6 +43,42 @@ pub struct JointMetrics {
     pub high_frequency_share: Option<f64>,
 }
 
+impl JointMetrics {
+    /// Every metric by name (`None` where it does not apply), in a fixed order.
+    pub fn values(&self) -> [(&'static str, Option<f64>); 12] {
+        [
+            ("overshoot_pct", Some(self.overshoot_pct)),
+            ("rms_error", Some(self.rms_error)),
+            ("max_abs_error", Some(self.max_abs_error)),
+            ("iae", Some(self.iae)),
+            ("ise", Some(self.ise)),
+            ("itae", Some(self.itae)),
+            ("steady_state_error", Some(self.steady_state_error)),
+            ("settling_time", self.settling_time),
+            ("rms_torque", Some(self.rms_torque)),
+            ("peak_torque", Some(self.peak_torque)),
+            ("chattering", Some(self.chattering)),
+            ("high_frequency_share", self.high_frequency_share),
+        ]
+    }
+
+    /// Fails on the first metric that overflowed (errors or torques too large to square).
+    pub fn check_finite(&self, joint: usize) -> crate::Result<()> {
+        match self
+            .values()
+            .into_iter()
+            .find(|(_, v)| v.is_some_and(|x| !x.is_finite()))
+        {
+            Some((name, v)) => Err(crate::SimError::bad(
+                format!("metrics.{name}[{joint}]"),
+                "overflowed (the errors or torques are too large)",
+                v.unwrap_or(f64::NAN),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
 /// What the metrics need besides the signals.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]

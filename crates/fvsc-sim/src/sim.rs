@@ -700,9 +700,13 @@ impl<'a> Simulation<'a> {
                 }
             }
         }
+        let metrics = acc.finish();
+        for (j, m) in metrics.iter().enumerate() {
+            m.check_finite(j)?;
+        }
         Ok(SimResult {
             trace,
-            metrics: acc.finish(),
+            metrics,
             steps: steps + 1,
             control_dt: self.control_dt,
         })

@@ -132,9 +132,15 @@ mod tests {
             r#"<robot name="r"><link name="a"><inertial/></link><!-- <visual> --></robot>"#
         );
         let deep = format!("<robot>{}{}</robot>", "<a>".repeat(300), "</a>".repeat(300));
-        assert!(prepare(&deep).unwrap_err().to_string().contains("deeper than 256"));
+        assert!(prepare(&deep)
+            .unwrap_err()
+            .to_string()
+            .contains("deeper than 256"));
         let fine = format!("<robot>{}{}</robot>", "<a>".repeat(200), "</a>".repeat(200));
         assert!(prepare(&fine).is_ok());
-        assert!(matches!(prepare("<robot><link"), Ok(Cow::Borrowed("<robot><link"))));
+        assert!(matches!(
+            prepare("<robot><link"),
+            Ok(Cow::Borrowed("<robot><link"))
+        ));
     }
 }

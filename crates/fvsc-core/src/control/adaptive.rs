@@ -156,9 +156,10 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             }
             let g = dt * gj * sj * rj; // eq. 70
             let leak = dt * gj * self.law.sigma;
+            // NaN passes through (for `check_theta`): `max`/`min` would turn it into a bound.
             let clamp = |x: R| match self.law.projection {
-                Some((lo, hi)) => x.max(lo).min(hi),
-                None => x,
+                Some((lo, hi)) if !x.is_nan() => x.max(lo).min(hi),
+                _ => x,
             };
             if leak > R::zero() {
                 for t in th.iter_mut() {
@@ -207,7 +208,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             for (t, zi) in th.iter_mut().zip(&z) {
                 // eq. 70
                 let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * *t);
-                if let Some((lo, hi)) = self.law.projection {
+                if let (Some((lo, hi)), false) = (self.law.projection, next.is_nan()) {
                     next = next.max(lo).min(hi);
                 }
                 *t = next;
@@ -251,6 +252,24 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         }
         self.theta = *theta;
         Ok(())
+    }
+
+    /// Fails on the first non-finite θ (an adaptation that overflowed: a huge γ).
+    pub fn check_theta(&self) -> Result<()> {
+        match self
+            .theta
+            .iter()
+            .flatten()
+            .enumerate()
+            .find(|(_, t)| !t.is_finite())
+        {
+            Some((index, t)) => Err(Error::NonFinite {
+                what: "theta (the adaptation overflowed: gamma too large)",
+                index,
+                value: t.to_f64_lossless(),
+            }),
+            None => Ok(()),
+        }
     }
 
     /// Back to `θ(0)`.

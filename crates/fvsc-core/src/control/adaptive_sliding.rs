@@ -74,7 +74,8 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         self.terms.switching = self
             .estimator
             .estimate_and_adapt(&self.s, &[R::one(); N], dt);
-        self.terms.finish(&self.limit);
+        self.estimator.check_theta()?;
+        self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
     fn parameters(&self) -> &[R] {

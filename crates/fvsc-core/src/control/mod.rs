@@ -122,24 +122,35 @@ impl<R: Real, const N: usize> Default for Terms<R, N> {
 }
 
 impl<R: Real, const N: usize> Terms<R, N> {
-    /// Sums the parts and clamps each joint to `±limit` (`limit = inf` for none).
-    pub(crate) fn finish(&mut self, limit: &[R; N]) {
+    /// Sums the parts and clamps each joint to `±limit` (`limit = inf` for none). A part that
+    /// overflowed (huge gains times errors, a huge reference) is an error naming the joint, not
+    /// an infinite torque or a NaN clamped to the limit.
+    pub(crate) fn finish(&mut self, limit: &[R; N]) -> Result<()> {
         self.saturated = false;
-        for ((((t, p), m), s), l) in self
+        for (index, ((((t, p), m), s), l)) in self
             .torque
             .iter_mut()
             .zip(&self.pd)
             .zip(&self.model)
             .zip(&self.switching)
             .zip(limit)
+            .enumerate()
         {
             let raw = *p + *m + *s;
+            if !raw.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "torque (overflow: the gains, errors or reference are too large)",
+                    index,
+                    value: raw.to_f64_lossless(),
+                });
+            }
             let c = raw.max(-*l).min(*l);
             if c != raw {
                 self.saturated = true;
             }
             *t = c;
         }
+        Ok(())
     }
 }
 

@@ -63,7 +63,7 @@ impl<R: Real, const N: usize> Controller<R, N> for Pd<R, N> {
             m.gravity(&s.q, &mut self.terms.model)?; // eq. 41
         }
         self.terms.switching = [R::zero(); N];
-        self.terms.finish(&self.limit);
+        self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
     fn reset(&mut self) {
@@ -140,7 +140,7 @@ impl<R: Real, const N: usize> Controller<R, N> for ComputedTorque<R, N> {
             *md = ff + *n;
         }
         self.terms.switching = [R::zero(); N];
-        self.terms.finish(&self.limit);
+        self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
     fn reset(&mut self) {

@@ -114,6 +114,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                 self.terms.switching =
                     self.estimator
                         .estimate_and_adapt(&self.s, &[R::one(); N], dt);
+                self.estimator.check_theta()?;
             }
             Structure::Serial => {
                 if let Some(m) = model {
@@ -121,6 +122,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                     inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
                 }
                 let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt);
+                self.estimator.check_theta()?;
                 for ((((p, sw), u), fj), ((k, s), phi)) in self
                     .terms
                     .pd
@@ -135,7 +137,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                 }
             }
         }
-        self.terms.finish(&self.limit);
+        self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
     fn parameters(&self) -> &[R] {

@@ -153,7 +153,7 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
             *sw = *k * self.switching.apply(*s, *phi); // eq. 20
         }
         self.terms.pd = [R::zero(); N];
-        self.terms.finish(&self.limit);
+        self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
     fn state_len(&self) -> usize {

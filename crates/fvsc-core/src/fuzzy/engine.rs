@@ -411,6 +411,13 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         let mut out = [R::zero(); NO];
         for (j, o) in out.iter_mut().enumerate() {
             *o = self.output_value(j, &degree, x)?;
+            if !o.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "output (overflow: the universe or the terms are too large)",
+                    index: j,
+                    value: o.to_f64_lossless(),
+                });
+            }
         }
         Ok(out)
     }

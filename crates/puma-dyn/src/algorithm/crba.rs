@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_args, motion_subspace, project_force};
+use crate::algorithm::{check_args, check_result, motion_subspace, project_force};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -43,5 +43,6 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMat
     check_args(model, data, &[("q", q)])?;
     joint_placements(model, data, q);
     crba_passes(model, data);
+    check_result("mass matrix", data.m.as_slice(), model.nv())?;
     Ok(&data.m)
 }

@@ -2,8 +2,8 @@
 
 use nalgebra::Matrix6xX;
 
-use crate::algorithm::check_args;
 use crate::algorithm::kinematics::{joint_world_placements, update_frames};
+use crate::algorithm::{check_args, check_result};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
@@ -50,6 +50,7 @@ pub fn frame_jacobian<'a>(
         }
         j = model.parents[i];
     }
+    check_result("jacobian", data.jacobian.as_slice(), 6)?;
     Ok(&data.jacobian)
 }
 

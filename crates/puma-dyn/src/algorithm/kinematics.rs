@@ -1,6 +1,6 @@
 //! Forward kinematics: every joint frame and every link frame in the world.
 
-use crate::algorithm::check_args;
+use crate::algorithm::{check_args, check_result};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::{placed_joint_transform, Model};
@@ -35,6 +35,10 @@ pub fn forward_kinematics<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> R
     check_args(model, data, &[("q", q)])?;
     joint_world_placements(model, data, q);
     update_frames(model, data);
+    for f in &data.o_m_f {
+        check_result("frame placement", f.translation.as_slice(), 3)?;
+        check_result("frame rotation", f.rotation.as_slice(), 3)?;
+    }
     Ok(&data.o_m_f)
 }
 

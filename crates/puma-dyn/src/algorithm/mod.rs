@@ -79,17 +79,19 @@ pub(crate) fn project_force(model: &Model, i: usize, f: &crate::spatial::Force) 
 pub(crate) fn check_result(what: &'static str, values: &[f64], rows: usize) -> Result<()> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
-        Some(k) => Err(Error::NonFinite {
-            what: if rows == values.len() {
-                format!("{what}[{k}] (overflow: the arguments are too large)")
-            } else {
-                format!(
-                    "{what}[{}, {}] (overflow: the arguments are too large)",
+        Some(k) => {
+            Err(Error::NonFinite {
+                what: if rows == values.len() {
+                    format!("{what}[{k}] (overflow: the arguments or the model's parameters are too large)")
+                } else {
+                    format!(
+                    "{what}[{}, {}] (overflow: the arguments or the model's parameters are too large)",
                     k % rows,
                     k / rows
                 )
-            },
-            value: values[k],
-        }),
+                },
+                value: values[k],
+            })
+        }
     }
 }

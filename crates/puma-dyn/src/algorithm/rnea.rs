@@ -100,6 +100,7 @@ pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a D
     joint_placements(model, data, q);
     rnea_passes(model, data, None, None, true);
     data.g.copy_from(&data.tau);
+    check_result("gravity", data.g.as_slice(), model.nv())?;
     Ok(&data.g)
 }
 
