@@ -13,7 +13,7 @@ fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
 python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-python==1.5.0
-python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis==6.173.2 mypy==2.4.1
+python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis==6.173.2 mypy==2.4.1 joblib
 
 echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws"
 if cargo tree -p fvsc-py -e normal --prefix none | grep -E "^(clap|indicatif|fvsc) "; then

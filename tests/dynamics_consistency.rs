@@ -319,8 +319,13 @@ fn overflowing_arguments_are_errors_not_infinities() {
         nonlinear_effects(&m, &mut d, &q, &huge).map(|_| ()),
         "nonlinear effects[",
     );
+    // C is linear in q̇ (computed on a scaled q̇): finite where C q̇, quadratic, overflows.
+    assert!(coriolis_matrix(&m, &mut d, &q, &huge)
+        .unwrap()
+        .iter()
+        .all(|x| x.is_finite()));
     overflow(
-        coriolis_matrix(&m, &mut d, &q, &huge).map(|_| ()),
+        coriolis_matrix(&m, &mut d, &q, &[1e308; 6]).map(|_| ()),
         "coriolis matrix[",
     );
     overflow(aba(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "ddq[");
@@ -330,4 +335,25 @@ fn overflowing_arguments_are_errors_not_infinities() {
     );
     // Large but representable results are still results.
     assert!(rnea(&m, &mut d, &q, &[1e100; 6], &[1e100; 6]).is_ok());
+}
+
+#[test]
+fn coriolis_matrix_is_linear_in_the_velocity_even_when_huge() {
+    // C(q, s q̇) = s C(q, q̇): the polarisation used to cancel every digit at |q̇| ≈ 1e15.
+    let m = puma560();
+    let mut d = Data::new(&m);
+    let q = [0.3, -0.5, 0.2, 0.1, -0.4, 0.6];
+    let v = [0.7, -0.2, 0.5, 0.9, -0.3, 0.4];
+    let unit = coriolis_matrix(&m, &mut d, &q, &v).unwrap().clone();
+    for s in [1e3, 1e15, 1e100] {
+        let big: Vec<f64> = v.iter().map(|x| x * s).collect();
+        let c = coriolis_matrix(&m, &mut d, &q, &big).unwrap();
+        for (a, b) in c.iter().zip(unit.iter()) {
+            assert!(
+                (a / s - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "s = {s}: {a} vs {}",
+                b * s
+            );
+        }
+    }
 }

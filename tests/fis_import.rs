@@ -351,3 +351,63 @@ fn dimensions_count_the_variable_sections() {
         (0, 0)
     );
 }
+
+/// Corrupted `.fis` text (bytes flipped, lines dropped or repeated) never panics: it loads and
+/// evaluates, or it is an error.
+mod corrupted {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn read(name: &str) -> String {
+        std::fs::read_to_string(format!(
+            "{}/tests/fixtures/fis/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap()
+    }
+
+    fn exercise(text: &str) {
+        if let Ok(mut e) = Engine::<f64, 2, 1, 7, 49>::from_fis(text, Integration::Exact) {
+            let _ = e.process(&[0.3, -0.2]);
+        }
+        if let Ok(mut e) = Engine::<f64, 2, 1, 7, 49>::from_fis(text, Integration::Grid(33)) {
+            let _ = e.process(&[0.3, -0.2]);
+        }
+        let _ = fvsc_core::fuzzy::fis::dimensions(text);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        #[test]
+        fn corrupted_fis_never_panics(
+            which in 0usize..4,
+            edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..6),
+            drop in proptest::option::of(any::<usize>()),
+            dup in proptest::option::of(any::<usize>()),
+        ) {
+            let name = ["fsmc49.fis", "tipper.fis", "sugeno0.fis", "mamdani_methods.fis"][which];
+            let mut lines: Vec<String> = read(name).lines().map(String::from).collect();
+            if let Some(d) = drop {
+                let k = d % lines.len();
+                lines.remove(k);
+            }
+            if let Some(d) = dup {
+                let k = d % lines.len();
+                let l = lines[k].clone();
+                lines.insert(k, l);
+            }
+            let mut bytes = lines.join("\n").into_bytes();
+            for (at, b) in edits {
+                let k = at % bytes.len();
+                bytes[k] = b;
+            }
+            exercise(&String::from_utf8_lossy(&bytes));
+        }
+
+        #[test]
+        fn random_fis_text_never_panics(text in "(\\[System\\]|\\[Input1\\]|\\[Output1\\]|\\[Rules\\]|Name=|NumInputs=2|MF1='a':'trimf',\\[0 1 2\\]|Range=\\[0 1\\]|1 1, 1 \\(1\\) : 1|\n|[ -~]{0,8}){0,40}") {
+            exercise(&text);
+        }
+    }
+}

@@ -160,6 +160,19 @@ proptest! {
         exercise(&text);
     }
 
+    /// Markup soup: tags, comments, CDATA, quotes and the dropped elements in any order and
+    /// nesting, inside a robot (the pre-pass and the parser must never panic or overflow).
+    #[test]
+    fn markup_soup_never_panics(parts in proptest::collection::vec(prop_oneof![
+        Just("<link name=\"a\">"), Just("</link>"), Just("<visual>"), Just("</visual>"),
+        Just("<collision/>"), Just("<material name='m'><texture/>"), Just("</material>"),
+        Just("<!-- <visual> -->"), Just("<![CDATA[</robot>]]>"), Just("<x a=\">\">"), Just("</x>"),
+        Just("<?pi ?>"), Just("<"), Just(">"), Just("\""), Just("text"),
+    ], 0..60), depth in 0usize..400) {
+        let text = format!("<robot name=\"r\">{}{}{}</robot>", "<x>".repeat(depth), parts.concat(), "</x>".repeat(depth));
+        exercise(&text);
+    }
+
     #[test]
     fn random_numbers_in_valid_structure_never_panic(
         xyz in proptest::array::uniform3(prop_oneof![any::<f64>(), -10.0f64..10.0]),
@@ -173,6 +186,25 @@ proptest! {
             xyz[0], xyz[1], xyz[2], inertia[0], inertia[1], inertia[2], inertia[3], inertia[4], inertia[5], axis[0], axis[1], axis[2]);
         exercise(&text);
     }
+}
+
+#[test]
+fn nesting_is_bounded_and_visual_oddities_are_skipped() {
+    let deep = format!(
+        "<robot name=\"r\"><link name=\"a\">{}{}</link></robot>",
+        "<x>".repeat(20_000),
+        "</x>".repeat(20_000)
+    );
+    let err = model_from_urdf_str(&deep).unwrap_err().to_string();
+    assert!(err.contains("nested deeper than 256"), "{err}");
+    let odd = ARM.replace(
+        "</robot>",
+        "<material name=\"m\"><texture/></material><gazebo><plugin/></gazebo></robot>",
+    );
+    assert_eq!(
+        model_from_urdf_str(&odd).unwrap(),
+        model_from_urdf_str(ARM).unwrap()
+    );
 }
 
 #[test]

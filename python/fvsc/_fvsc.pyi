@@ -52,7 +52,7 @@ class Robot:
     ``(m, dof)`` (stacked states, stacked results; a 1-D argument is used for every row),
     of any real dtype and memory order; results are float64. Batches run with the GIL
     released, split across threads (``FVSC_NUM_THREADS`` caps how many); stacked ``rnea``
-    runs eight states at a time in SIMD lanes (within a few ulps of one-state calls; every
+    runs eight states at a time in SIMD lanes (within 16 ulps of the row's largest |τ| of one-state calls; every
     other batch equals its rows exactly)."""
 
     @staticmethod

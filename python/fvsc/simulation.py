@@ -140,7 +140,9 @@ def simulate(
     model model-based laws use when they were given none. ``controller`` is an
     ``fvsc.control`` law (run entirely in Rust without the GIL) or a Python callable
     ``f(q, qd, q_des, qd_des, qdd_des, dt) -> tau`` called from the Rust loop (slower, for
-    prototyping; its exceptions propagate as themselves). ``integrator``: ``"rk4"`` with
+    prototyping; its exceptions propagate as themselves; with ``relative`` noise it runs twice,
+    a calibration run without the noise first, and its ``reset()``, if it has one, is called
+    before each run). ``integrator``: ``"rk4"`` with
     ``substeps`` per control period, or ``"dopri5"`` with ``rtol``/``atol``. ``q0``/``qd0``
     default to the reference at t = 0 and rest; ``load`` is a constant joint torque,
     ``load_step`` a ``(time, torques)`` added from ``time``; ``measurement_noise`` is

@@ -407,3 +407,11 @@ def test_bad_argument_types_are_argument_errors_naming_the_argument():
     for dof in (-1, 10**12, 2.7):
         with pytest.raises(fvsc.ShapeError, match="dof"):
             reference.Sine(0.1, 0.5).evaluate(0.0, dof=dof)
+
+
+# Row 15: the Coriolis matrix lost every digit to cancellation at |q̇| ≈ 1e15.
+def test_coriolis_matrix_keeps_its_digits_at_huge_velocities():
+    q = np.linspace(-0.5, 0.5, 6)
+    unit = PUMA.coriolis_matrix(q, np.ones(6))
+    for s in (1e15, 1e20, 1e100):
+        np.testing.assert_allclose(PUMA.coriolis_matrix(q, np.full(6, s)) / s, unit, rtol=1e-12, atol=1e-12)

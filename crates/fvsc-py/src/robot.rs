@@ -9,7 +9,7 @@
 //! releasing and re-taking the GIL. Batches release the GIL and, from [`PAR_MIN_ROWS`] rows
 //! per thread on, split across threads (each with its own `Data`); `FVSC_NUM_THREADS` caps the
 //! count. Stacked `rnea` runs eight states at a time (`puma_dyn::rnea_batch`, SIMD), which
-//! matches one-state `rnea` to a few ulps; every other batch equals its rows bit for bit.
+//! matches one-state `rnea` to 16 ulps of the row's largest |τ|; every other batch equals its rows bit for bit.
 
 use std::sync::{Mutex, OnceLock};
 
@@ -251,7 +251,7 @@ fn shape_text(s: &[usize]) -> String {
 /// (stacked states, stacked results; a 1-D argument is used for every row), of any real dtype
 /// and memory order; results are float64. Batches run with the GIL released, split across
 /// threads (`FVSC_NUM_THREADS` caps how many); stacked `rnea` runs eight states at a time in
-/// SIMD lanes (within a few ulps of one-state calls; every other batch equals its rows exactly).
+/// SIMD lanes (within 16 ulps of the row's largest |τ| of one-state calls; every other batch equals its rows exactly).
 #[pyclass(name = "Robot", module = "fvsc", frozen)]
 pub struct PyRobot {
     pub(crate) model: Model,

@@ -50,6 +50,7 @@ pub struct Data {
     pub(crate) scratch_a: Vec<f64>,
     pub(crate) scratch_b: Vec<f64>,
     pub(crate) scratch_c: Vec<f64>,
+    pub(crate) scratch_d: Vec<f64>,
 }
 
 impl Data {
@@ -82,6 +83,7 @@ impl Data {
             scratch_a: vec![0.0; n],
             scratch_b: vec![0.0; n],
             scratch_c: vec![0.0; n],
+            scratch_d: vec![0.0; n],
         }
     }
 

@@ -16,6 +16,9 @@ use crate::model::Model;
 /// Computed exactly, without differentiation: the velocity term `h(x) = rnea(q, x, 0) − g(q)`
 /// is a quadratic form whose symmetric coefficients are the Christoffel symbols, so by
 /// polarisation `C e_j = ½[h(q̇ + e_j) − h(q̇) − h(e_j)]` (nv + 1 velocity-only RNEA passes).
+/// `C` is linear in `q̇`, so a `q̇` larger than 1 is first scaled by a power of two `s` (exactly)
+/// to at most 1 and the result multiplied back: the polarisation never subtracts `h(q̇)` of a
+/// huge `q̇` from a nearly equal one (which lost every digit at |q̇| ≈ 1e15).
 /// Rigid body only (the Robotics Toolbox's `coriolis` sees no friction either).
 ///
 /// Arguments: `q`, `v` of length `model.nv()`. Result in `data.c`.
@@ -31,6 +34,18 @@ pub fn coriolis_matrix<'a>(
     let mut h_v = core::mem::take(&mut data.scratch_a);
     let mut x = core::mem::take(&mut data.scratch_b);
     let mut h_e = core::mem::take(&mut data.scratch_c);
+    let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    // 2^k ≥ max |q̇| (exact scaling); 1 when q̇ is already small.
+    let scale = if big > 1.0 {
+        2f64.powi(big.log2().ceil() as i32)
+    } else {
+        1.0
+    };
+    let mut w = core::mem::take(&mut data.scratch_d);
+    for (wi, vi) in w.iter_mut().zip(v) {
+        *wi = vi / scale;
+    }
+    let v = &w[..];
     rnea_passes(model, data, Some(v), None, false);
     h_v.copy_from_slice(data.tau.as_slice());
     for j in 0..n {
@@ -42,12 +57,13 @@ pub fn coriolis_matrix<'a>(
         x[j] += 1.0;
         rnea_passes(model, data, Some(&x), None, false);
         for i in 0..n {
-            data.c[(i, j)] = 0.5 * (data.tau[i] - h_v[i] - h_e[i]);
+            data.c[(i, j)] = 0.5 * (data.tau[i] - h_v[i] - h_e[i]) * scale;
         }
     }
     data.scratch_a = h_v;
     data.scratch_b = x;
     data.scratch_c = h_e;
+    data.scratch_d = w;
     check_result("coriolis matrix", data.c.as_slice(), n)?;
     Ok(&data.c)
 }
