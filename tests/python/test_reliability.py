@@ -2,6 +2,7 @@
 misbehave, each in a subprocess where it could take the interpreter down or hang, with a time
 limit. The row numbers are the issue's."""
 import concurrent.futures
+import math
 import copy
 import multiprocessing
 import os
@@ -415,3 +416,104 @@ def test_coriolis_matrix_keeps_its_digits_at_huge_velocities():
     unit = PUMA.coriolis_matrix(q, np.ones(6))
     for s in (1e15, 1e20, 1e100):
         np.testing.assert_allclose(PUMA.coriolis_matrix(q, np.full(6, s)) / s, unit, rtol=1e-12, atol=1e-12)
+
+
+# Row 4 (more): the fuzzy batch and the noise block under a memory cap.
+@pytest.mark.parametrize("code", [
+    """e = fuzzy.Engine.from_fis(root + "/tests/fixtures/fis/fsmc49.fis"); e.evaluate(np.broadcast_to(np.zeros(2), (10**8, 2)))""",
+    """disturbance.BandLimitedWhiteNoise(std=1.0).sample(np.broadcast_to(np.zeros(1), (10**8,)), dof=6)""",
+])
+def test_batches_under_a_memory_cap_raise_memory_error(code):
+    p = run_py(f"""
+        import numpy as np, fvsc
+        from fvsc import disturbance, fuzzy
+        root = {ROOT!r}
+        try:
+            {code}
+        except MemoryError as e:
+            print("MemoryError:", e)
+    """, memory_mb=1500, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "MemoryError" in p.stdout and "Panic" not in p.stderr
+
+
+# Row 9 (more): every entry point has a step cap.
+def test_runs_past_the_step_cap_are_refused(tmp_path):
+    for patch in ("duration = 1e12", "control_dt = 1e-300", 'integrator = { kind = "rk4", substeps = 1000000000000 }'):
+        text = fvsc._fvsc.PAPER_TOML
+        key = patch.split(" = ")[0]
+        line = next(l for l in text.splitlines() if l.startswith(key + " "))
+        path = tmp_path / "s.toml"
+        path.write_text(text.replace(line, patch))
+        with pytest.raises(fvsc.FvscError, match="cap|substeps|integer"):
+            fvsc.reproduce(str(path))
+    with pytest.raises(fvsc.FvscError, match="cap"):
+        fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), reference.Sine(0.1, 0.5), 1e12, 1e-3)
+    with pytest.raises(fvsc.FvscError, match="substeps"):
+        fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), reference.Sine(0.1, 0.5), 1.0, 1e-3, substeps=10**12)
+
+
+# Row 18: asking a law for its terms while another thread simulates it froze every Python thread.
+def test_waiting_for_a_busy_law_lets_other_threads_run():
+    import threading
+
+    law = LAWS[6]()
+    runner = threading.Thread(target=lambda: fvsc.simulate(PUMA3, law, reference.Sine(0.1, 0.5), 400.0, 1e-3,
+                                                          record="metrics", substeps=2))
+    runner.start()
+    time.sleep(0.3)
+    ticks, stop = [], threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+
+    other = threading.Thread(target=ticker)
+    other.start()
+    before = len(ticks)
+    law.parameters  # waits for the simulation, without the GIL
+    during = len(ticks) - before
+    stop.set()
+    other.join()
+    runner.join()
+    assert during > 20, during
+    huge = "".join(f'<link name="l{k}"/><joint name="j{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/></joint>'
+                   for k in range(20000))
+    t = threading.Thread(target=lambda: fvsc.Robot.from_urdf_string(f'<robot name="r">{huge}<link name="l20000"/></robot>'))
+    ticks.clear()
+    stop.clear()
+    other = threading.Thread(target=ticker)
+    other.start()
+    t.start()
+    t.join()
+    stop.set()
+    other.join()
+    assert len(ticks) > 0
+
+
+# Row 21: silent coercions.
+def test_no_silent_coercions():
+    ref = reference.Sine(0.1, 0.5)
+    for bad in (lambda *a: np.zeros(6, dtype=complex), lambda *a: np.zeros(6, dtype=bool), lambda *a: ["a"] * 6,
+                lambda *a: np.zeros((6, 1))):
+        with pytest.raises(fvsc.ShapeError):
+            fvsc.simulate(PUMA, bad, ref, 0.01, 1e-3)
+    axis = open(ROOT + "/tests/fixtures/urdf/ur5.urdf").read().replace('<axis xyz="0 1 0"/>', '<axis xyz="0 1e308 1e308"/>', 1)
+    r = fvsc.Robot.from_urdf_string(axis)
+    assert np.all(np.isfinite(r.jacobian(np.zeros(6)))) and np.abs(r.jacobian(np.zeros(6))[3:, 1]).max() > 0.5
+    for c in (0.0, math.nan):
+        with pytest.raises(fvsc.FvscError, match="cutoff_hz"):
+            fvsc.simulate(PUMA, control.PD(kp=1.0, kv=1.0), ref, 0.01, 1e-3, cutoff_hz=c)
+
+
+# Row 23: unclear messages.
+def test_messages_say_what_is_wrong():
+    with pytest.raises(fvsc.FuzzyError, match="Linear takes 1 to 9 coefficients"):
+        e = fuzzy.Engine("sugeno")
+        e.add_input("a", 0, 1).term("x", fuzzy.Triangle(0, 0.5, 1))
+        e.add_output("u", 0, 1).term("l", fuzzy.Linear())
+        e.add_rule("if a is x then u is l")
+        e.evaluate([0.5])
+    with pytest.raises(fvsc.ControlError, match="theta_bound: must be finite and > 0, got -1"):
+        control.PDFuzzyVSC(kp=1.0, kv=1.0, lambda_=1.0, gamma=1.0, theta_bound=-1.0)

@@ -87,6 +87,10 @@ pub fn term(kind: &str, p: &[f64]) -> PyResult<Term<f64>> {
         "sigmoid_difference" => want(4)
             .and_then(|_| Term::sigmoid_difference(p[0], p[1], p[2], p[3]).map_err(fuzzy_err)),
         "constant" => want(1).and_then(|_| Term::constant(p[0]).map_err(fuzzy_err)),
+        "linear" if p.is_empty() || p.len() > 9 => Err(FuzzyError::new_err(format!(
+            "Linear takes 1 to 9 coefficients (one per input, then the constant), got {}",
+            p.len()
+        ))),
         "linear" => Term::linear(p).map_err(fuzzy_err),
         _ => Err(FuzzyError::new_err(format!("unknown term kind {kind:?}"))),
     }?;

@@ -185,7 +185,10 @@ fn threads_for(rows: usize, cap: usize) -> usize {
 
 /// `x` as a C-contiguous float64 array: in place when it already is one, otherwise through
 /// `fvsc._util.as_float` (which raises `ShapeError` for non-real input).
-fn as_f64<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+pub(crate) fn as_f64<'py>(
+    x: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
         if a.is_c_contiguous() {
             return Ok(a.clone());

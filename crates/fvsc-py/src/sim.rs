@@ -10,7 +10,7 @@ use fvsc_sim::sim::TABLES;
 use fvsc_sim::{
     BoxError, FnController, Integrator, Record, Reference, ReferenceSpec, SimResult, Simulation,
 };
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -417,18 +417,16 @@ fn run_callable<const N: usize>(
                 k as f64 * sim.control_dt()
             )))
             };
-            let v: Vec<f64> = match out.extract::<numpy::PyReadonlyArray1<'_, f64>>() {
-                Ok(arr) => arr.as_array().to_vec(),
-                Err(_) => out.extract().map_err(|_| {
-                    shape_err(format!(
-                        "a {}",
-                        out.get_type()
-                            .name()
-                            .map(|n| n.to_string())
-                            .unwrap_or_default()
-                    ))
-                })?,
-            };
+            // Any real sequence or array, converted by the package's one rule (`as_float`):
+            // complex, bool, object or text returns are a ShapeError, never coerced.
+            let arr = crate::robot::as_f64(&out, "the controller callable's torque")
+                .map_err(|e| Box::new(e) as BoxError)?;
+            if arr.ndim() != 1 {
+                return Err(shape_err(format!("an array of shape {:?}", arr.shape())));
+            }
+            let v: Vec<f64> = arr
+                .to_vec()
+                .map_err(|e| Box::new(PyErr::from(e)) as BoxError)?;
             if v.len() != N {
                 return Err(shape_err(format!("{} values", v.len())));
             }

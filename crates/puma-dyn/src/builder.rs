@@ -91,7 +91,15 @@ impl ModelBuilder {
         check_se3(|| format!("joint {name:?} placement"), &spec.placement)?;
         check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
         let norm = spec.axis.norm();
-        if norm < 1e-12 {
+        // A huge axis (1e308) overflows its norm: scale it down first, or it would normalise
+        // to a zero direction.
+        let unit = if norm.is_finite() {
+            spec.axis / norm
+        } else {
+            let a = spec.axis / spec.axis.amax();
+            a / a.norm()
+        };
+        if !(norm >= 1e-12) {
             return Err(Error::ZeroAxis {
                 joint: spec.name,
                 axis: [spec.axis.x, spec.axis.y, spec.axis.z],
@@ -156,7 +164,7 @@ impl ModelBuilder {
         m.parents.push(spec.parent);
         m.placements.push(spec.placement);
         m.kinds.push(spec.kind);
-        m.axes.push(spec.axis / norm);
+        m.axes.push(unit);
         m.inertias.push(inertia);
         m.limits.push(l);
         m.actuators.push(spec.actuator);
