@@ -99,7 +99,7 @@ impl ModelBuilder {
             let a = spec.axis / spec.axis.amax();
             a / a.norm()
         };
-        if !(norm >= 1e-12) {
+        if norm < 1e-12 {
             return Err(Error::ZeroAxis {
                 joint: spec.name,
                 axis: [spec.axis.x, spec.axis.y, spec.axis.z],
