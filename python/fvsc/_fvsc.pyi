@@ -56,8 +56,9 @@ class Robot:
     other batch equals its rows exactly)."""
 
     @staticmethod
-    def puma560(actuators: bool = True) -> Robot:
-        """The built-in PUMA 560, with or without the motor inertia and friction."""
+    def puma560(actuators: Optional[bool] = None) -> Robot:
+        """The built-in PUMA 560, with (``None``, the default, or ``True``) or without the motor
+        inertia and friction."""
     @staticmethod
     def from_urdf(path: Union[str, os.PathLike[str]]) -> Robot:
         """Loads a URDF file (raises ``UrdfError``)."""

@@ -517,3 +517,34 @@ def test_messages_say_what_is_wrong():
         e.evaluate([0.5])
     with pytest.raises(fvsc.ControlError, match="theta_bound: must be finite and > 0, got -1"):
         control.PDFuzzyVSC(kp=1.0, kv=1.0, lambda_=1.0, gamma=1.0, theta_bound=-1.0)
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_a_law_busy_in_a_parent_thread_is_a_clear_error_in_the_forked_child():
+    p = run_py("""
+        import os, threading, time, numpy as np, fvsc
+        from fvsc import control, reference
+        r = fvsc.Robot.puma560().locked({3: 0.0, 4: 0.0, 5: 0.0})
+        law = control.PD(kp=100.0, kv=10.0)
+        t = threading.Thread(target=lambda: fvsc.simulate(r, law, reference.Sine(0.1, 0.5), 300.0, 1e-3,
+                                                         record="metrics", substeps=2))
+        t.start()
+        time.sleep(0.3)
+        pid = os.fork()
+        if pid == 0:
+            try:
+                law.step(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)
+                os._exit(3)
+            except fvsc.FvscError as e:
+                os._exit(0 if "forked" in str(e) else 4)
+        _, status = os.waitpid(pid, 0)
+        t.join()
+        print("child", os.waitstatus_to_exitcode(status))
+    """, timeout=120)
+    assert "child 0" in p.stdout, p.stdout + p.stderr
+
+
+def test_overflowing_metrics_are_errors():
+    with pytest.raises(fvsc.FvscError, match="metrics"):
+        fvsc.simulate(PUMA.rigid(), control.PD(kp=0.0, kv=0.0), reference.Sine(0.0, 0.5), 0.01, 1e-3,
+                      q0=np.full(6, 1e200), speed_limit=1e3)

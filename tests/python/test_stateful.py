@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, settings, strategies as st
 from hypothesis.stateful import Bundle, RuleBasedStateMachine, invariant, rule
 
 import fvsc
-from fvsc import control, disturbance, reference
+from fvsc import control, disturbance, fuzzy, reference
 
 NUM = st.one_of(
     st.floats(-1e3, 1e3, allow_nan=False),
@@ -22,6 +22,7 @@ POS = st.one_of(st.floats(1e-3, 1e3), st.sampled_from([0.0, -1.0, 1e308, math.in
 GAIN = st.one_of(POS, st.lists(POS, min_size=1, max_size=4))
 
 ALLOWED = (fvsc.FvscError, MemoryError)
+ENGINE = [fuzzy.Engine.from_fis(__file__.rsplit("/", 3)[0] + "/tests/fixtures/fis/fsmc49.fis")]
 
 
 def finite(x):
@@ -124,6 +125,14 @@ class Api(RuleBasedStateMachine):
     @rule(law=laws)
     def reset(self, law):
         law.reset()
+
+    @rule(x=st.lists(NUM, min_size=2, max_size=2), rows=st.integers(1, 40))
+    def engine(self, x, rows):
+        e = ENGINE[0]
+        out = self.attempt(lambda: e.evaluate(np.tile(np.asarray(x, dtype=float), (rows, 1))))
+        if out is not None:
+            assert finite(out)
+            np.testing.assert_array_equal(pickle.loads(pickle.dumps(e)).evaluate(np.tile(x, (rows, 1))), out)
 
     @invariant()
     def alive(self):

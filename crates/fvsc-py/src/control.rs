@@ -38,17 +38,53 @@ pub fn _law_spec<'py>(
 #[pyclass(name = "_Controller", module = "fvsc._fvsc", frozen)]
 pub struct PyController {
     pub(crate) inner: std::sync::Mutex<Box<dyn DynLaw>>,
+    /// The process whose thread holds (or last held) the lock: a child forked while a parent
+    /// thread held it would wait for a thread that does not exist in the child.
+    owner: std::sync::atomic::AtomicU32,
     dof: usize,
 }
 
 impl PyController {
-    pub(crate) fn lock(&self) -> std::sync::MutexGuard<'_, Box<dyn DynLaw>> {
-        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+    fn wrap(law: Box<dyn DynLaw>, dof: usize) -> Self {
+        Self {
+            inner: std::sync::Mutex::new(law),
+            owner: std::sync::atomic::AtomicU32::new(std::process::id()),
+            dof,
+        }
+    }
+    /// The law, waited for while another thread of this process uses it; an error in a child
+    /// process forked while a parent thread held it (that thread does not exist here).
+    pub(crate) fn lock(&self) -> fvsc_sim::Result<std::sync::MutexGuard<'_, Box<dyn DynLaw>>> {
+        use std::sync::atomic::Ordering;
+        let me = std::process::id();
+        let guard = match self.inner.try_lock() {
+            Ok(g) => g,
+            Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock)
+                if self.owner.load(Ordering::Acquire) != me =>
+            {
+                return Err(fvsc_sim::SimError::spec(
+                    "law",
+                    "this law was in use by a thread of the parent process when it forked; \
+                     rebuild it in the child (fvsc.control.Law.from_spec(law.spec()))",
+                ))
+            }
+            Err(std::sync::TryLockError::WouldBlock) => {
+                self.inner.lock().unwrap_or_else(|p| p.into_inner())
+            }
+        };
+        self.owner.store(me, Ordering::Release);
+        Ok(guard)
     }
     /// `f` on the law, waiting for it (when another thread steps or simulates it) without the
     /// GIL, so that other Python threads run meanwhile.
-    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Box<dyn DynLaw>) -> T + Send) -> T {
-        py.detach(|| f(&mut self.lock()))
+    fn with<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Box<dyn DynLaw>) -> T + Send,
+    ) -> PyResult<T> {
+        py.detach(|| self.lock().map(|mut g| f(&mut g)))
+            .map_err(sim_err)
     }
 }
 
@@ -65,10 +101,7 @@ impl PyController {
         let s = spec_from(spec, "")?;
         let m = model.as_ref().map(|r| &r.model);
         let inner = s.build_dyn(dof, m, "").map_err(law_err)?;
-        Ok(Self {
-            inner: std::sync::Mutex::new(inner),
-            dof,
-        })
+        Ok(Self::wrap(inner, dof))
     }
     #[getter]
     pub(crate) fn dof(&self) -> usize {
@@ -76,7 +109,7 @@ impl PyController {
     }
     /// The normalised spec (a dict).
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let s = self.with(py, |l| l.spec().clone());
+        let s = self.with(py, |l| l.spec().clone())?;
         spec_to(py, &s)
     }
     /// One control step on float64 vectors of length `dof`.
@@ -105,38 +138,35 @@ impl PyController {
             }
             v.push(x.iter().copied().collect());
         }
-        let tau = py
-            .detach(|| self.lock().step([&v[0], &v[1], &v[2], &v[3], &v[4]], dt))
+        let tau = self
+            .with(py, |l| l.step([&v[0], &v[1], &v[2], &v[3], &v[4]], dt))?
             .map_err(sim_err)?;
         Ok(PyArray1::from_vec(py, tau))
     }
     /// `(pd, model, switching, torque, saturated)` of the last step.
     #[allow(clippy::type_complexity)]
-    fn terms(&self, py: Python<'_>) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, bool) {
-        let t = self.with(py, |l| l.terms());
-        (t.pd, t.model, t.switching, t.torque, t.saturated)
+    fn terms(&self, py: Python<'_>) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, bool)> {
+        let t = self.with(py, |l| l.terms())?;
+        Ok((t.pd, t.model, t.switching, t.torque, t.saturated))
     }
     /// The adaptive parameters, flattened joint-major.
-    fn parameters(&self, py: Python<'_>) -> Vec<f64> {
+    fn parameters(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
         self.with(py, |l| l.parameters())
     }
     /// Back to the initial state.
-    fn reset(&self, py: Python<'_>) {
-        self.with(py, |l| l.reset());
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        self.with(py, |l| l.reset())
     }
     /// An independent copy, state included.
-    fn _clone(&self, py: Python<'_>) -> Self {
-        Self {
-            inner: std::sync::Mutex::new(self.with(py, |l| l.clone_box())),
-            dof: self.dof,
-        }
+    fn _clone(&self, py: Python<'_>) -> PyResult<Self> {
+        Ok(Self::wrap(self.with(py, |l| l.clone_box())?, self.dof))
     }
     /// The whole state (θ, integrators, last terms), for pickling.
-    fn _state(&self, py: Python<'_>) -> Vec<f64> {
+    fn _state(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
         self.with(py, |l| l.state())
     }
     /// Restores a `_state()` of a law built from the same spec.
     fn _set_state(&self, py: Python<'_>, state: Vec<f64>) -> PyResult<()> {
-        self.with(py, |l| l.set_state(&state)).map_err(sim_err)
+        self.with(py, |l| l.set_state(&state))?.map_err(sim_err)
     }
 }

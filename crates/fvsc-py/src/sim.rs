@@ -495,7 +495,7 @@ pub fn _simulate(
         Some(c) => {
             let c = c.get();
             crate::interrupt::interruptible(py, |cancel| {
-                let mut law = c.lock();
+                let mut law = c.lock()?;
                 run_disturbed(sim.cancel(Some(cancel)), &case, 0, None, &mut |s| {
                     law.simulate(s)
                 })
