@@ -384,7 +384,7 @@ fn sparse_one_pass_update_equals_the_basis_function_form() {
             let r = [1.0, 0.5 + x];
             let want = slow.estimate(&s);
             slow.adapt(&s, &r, 0.01);
-            let got = fast.estimate_and_adapt(&s, &r, 0.01);
+            let got = fast.estimate_and_adapt(&s, &r, 0.01).unwrap();
             for j in 0..2 {
                 assert!(
                     (got[j] - want[j]).abs() < 1e-12,

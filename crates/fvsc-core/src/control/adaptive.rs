@@ -131,7 +131,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
 
     /// Estimates `K_j = θ_jᵀζ_j(S_j)` with the current θ, then adapts θ over `dt` with regressor
     /// scale `r` (see [`Self::adapt`]): one pass, O(1) per joint without σ-modification.
-    pub fn estimate_and_adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) -> [R; N] {
+    pub fn estimate_and_adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) -> Result<[R; N]> {
         let mut out = [R::zero(); N];
         for j in 0..N {
             let (Some(sj), Some(rj), Some(gj), Some(o)) = (
@@ -173,8 +173,19 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             if let Some(t) = th.get_mut(i + 1) {
                 *t = clamp(*t + g * w);
             }
+            // Only the two updated entries can have overflowed (all of them with a leak).
+            let updated = if leak > R::zero() { 0..M } else { i..(i + 2).min(M) };
+            for k in updated {
+                if let Some(t) = th.get(k).filter(|t| !t.is_finite()) {
+                    return Err(Error::NonFinite {
+                        what: "theta (the adaptation overflowed: gamma too large)",
+                        index: j * M + k,
+                        value: t.to_f64_lossless(),
+                    });
+                }
+            }
         }
-        out
+        Ok(out)
     }
 
     /// The estimate `K_j = θ_jᵀ ζ_j(S_j)` for every joint (eq. 65), without adapting.

@@ -73,8 +73,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         self.terms.pd = [R::zero(); N];
         self.terms.switching = self
             .estimator
-            .estimate_and_adapt(&self.s, &[R::one(); N], dt);
-        self.estimator.check_theta()?;
+            .estimate_and_adapt(&self.s, &[R::one(); N], dt)?;
         self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }

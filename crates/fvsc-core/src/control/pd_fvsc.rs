@@ -113,16 +113,14 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
                 self.terms.pd = u_pd;
                 self.terms.switching =
                     self.estimator
-                        .estimate_and_adapt(&self.s, &[R::one(); N], dt);
-                self.estimator.check_theta()?;
+                        .estimate_and_adapt(&self.s, &[R::one(); N], dt)?;
             }
             Structure::Serial => {
                 if let Some(m) = model {
                     let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
                     inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
                 }
-                let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt);
-                self.estimator.check_theta()?;
+                let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt)?;
                 for ((((p, sw), u), fj), ((k, s), phi)) in self
                     .terms
                     .pd
