@@ -100,17 +100,21 @@ def test_noise_is_constant_time_at_any_time():
         disturbance.BandLimitedWhiteNoise(power=1e308, sample_time=1e-10).sample([0.0], dof=1)
 
 
-# Row 4: huge buffers were a SIGABRT ("memory allocation failed"), now MemoryError.
+# Rows 4 and 6: huge buffers were a SIGABRT ("memory allocation failed") or a PanicException,
+# now MemoryError (simulate's trace, stacked results, references, fuzzy batches, noise).
 @pytest.mark.parametrize("code", [
     """fvsc.simulate(fvsc.Robot.puma560().locked({1: 0.0, 2: 0.0, 3: 0.0, 4: 0.0, 5: 0.0}), control.PD(kp=10.0, kv=1.0),
                      reference.Sine(0.1, 0.5), 1e5, 1e-3, substeps=1)""",
     """fvsc.Robot.puma560().mass_matrix(np.broadcast_to(np.zeros(6), (10**8, 6)))""",
     """reference.Sine(0.1, 0.5).evaluate(np.broadcast_to(np.zeros(1), (10**8,)), dof=6)""",
+    """fuzzy.Engine.from_fis(root + "/tests/fixtures/fis/fsmc49.fis").evaluate(np.broadcast_to(np.zeros(2), (10**8, 2)))""",
+    """disturbance.BandLimitedWhiteNoise(std=1.0).sample(np.broadcast_to(np.zeros(1), (10**8,)), dof=6)""",
 ])
 def test_allocation_failure_is_memory_error(code):
     p = run_py(f"""
         import numpy as np, fvsc
-        from fvsc import control, reference
+        from fvsc import control, disturbance, fuzzy, reference
+        root = {ROOT!r}
         try:
             {code}
         except MemoryError as e:
@@ -416,25 +420,6 @@ def test_coriolis_matrix_keeps_its_digits_at_huge_velocities():
     unit = PUMA.coriolis_matrix(q, np.ones(6))
     for s in (1e15, 1e20, 1e100):
         np.testing.assert_allclose(PUMA.coriolis_matrix(q, np.full(6, s)) / s, unit, rtol=1e-12, atol=1e-12)
-
-
-# Row 4 (more): the fuzzy batch and the noise block under a memory cap.
-@pytest.mark.parametrize("code", [
-    """e = fuzzy.Engine.from_fis(root + "/tests/fixtures/fis/fsmc49.fis"); e.evaluate(np.broadcast_to(np.zeros(2), (10**8, 2)))""",
-    """disturbance.BandLimitedWhiteNoise(std=1.0).sample(np.broadcast_to(np.zeros(1), (10**8,)), dof=6)""",
-])
-def test_batches_under_a_memory_cap_raise_memory_error(code):
-    p = run_py(f"""
-        import numpy as np, fvsc
-        from fvsc import disturbance, fuzzy
-        root = {ROOT!r}
-        try:
-            {code}
-        except MemoryError as e:
-            print("MemoryError:", e)
-    """, memory_mb=1500, timeout=120)
-    assert p.returncode == 0, p.stderr[-2000:]
-    assert "MemoryError" in p.stdout and "Panic" not in p.stderr
 
 
 # Row 9 (more): every entry point has a step cap.

@@ -174,7 +174,11 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 *t = clamp(*t + g * w);
             }
             // Only the two updated entries can have overflowed (all of them with a leak).
-            let updated = if leak > R::zero() { 0..M } else { i..(i + 2).min(M) };
+            let updated = if leak > R::zero() {
+                0..M
+            } else {
+                i..(i + 2).min(M)
+            };
             for k in updated {
                 if let Some(t) = th.get(k).filter(|t| !t.is_finite()) {
                     return Err(Error::NonFinite {
@@ -245,6 +249,23 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             }
         }
         v
+    }
+
+    /// Writes `θ` then `s` (the owning law's sliding variable) into `out`: the state of the
+    /// laws built on this estimator.
+    pub fn save_with(&self, s: &[R; N], out: &mut [R]) -> Result<()> {
+        super::write_parts(out, &[self.theta.as_flattened(), s])
+    }
+
+    /// Restores a [`Self::save_with`] state: θ (checked) and `s`.
+    pub fn load_with(&mut self, state: &[R], s: &mut [R; N]) -> Result<()> {
+        super::expect_len("state", state, N * M + N)?;
+        let mut theta = [[R::zero(); M]; N];
+        let mut s_new = [R::zero(); N];
+        super::read_parts(state, &mut [theta.as_flattened_mut(), &mut s_new]);
+        self.set_theta(&theta)?;
+        *s = s_new;
+        Ok(())
     }
 
     /// Sets θ (values checked finite and inside the projection bounds).

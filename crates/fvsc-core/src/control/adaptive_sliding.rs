@@ -84,16 +84,10 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         N * M + N
     }
     fn save_state(&self, out: &mut [R]) -> Result<()> {
-        super::write_parts(out, &[self.estimator.theta().as_flattened(), &self.s])
+        self.estimator.save_with(&self.s, out)
     }
     fn load_state(&mut self, state: &[R]) -> Result<()> {
-        super::expect_len("state", state, N * M + N)?;
-        let mut theta = [[R::zero(); M]; N];
-        let mut s = [R::zero(); N];
-        super::read_parts(state, &mut [theta.as_flattened_mut(), &mut s]);
-        self.estimator.set_theta(&theta)?;
-        self.s = s;
-        Ok(())
+        self.estimator.load_with(state, &mut self.s)
     }
     fn reset(&mut self) {
         self.estimator.reset();
