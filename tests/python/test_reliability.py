@@ -294,8 +294,8 @@ def test_fork_while_a_thread_computes_does_not_deadlock():
     p = run_py("""
         import os, threading, numpy as np, fvsc
         r = fvsc.Robot.puma560()
-        q = np.zeros((400_000, 6))
-        t = threading.Thread(target=lambda: [r.mass_matrix(q) for _ in range(3)])
+        q = np.zeros((3_000_000, 6))
+        t = threading.Thread(target=lambda: [r.gravity(q) for _ in range(6)])  # a few seconds
         t.start()
         import time; time.sleep(0.2)
         pid = os.fork()
