@@ -12,11 +12,25 @@ use serde::Serialize;
 /// Metrics of one joint, SI units (rad, N m, s).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct JointMetrics {
-    /// Overshoot in %. Tracking: how far `q` goes beyond the reference's own extremes, in % of
-    /// the reference's half range, `100·max(0, max q − max q_d, min q_d − min q) / ((max q_d −
-    /// min q_d)/2)`, measured after the transient. Step: `100·max(0, peak beyond the target) /
-    /// |target − initial|`.
+    /// Overshoot in %. Tracking: how far `q`, *with its bias removed* (`q + bias`, so that a
+    /// steady offset such as gravity sag is not counted), goes beyond the reference's own
+    /// extremes, in % of the reference's half range `h = (max q_d − min q_d)/2`:
+    /// `100·max(0, max q + bias − max q_d, min q_d − min q − bias) / h`, after the transient.
+    /// Step: the classical `100·max(0, peak beyond the target) / |target − initial|`.
     pub overshoot_pct: f64,
+    /// Tracking: `100·max(0, max q − max q_d) / h` after the transient — how far `q` goes
+    /// beyond the reference's maxima (bias included); `None` for steps.
+    pub crest_overshoot_pct: Option<f64>,
+    /// Tracking: `100·max(0, min q_d − min q) / h` after the transient — how far `q` goes
+    /// below the reference's minima (bias included: a sagging arm shows here); `None` for steps.
+    pub trough_overshoot_pct: Option<f64>,
+    /// Mean error `e = q_d − q` after the transient (rad): a steady offset, e.g. gravity sag.
+    pub bias: f64,
+    /// `max e − min e` after the transient (rad).
+    pub peak_to_peak_error: f64,
+    /// Steps: 10–90 % rise time (s), `None` if `q` never reaches 90 % of the step (and for
+    /// tracking).
+    pub rise_time: Option<f64>,
     /// RMS of the error `e = q_d − q`.
     pub rms_error: f64,
     /// Largest |e|.
@@ -45,9 +59,14 @@ pub struct JointMetrics {
 
 impl JointMetrics {
     /// Every metric by name (`None` where it does not apply), in a fixed order.
-    pub fn values(&self) -> [(&'static str, Option<f64>); 12] {
+    pub fn values(&self) -> [(&'static str, Option<f64>); 17] {
         [
             ("overshoot_pct", Some(self.overshoot_pct)),
+            ("crest_overshoot_pct", self.crest_overshoot_pct),
+            ("trough_overshoot_pct", self.trough_overshoot_pct),
+            ("bias", Some(self.bias)),
+            ("peak_to_peak_error", Some(self.peak_to_peak_error)),
+            ("rise_time", self.rise_time),
             ("rms_error", Some(self.rms_error)),
             ("max_abs_error", Some(self.max_abs_error)),
             ("iae", Some(self.iae)),
@@ -149,6 +168,11 @@ struct Joint {
     // Tracking overshoot, after the transient.
     q_des_range: (f64, f64),
     q_range: (f64, f64),
+    window_sum_e: f64,
+    window_n: usize,
+    e_range: (f64, f64),
+    t10: Option<f64>,
+    t90: Option<f64>,
     // Step overshoot and settling.
     beyond: f64,
     last_violation: Option<usize>,
@@ -175,6 +199,11 @@ impl Joint {
             tail_n: 0,
             q_des_range: (f64::INFINITY, f64::NEG_INFINITY),
             q_range: (f64::INFINITY, f64::NEG_INFINITY),
+            window_sum_e: 0.0,
+            window_n: 0,
+            e_range: (f64::INFINITY, f64::NEG_INFINITY),
+            t10: None,
+            t90: None,
             beyond: 0.0,
             last_violation: None,
             settled_at: None,
@@ -256,11 +285,23 @@ impl MetricsAccumulator {
             if k >= self.skip {
                 acc.q_des_range = (acc.q_des_range.0.min(dj), acc.q_des_range.1.max(dj));
                 acc.q_range = (acc.q_range.0.min(qj), acc.q_range.1.max(qj));
+                acc.window_sum_e += e;
+                acc.window_n += 1;
+                acc.e_range = (acc.e_range.0.min(e), acc.e_range.1.max(e));
             }
             if let Some(steps) = &self.step {
                 let (initial, target) = steps[j];
                 let span = target - initial;
                 acc.beyond = acc.beyond.max((qj - target) * span.signum());
+                if span != 0.0 {
+                    let done = (qj - initial) / span;
+                    if acc.t10.is_none() && done >= 0.1 {
+                        acc.t10 = Some(t);
+                    }
+                    if acc.t90.is_none() && done >= 0.9 {
+                        acc.t90 = Some(t);
+                    }
+                }
                 if (qj - target).abs() > 0.02 * span.abs() {
                     acc.last_violation = Some(k);
                 } else if acc.last_violation.is_some_and(|v| v + 1 == k) {
@@ -295,6 +336,17 @@ impl MetricsAccumulator {
                         dt * (sum - 0.5 * (f + l))
                     }
                 };
+                let bias = if a.window_n == 0 {
+                    0.0
+                } else {
+                    a.window_sum_e / a.window_n as f64
+                };
+                let peak_to_peak_error = if a.window_n == 0 {
+                    0.0
+                } else {
+                    a.e_range.1 - a.e_range.0
+                };
+                let mut crest_trough = None;
                 let (overshoot_pct, settling_time) = match &self.step {
                     Some(steps) => {
                         let (initial, target) = steps[j];
@@ -315,16 +367,28 @@ impl MetricsAccumulator {
                         let (dmin, dmax) = a.q_des_range;
                         let (qmin, qmax) = a.q_range;
                         let half = (dmax - dmin) / 2.0;
-                        let os = if a.n == 0 || !(half > 0.0) {
-                            0.0
-                        } else {
-                            100.0 * (qmax - dmax).max(dmin - qmin).max(0.0) / half
+                        let pct = |x: f64| {
+                            if a.n == 0 || !(half > 0.0) {
+                                0.0
+                            } else {
+                                100.0 * x.max(0.0) / half
+                            }
                         };
+                        crest_trough = Some((pct(qmax - dmax), pct(dmin - qmin)));
+                        let os = pct((qmax + bias - dmax).max(dmin - qmin - bias));
                         (os, None)
                     }
                 };
                 JointMetrics {
                     overshoot_pct,
+                    crest_overshoot_pct: crest_trough.map(|c| c.0),
+                    trough_overshoot_pct: crest_trough.map(|c| c.1),
+                    bias,
+                    peak_to_peak_error,
+                    rise_time: match (a.t10, a.t90) {
+                        (Some(a), Some(b)) if self.step.is_some() => Some(b - a),
+                        _ => None,
+                    },
                     rms_error: if a.n == 0 { 0.0 } else { (a.sum_e2 / n).sqrt() },
                     max_abs_error: a.max_abs,
                     iae: trapezoid(a.sum_abs, a.first.0, a.last.0),

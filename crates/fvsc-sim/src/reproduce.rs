@@ -282,9 +282,10 @@ impl fmt::Display for Report {
             writeln!(f, "scenario {case} (per joint {per_joint})")?;
             write!(
                 f,
-                "{:<16} {:>22} {:>28} {:>28} {:>28} {:>24}",
+                "{:<16} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
                 "controller",
-                "overshoot %",
+                "crest overshoot %",
+                "trough overshoot %",
                 "RMS error (rad)",
                 "max |e| (rad)",
                 "chattering (N m/s)",
@@ -293,9 +294,16 @@ impl fmt::Display for Report {
             for (name, c) in &r.cells {
                 write!(
                     f,
-                    "\n{:<16} {:>22} {:>28} {:>28} {:>28} {:>24}",
+                    "\n{:<16} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
                     name,
-                    joined(&c.column(|m| m.overshoot_pct), 2),
+                    joined(
+                        &c.column(|m| m.crest_overshoot_pct.unwrap_or(m.overshoot_pct)),
+                        2
+                    ),
+                    joined(
+                        &c.column(|m| m.trough_overshoot_pct.unwrap_or(m.overshoot_pct)),
+                        2
+                    ),
                     joined(&c.column(|m| m.rms_error), 5),
                     joined(&c.column(|m| m.max_abs_error), 5),
                     joined(&c.column(|m| m.chattering), 0),

@@ -184,8 +184,21 @@ fn metrics_on_known_signals() {
     let q: Vec<f64> = sine.iter().map(|x| 1.05 * x).collect();
     let opts = MetricsOptions::default();
     let track = |q: &[f64], d: &[f64], tau: &[f64]| joint_metrics(&t, q, d, tau, dt, None, &opts);
-    assert!((track(&q, &sine, &sine).overshoot_pct - 5.0).abs() < 1e-6);
+    let m = track(&q, &sine, &sine);
+    assert!((m.overshoot_pct - 5.0).abs() < 1e-6);
+    assert!((m.crest_overshoot_pct.unwrap() - 5.0).abs() < 1e-6);
+    assert!((m.trough_overshoot_pct.unwrap() - 5.0).abs() < 1e-6);
     assert_eq!(track(&sine, &sine, &sine).overshoot_pct, 0.0);
+    // A steady sag of 0.1 (q = q_d − 0.1) is bias, not overshoot: trough 5 %, crest 0,
+    // overshoot (bias removed) 0.
+    let sag: Vec<f64> = sine.iter().map(|x| x - 0.1).collect();
+    let m = track(&sag, &sine, &sine);
+    assert!((m.bias - 0.1).abs() < 1e-12 && (m.trough_overshoot_pct.unwrap() - 5.0).abs() < 1e-6);
+    assert!(
+        m.crest_overshoot_pct.unwrap() == 0.0 && m.overshoot_pct.abs() < 1e-9,
+        "{m:?}"
+    );
+    assert!(m.peak_to_peak_error.abs() < 1e-12);
     // Step: second-order response with 16.3 % overshoot (ζ = 0.5).
     let (z, wn) = (0.5f64, 10.0f64);
     let wd = wn * (1.0 - z * z).sqrt();
@@ -203,6 +216,10 @@ fn metrics_on_known_signals() {
         step.overshoot_pct
     );
     let ts = step.settling_time.unwrap();
+    // 10–90 % rise time of ζ = 0.5, ωn = 10: about 0.164 s (1.64/ωn from the standard curve).
+    let tr = step.rise_time.unwrap();
+    assert!(tr > 0.14 && tr < 0.19, "rise time {tr}");
+    assert!(step.crest_overshoot_pct.is_none());
     assert!(
         ts > 0.6 && ts < 0.9,
         "2 % settling of ζ=0.5, ωn=10 is about 4/(ζωn) = 0.8 s: {ts}"
@@ -285,7 +302,7 @@ fn divergence_is_an_error_naming_time_and_joint() {
 }
 
 #[test]
-fn the_paper_claims_hold_on_the_committed_scenario() {
+fn the_paper_claims_on_the_committed_scenario() {
     let spec = ScenarioSpec::paper();
     let report = reproduce(&spec, &Options::default()).unwrap();
     for case in ["sine", "sine_noise"] {
@@ -294,10 +311,14 @@ fn the_paper_claims_hold_on_the_committed_scenario() {
         let noisy = case == "sine_noise";
         for j in 0..3 {
             let (p, q, s) = (&pd.joints[j], &prop.joints[j], &sign.joints[j]);
+            // Holds: the proposed controller overshoots by at most 1 %, crest and trough.
+            let (crest, trough) = (
+                q.crest_overshoot_pct.unwrap(),
+                q.trough_overshoot_pct.unwrap(),
+            );
             assert!(
-                q.overshoot_pct <= 1.0,
-                "{case} joint {j}: proposed overshoot {}",
-                q.overshoot_pct
+                crest <= 1.0 && trough <= 1.0,
+                "{case} joint {j}: proposed {crest} / {trough}"
             );
             assert!(
                 s.chattering >= 10.0 * q.chattering,
@@ -313,18 +334,20 @@ fn the_paper_claims_hold_on_the_committed_scenario() {
                     q.rms_error
                 );
             }
+            // Does not hold as the paper means it: PD's overshoot with its bias removed stays
+            // under 2 % (the paper reports 8 % and 22 %).
+            assert!(
+                p.overshoot_pct < 2.0,
+                "{case} joint {j}: PD {}",
+                p.overshoot_pct
+            );
         }
-        let max = |c: &fvsc_sim::reproduce::Cell| {
-            c.column(|m| m.overshoot_pct)
-                .into_iter()
-                .fold(0.0, f64::max)
-        };
-        assert!(
-            max(pd) > 2.0 * max(prop).max(0.5),
-            "{case}: PD overshoot {} vs proposed {}",
-            max(pd),
-            max(prop)
-        );
+        // What the old metric called PD's overshoot on joint 2 is gravity sag: no crest
+        // overshoot at all, a trough of several percent, and a steady bias of ~0.02 rad.
+        let p = &pd.joints[1];
+        assert!(p.crest_overshoot_pct.unwrap() < 0.05, "{case}: {p:?}");
+        assert!(p.trough_overshoot_pct.unwrap() > 2.0, "{case}: {p:?}");
+        assert!(p.bias > 0.015, "{case}: {p:?}");
     }
     assert_eq!(
         spec.controllers
