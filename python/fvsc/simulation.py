@@ -57,9 +57,12 @@ class SimulationResult:
         return int(self._r.steps)
 
     def metrics(self, *, transient: Optional[float] = None, cutoff_hz: Optional[float] = None) -> Dict[str, np.ndarray]:
-        """Per-joint metrics over every control instant (fvsc-sim's ``JointMetrics``):
-        ``overshoot_pct`` (tracking overshoot after ``transient`` seconds, or step overshoot),
-        ``rms_error``, ``max_abs_error``, ``iae``, ``ise``, ``itae``, ``steady_state_error``
+        """Per-joint metrics over every control instant (fvsc-sim's ``JointMetrics``, the one
+        implementation): tracking ``crest_overshoot_pct`` (beyond the reference's maxima) and
+        ``trough_overshoot_pct`` (below its minima), ``bias`` (mean error) and
+        ``peak_to_peak_error``, all after ``transient`` seconds; ``overshoot_pct`` (crest and
+        trough with the bias removed, so sag is not overshoot; the classical overshoot for a
+        step, with ``rise_time`` 10–90 %), ``rms_error``, ``max_abs_error``, ``iae``, ``ise``, ``itae``, ``steady_state_error``
         (mean over the last 10 %), ``settling_time`` (2 %; steps only), ``rms_torque``,
         ``peak_torque``, ``chattering`` (total variation of τ per second) and
         ``high_frequency_share`` (torque power above ``cutoff_hz``; only with the full trace).
