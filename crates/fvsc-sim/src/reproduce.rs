@@ -311,21 +311,34 @@ impl fmt::Display for Report {
                 )?;
             }
         }
+        // Every metric that every run of the study has, mean ± sample std over the seeds.
+        let names = JointMetrics::default().values().map(|(n, _)| n);
         for (case, study) in &self.seed_studies {
-            write!(
-                f,
-                "\n\n{case} over {} seeds: RMS error mean ± std (rad), per joint",
-                study.seeds
-            )?;
-            for (name, cells) in &study.cells {
-                let stats: Vec<String> = (0..self.dof)
-                    .map(|j| {
-                        let v: Vec<f64> = cells.iter().map(|c| c.joints[j].rms_error).collect();
-                        let (m, s) = mean_std(&v);
-                        format!("{m:.5} ± {s:.5}")
-                    })
-                    .collect();
-                write!(f, "\n{name:<16} {}", stats.join(" / "))?;
+            for (k, metric) in names.iter().enumerate() {
+                let value = |c: &Cell, j: usize| c.joints[j].values()[k].1;
+                let all = study
+                    .cells
+                    .values()
+                    .flatten()
+                    .all(|c| (0..self.dof).all(|j| value(c, j).is_some()));
+                if !all {
+                    continue;
+                }
+                write!(
+                    f,
+                    "\n\n{case} over {} seeds: {metric} mean ± std, per joint",
+                    study.seeds
+                )?;
+                for (name, cells) in &study.cells {
+                    let stats: Vec<String> = (0..self.dof)
+                        .map(|j| {
+                            let v: Vec<f64> = cells.iter().filter_map(|c| value(c, j)).collect();
+                            let (m, s) = mean_std(&v);
+                            format!("{m:.5} ± {s:.5}")
+                        })
+                        .collect();
+                    write!(f, "\n{name:<16} {}", stats.join(" / "))?;
+                }
             }
         }
         Ok(())

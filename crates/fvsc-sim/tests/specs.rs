@@ -215,7 +215,23 @@ fn reproduce_keeps_the_traces_asked_for_and_reports_seed_statistics() {
     );
     assert_ne!(study.cells["pd"][1], study.cells["pd"][0]);
     let text = report.to_string();
-    assert!(text.contains("sine_noise over 3 seeds: RMS error mean ± std (rad), per joint"));
+    for metric in [
+        "rms_error",
+        "crest_overshoot_pct",
+        "trough_overshoot_pct",
+        "bias",
+        "chattering",
+        "peak_torque",
+    ] {
+        assert!(
+            text.contains(&format!(
+                "sine_noise over 3 seeds: {metric} mean ± std, per joint"
+            )),
+            "{metric}"
+        );
+    }
+    // The full-trace-only share is not in a metrics-only study.
+    assert!(!text.contains("high_frequency_share"));
     assert!(!text.ends_with('\n'));
 }
 
