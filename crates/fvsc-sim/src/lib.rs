@@ -5,12 +5,14 @@
 // Index loops mirror the numerical methods' textbook form (stage s, component i).
 #![allow(clippy::needless_range_loop)]
 
+mod controller;
 pub mod disturbance;
 mod error;
 pub mod integrator;
 pub mod law;
 pub mod metrics;
 mod model_terms;
+mod record;
 pub mod reference;
 pub mod reproduce;
 pub mod scenario;

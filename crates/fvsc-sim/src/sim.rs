@@ -15,282 +15,19 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
+use fvsc_core::control::Sample;
 use puma_dyn::{aba, Data, Model};
 
+pub use crate::controller::{FnController, NominalModel, SimController, StepError};
 use crate::disturbance::{BandLimitedWhiteNoise, Normal};
-use crate::error::{BoxError, Result, SimError};
+use crate::error::{Result, SimError};
 use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
-use crate::metrics::{JointMetrics, MetricsAccumulator, MetricsOptions};
-use crate::model_terms::ControllerModel;
+use crate::metrics::{MetricsAccumulator, MetricsOptions};
+pub use crate::record::{Record, SimResult, Trace, TABLES};
 use crate::reference::Reference;
 
 /// Most control instants one run may take (1e8: a day at 1 kHz).
 pub const MAX_STEPS: u64 = 100_000_000;
-
-/// What a run keeps besides its metrics.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Record {
-    /// Every control instant (the default).
-    #[default]
-    All,
-    /// Every n-th control instant (`k % n == 0`), n ≥ 1.
-    Every(usize),
-    /// No trace: only the online metrics (constant memory).
-    MetricsOnly,
-}
-
-impl Record {
-    fn keeps(&self, k: usize) -> bool {
-        match *self {
-            Record::All => true,
-            Record::Every(n) => k % n == 0,
-            Record::MetricsOnly => false,
-        }
-    }
-}
-
-/// The recorded rows of a run, each table flat and row-major (`rows × dof`, `theta` `rows ×
-/// n_parameters`).
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
-pub struct Trace {
-    /// Joints.
-    pub dof: usize,
-    /// Adaptive parameters per row (0 for laws that do not adapt).
-    pub n_parameters: usize,
-    /// Times (s).
-    pub t: Vec<f64>,
-    /// Positions.
-    pub q: Vec<f64>,
-    /// Velocities.
-    pub qd: Vec<f64>,
-    /// Desired positions.
-    pub q_des: Vec<f64>,
-    /// Errors `q_des − q`.
-    pub error: Vec<f64>,
-    /// Applied torques (after saturation).
-    pub tau: Vec<f64>,
-    /// External disturbance torque.
-    pub disturbance: Vec<f64>,
-    /// PD part of the torque.
-    pub tau_pd: Vec<f64>,
-    /// Model-based part.
-    pub tau_model: Vec<f64>,
-    /// Switching / fuzzy / adaptive part.
-    pub tau_switching: Vec<f64>,
-    /// The controller's adaptive parameters after each step.
-    pub theta: Vec<f64>,
-}
-
-/// The per-joint tables of a [`Trace`], in CSV order, with their names.
-pub const TABLES: [&str; 9] = [
-    "q",
-    "qd",
-    "q_des",
-    "error",
-    "tau",
-    "disturbance",
-    "tau_pd",
-    "tau_model",
-    "tau_switching",
-];
-
-impl Trace {
-    /// Recorded rows.
-    pub fn rows(&self) -> usize {
-        self.t.len()
-    }
-    /// Whether nothing was recorded.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-    /// The per-joint tables in [`TABLES`] order.
-    pub fn tables(&self) -> [&[f64]; 9] {
-        [
-            &self.q,
-            &self.qd,
-            &self.q_des,
-            &self.error,
-            &self.tau,
-            &self.disturbance,
-            &self.tau_pd,
-            &self.tau_model,
-            &self.tau_switching,
-        ]
-    }
-    /// Column `j < dof` of a per-joint table.
-    pub fn column(&self, table: &[f64], j: usize) -> Vec<f64> {
-        if j >= self.dof {
-            return Vec::new();
-        }
-        table.iter().skip(j).step_by(self.dof).copied().collect()
-    }
-    /// Row `k` of a per-joint table.
-    pub fn row<'t>(&self, table: &'t [f64], k: usize) -> &'t [f64] {
-        &table[k * self.dof..(k + 1) * self.dof]
-    }
-
-    /// Every column as CSV text (`t, q0.., qd0.., q_des0.., error0.., tau0..,
-    /// disturbance0.., tau_pd0.., tau_model0.., tau_switching0.., theta0..`).
-    pub fn to_csv_string(&self) -> String {
-        use std::fmt::Write as _;
-        let mut out = String::from("t");
-        for name in TABLES {
-            for j in 0..self.dof {
-                let _ = write!(out, ",{name}{j}");
-            }
-        }
-        for j in 0..self.n_parameters {
-            let _ = write!(out, ",theta{j}");
-        }
-        out.push('\n');
-        for k in 0..self.rows() {
-            let _ = write!(out, "{}", self.t[k]);
-            for table in self.tables() {
-                for v in self.row(table, k) {
-                    let _ = write!(out, ",{v}");
-                }
-            }
-            let p = self.n_parameters;
-            for v in &self.theta[k * p..(k + 1) * p] {
-                let _ = write!(out, ",{v}");
-            }
-            out.push('\n');
-        }
-        out
-    }
-
-    /// Writes [`Trace::to_csv_string`] to `path`.
-    pub fn to_csv(&self, path: &std::path::Path) -> Result<()> {
-        std::fs::write(path, self.to_csv_string()).map_err(|source| SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    }
-}
-
-/// A finished run: the recorded rows (per [`Record`]) and the metrics of every control instant.
-#[derive(Clone, Debug, Default, serde::Serialize)]
-pub struct SimResult {
-    /// What the recorder kept.
-    pub trace: Trace,
-    /// Per-joint metrics over every control instant (not only the recorded ones).
-    pub metrics: Vec<JointMetrics>,
-    /// Control instants simulated.
-    pub steps: usize,
-    /// The control period (s).
-    pub control_dt: f64,
-}
-
-/// A control law as the simulator runs it: an fvsc-core [`Controller`] or a fallible closure
-/// ([`FnController`]).
-pub trait SimController<const N: usize> {
-    /// One step; `model` is the law's nominal model, if it has one.
-    fn step(
-        &mut self,
-        sample: &Sample<f64, N>,
-        dt: f64,
-        model: Option<&mut dyn ModelTerms<f64, N>>,
-    ) -> std::result::Result<Terms<f64, N>, StepError>;
-    /// Back to the initial state.
-    fn reset(&mut self);
-    /// Adaptive parameters, flattened (empty for laws that do not adapt).
-    fn parameters(&self) -> &[f64];
-}
-
-/// Why one control step failed.
-#[derive(Debug)]
-pub enum StepError {
-    /// The fvsc-core law failed.
-    Core(fvsc_core::Error),
-    /// A user closure failed.
-    Callback(BoxError),
-}
-
-impl<C: Controller<f64, N>, const N: usize> SimController<N> for C {
-    fn step(
-        &mut self,
-        sample: &Sample<f64, N>,
-        dt: f64,
-        model: Option<&mut dyn ModelTerms<f64, N>>,
-    ) -> std::result::Result<Terms<f64, N>, StepError> {
-        Controller::step(self, sample, dt, model)
-            .copied()
-            .map_err(StepError::Core)
-    }
-    fn reset(&mut self) {
-        Controller::reset(self)
-    }
-    fn parameters(&self) -> &[f64] {
-        Controller::parameters(self)
-    }
-}
-
-/// A controller written as a closure `(sample, dt) -> Result<torque, error>`, for prototyping
-/// and for callables from other languages; its terms report everything as the PD part. An
-/// error ends the run as [`SimError::Callback`] carrying it unchanged.
-pub struct FnController<F, const N: usize> {
-    f: F,
-}
-
-impl<F, const N: usize> FnController<F, N>
-where
-    F: FnMut(&Sample<f64, N>, f64) -> std::result::Result<[f64; N], BoxError>,
-{
-    /// Wraps `f`.
-    pub fn new(f: F) -> Self {
-        Self { f }
-    }
-}
-
-impl<F, const N: usize> SimController<N> for FnController<F, N>
-where
-    F: FnMut(&Sample<f64, N>, f64) -> std::result::Result<[f64; N], BoxError>,
-{
-    fn step(
-        &mut self,
-        s: &Sample<f64, N>,
-        dt: f64,
-        _: Option<&mut dyn ModelTerms<f64, N>>,
-    ) -> std::result::Result<Terms<f64, N>, StepError> {
-        let tau = (self.f)(s, dt).map_err(StepError::Callback)?;
-        if let Some((index, v)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(StepError::Core(fvsc_core::Error::NonFinite {
-                what: "controller torque",
-                index,
-                value: *v,
-            }));
-        }
-        Ok(Terms {
-            pd: tau,
-            torque: tau,
-            ..Terms::default()
-        })
-    }
-    fn reset(&mut self) {}
-    fn parameters(&self) -> &[f64] {
-        &[]
-    }
-}
-
-/// A nominal model the simulator hands to the law, able to give back the dynamics error behind
-/// a failed model term.
-pub trait NominalModel<const N: usize> {
-    /// The model terms.
-    fn terms(&mut self) -> &mut dyn ModelTerms<f64, N>;
-    /// The dynamics error behind the last failure (see [`ControllerModel::take_error`]).
-    fn take_error(&mut self) -> Option<puma_dyn::Error>;
-}
-
-impl<const N: usize> NominalModel<N> for ControllerModel<N> {
-    fn terms(&mut self) -> &mut dyn ModelTerms<f64, N> {
-        self
-    }
-    fn take_error(&mut self) -> Option<puma_dyn::Error> {
-        ControllerModel::take_error(self)
-    }
-}
 
 /// Load torques on the joints: a constant one, plus an optional step `(time, torques)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -564,17 +301,7 @@ impl<'a> Simulation<'a> {
         );
         controller.reset();
         let n_parameters = controller.parameters().len();
-        let mut trace = Trace {
-            dof: n,
-            n_parameters,
-            ..Trace::default()
-        };
-        let rows = match self.record {
-            Record::All => steps + 1,
-            Record::Every(e) => steps / e + 1,
-            Record::MetricsOnly => 0,
-        };
-        reserve(&mut trace, rows, n, n_parameters)?;
+        let mut trace = Trace::for_run(n, n_parameters, self.record, steps + 1)?;
         let mut h_dp = self.control_dt / 4.0;
         let mut stages = Stages::new(2 * n);
         let mut applied = [0.0; N];
@@ -647,17 +374,7 @@ impl<'a> Simulation<'a> {
             }
             acc.push(k, t, &x[..n], &q_des, &terms.torque);
             if self.record.keeps(k) {
-                trace.t.push(t);
-                trace.q.extend_from_slice(&x[..n]);
-                trace.qd.extend_from_slice(&x[n..]);
-                trace.q_des.extend_from_slice(&q_des);
-                trace.error.extend((0..n).map(|j| q_des[j] - x[j]));
-                trace.tau.extend_from_slice(&terms.torque);
-                trace.disturbance.extend_from_slice(&dist);
-                trace.tau_pd.extend_from_slice(&terms.pd);
-                trace.tau_model.extend_from_slice(&terms.model);
-                trace.tau_switching.extend_from_slice(&terms.switching);
-                trace.theta.extend_from_slice(controller.parameters());
+                trace.push(t, &x, &q_des, &terms, &dist, controller.parameters());
             }
             if k == steps {
                 break;
@@ -711,31 +428,4 @@ impl<'a> Simulation<'a> {
             control_dt: self.control_dt,
         })
     }
-}
-
-/// Reserves the trace's rows up front (one allocation per table, not a doubling per growth);
-/// a trace too large for memory is an error, not an abort.
-fn reserve(trace: &mut Trace, rows: usize, n: usize, p: usize) -> Result<()> {
-    let oom = |per_row: usize| SimError::OutOfMemory {
-        what: format!("the trace ({rows} rows; record fewer with Record::Every or MetricsOnly)"),
-        bytes: rows as f64 * per_row as f64 * 8.0,
-    };
-    trace.t.try_reserve_exact(rows).map_err(|_| oom(1))?;
-    for v in [
-        &mut trace.q,
-        &mut trace.qd,
-        &mut trace.q_des,
-        &mut trace.error,
-        &mut trace.tau,
-        &mut trace.disturbance,
-        &mut trace.tau_pd,
-        &mut trace.tau_model,
-        &mut trace.tau_switching,
-    ] {
-        let len = rows.checked_mul(n).ok_or_else(|| oom(n))?;
-        v.try_reserve_exact(len).map_err(|_| oom(n))?;
-    }
-    let len = rows.checked_mul(p).ok_or_else(|| oom(p))?;
-    trace.theta.try_reserve_exact(len).map_err(|_| oom(p))?;
-    Ok(())
 }
