@@ -1,7 +1,7 @@
 //! `fvsc.control`: every law of fvsc-sim's one factory (`LawSpec`), for 1..=MAX_JOINTS joints,
 //! behind one class. Python passes the spec as a dict; Rust fills the defaults and checks it.
 
-use fvsc_sim::law::DynLaw;
+use fvsc_sim::DynLaw;
 use fvsc_sim::LawSpec;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;

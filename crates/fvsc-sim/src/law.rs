@@ -22,12 +22,9 @@ use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
 use fvsc_core::control::sliding::{SlidingMode, Surface, Switching};
 use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
 use fvsc_core::fuzzy::OperatorSet;
-use puma_dyn::Model;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
-use crate::model_terms::ControllerModel;
-use crate::sim::{NominalModel, SimResult, Simulation};
 use crate::spec::{PerJoint, Rule};
 
 /// The control laws, by their specification name.
@@ -260,29 +257,16 @@ impl LawSpec {
         }
     }
 
-    /// Which fields are set, by name.
-    fn given(&self) -> [(&'static str, bool); 19] {
-        [
-            ("kp", self.kp.is_some()),
-            ("kv", self.kv.is_some()),
-            ("lambda", self.lambda.is_some()),
-            ("k", self.k.is_some()),
-            ("phi", self.phi.is_some()),
-            ("switching", self.switching.is_some()),
-            ("surface", self.surface.is_some()),
-            ("equivalent", self.equivalent.is_some()),
-            ("phi_s", self.phi_s.is_some()),
-            ("phi_ds", self.phi_ds.is_some()),
-            ("operators", self.operators.is_some()),
-            ("gamma", self.gamma.is_some()),
-            ("estimator_phi", self.estimator_phi.is_some()),
-            ("n_terms", self.n_terms.is_some()),
-            ("theta0", self.theta0.is_some()),
-            ("theta_bound", self.theta_bound.is_some()),
-            ("sigma", self.sigma.is_some()),
-            ("dead_zone", self.dead_zone.is_some()),
-            ("structure", self.structure.is_some()),
-        ]
+    /// The fields that are set (those it serialises: unset ones are skipped), `law` aside.
+    fn given(&self) -> Vec<String> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m
+                .into_iter()
+                .map(|(k, _)| k)
+                .filter(|k| k != "law")
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 
     /// The spec with every default filled in, after checking that each field belongs to the
@@ -290,25 +274,24 @@ impl LawSpec {
     /// field names in errors (`controllers.pd_fvsc.`).
     pub fn normalised(&self, path: &str) -> Result<LawSpec> {
         let allowed = fields(self.law);
-        for (name, set) in self.given() {
-            if set && !allowed.iter().any(|(a, _)| *a == name) {
+        let given = self.given();
+        for name in &given {
+            if !allowed.iter().any(|(a, _)| a == name) {
                 return Err(SimError::spec(
                     format!("{path}{name}"),
                     format!("not a parameter of law {}", name_of(self.law)),
                 ));
             }
         }
-        let mut s = self.clone();
-        let given = s.given();
         for (name, required) in allowed {
-            let set = given.iter().any(|(g, v)| g == name && *v) || *name == "torque_limit";
-            if *required && !set {
+            if *required && !given.iter().any(|g| g == name) {
                 return Err(SimError::spec(
                     format!("{path}{name}"),
                     format!("law {} needs this parameter", name_of(self.law)),
                 ));
             }
         }
+        let mut s = self.clone();
         let one = |x: f64| Some(PerJoint::One(x));
         match s.law {
             LawKind::Pd | LawKind::PdGravity | LawKind::ComputedTorque => {}
@@ -434,19 +417,12 @@ impl LawSpec {
     /// The law for `N` joints: normalises, checks and builds (`path` prefixes errors).
     pub fn build<const N: usize>(&self, path: &str) -> Result<AnyLaw<N>> {
         let s = self.normalised(path)?;
-        let arr = |v: &Option<PerJoint>, name: &str| -> Result<[f64; N]> {
-            v.as_ref()
-                .ok_or_else(|| SimError::spec(format!("{path}{name}"), "missing"))?
-                .array::<N>(&format!("{path}{name}"))
-        };
+        let arr = |v: &Option<PerJoint>, name: &str| joints::<N>(v, path, name);
         let limit = match &s.torque_limit {
             Some(l) => l.array::<N>(&format!("{path}torque_limit"))?,
             None => [f64::INFINITY; N],
         };
-        let core = |e: fvsc_core::Error| SimError::Core {
-            path: path.trim_end_matches('.').to_string(),
-            source: e,
-        };
+        let core = core_error(path);
         Ok(match s.law {
             LawKind::Pd => {
                 AnyLaw::Pd(Pd::new(arr(&s.kp, "kp")?, arr(&s.kv, "kv")?, limit).map_err(core)?)
@@ -491,6 +467,21 @@ impl LawSpec {
     }
 }
 
+/// Parameter `name` (under `path`) for `N` joints; a normalised spec always has it.
+fn joints<const N: usize>(v: &Option<PerJoint>, path: &str, name: &str) -> Result<[f64; N]> {
+    v.as_ref()
+        .ok_or_else(|| SimError::spec(format!("{path}{name}"), "missing"))?
+        .array::<N>(&format!("{path}{name}"))
+}
+
+/// An fvsc-core constructor's error as the error of the law at `path`.
+fn core_error(path: &str) -> impl Fn(fvsc_core::Error) -> SimError + Copy + '_ {
+    move |source| SimError::Core {
+        path: path.trim_end_matches('.').to_string(),
+        source,
+    }
+}
+
 /// The adaptive laws with `M` terms per joint (`s` normalised).
 fn adaptive<const N: usize, const M: usize>(
     s: &LawSpec,
@@ -500,15 +491,8 @@ fn adaptive<const N: usize, const M: usize>(
 where
     AnyLaw<N>: From<AdaptiveFuzzySlidingMode<f64, N, M>> + From<PdFvsc<f64, N, M>>,
 {
-    let arr = |v: &Option<PerJoint>, name: &str| -> Result<[f64; N]> {
-        v.as_ref()
-            .ok_or_else(|| SimError::spec(format!("{path}{name}"), "missing"))?
-            .array::<N>(&format!("{path}{name}"))
-    };
-    let core = |e: fvsc_core::Error| SimError::Core {
-        path: path.trim_end_matches('.').to_string(),
-        source: e,
-    };
+    let arr = |v: &Option<PerJoint>, name: &str| joints::<N>(v, path, name);
+    let core = core_error(path);
     let law = AdaptationLaw {
         projection: s.theta_bound.map(|b| (-b, b)),
         sigma: s.sigma.unwrap_or(0.0),
@@ -649,233 +633,4 @@ adaptive_from! {
     7 => AdaptiveSliding7, PdFvsc7;
     9 => AdaptiveSliding9, PdFvsc9;
     11 => AdaptiveSliding11, PdFvsc11;
-}
-
-/// Most joints a [`DynLaw`] (and so the Python layer) supports.
-pub const MAX_JOINTS: usize = 9;
-
-/// `with_const!(v, N, [1 2 3] => body, otherwise)`: runs `body` with `const N: usize = v` for
-/// each listed value, `otherwise` for any other (run-time sizes onto const generics).
-#[macro_export]
-macro_rules! with_const {
-    ($v:expr, $n:ident, [$($k:literal)*] => $body:expr, $else:expr) => {
-        match $v {
-            $( $k => {
-                const $n: usize = $k;
-                $body
-            } )*
-            _ => $else,
-        }
-    };
-}
-
-/// `with_joints!(dof, N => body, otherwise)` for `dof` in `1..=MAX_JOINTS`.
-#[macro_export]
-macro_rules! with_joints {
-    ($v:expr, $n:ident => $body:expr, $else:expr) => {
-        $crate::with_const!($v, $n, [1 2 3 4 5 6 7 8 9] => $body, $else)
-    };
-}
-
-/// The last step's terms, per joint.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TermsVec {
-    /// PD part.
-    pub pd: Vec<f64>,
-    /// Model-based part.
-    pub model: Vec<f64>,
-    /// Switching / fuzzy / adaptive part.
-    pub switching: Vec<f64>,
-    /// The torque sent.
-    pub torque: Vec<f64>,
-    /// Whether any joint saturated.
-    pub saturated: bool,
-}
-
-/// A law and its nominal model with the joint count chosen at run time (1..=[`MAX_JOINTS`]).
-pub trait DynLaw: Send {
-    /// Joints.
-    fn dof(&self) -> usize;
-    /// The spec it was built from (normalised).
-    fn spec(&self) -> &LawSpec;
-    /// One step on slices `[q, qd, q_des, qd_des, qdd_des]` of length `dof` (checked by the
-    /// caller); returns the torque.
-    fn step(&mut self, x: [&[f64]; 5], dt: f64) -> Result<Vec<f64>>;
-    /// The last step's terms (zeros before the first).
-    fn terms(&self) -> TermsVec;
-    /// Adaptive parameters, flattened joint-major.
-    fn parameters(&self) -> Vec<f64>;
-    /// Back to the initial state.
-    fn reset(&mut self);
-    /// Runs `sim` with this law and its model.
-    fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult>;
-    /// An independent copy, state included.
-    fn clone_box(&self) -> Box<dyn DynLaw>;
-    /// The whole state: the law's (θ, integrators, last sliding variable) and the last step's
-    /// terms, so that [`DynLaw::set_state`] on a law built from the same spec continues exactly.
-    fn state(&self) -> Vec<f64>;
-    /// Restores a [`DynLaw::state`] of a law with the same spec and joint count.
-    fn set_state(&mut self, state: &[f64]) -> Result<()>;
-}
-
-#[derive(Clone)]
-struct LawOf<const N: usize> {
-    spec: LawSpec,
-    law: AnyLaw<N>,
-    model: Option<ControllerModel<N>>,
-    terms: Terms<f64, N>,
-}
-
-impl<const N: usize> DynLaw for LawOf<N> {
-    fn dof(&self) -> usize {
-        N
-    }
-    fn spec(&self) -> &LawSpec {
-        &self.spec
-    }
-    fn step(&mut self, x: [&[f64]; 5], dt: f64) -> Result<Vec<f64>> {
-        let a = |v: &[f64]| -> [f64; N] { std::array::from_fn(|i| v[i]) };
-        let sample = Sample {
-            q: a(x[0]),
-            qd: a(x[1]),
-            q_des: a(x[2]),
-            qd_des: a(x[3]),
-            qdd_des: a(x[4]),
-        };
-        let model = self
-            .model
-            .as_mut()
-            .map(|m| m as &mut dyn ModelTerms<f64, N>);
-        match self.law.step(&sample, dt, model) {
-            Ok(t) => {
-                self.terms = *t;
-                Ok(self.terms.torque.to_vec())
-            }
-            Err(source) => match self.model.as_mut().and_then(|m| m.take_error()) {
-                Some(cause) => Err(SimError::Dynamics { source: cause }),
-                None => Err(SimError::Core {
-                    path: "step".into(),
-                    source,
-                }),
-            },
-        }
-    }
-    fn terms(&self) -> TermsVec {
-        TermsVec {
-            pd: self.terms.pd.to_vec(),
-            model: self.terms.model.to_vec(),
-            switching: self.terms.switching.to_vec(),
-            torque: self.terms.torque.to_vec(),
-            saturated: self.terms.saturated,
-        }
-    }
-    fn parameters(&self) -> Vec<f64> {
-        self.law.parameters().to_vec()
-    }
-    fn reset(&mut self) {
-        self.law.reset();
-        self.terms = Terms::default();
-    }
-    fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult> {
-        let LawOf { law, model, .. } = self;
-        let model: Option<&mut dyn NominalModel<N>> = match model.as_mut() {
-            Some(m) => Some(m),
-            None => None,
-        };
-        sim.run::<N>(law, model)
-    }
-    fn clone_box(&self) -> Box<dyn DynLaw> {
-        Box::new(self.clone())
-    }
-    fn state(&self) -> Vec<f64> {
-        let mut out = vec![0.0; self.law.state_len()];
-        // The buffer has the length the law asks for.
-        let _ = self.law.save_state(&mut out);
-        let t = &self.terms;
-        for part in [&t.pd, &t.model, &t.switching, &t.torque] {
-            out.extend_from_slice(part);
-        }
-        out.push(if t.saturated { 1.0 } else { 0.0 });
-        out
-    }
-    fn set_state(&mut self, state: &[f64]) -> Result<()> {
-        let k = self.law.state_len();
-        if state.len() != k + 4 * N + 1 {
-            return Err(SimError::SizeMismatch {
-                what: "law state".into(),
-                expected: k + 4 * N + 1,
-                got: state.len(),
-            });
-        }
-        let core = |source| SimError::Core {
-            path: "state".into(),
-            source,
-        };
-        self.law.load_state(&state[..k]).map_err(core)?;
-        let rest = &state[k..];
-        if let Some(x) = rest.iter().find(|x| !x.is_finite()) {
-            return Err(SimError::bad("state (terms)", "must be finite", *x));
-        }
-        let arr = |i: usize| -> [f64; N] { std::array::from_fn(|j| rest[i * N + j]) };
-        self.terms = Terms {
-            pd: arr(0),
-            model: arr(1),
-            switching: arr(2),
-            torque: arr(3),
-            saturated: rest[4 * N] != 0.0,
-        };
-        Ok(())
-    }
-}
-
-impl LawSpec {
-    /// The law for `dof` joints with `model` as its nominal model (checked: `dof` joints;
-    /// required when [`LawSpec::needs_model`]).
-    pub fn build_dyn(
-        &self,
-        dof: usize,
-        model: Option<&Model>,
-        path: &str,
-    ) -> Result<Box<dyn DynLaw>> {
-        fn bind<const N: usize>(
-            spec: &LawSpec,
-            model: Option<&Model>,
-            path: &str,
-        ) -> Result<Box<dyn DynLaw>> {
-            let spec = spec.normalised(path)?;
-            let law = spec.build::<N>(path)?;
-            let model = model
-                .map(|m| ControllerModel::<N>::new(m.clone()))
-                .transpose()?;
-            Ok(Box::new(LawOf {
-                spec,
-                law,
-                model,
-                terms: Terms::default(),
-            }))
-        }
-        if let Some(d) = self.dof(path)? {
-            if d != dof {
-                return Err(SimError::SizeMismatch {
-                    what: format!("{path}(per-joint gains)").replace(".(", " ("),
-                    expected: dof,
-                    got: d,
-                });
-            }
-        }
-        if let Some(m) = model {
-            if m.nv() != dof {
-                return Err(SimError::SizeMismatch {
-                    what: "nominal model joints".into(),
-                    expected: dof,
-                    got: m.nv(),
-                });
-            }
-        }
-        with_joints!(dof, N => bind::<N>(self, model, path), Err(SimError::SizeMismatch {
-            what: format!("joints (1..={MAX_JOINTS})"),
-            expected: MAX_JOINTS,
-            got: dof,
-        }))
-    }
 }

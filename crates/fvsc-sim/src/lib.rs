@@ -7,6 +7,7 @@
 
 mod controller;
 pub mod disturbance;
+pub mod dyn_law;
 mod error;
 pub mod integrator;
 pub mod law;
@@ -19,9 +20,10 @@ pub mod scenario;
 pub mod sim;
 pub mod spec;
 
+pub use dyn_law::{DynLaw, MAX_JOINTS};
 pub use error::{BoxError, Result, SimError};
 pub use integrator::Integrator;
-pub use law::{AnyLaw, DynLaw, LawKind, LawSpec, MAX_JOINTS};
+pub use law::{AnyLaw, LawKind, LawSpec};
 pub use metrics::{JointMetrics, MetricsOptions};
 pub use model_terms::ControllerModel;
 pub use reference::{Reference, ReferenceSpec};

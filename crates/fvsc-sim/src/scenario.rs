@@ -10,9 +10,10 @@ use puma_dyn::Model;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::BandLimitedWhiteNoise;
+use crate::dyn_law::DynLaw;
 use crate::error::{Result, SimError};
 use crate::integrator::Integrator;
-use crate::law::{DynLaw, LawSpec};
+use crate::law::LawSpec;
 use crate::metrics::MetricsOptions;
 use crate::reference::{Reference, ReferenceSpec};
 use crate::sim::{Load, MeasurementNoise, Record, SimResult, Simulation};
