@@ -43,7 +43,7 @@ impl PyReport {
                 (
                     c.clone(),
                     k.clone(),
-                    sim::PySimResult::from_run(r.clone(), Record::All, self.metrics),
+                    sim::PySimResult::new(r.clone(), Record::All, self.metrics, None),
                 )
             })
             .collect()

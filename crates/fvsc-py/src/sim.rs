@@ -101,17 +101,13 @@ pub fn _noise_sample<'py>(
     t: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let s: fvsc_sim::scenario::NoiseSpec = from_py(spec, "noise")?;
-    let std = match s.level(n, "noise.").map_err(errors::sim)? {
-        fvsc_sim::scenario::NoiseLevel::Std(v) => v,
-        fvsc_sim::scenario::NoiseLevel::Power(p) => {
-            p.iter().map(|p| (p / s.sample_time).sqrt()).collect()
-        }
-        fvsc_sim::scenario::NoiseLevel::Relative(_) => {
-            return Err(FvscError::new_err(
-                "relative noise is sized by a run; sample a std or power block",
-            ))
-        }
-    };
+    let std = s
+        .level(n, "noise.")
+        .map_err(errors::sim)?
+        .std(s.sample_time)
+        .ok_or_else(|| {
+            FvscError::new_err("relative noise is sized by a run; sample a std or power block")
+        })?;
     let mut b: BandLimitedWhiteNoise = s.block(&std, s.seed).map_err(errors::sim)?;
     let t = t.as_array();
     if let Some(x) = t.iter().find(|x| !x.is_finite()) {
@@ -136,27 +132,19 @@ pub struct PySimResult {
 }
 
 impl PySimResult {
-    /// Wraps a run of `sim`.
+    /// Wraps a run recorded per `record` with metrics `metrics`, of `reference` (for the step
+    /// metrics of a recomputation; `None` for tracking).
     pub fn new(
         r: SimResult,
         record: Record,
         metrics: MetricsOptions,
-        reference: &Reference,
+        reference: Option<&Reference>,
     ) -> Self {
         Self {
             r,
             full: record == Record::All,
             metrics,
-            step: reference.step_targets(),
-        }
-    }
-    /// Wraps a run whose reference is not at hand (tracking metrics only).
-    pub fn from_run(r: SimResult, record: Record, metrics: MetricsOptions) -> Self {
-        Self {
-            r,
-            full: record == Record::All,
-            metrics,
-            step: None,
+            step: reference.and_then(Reference::step_targets),
         }
     }
 }
@@ -505,5 +493,5 @@ pub fn _simulate(
             return Err(ShapeError::new_err(format!("simulate supports 1..={} joints, the plant has {n}", fvsc_sim::MAX_JOINTS)))),
     }
     .map_err(errors::sim)?;
-    Ok(PySimResult::new(r, record, metrics, &reference))
+    Ok(PySimResult::new(r, record, metrics, Some(&reference)))
 }

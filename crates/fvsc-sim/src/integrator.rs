@@ -47,13 +47,7 @@ impl Integrator {
             }
             Integrator::DormandPrince { rtol, atol } => {
                 for (name, v) in [("rtol", rtol), ("atol", atol)] {
-                    if !(v > 0.0 && v.is_finite()) {
-                        return Err(SimError::bad(
-                            format!("{path}{name}"),
-                            "must be finite and > 0",
-                            v,
-                        ));
-                    }
+                    crate::spec::Rule::Positive.check(&format!("{path}{name}"), &[v])?;
                 }
             }
         }

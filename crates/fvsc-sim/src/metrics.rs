@@ -126,21 +126,9 @@ impl Default for MetricsOptions {
 impl MetricsOptions {
     /// Checks the options (`transient ≥ 0`, `cutoff_hz > 0`, both finite).
     pub fn validate(&self, path: &str) -> crate::Result<()> {
-        if !(self.transient >= 0.0 && self.transient.is_finite()) {
-            return Err(crate::SimError::bad(
-                format!("{path}transient"),
-                "must be finite and >= 0",
-                self.transient,
-            ));
-        }
-        if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
-            return Err(crate::SimError::bad(
-                format!("{path}cutoff_hz"),
-                "must be finite and > 0",
-                self.cutoff_hz,
-            ));
-        }
-        Ok(())
+        use crate::spec::Rule;
+        Rule::NonNegative.check(&format!("{path}transient"), &[self.transient])?;
+        Rule::Positive.check(&format!("{path}cutoff_hz"), &[self.cutoff_hz])
     }
 }
 

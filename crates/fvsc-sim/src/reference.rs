@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
-use crate::spec::PerJoint;
+use crate::spec::{PerJoint, Rule};
 
 /// A joint-space reference for `n` joints.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,21 +53,7 @@ pub enum Reference {
 }
 
 fn check_len(what: &'static str, v: &[f64], n: usize) -> Result<()> {
-    if v.len() != n {
-        return Err(SimError::SizeMismatch {
-            what: format!("reference.{what}"),
-            expected: n,
-            got: v.len(),
-        });
-    }
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(SimError::bad(
-            format!("reference.{what}[{i}]"),
-            "must be finite",
-            *x,
-        ));
-    }
-    Ok(())
+    Rule::Finite.check_len(&format!("reference.{what}"), v, n)
 }
 
 /// A reference as a specification: `{ kind = "sine", amplitude, frequency, phase = 0, offset

@@ -45,17 +45,11 @@ impl Cell {
 /// As JSON: every metric as a per-joint list (`"rms_error": [..]`), and `"joints"`.
 impl Serialize for Cell {
     fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        let rows: Vec<serde_json::Value> = self
-            .joints
-            .iter()
-            .map(|j| serde_json::to_value(j).unwrap_or_default())
-            .collect();
+        let rows: Vec<_> = self.joints.iter().map(JointMetrics::values).collect();
         let mut m = s.serialize_map(None)?;
-        if let Some(serde_json::Value::Object(first)) = rows.first() {
-            for key in first.keys() {
-                let col: Vec<&serde_json::Value> = rows.iter().map(|r| &r[key]).collect();
-                m.serialize_entry(key, &col)?;
-            }
+        for (k, (name, _)) in JointMetrics::default().values().iter().enumerate() {
+            let col: Vec<Option<f64>> = rows.iter().map(|r| r[k].1).collect();
+            m.serialize_entry(name, &col)?;
         }
         m.serialize_entry("joints", &self.joints)?;
         m.end()

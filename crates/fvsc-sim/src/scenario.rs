@@ -184,6 +184,18 @@ pub enum NoiseLevel {
     Relative(Vec<f64>),
 }
 
+impl NoiseLevel {
+    /// The standard deviations this level gives with hold time `sample_time`; `None` for
+    /// `Relative`, which a noise-free run sizes (see [`noise_std`]).
+    pub fn std(&self, sample_time: f64) -> Option<Vec<f64>> {
+        match self {
+            NoiseLevel::Std(s) => Some(s.clone()),
+            NoiseLevel::Power(p) => Some(p.iter().map(|p| (p / sample_time).sqrt()).collect()),
+            NoiseLevel::Relative(_) => None,
+        }
+    }
+}
+
 impl NoiseSpec {
     /// The level for `n` joints, checked.
     pub fn level(&self, n: usize, path: &str) -> Result<NoiseLevel> {
@@ -380,7 +392,7 @@ impl ScenarioSpec {
     }
     /// The paper's scenario (`scenarios/paper.toml`).
     pub fn paper() -> Self {
-        // The committed file is checked by the tests; it always parses.
+        // cannot fail: the file is compiled in and parsed by the tests on every run.
         Self::from_toml(PAPER_TOML).unwrap_or_else(|e| unreachable!("scenarios/paper.toml: {e}"))
     }
     /// The case names (`nominal` when there are none).
@@ -544,19 +556,16 @@ pub fn noise_std(
         return Ok(None);
     };
     let n = sim.plant().nv();
-    Ok(Some(match noise.level(n, "noise.")? {
-        NoiseLevel::Std(s) => s,
-        NoiseLevel::Power(p) => p.iter().map(|p| (p / noise.sample_time).sqrt()).collect(),
-        NoiseLevel::Relative(r) => {
-            let quiet = DisturbanceSpec {
-                noise: None,
-                ..case.clone()
-            };
-            let clean =
-                run(&with_disturbance(sim.clone(), &quiet, None)?.record(Record::MetricsOnly))?;
-            calibrated_std(&r, &clean)
-        }
-    }))
+    let level = noise.level(n, "noise.")?;
+    if let NoiseLevel::Relative(r) = &level {
+        let quiet = DisturbanceSpec {
+            noise: None,
+            ..case.clone()
+        };
+        let clean = run(&with_disturbance(sim.clone(), &quiet, None)?.record(Record::MetricsOnly))?;
+        return Ok(Some(calibrated_std(r, &clean)));
+    }
+    Ok(level.std(noise.sample_time))
 }
 
 /// `sim` with `case`'s loads and measurement noise and, when given, torque noise of

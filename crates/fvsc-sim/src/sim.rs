@@ -25,6 +25,7 @@ use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
 use crate::metrics::{MetricsAccumulator, MetricsOptions};
 pub use crate::record::{Record, SimResult, Trace, TABLES};
 use crate::reference::Reference;
+use crate::spec::Rule;
 
 /// Most control instants one run may take (1e8: a day at 1 kHz).
 pub const MAX_STEPS: u64 = 100_000_000;
@@ -201,22 +202,12 @@ impl<'a> Simulation<'a> {
     /// Checks every option against the plant's `n` joints (lengths, finiteness, ranges).
     fn validate(&self, n: usize) -> Result<usize> {
         let check = |what: &str, v: &[f64], non_negative: bool| -> Result<()> {
-            if v.len() != n {
-                return Err(SimError::SizeMismatch {
-                    what: what.into(),
-                    expected: n,
-                    got: v.len(),
-                });
-            }
-            for (i, x) in v.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(SimError::bad(format!("{what}[{i}]"), "must be finite", *x));
-                }
-                if non_negative && *x < 0.0 {
-                    return Err(SimError::bad(format!("{what}[{i}]"), "must be >= 0", *x));
-                }
-            }
-            Ok(())
+            let rule = if non_negative {
+                Rule::NonNegative
+            } else {
+                Rule::Finite
+            };
+            rule.check_len(what, v, n)
         };
         let steps = self.steps()?;
         self.reference.validate(n)?;

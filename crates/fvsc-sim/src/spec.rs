@@ -163,6 +163,18 @@ impl Rule {
             Rule::PositiveOrInf => "must be > 0",
         }
     }
+    /// Checks that `values` has `n` entries, then every value.
+    pub fn check_len(self, path: &str, values: &[f64], n: usize) -> Result<()> {
+        if values.len() != n {
+            return Err(SimError::SizeMismatch {
+                what: path.to_string(),
+                expected: n,
+                got: values.len(),
+            });
+        }
+        self.check(path, values)
+    }
+
     /// Checks every value; errors name `path[i]` (or `path` for one value).
     pub fn check(self, path: &str, values: &[f64]) -> Result<()> {
         for (i, x) in values.iter().enumerate() {
