@@ -55,7 +55,7 @@ fn serial_step_by_hand() {
     let est =
         AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [2.0], [[1.0; 7]], AdaptationLaw::projected(10.0))
             .unwrap();
-    let mut c = PdFvsc::new(
+    let c = PdFvsc::new(
         [100.0],
         [10.0],
         [5.0],
@@ -66,12 +66,20 @@ fn serial_step_by_hand() {
         est,
     )
     .unwrap();
+    // The serial law adds τ_eq by default: without model terms it refuses to step.
+    assert!(c.clone().step(&one(-0.1, -0.05), 0.01, None).is_err());
+    let mut c = c.with_equivalent(false);
     let t = *c.step(&one(-0.1, -0.05), 0.01, None).unwrap();
     assert!((t.pd[0] - 10.5).abs() < 1e-12, "f̂ = 1 starts as plain PD");
     assert!((t.switching[0] - 4.0 * 0.55).abs() < 1e-12);
-    assert_eq!(t.model[0], 0.0, "model-free without model terms");
+    assert_eq!(t.model[0], 0.0, "model-free");
     let th = c.estimator().theta()[0];
     assert!((th[5] - (1.0 + 0.01 * 2.0 * 0.55 * 10.5 * 0.65)).abs() < 1e-12);
+    // sgn switching: no boundary layer, K whatever |S|.
+    let mut c = c.with_switching(Switching::Sign);
+    c.reset();
+    let t = *c.step(&one(-0.1, -0.05), 0.01, None).unwrap();
+    assert!((t.switching[0] - 4.0).abs() < 1e-12);
 }
 
 #[test]
@@ -97,10 +105,14 @@ fn projection_dead_zone_and_leakage() {
         sigma: 1.0,
         dead_zone: 0.0,
     };
+    // σ-modification leaks toward θ(0) (here 1), not toward 0.
     let mut l = AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [1.0], [[1.0; 7]], law).unwrap();
     l.adapt(&[0.0], &[1.0], 0.1);
+    assert_eq!(l.theta()[0], [1.0; 7]);
+    l.set_theta(&[[2.0; 7]]).unwrap();
+    l.adapt(&[0.0], &[1.0], 0.1);
     assert!(
-        l.theta()[0].iter().all(|t| (t - 0.9).abs() < 1e-12),
+        l.theta()[0].iter().all(|t| (t - 1.9).abs() < 1e-12),
         "{:?}",
         l.theta()
     );
@@ -484,4 +496,80 @@ mod adaptive_sliding {
         let k = c.estimator().estimate(&[0.0])[0];
         assert!((k + d).abs() < 0.5, "estimate at S = 0 is {k}, load {d}");
     }
+}
+
+/// The serial law `τ = K·sw(S) + f̂(S)·(Kp e + Kv ė)` with `Kp = λKv` on `J q̈ = τ + d`, regulating
+/// to 0 under a disturbance of `d_first` for 10 s and `d_second` for the next 10 s; returns the
+/// effective gain `f̂ = θᵀζ(S)` and θ at every millisecond.
+fn serial_history(sigma: f64, d_first: f64, d_second: f64) -> (Vec<f64>, Vec<[f64; 7]>) {
+    let (j, lam, kv) = (1.0, 5.0, 10.0);
+    let law = AdaptationLaw {
+        projection: Some((-10.0, 10.0)),
+        sigma,
+        dead_zone: 0.0,
+    };
+    let est = AdaptiveFuzzy::<f64, 1, 7>::new([1.0], [2.0], [[1.0; 7]], law).unwrap();
+    let mut c = PdFvsc::new(
+        [lam * kv],
+        [kv],
+        [lam],
+        [0.0],
+        [1.0],
+        [INF],
+        Structure::Serial,
+        est,
+    )
+    .unwrap()
+    .with_equivalent(false);
+    let mut arm = Arm { j, q: 0.0, qd: 0.0 };
+    let dt = 1e-3;
+    let (mut gain, mut theta) = (Vec::with_capacity(20_000), Vec::with_capacity(20_000));
+    for k in 0..20_000 {
+        let d = if k < 10_000 { d_first } else { d_second };
+        let tau = c.step(&one(arm.q, arm.qd), dt, None).unwrap().torque[0];
+        gain.push(c.estimator().estimate(c.sliding_variable())[0]);
+        theta.push(c.estimator().theta()[0]);
+        arm.step(tau, d, dt);
+    }
+    (gain, theta)
+}
+
+#[test]
+fn serial_adaptation_with_sigma_moves_both_ways_and_settles_where_the_disturbance_sets_it() {
+    let (g, _) = serial_history(2.5, 5.0, 1.0);
+    let (first, second) = (g[9_999], g[19_999]);
+    // Up under the large disturbance, back down when it shrinks: θ moves both ways.
+    assert!(first > 1.3, "{first}");
+    assert!(second < first - 0.3, "{second} vs {first}");
+    assert!(second > 1.0 - 1e-9, "{second}");
+    // Settled (no drift over each phase's last 2 s) and well inside the bound of 10.
+    for end in [9_999, 19_999] {
+        let drift = (g[end] - g[end - 2_000]).abs();
+        assert!(drift < 1e-3, "drift {drift} before step {end}");
+        assert!(g[end] < 5.0);
+    }
+    // The settled value is set by the disturbance: the analytic equilibrium of
+    // θ − 1 = Kv S²/σ with S = λd/(θ Kp) is θ ≈ 1.47 (d = 5) and ≈ 1.04 (d = 1).
+    assert!((first - 1.466).abs() < 0.05, "{first}");
+    assert!((second - 1.04).abs() < 0.03, "{second}");
+    let (other, _) = serial_history(2.5, 2.0, 2.0);
+    assert!(
+        (other[19_999] - first).abs() > 0.2,
+        "{} vs {first}",
+        other[19_999]
+    );
+}
+
+#[test]
+fn serial_gradient_law_without_sigma_only_ratchets_up() {
+    // With Kp = λKv, S·u_PD = Kv S² ≥ 0: the pure gradient law never decreases θ.
+    let (_, theta) = serial_history(0.0, 5.0, 1.0);
+    for w in theta.windows(2) {
+        assert!(w[0].iter().zip(&w[1]).all(|(a, b)| b >= a), "{w:?}");
+    }
+    // It keeps growing while any error remains (toward the bound, however slowly) and ends
+    // far above where the σ-modified law settles under the same disturbance (≈ 1.47).
+    let peak = |row: &[f64; 7]| row.iter().fold(0.0f64, |m, t| m.max(*t));
+    assert!(peak(&theta[19_999]) > peak(&theta[9_999]));
+    assert!(peak(&theta[19_999]) > 3.0, "{:?}", theta[19_999]);
 }

@@ -33,6 +33,10 @@ enum Command {
         /// Also run every noisy case with K seeds in parallel and report mean ± std.
         #[arg(long, default_value_t = 1)]
         seeds: u64,
+        /// Instead, the PD-stiffness sweep: PD and the proposed controller with the PD's
+        /// natural frequency ×1, ×½, ×¼ (same damping ratio) in the paper_fig cases.
+        #[arg(long)]
+        stiffness: bool,
     },
     /// One controller in one case, CSV out.
     Simulate {
@@ -43,7 +47,7 @@ enum Command {
         #[arg(long, default_value = fvsc_sim::scenario::PROPOSED)]
         controller: String,
         /// Case name in the scenario.
-        #[arg(long, default_value = "sine")]
+        #[arg(long, default_value = "paper_fig")]
         case: String,
         /// Keep every n-th control instant in the CSV.
         #[arg(long, default_value_t = 1)]
@@ -75,8 +79,18 @@ fn run() -> fvsc_sim::Result<()> {
             json,
             csv,
             seeds,
+            stiffness,
         } => {
             let spec = spec(&scenario)?;
+            let spec = if stiffness {
+                fvsc_sim::reproduce::stiffness_sweep(
+                    &spec,
+                    &[fvsc_sim::scenario::PD, fvsc_sim::scenario::PROPOSED],
+                    &fvsc_sim::scenario::STIFFNESS_CASES,
+                )?
+            } else {
+                spec
+            };
             let cases = spec.case_names();
             let traces = match csv {
                 Some(_) => cases

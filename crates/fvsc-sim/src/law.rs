@@ -9,13 +9,13 @@
 //! | `computed_torque` | `ComputedTorque` | `kp`, `kv` |
 //! | `sliding_mode` | `SlidingMode` (eqs. 16–28) | `lambda`, `k`, `phi` (0.1), `switching` (`saturation`), `surface` (`pd`), `equivalent` (true) |
 //! | `fuzzy_sliding_mode` | `FuzzySlidingMode` | `lambda`, `k`, `phi_s` (1), `phi_ds` (1), `operators` (`max_min`), `equivalent` (true) |
-//! | `adaptive_fuzzy_sliding_mode` | `AdaptiveFuzzySlidingMode` (eqs. 55, 65–70) | `lambda`, `gamma`, `estimator_phi` (1), `n_terms` (7), `theta0` (0), `theta_bound` (none), `sigma` (0), `dead_zone` (0), `equivalent` (true) |
-//! | `pd_fvsc` | `PdFvsc` (eqs. 55–77) | `kp`, `kv`, `lambda`, `gamma`, `structure` (`additive`), `k` (0), `phi` (1), `estimator_phi` (1), `n_terms` (7), `theta0` (0 additive, 1 serial), `theta_bound`, `sigma`, `dead_zone` |
+//! | `adaptive_fuzzy_sliding_mode` | `AdaptiveFuzzySlidingMode` (eqs. 55, 60, 65–70) | `lambda`, `gamma`, `estimator_phi` (1), `n_terms` (7), `theta0` (0), `theta_bound` (none), `sigma` (0), `dead_zone` (0), `equivalent` (true), `form` (`nominal`; `eq60`: eq. 60 as written) |
+//! | `pd_fvsc` | `PdFvsc` (eqs. 55–77) | `kp`, `kv`, `lambda`, `gamma`, `structure` (`additive`), `k` (0), `phi` (1), `switching` (`saturation`), `equivalent` (false additive, true serial), `estimator_phi` (1), `n_terms` (7), `theta0` (0 additive, 1 serial), `theta_bound`, `sigma` (leak toward `theta0`), `dead_zone` |
 //!
 //! Every law also takes `torque_limit` (per joint, none by default).
 
 use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
-use fvsc_core::control::adaptive_sliding::AdaptiveFuzzySlidingMode;
+use fvsc_core::control::adaptive_sliding::{AdaptiveFuzzySlidingMode, EquivalentForm};
 use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
 use fvsc_core::control::pd::{ComputedTorque, Pd};
 use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
@@ -166,6 +166,9 @@ pub struct LawSpec {
     pub dead_zone: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub structure: Option<Structure>,
+    /// The adaptive sliding law's model part: `nominal` or `eq60`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub form: Option<EquivalentForm>,
     /// Per-joint torque limits (absent or infinite: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<PerJoint>,
@@ -204,6 +207,7 @@ fn fields(kind: LawKind) -> &'static [(&'static str, bool)] {
             ("sigma", false),
             ("dead_zone", false),
             ("equivalent", false),
+            ("form", false),
             ("torque_limit", false),
         ],
         LawKind::PdFvsc => &[
@@ -214,6 +218,8 @@ fn fields(kind: LawKind) -> &'static [(&'static str, bool)] {
             ("structure", false),
             ("k", false),
             ("phi", false),
+            ("switching", false),
+            ("equivalent", false),
             ("estimator_phi", false),
             ("n_terms", false),
             ("theta0", false),
@@ -253,6 +259,7 @@ impl LawSpec {
             sigma: None,
             dead_zone: None,
             structure: None,
+            form: None,
             torque_limit: None,
         }
     }
@@ -312,8 +319,13 @@ impl LawSpec {
                     s.structure = s.structure.or(Some(Structure::Additive));
                     s.k = s.k.or(one(0.0));
                     s.phi = s.phi.or(one(1.0));
+                    s.switching = s.switching.or(Some(Switching::Saturation));
+                    s.equivalent = s
+                        .equivalent
+                        .or(Some(s.structure == Some(Structure::Serial)));
                 } else {
                     s.equivalent = s.equivalent.or(Some(true));
+                    s.form = s.form.or(Some(EquivalentForm::Nominal));
                 }
                 s.estimator_phi = s.estimator_phi.or(one(1.0));
                 s.n_terms = s.n_terms.or(Some(7));
@@ -404,14 +416,17 @@ impl LawSpec {
             LawKind::SlidingMode
             | LawKind::FuzzySlidingMode
             | LawKind::AdaptiveFuzzySlidingMode => self.equivalent.unwrap_or(true),
-            LawKind::PdFvsc | LawKind::Pd => false,
+            LawKind::PdFvsc => self
+                .equivalent
+                .unwrap_or(self.structure == Some(Structure::Serial)),
+            LawKind::Pd => false,
         }
     }
 
-    /// Whether the law uses a nominal model when it has one (the serial PD + fuzzy VSC adds
-    /// its equivalent control then, and none without).
+    /// Whether the law uses a nominal model (the same as [`Self::needs_model`]: every law that
+    /// can use one must be given one).
     pub fn uses_model(&self) -> bool {
-        self.needs_model() || self.structure == Some(Structure::Serial)
+        self.needs_model()
     }
 
     /// The law for `N` joints: normalises, checks and builds (`path` prefixes errors).
@@ -527,6 +542,7 @@ where
             s.equivalent.unwrap_or(true),
         )
         .map_err(core)?
+        .with_form(s.form.unwrap_or_default())
         .into(),
         _ => PdFvsc::new(
             arr(&s.kp, "kp")?,
@@ -539,6 +555,8 @@ where
             est,
         )
         .map_err(core)?
+        .with_switching(s.switching.unwrap_or(Switching::Saturation))
+        .with_equivalent(s.needs_model())
         .into(),
     })
 }

@@ -50,6 +50,12 @@ pub struct JointMetrics {
     pub rms_torque: f64,
     /// Largest |τ| (N m).
     pub peak_torque: f64,
+    /// Largest |τ| after the transient (N m): the level the `relative` noise is sized on, so
+    /// that a start-up spike does not set it.
+    pub settled_peak_torque: f64,
+    /// RMS τ after the transient (N m): `settled_rms_torque²` is the mean power the
+    /// `relative_power` noise is sized on.
+    pub settled_rms_torque: f64,
     /// Chattering: total variation of τ per second (N m / s).
     pub chattering: f64,
     /// Share of the torque's power (mean removed, zero-padded periodogram) above the cut-off
@@ -59,7 +65,7 @@ pub struct JointMetrics {
 
 impl JointMetrics {
     /// Every metric by name (`None` where it does not apply), in a fixed order.
-    pub fn values(&self) -> [(&'static str, Option<f64>); 17] {
+    pub fn values(&self) -> [(&'static str, Option<f64>); 19] {
         [
             ("overshoot_pct", Some(self.overshoot_pct)),
             ("crest_overshoot_pct", self.crest_overshoot_pct),
@@ -76,6 +82,8 @@ impl JointMetrics {
             ("settling_time", self.settling_time),
             ("rms_torque", Some(self.rms_torque)),
             ("peak_torque", Some(self.peak_torque)),
+            ("settled_peak_torque", Some(self.settled_peak_torque)),
+            ("settled_rms_torque", Some(self.settled_rms_torque)),
             ("chattering", Some(self.chattering)),
             ("high_frequency_share", self.high_frequency_share),
         ]
@@ -169,6 +177,8 @@ struct Joint {
     t_last: f64,
     sum_tau2: f64,
     peak_tau: f64,
+    window_sum_tau2: f64,
+    window_peak_tau: f64,
     total_variation: f64,
     tau_prev: f64,
 }
@@ -199,6 +209,8 @@ impl Joint {
             t_last: 0.0,
             sum_tau2: 0.0,
             peak_tau: 0.0,
+            window_sum_tau2: 0.0,
+            window_peak_tau: 0.0,
             total_variation: 0.0,
             tau_prev: 0.0,
         }
@@ -276,6 +288,8 @@ impl MetricsAccumulator {
                 acc.window_sum_e += e;
                 acc.window_n += 1;
                 acc.e_range = (acc.e_range.0.min(e), acc.e_range.1.max(e));
+                acc.window_sum_tau2 += tj * tj;
+                acc.window_peak_tau = acc.window_peak_tau.max(tj.abs());
             }
             if let Some(steps) = &self.step {
                 let (initial, target) = steps[j];
@@ -394,6 +408,12 @@ impl MetricsAccumulator {
                         (a.sum_tau2 / n).sqrt()
                     },
                     peak_torque: a.peak_tau,
+                    settled_peak_torque: a.window_peak_tau,
+                    settled_rms_torque: if a.window_n == 0 {
+                        0.0
+                    } else {
+                        (a.window_sum_tau2 / a.window_n as f64).sqrt()
+                    },
                     chattering: if a.n < 2 {
                         0.0
                     } else {

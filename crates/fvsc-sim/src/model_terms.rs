@@ -8,7 +8,8 @@ use crate::error::{Result, SimError};
 
 /// A [`Model`] and its [`Data`] seen as `M̂(q)`, `N̂(q, q̇)` and `ĝ(q)` for an `N`-joint
 /// controller (`N` must equal `model.nv()`, checked by [`ControllerModel::new`]). Actuator
-/// terms follow the algorithms' table: `M̂` includes armature, `N̂` friction, `ĝ` neither.
+/// terms follow the algorithms' table: `M̂` includes armature, `N̂` friction, `ĝ` neither;
+/// `F̂(q̇)` is the actuators' friction alone.
 ///
 /// fvsc-core's `ModelTerms` returns fvsc-core's small `no_std` error; the dynamics error that
 /// caused it is kept here and handed back by [`ControllerModel::take_error`], so the
@@ -88,6 +89,12 @@ impl<const N: usize> ModelTerms<f64, N> for ControllerModel<N> {
             }
             Err(e) => Err(self.keep(e)),
         }
+    }
+    fn friction(&mut self, qd: &[f64; N], out: &mut [f64; N]) -> fvsc_core::Result<()> {
+        for ((o, a), v) in out.iter_mut().zip(self.model.actuators()).zip(qd) {
+            *o = a.friction(*v);
+        }
+        Ok(())
     }
     fn gravity(&mut self, q: &[f64; N], out: &mut [f64; N]) -> fvsc_core::Result<()> {
         match gravity(&self.model, &mut self.data, q) {

@@ -10,9 +10,11 @@ use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
 
 use crate::error::Result;
+use crate::law::LawSpec;
 use crate::metrics::JointMetrics;
 use crate::scenario::{NoiseLevel, Scenario, ScenarioSpec};
 use crate::sim::{Record, SimResult};
+use crate::spec::PerJoint;
 
 /// What [`reproduce`] runs and keeps besides the table.
 #[derive(Default)]
@@ -74,6 +76,9 @@ pub struct NoiseNote {
     pub sample_time: f64,
     /// `Some((relative, controller))` when calibrated on a noise-free run.
     pub relative_to: Option<(Vec<f64>, String)>,
+    /// Whether `relative` is a share of the power (variance / mean τ²) rather than of the
+    /// settled peak |τ|.
+    pub power: bool,
 }
 
 /// The seed study of one noisy case: per controller, the cells of every seed.
@@ -118,20 +123,24 @@ fn note(s: &Scenario, case: &str) -> Result<Option<NoiseNote>> {
     let Some(noise) = &c.noise else {
         return Ok(None);
     };
-    let (std, relative_to) = match noise.level(s.plant.nv(), "")? {
-        NoiseLevel::Relative(r) => match &noise.calibrate_with {
+    let level = noise.level(s.plant.nv(), "")?;
+    let (std, relative_to) = if level.is_relative() {
+        let r = level.factors().to_vec();
+        match &noise.calibrate_with {
             Some(by) => (
                 s.noise_std(case, by, None)?.unwrap_or_default(),
                 Some((r, by.clone())),
             ),
             // Each controller calibrates on its own noise-free run.
             None => (Vec::new(), Some((r, String::new()))),
-        },
-        _ => (s.noise_std(case, "", None)?.unwrap_or_default(), None),
+        }
+    } else {
+        (s.noise_std(case, "", None)?.unwrap_or_default(), None)
     };
     Ok(Some(NoiseNote {
         std,
         sample_time: noise.sample_time,
+        power: matches!(level, NoiseLevel::RelativePower(_)),
         relative_to,
     }))
 }
@@ -251,17 +260,22 @@ impl fmt::Display for Report {
                     "noise in {case}: band-limited white torque, hold {} s",
                     n.sample_time
                 )?;
+                let of = if n.power {
+                    "variance = {} x mean tau^2"
+                } else {
+                    "std = {} x peak |tau|"
+                };
                 match &n.relative_to {
                     Some((rel, by)) if !by.is_empty() => write!(
                         f,
-                        ", std = {} N m ({} x peak |tau| of the noise-free {by} run)",
+                        ", std = {} N m ({} after the transient, of the noise-free {by} run)",
                         joined(&n.std, 2),
-                        joined(rel, 2)
+                        of.replace("{}", &joined(rel, 2))
                     )?,
                     Some((rel, _)) => write!(
                         f,
-                        ", std = {} x peak |tau| of each controller's noise-free run",
-                        joined(rel, 2)
+                        ", {} after the transient, of each controller's noise-free run",
+                        of.replace("{}", &joined(rel, 2))
                     )?,
                     None => write!(f, ", std = {} N m", joined(&n.std, 2))?,
                 }
@@ -274,32 +288,61 @@ impl fmt::Display for Report {
             }
             first = false;
             writeln!(f, "scenario {case} (per joint {per_joint})")?;
+            let step = r
+                .cells
+                .values()
+                .flat_map(|c| c.joints.first())
+                .any(|m| m.crest_overshoot_pct.is_none());
+            let heads: [&str; 4] = if step {
+                [
+                    "overshoot %",
+                    "rise time 10-90 % (s)",
+                    "settling 2 % (s)",
+                    "steady-state error (rad)",
+                ]
+            } else {
+                [
+                    "crest overshoot %",
+                    "trough overshoot %",
+                    "RMS error (rad)",
+                    "max |e| (rad)",
+                ]
+            };
             write!(
                 f,
-                "{:<16} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
+                "{:<18} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
                 "controller",
-                "crest overshoot %",
-                "trough overshoot %",
-                "RMS error (rad)",
-                "max |e| (rad)",
+                heads[0],
+                heads[1],
+                heads[2],
+                heads[3],
                 "chattering (N m/s)",
                 "RMS torque (N m)"
             )?;
             for (name, c) in &r.cells {
+                let cols: [String; 4] = if step {
+                    [
+                        joined(&c.column(|m| m.overshoot_pct), 2),
+                        joined(&c.column(|m| m.rise_time.unwrap_or(f64::NAN)), 3),
+                        joined(&c.column(|m| m.settling_time.unwrap_or(f64::NAN)), 3),
+                        joined(&c.column(|m| m.steady_state_error), 5),
+                    ]
+                } else {
+                    [
+                        joined(&c.column(|m| m.crest_overshoot_pct.unwrap_or(f64::NAN)), 2),
+                        joined(&c.column(|m| m.trough_overshoot_pct.unwrap_or(f64::NAN)), 2),
+                        joined(&c.column(|m| m.rms_error), 5),
+                        joined(&c.column(|m| m.max_abs_error), 5),
+                    ]
+                };
                 write!(
                     f,
-                    "\n{:<16} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
+                    "\n{:<18} {:>22} {:>22} {:>28} {:>28} {:>28} {:>24}",
                     name,
-                    joined(
-                        &c.column(|m| m.crest_overshoot_pct.unwrap_or(m.overshoot_pct)),
-                        2
-                    ),
-                    joined(
-                        &c.column(|m| m.trough_overshoot_pct.unwrap_or(m.overshoot_pct)),
-                        2
-                    ),
-                    joined(&c.column(|m| m.rms_error), 5),
-                    joined(&c.column(|m| m.max_abs_error), 5),
+                    cols[0],
+                    cols[1],
+                    cols[2],
+                    cols[3],
                     joined(&c.column(|m| m.chattering), 0),
                     joined(&c.column(|m| m.rms_torque), 1)
                 )?;
@@ -331,10 +374,78 @@ impl fmt::Display for Report {
                             format!("{m:.5} ± {s:.5}")
                         })
                         .collect();
-                    write!(f, "\n{name:<16} {}", stats.join(" / "))?;
+                    write!(f, "\n{name:<18} {}", stats.join(" / "))?;
                 }
             }
         }
         Ok(())
     }
+}
+
+/// The PD-stiffness sweep's factors on the natural frequency: ×1, ×½, ×¼.
+pub const STIFFNESS_FACTORS: [(f64, &str); 3] = [(1.0, ""), (0.5, "_half_w"), (0.25, "_quarter_w")];
+
+/// `law` with its PD's natural frequency scaled by `f` at the same damping ratio, and every
+/// gain the paper scenario derives from the PD by its stated rules following it: `Kp × f²`,
+/// `Kv × f`, `λ = ω/2 × f`, the adaptation rate `γ = Kp × f²` of the laws that adapt on `S`,
+/// and `estimator_phi = λ × 0.02 rad × f`. Fields the law does not set stay unset.
+pub fn scale_stiffness(law: &LawSpec, f: f64) -> LawSpec {
+    let mut l = law.clone();
+    let sc = |v: &mut Option<PerJoint>, by: f64| {
+        if let Some(x) = v.as_mut() {
+            *x = x.scaled(by);
+        }
+    };
+    sc(&mut l.kp, f * f);
+    sc(&mut l.kv, f);
+    sc(&mut l.lambda, f);
+    sc(&mut l.estimator_phi, f);
+    if l.structure != Some(fvsc_core::control::pd_fvsc::Structure::Serial) {
+        sc(&mut l.gamma, f * f);
+    }
+    l
+}
+
+/// The stiffness sweep of `spec`: the controllers named in `controllers`, each at every
+/// [`STIFFNESS_FACTORS`] entry (named `pd`, `pd_half_w`, `pd_quarter_w`, …), on the cases
+/// named in `cases` (the noise keeps its calibration on the unscaled `calibrate_with`
+/// controller, so every row faces the same disturbance).
+pub fn stiffness_sweep(
+    spec: &ScenarioSpec,
+    controllers: &[&str],
+    cases: &[&str],
+) -> Result<ScenarioSpec> {
+    let mut out = spec.clone();
+    out.cases.retain(|name, _| cases.contains(&name.as_str()));
+    for c in cases {
+        if !out.cases.contains_key(*c) {
+            return Err(crate::SimError::spec(
+                "cases",
+                format!("no case named {c:?}"),
+            ));
+        }
+    }
+    let calibrators: Vec<String> = out
+        .cases
+        .values()
+        .filter_map(|c| c.noise.as_ref()?.calibrate_with.clone())
+        .collect();
+    out.controllers.clear();
+    for name in controllers {
+        let law = spec.controllers.get(*name).ok_or_else(|| {
+            crate::SimError::spec("controllers", format!("no controller named {name:?}"))
+        })?;
+        for (f, suffix) in STIFFNESS_FACTORS {
+            out.controllers
+                .insert(format!("{name}{suffix}"), scale_stiffness(law, f));
+        }
+    }
+    for c in calibrators {
+        if !out.controllers.contains_key(&c) {
+            if let Some(law) = spec.controllers.get(&c) {
+                out.controllers.insert(c, law.clone());
+            }
+        }
+    }
+    Ok(out)
 }

@@ -22,17 +22,29 @@ use crate::spec::{PerJoint, Rule};
 /// The committed `scenarios/paper.toml`, built in (an installed package needs no file).
 pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
 
-/// The paper's disturbance cases, in `scenarios/paper.toml`.
-pub const PAPER_CASES: [&str; 2] = ["sine", "sine_noise"];
+/// The paper's cases, in `scenarios/paper.toml`: the Fig. 4 / Fig. 5 sinusoid without noise,
+/// with the "40 % of the amplitude" and the "40 % of the power" noise readings, and the
+/// regulation problem without and with noise.
+pub const PAPER_CASES: [&str; 5] = [
+    "paper_fig",
+    "paper_fig_noise",
+    "paper_fig_noise_power",
+    "regulation",
+    "regulation_noise",
+];
 /// The paper's controllers, in `scenarios/paper.toml`, in table order.
-pub const PAPER_CONTROLLERS: [&str; 6] = [
+pub const PAPER_CONTROLLERS: [&str; 8] = [
     "pd",
+    "pd_gravity",
+    "computed_torque",
+    "pd_smc",
+    "pd_smc_fl",
     "pd_fvsc",
     "pd_fvsc_serial",
-    "smc_sign",
-    "smc_sat",
-    "fuzzy_smc",
+    "afsmc_eq60",
 ];
+/// The cases of the PD-stiffness sweep (`fvsc reproduce --stiffness`).
+pub const STIFFNESS_CASES: [&str; 2] = ["paper_fig", "paper_fig_noise"];
 /// PD, the baseline, in the paper's table.
 pub const PD: &str = "pd";
 /// The proposed controller (additive reading) in the paper's table.
@@ -144,8 +156,10 @@ impl PlantSpec {
     }
 }
 
-/// Band-limited white noise: exactly one of `std`, `power` or `relative` (× each joint's peak
-/// |τ| in a noise-free run of `calibrate_with`, or of the same controller when absent).
+/// Band-limited white noise: exactly one of `std`, `power`, `relative` (std = `relative` × each
+/// joint's peak |τ| after the transient in a noise-free run of `calibrate_with`, or of the same
+/// controller when absent) or `relative_power` (variance = `relative_power` × that run's mean
+/// τ² after the transient: "40 % of the power").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NoiseSpec {
@@ -155,10 +169,14 @@ pub struct NoiseSpec {
     /// Power spectral density per joint (Simulink's "noise power").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub power: Option<PerJoint>,
-    /// Standard deviation as a fraction of the peak |τ| of a noise-free run.
+    /// Standard deviation as a fraction of the peak |τ| (after the transient) of a noise-free
+    /// run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relative: Option<PerJoint>,
-    /// The controller whose noise-free run sets `relative`'s scale.
+    /// Variance as a fraction of the mean τ² (after the transient) of a noise-free run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_power: Option<PerJoint>,
+    /// The controller whose noise-free run sets `relative`'s (or `relative_power`'s) scale.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibrate_with: Option<String>,
     /// Hold time (s).
@@ -180,18 +198,46 @@ pub enum NoiseLevel {
     Std(Vec<f64>),
     /// Power per joint.
     Power(Vec<f64>),
-    /// Fraction of the peak |τ| of a noise-free run.
+    /// Fraction of the peak |τ| (after the transient) of a noise-free run.
     Relative(Vec<f64>),
+    /// Fraction of the mean τ² (after the transient) of a noise-free run, as a variance.
+    RelativePower(Vec<f64>),
 }
 
 impl NoiseLevel {
     /// The standard deviations this level gives with hold time `sample_time`; `None` for
-    /// `Relative`, which a noise-free run sizes (see [`noise_std`]).
+    /// the relative levels, which a noise-free run sizes (see [`noise_std`]).
     pub fn std(&self, sample_time: f64) -> Option<Vec<f64>> {
         match self {
             NoiseLevel::Std(s) => Some(s.clone()),
             NoiseLevel::Power(p) => Some(p.iter().map(|p| (p / sample_time).sqrt()).collect()),
-            NoiseLevel::Relative(_) => None,
+            NoiseLevel::Relative(_) | NoiseLevel::RelativePower(_) => None,
+        }
+    }
+    /// Whether a noise-free run sizes this level.
+    pub fn is_relative(&self) -> bool {
+        matches!(self, NoiseLevel::Relative(_) | NoiseLevel::RelativePower(_))
+    }
+    /// The standard deviations of a relative level on the noise-free run `clean`
+    /// (`std = r × settled peak |τ|`, or `std = √(r × settled mean τ²)`); `None` otherwise.
+    pub fn calibrated(&self, clean: &SimResult) -> Option<Vec<f64>> {
+        let per = |r: &[f64], f: &dyn Fn(f64, &crate::JointMetrics) -> f64| {
+            r.iter()
+                .zip(&clean.metrics)
+                .map(|(r, m)| f(*r, m))
+                .collect()
+        };
+        match self {
+            NoiseLevel::Relative(r) => Some(per(r, &|r, m| r * m.settled_peak_torque)),
+            NoiseLevel::RelativePower(r) => Some(per(r, &|r, m| (r).sqrt() * m.settled_rms_torque)),
+            _ => None,
+        }
+    }
+    /// The relative factors (empty for absolute levels).
+    pub fn factors(&self) -> &[f64] {
+        match self {
+            NoiseLevel::Relative(r) | NoiseLevel::RelativePower(r) => r,
+            _ => &[],
         }
     }
 }
@@ -205,22 +251,23 @@ impl NoiseSpec {
             Rule::NonNegative.check(&p, &v)?;
             Ok(v)
         };
-        let level = match (&self.std, &self.power, &self.relative) {
-            (Some(s), None, None) => NoiseLevel::Std(one(s, "std")?),
-            (None, Some(p), None) => NoiseLevel::Power(one(p, "power")?),
-            (None, None, Some(r)) => NoiseLevel::Relative(one(r, "relative")?),
+        let level = match (&self.std, &self.power, &self.relative, &self.relative_power) {
+            (Some(s), None, None, None) => NoiseLevel::Std(one(s, "std")?),
+            (None, Some(p), None, None) => NoiseLevel::Power(one(p, "power")?),
+            (None, None, Some(r), None) => NoiseLevel::Relative(one(r, "relative")?),
+            (None, None, None, Some(r)) => NoiseLevel::RelativePower(one(r, "relative_power")?),
             _ => {
                 return Err(SimError::spec(
                     path.trim_end_matches('.'),
-                    "give exactly one of std, power or relative",
+                    "give exactly one of std, power, relative or relative_power",
                 ))
             }
         };
         Rule::Positive.check(&format!("{path}sample_time"), &[self.sample_time])?;
-        if self.calibrate_with.is_some() && !matches!(level, NoiseLevel::Relative(_)) {
+        if self.calibrate_with.is_some() && !level.is_relative() {
             return Err(SimError::spec(
                 format!("{path}calibrate_with"),
-                "only goes with relative",
+                "only goes with relative or relative_power",
             ));
         }
         Ok(level)
@@ -229,15 +276,6 @@ impl NoiseSpec {
     pub fn block(&self, std: &[f64], seed: u64) -> Result<BandLimitedWhiteNoise> {
         BandLimitedWhiteNoise::with_std(std, self.sample_time, seed)
     }
-}
-
-/// The standard deviations of `relative` noise: `relative[j] × peak |τ_j|` of `clean`.
-pub fn calibrated_std(relative: &[f64], clean: &SimResult) -> Vec<f64> {
-    relative
-        .iter()
-        .zip(&clean.metrics)
-        .map(|(r, m)| r * m.peak_torque)
-        .collect()
 }
 
 /// A load step: `torque` added from `time` on.
@@ -263,11 +301,21 @@ pub struct MeasurementNoiseSpec {
     pub seed: u64,
 }
 
-/// One disturbance case: torque noise, loads, measurement noise (all optional: an empty
-/// table is the noise-free case).
+/// One case: what the arm faces — optionally its own reference and initial state (else the
+/// scenario's), and torque noise, loads, measurement noise (all optional: an empty table is
+/// the scenario's reference without disturbance).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
+    /// This case's reference (default: the scenario's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceSpec>,
+    /// This case's initial positions (default: the scenario's `q0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q0: Option<PerJoint>,
+    /// This case's initial velocities (default: the scenario's `qd0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd0: Option<PerJoint>,
     /// Band-limited white torque noise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<NoiseSpec>,
@@ -375,6 +423,8 @@ pub struct Scenario {
     pub model: Model,
     /// The reference for the plant's joints.
     pub reference: Reference,
+    /// The cases' own references (case name → reference), where they set one.
+    pub case_references: IndexMap<String, Reference>,
 }
 
 impl ScenarioSpec {
@@ -428,8 +478,20 @@ impl ScenarioSpec {
         for (name, law) in &self.controllers {
             law.build_dyn(n, Some(&model), &format!("controllers.{name}."))?;
         }
+        let mut case_references = IndexMap::new();
         for (name, case) in &self.cases {
             let path = format!("cases.{name}.");
+            if let Some(r) = &case.reference {
+                let built = r
+                    .build(n)
+                    .map_err(|e| e.within(&format!("cases.{name}.reference")))?;
+                case_references.insert(name.clone(), built);
+            }
+            for (field, v) in [("q0", &case.q0), ("qd0", &case.qd0)] {
+                if let Some(v) = v {
+                    v.resolve(n, &format!("{path}{field}"))?;
+                }
+            }
             if let Some(noise) = &case.noise {
                 noise.level(n, &format!("{path}noise."))?;
                 if let Some(c) = &noise.calibrate_with {
@@ -449,8 +511,11 @@ impl ScenarioSpec {
             plant,
             model,
             reference,
+            case_references,
         };
-        s.simulation(Record::MetricsOnly)?.steps()?;
+        for case in self.case_names() {
+            s.simulation(&case, Record::MetricsOnly)?.steps()?;
+        }
         Ok(s)
     }
 }
@@ -469,7 +534,7 @@ impl Scenario {
     }
 
     /// The noise standard deviations of `case` for `controller` (`None` without noise):
-    /// `relative` runs the calibrating controller in the case without its noise first.
+    /// a relative level runs the calibrating controller in the case without its noise first.
     pub fn noise_std(
         &self,
         case: &str,
@@ -483,25 +548,38 @@ impl Scenario {
             .and_then(|n| n.calibrate_with.as_deref())
             .unwrap_or(controller);
         let mut law = self.law(by)?;
-        let sim = self.simulation(Record::MetricsOnly)?.cancel(cancel);
+        let sim = self.simulation(case, Record::MetricsOnly)?.cancel(cancel);
         noise_std(&sim, &c, &mut |s| law.simulate(s))
     }
 
-    /// The simulation without disturbances.
-    fn simulation(&self, record: Record) -> Result<Simulation<'_>> {
+    /// The reference `case` follows.
+    pub fn reference_of(&self, case: &str) -> &Reference {
+        self.case_references.get(case).unwrap_or(&self.reference)
+    }
+
+    /// The simulation of `case` without its disturbances.
+    pub fn simulation(&self, case: &str, record: Record) -> Result<Simulation<'_>> {
         let n = self.plant.nv();
         let s = &self.spec;
-        let opt =
-            |v: &Option<PerJoint>, name: &str| v.as_ref().map(|v| v.resolve(n, name)).transpose();
-        Ok(
-            Simulation::new(&self.plant, &self.reference, s.duration, s.control_dt)
-                .integrator(s.integrator)
-                .speed_limit(s.speed_limit)
-                .q0(opt(&s.q0, "q0")?)
-                .qd0(opt(&s.qd0, "qd0")?)
-                .metrics(s.metrics)
-                .record(record),
+        let c = self.case(case)?;
+        let opt = |v: &Option<PerJoint>, fallback: &Option<PerJoint>, name: &str| {
+            v.as_ref()
+                .or(fallback.as_ref())
+                .map(|v| v.resolve(n, name))
+                .transpose()
+        };
+        Ok(Simulation::new(
+            &self.plant,
+            self.reference_of(case),
+            s.duration,
+            s.control_dt,
         )
+        .integrator(s.integrator)
+        .speed_limit(s.speed_limit)
+        .q0(opt(&c.q0, &s.q0, "q0")?)
+        .qd0(opt(&c.qd0, &s.qd0, "qd0")?)
+        .metrics(s.metrics)
+        .record(record))
     }
 
     /// Controller `name`, built for the plant with the nominal model.
@@ -535,7 +613,7 @@ impl Scenario {
             (_, s) => s.map(|s| s.to_vec()),
         };
         let mut law = self.law(controller)?;
-        let sim = self.simulation(record)?.cancel(cancel);
+        let sim = self.simulation(case, record)?.cancel(cancel);
         run_disturbed(sim, &c, seed_offset, calibration.as_deref(), &mut |s| {
             law.simulate(s)
         })
@@ -546,7 +624,7 @@ impl Scenario {
 pub type Runner<'r> = dyn FnMut(&Simulation<'_>) -> Result<SimResult> + 'r;
 
 /// The standard deviations of `case`'s noise on `sim`'s plant (`None` without noise);
-/// `relative` runs `run` in the case without its noise first (`calibrated_std`).
+/// a relative level runs `run` in the case without its noise first ([`NoiseLevel::calibrated`]).
 pub fn noise_std(
     sim: &Simulation<'_>,
     case: &DisturbanceSpec,
@@ -557,13 +635,13 @@ pub fn noise_std(
     };
     let n = sim.plant().nv();
     let level = noise.level(n, "noise.")?;
-    if let NoiseLevel::Relative(r) = &level {
+    if level.is_relative() {
         let quiet = DisturbanceSpec {
             noise: None,
             ..case.clone()
         };
         let clean = run(&with_disturbance(sim.clone(), &quiet, None)?.record(Record::MetricsOnly))?;
-        return Ok(Some(calibrated_std(r, &clean)));
+        return Ok(level.calibrated(&clean));
     }
     Ok(level.std(noise.sample_time))
 }

@@ -218,3 +218,13 @@ pub fn from_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
     let mut de = serde_json::Deserializer::from_str(text);
     from_deserializer(&mut de)
 }
+
+impl PerJoint {
+    /// Every value multiplied by `f`.
+    pub fn scaled(&self, f: f64) -> PerJoint {
+        match self {
+            PerJoint::One(x) => PerJoint::One(x * f),
+            PerJoint::Each(v) => PerJoint::Each(v.iter().map(|x| x * f).collect()),
+        }
+    }
+}

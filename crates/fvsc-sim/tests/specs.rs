@@ -101,9 +101,10 @@ gamma = [4000.0, 8000.0, -1.0]"#,
     }
     // Inside a scenario: the full path.
     let bad = PAPER_TOML.replace(
-        "gamma = [4000.0, 8000.0, 3000.0]",
-        "gamma = [4000.0, 8000.0, -1.0]",
+        "gamma = [3565.0, 4011.0, 844.8]\nestimator_phi = 0.3\nn_terms = 7",
+        "gamma = [3565.0, 4011.0, -1.0]\nestimator_phi = 0.3\nn_terms = 7",
     );
+    assert_ne!(bad, PAPER_TOML);
     let err = ScenarioSpec::from_toml(&bad)
         .unwrap()
         .build()
@@ -125,7 +126,7 @@ gamma = [4000.0, 8000.0, -1.0]"#,
         .unwrap()
         .to_string();
     assert!(
-        err.contains("cases.sine_noise.noise.calibrate_with: no controller named \"pid\""),
+        err.contains("cases.paper_fig_noise.noise.calibrate_with: no controller named \"pid\""),
         "{err}"
     );
     let bad = PAPER_TOML.replace("joint6 = 0.0", "joint9 = 0.0");
@@ -139,8 +140,8 @@ gamma = [4000.0, 8000.0, -1.0]"#,
 fn typed_specs_equal_the_file() {
     let spec = ScenarioSpec::paper();
     let mut pd = LawSpec::new(LawKind::Pd);
-    pd.kp = Some(PerJoint::Each(vec![900.0, 1600.0, 700.0]));
-    pd.kv = Some(PerJoint::Each(vec![60.0, 90.0, 40.0]));
+    pd.kp = Some(PerJoint::Each(vec![3565.0, 4011.0, 844.8]));
+    pd.kv = Some(PerJoint::Each(vec![237.67, 267.4, 56.32]));
     pd.torque_limit = Some(PerJoint::Each(vec![300.0, 400.0, 200.0]));
     assert_eq!(
         pd.normalised("").unwrap(),
@@ -175,7 +176,7 @@ fn metrics_only_and_decimated_runs_keep_the_full_trace_metrics() {
                     &tr.column(&tr.q_des, j),
                     &tr.column(&tr.tau, j),
                     all.control_dt,
-                    None,
+                    s.reference_of(case).step_targets().map(|t| t[j]),
                     &spec.metrics,
                 );
                 assert_eq!(offline, all.metrics[j], "{case} {name} joint {j}");
@@ -199,19 +200,19 @@ fn reproduce_keeps_the_traces_asked_for_and_reports_seed_statistics() {
         &spec,
         &Options {
             seeds: 3,
-            traces: vec![("sine".into(), "pd".into())],
+            traces: vec![("paper_fig".into(), "pd".into())],
             ..Options::default()
         },
     )
     .unwrap();
     assert_eq!(report.traces.len(), 1);
     assert_eq!(report.traces[0].2.trace.rows(), 1001);
-    let study = &report.seed_studies["sine_noise"];
+    let study = &report.seed_studies["paper_fig_noise"];
     assert_eq!(study.cells["pd"].len(), 3);
     // Seed 0 of the study is the table's run.
     assert_eq!(
         study.cells["pd"][0],
-        report.scenarios["sine_noise"].cells["pd"]
+        report.scenarios["paper_fig_noise"].cells["pd"]
     );
     assert_ne!(study.cells["pd"][1], study.cells["pd"][0]);
     let text = report.to_string();
@@ -225,7 +226,7 @@ fn reproduce_keeps_the_traces_asked_for_and_reports_seed_statistics() {
     ] {
         assert!(
             text.contains(&format!(
-                "sine_noise over 3 seeds: {metric} mean ± std, per joint"
+                "paper_fig_noise over 3 seeds: {metric} mean ± std, per joint"
             )),
             "{metric}"
         );

@@ -4,8 +4,9 @@
 //! `M` SISO terms over the sliding variable (eq. 66), adapted by `θ̇_j = γ_j S_j ζ_j(S_j)`
 //! (eq. 70's law, from `V = ½SᵀMS + Σ ϕᵀϕ/(2γ)`, eq. 57). The pure gradient law drifts under
 //! persistent noise, so [`AdaptationLaw`] adds projection onto `[θ_min, θ_max]` (on by
-//! default), σ-modification (`θ̇ = γ(S ζ − σ θ)`) and a dead-zone (no adaptation while
-//! `|S| < δ`).
+//! default), σ-modification about the initial parameters (`θ̇ = γ(S ζ − σ(θ − θ(0)))`, the
+//! classical leakage of Ioannou & Kokotović with `θ(0)` as its prior: with `θ(0) = 0` it is
+//! the textbook `−σθ`) and a dead-zone (no adaptation while `|S| < δ`).
 
 use crate::error::{Error, Result};
 use crate::fuzzy::FuzzyBasis;
@@ -16,7 +17,7 @@ use crate::Real;
 pub struct AdaptationLaw<R: Real> {
     /// Projection bounds `[θ_min, θ_max]`; `None` is the paper's pure gradient law.
     pub projection: Option<(R, R)>,
-    /// σ-modification leakage (0: off).
+    /// σ-modification leakage toward `θ(0)` (0: off).
     pub sigma: R,
     /// Dead-zone half-width on `|S|` (0: off).
     pub dead_zone: R,
@@ -143,7 +144,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 continue;
             };
             let (i, w) = self.sparse(j, sj);
-            let Some(th) = self.theta.get_mut(j) else {
+            let (Some(th), Some(th0)) = (self.theta.get_mut(j), self.theta0.get(j)) else {
                 continue;
             };
             let (a, b) = (
@@ -162,10 +163,11 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 _ => x,
             };
             if leak > R::zero() {
-                for t in th.iter_mut() {
-                    *t = clamp(*t - leak * *t);
+                for (t, t0) in th.iter_mut().zip(th0) {
+                    *t = clamp(*t - leak * (*t - *t0));
                 }
-                // The leak used θ(k); the gradient terms below add to it (θ(k) − leak θ(k) + g ζ).
+                // The leak used θ(k); the gradient terms below add to it
+                // (θ(k) − leak (θ(k) − θ(0)) + g ζ).
             }
             if let Some(t) = th.get_mut(i) {
                 *t = clamp(*t + g * (R::one() - w));
@@ -205,7 +207,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         out
     }
 
-    /// One Euler step of the adaptation over `dt`: `θ_j += dt γ_j (S_j r_j ζ_j − σ θ_j)`, then the
+    /// One Euler step of the adaptation over `dt`: `θ_j += dt γ_j (S_j r_j ζ_j − σ (θ_j − θ_j(0)))`, then the
     /// projection, where `r_j` scales the regressor (1 for eq. 70; the PD action for the serial
     /// compensator). Skipped for joints inside the dead-zone.
     pub fn adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) {
@@ -217,12 +219,12 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
                 continue;
             }
             let z = self.regressor(j, *sj);
-            let Some(th) = self.theta.get_mut(j) else {
+            let (Some(th), Some(th0)) = (self.theta.get_mut(j), self.theta0.get(j)) else {
                 continue;
             };
-            for (t, zi) in th.iter_mut().zip(&z) {
-                // eq. 70
-                let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * *t);
+            for ((t, zi), t0) in th.iter_mut().zip(&z).zip(th0) {
+                // eq. 70 (+ σ-modification)
+                let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * (*t - *t0));
                 if let (Some((lo, hi)), false) = (self.law.projection, next.is_nan()) {
                     next = next.max(lo).min(hi);
                 }

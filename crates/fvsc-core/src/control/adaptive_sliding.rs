@@ -3,21 +3,37 @@
 
 use crate::control::adaptive::AdaptiveFuzzy;
 use crate::control::{
-    check_gains, check_limits, surface_and_equivalent, Controller, ModelTerms, Sample, Terms,
+    check_gains, check_limits, slotine_li, surface_and_equivalent, Controller, ModelTerms, Sample,
+    Terms,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::Real;
+
+/// Which model part the law adds (when it adds one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum EquivalentForm {
+    /// `M̂(q̈_d + λė) + N̂(q, q̇)`: the sliding-mode equivalent control (eq. 26), which uses
+    /// `V̂q̇` and no damping term.
+    #[default]
+    Nominal,
+    /// Eq. 60 as written: `M̂q̈_r + V̂q̇_r + Ĝ − λS` (the paper's sign; `+λS` in ours), the
+    /// Slotine–Li form its Lyapunov argument (eqs. 61–73) is built on.
+    Eq60,
+}
 
 /// `τ = τ_eq + θᵀζ(S)`, `S = ė + λe` (eq. 55), `θ̇ = γ S ζ(S)` (eq. 70): the estimator learns
 /// the switching action (and whatever the nominal model misses) instead of a fixed `K·sgn(S)`.
 /// With `equivalent = true`, `τ_eq = M̂(q̈_d + λė) + N̂` from the supplied model (an error if
-/// none is given); with `false` the law is model-free and equals the additive PD + fuzzy VSC
-/// with `Kp = Kv = 0`.
+/// none is given), or eq. 60's `M̂q̈_r + V̂q̇_r + Ĝ + λS` with [`EquivalentForm::Eq60`]; with
+/// `false` the law is model-free and equals the additive PD + fuzzy VSC with `Kp = Kv = 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveFuzzySlidingMode<R: Real, const N: usize, const M: usize> {
     lambda: [R; N],
     limit: [R; N],
     equivalent: bool,
+    form: EquivalentForm,
     estimator: AdaptiveFuzzy<R, N, M>,
     s: [R; N],
     terms: Terms<R, N>,
@@ -37,10 +53,16 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzySlidingMode<R, N, M> 
             lambda,
             limit,
             equivalent,
+            form: EquivalentForm::Nominal,
             estimator,
             s: [R::zero(); N],
             terms: Terms::default(),
         })
+    }
+    /// The model part's form (when `equivalent`).
+    pub fn with_form(mut self, form: EquivalentForm) -> Self {
+        self.form = form;
+        self
     }
     /// The sliding variable of the last step.
     pub fn sliding_variable(&self) -> &[R; N] {
@@ -61,15 +83,43 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         dt: R,
         model: Option<&mut dyn ModelTerms<R, N>>,
     ) -> Result<&Terms<R, N>> {
-        surface_and_equivalent(
-            sample,
-            dt,
-            &self.lambda,
-            &mut self.s,
-            self.equivalent,
-            model,
-            &mut self.terms.model,
-        )?;
+        match (self.equivalent, self.form) {
+            (true, EquivalentForm::Eq60) => {
+                let ed = surface_and_equivalent(
+                    sample,
+                    dt,
+                    &self.lambda,
+                    &mut self.s,
+                    false,
+                    None,
+                    &mut self.terms.model,
+                )?;
+                let (e, _) = sample.errors()?;
+                let m = model.ok_or(Error::NotReady {
+                    reason: "the equivalent control needs model terms",
+                })?;
+                slotine_li(
+                    m,
+                    sample,
+                    &e,
+                    &ed,
+                    &self.lambda,
+                    &self.s,
+                    &mut self.terms.model,
+                )?;
+            }
+            _ => {
+                surface_and_equivalent(
+                    sample,
+                    dt,
+                    &self.lambda,
+                    &mut self.s,
+                    self.equivalent,
+                    model,
+                    &mut self.terms.model,
+                )?;
+            }
+        }
         self.terms.pd = [R::zero(); N];
         self.terms.switching = self
             .estimator

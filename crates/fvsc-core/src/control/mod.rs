@@ -10,8 +10,9 @@
 //! | eq. 20 | switching `K·sgn(S)` (and its `sat`/`tanh` boundary layers) | [`sliding::SlidingMode`] |
 //! | eq. 26 | equivalent control `M̂(q̈_d + λė) + N̂` (our reading) | `inverse_dynamics` |
 //! | eq. 40 | error `e = q_d − q` | [`Sample::errors`] |
-//! | eq. 41 | PD + gravity compensation | [`pd::Pd::with_gravity_compensation`] |
+//! | eq. 41 | PD + gravity and friction compensation `G + F` | [`pd::Pd::with_gravity_compensation`] |
 //! | eq. 55 | the compensator's surface `S = ė + λe` | [`pd_fvsc::PdFvsc`] |
+//! | eq. 60 | `M̂q̈_r + V̂q̇_r + Ĝ − λS − K` as written | [`adaptive_sliding::EquivalentForm::Eq60`] |
 //! | eq. 65 | estimate `K_j = θ_jᵀζ_j(S_j)` | [`adaptive::AdaptiveFuzzy`] |
 //! | eq. 66 | regressor `ζ_j(S_j)` (normalised firing strengths) | [`adaptive::AdaptiveFuzzy::regressor`] |
 //! | eq. 70 | adaptation `θ̇_j = γ_j S_j ζ_j(S_j)` | [`adaptive::AdaptiveFuzzy`] |
@@ -88,10 +89,17 @@ impl<R: Real, const N: usize> Sample<R, N> {
 pub trait ModelTerms<R: Real, const N: usize> {
     /// Mass matrix `M̂(q)`, row-major.
     fn mass_matrix(&mut self, q: &[R; N], out: &mut [[R; N]; N]) -> Result<()>;
-    /// Nonlinear effects `N̂(q, q̇) = Ĉq̇ + ĝ (+ friction)`.
+    /// Nonlinear effects `N̂(q, q̇) = Ĉ(q, q̇)q̇ + ĝ(q) + F̂(q̇)` (friction included).
     fn nonlinear_effects(&mut self, q: &[R; N], qd: &[R; N], out: &mut [R; N]) -> Result<()>;
-    /// Gravity (and, for eq. 41, friction) compensation `ĝ(q)`.
+    /// Gravity `ĝ(q)`.
     fn gravity(&mut self, q: &[R; N], out: &mut [R; N]) -> Result<()>;
+    /// Joint friction `F̂(q̇)` (viscous + Coulomb; eq. 41's `F`). The default is none: a rigid
+    /// model, whose `nonlinear_effects` has no friction either.
+    fn friction(&mut self, qd: &[R; N], out: &mut [R; N]) -> Result<()> {
+        let _ = qd;
+        *out = [R::zero(); N];
+        Ok(())
+    }
 }
 
 /// Each term's contribution to the last step's torque, for inspection and plotting.
@@ -286,6 +294,58 @@ pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
         inverse_dynamics(m, sample, &qdd_r, tau_eq)?;
     }
     Ok(ed)
+}
+
+/// Eq. 60's model part as written, in our sign (`S = ė + λe = q̇_r − q̇`):
+/// `M̂(q)q̈_r + V̂(q, q̇)q̇_r + Ĝ(q) + F̂(q̇) + λS`, with `q̇_r = q̇_d + λe`, `q̈_r = q̈_d + λė`
+/// (the paper's `−λS` is `+λS` here since its `S` is `q̇ − q̇_r`; friction is added when the
+/// model has it). `V̂(q, q̇)q̇_r` is the Christoffel Coriolis matrix times `q̇_r`; with
+/// `h(v) = N̂(q, v) − ĝ(q) − F̂(v) = V̂(q, v)v`, a quadratic form whose symmetric bilinear form is
+/// `V̂(q, v)w = V̂(q, w)v` (Christoffel symbols are symmetric), polarisation gives
+/// `V̂(q, q̇)q̇_r = [h(q̇ + q̇_r) − h(q̇ − q̇_r)]/4` from two calls (gravity cancels).
+pub(crate) fn slotine_li<R: Real, const N: usize>(
+    m: &mut dyn ModelTerms<R, N>,
+    sample: &Sample<R, N>,
+    e: &[R; N],
+    ed: &[R; N],
+    lambda: &[R; N],
+    s: &[R; N],
+    out: &mut [R; N],
+) -> Result<()> {
+    let qdd_r = surface_acceleration(sample, ed, lambda);
+    let mut qd_r = sample.qd_des;
+    for ((r, e), l) in qd_r.iter_mut().zip(e).zip(lambda) {
+        *r = *r + *l * *e;
+    }
+    let (mut plus, mut minus) = (sample.qd, sample.qd);
+    for ((p, n), r) in plus.iter_mut().zip(minus.iter_mut()).zip(&qd_r) {
+        *p = *p + *r;
+        *n = *n - *r;
+    }
+    let mut mass = [[R::zero(); N]; N];
+    m.mass_matrix(&sample.q, &mut mass)?;
+    let (mut h_plus, mut h_minus) = ([R::zero(); N], [R::zero(); N]);
+    let (mut f_plus, mut f_minus) = ([R::zero(); N], [R::zero(); N]);
+    m.nonlinear_effects(&sample.q, &plus, &mut h_plus)?;
+    m.nonlinear_effects(&sample.q, &minus, &mut h_minus)?;
+    m.friction(&plus, &mut f_plus)?;
+    m.friction(&minus, &mut f_minus)?;
+    let (mut g, mut f) = ([R::zero(); N], [R::zero(); N]);
+    m.gravity(&sample.q, &mut g)?;
+    m.friction(&sample.qd, &mut f)?;
+    let quarter = R::lit(0.25);
+    for (i, o) in out.iter_mut().enumerate() {
+        let row = mass.get(i).copied().unwrap_or([R::zero(); N]);
+        let mq = row
+            .iter()
+            .zip(&qdd_r)
+            .fold(R::zero(), |acc, (mij, aj)| acc + *mij * *aj);
+        let at = |v: &[R; N]| v.get(i).copied().unwrap_or(R::zero());
+        let vq = quarter * ((at(&h_plus) - at(&f_plus)) - (at(&h_minus) - at(&f_minus)));
+        // eq. 60: M̂q̈_r + V̂q̇_r + Ĝ (+ F̂) − λS (paper's sign)
+        *o = mq + vq + at(&g) + at(&f) + at(lambda) * at(s);
+    }
+    Ok(())
 }
 
 /// `q̈_d + λ ė`, the reference acceleration of the surface `S = ė + λe`.

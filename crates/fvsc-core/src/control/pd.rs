@@ -4,8 +4,9 @@ use crate::control::{check_dt, check_gains, check_limits, Controller, ModelTerms
 use crate::error::{Error, Result};
 use crate::Real;
 
-/// Independent-joint PD, eq. 5: `τ = Kp e + Kv ė`, optionally plus the supplied gravity
-/// compensation `ĝ(q)` (eq. 41, `gravity = true`), clamped to the torque limits.
+/// Independent-joint PD, eq. 5: `τ = Kp e + Kv ė`, optionally plus the supplied gravity and
+/// friction compensation `ĝ(q) + F̂(q̇)` (eq. 41, `gravity = true`; `F̂` is zero for a rigid
+/// model), clamped to the torque limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pd<R: Real, const N: usize> {
     kp: [R; N],
@@ -29,7 +30,8 @@ impl<R: Real, const N: usize> Pd<R, N> {
             terms: Terms::default(),
         })
     }
-    /// The same PD with gravity/friction compensation from the supplied model (eq. 41).
+    /// The same PD with gravity and friction compensation `ĝ(q) + F̂(q̇)` from the supplied
+    /// model (eq. 41).
     pub fn with_gravity_compensation(mut self) -> Self {
         self.gravity = true;
         self
@@ -60,7 +62,12 @@ impl<R: Real, const N: usize> Controller<R, N> for Pd<R, N> {
             let m = model.ok_or(Error::NotReady {
                 reason: "gravity compensation needs model terms",
             })?;
-            m.gravity(&s.q, &mut self.terms.model)?; // eq. 41
+            let mut friction = [R::zero(); N];
+            m.gravity(&s.q, &mut self.terms.model)?;
+            m.friction(&s.qd, &mut friction)?;
+            for (g, f) in self.terms.model.iter_mut().zip(&friction) {
+                *g = *g + *f; // eq. 41: G + F
+            }
         }
         self.terms.switching = [R::zero(); N];
         self.terms.finish(&self.limit)?;

@@ -1,20 +1,45 @@
 //! The paper's controller: linear PD plus a (serial) fuzzy variable structure compensator,
 //! eqs. 55–77, in both readings the paper allows.
 //!
-//! - [`Structure::Additive`] (eqs. 57–75 with `M̂ = V̂ = Ĝ = 0`, the model-free compensator):
-//!   `τ = Kp e + Kv ė + θᵀζ(S)`, `S = ė + λe` (eq. 55), `θ̇ = γ S ζ(S)` (eq. 70). The fuzzy
-//!   estimate replaces the equivalent part and the switching gain; no boundary layer.
-//! - [`Structure::Serial`] (eqs. 76–77): `τ = τ_eq + K·sat(S/φ) + f̂(S)·(Kp e + Kv ė)`, where the
-//!   fuzzy variable-structure output `f̂ = θᵀζ(S)` scales the PD action. The paper gives no
-//!   adaptation law for this form; ours follows from the same Lyapunov function: the term's
-//!   regressor is `ζ(S)·u_PD`, so `θ̇ = γ S u_PD ζ(S)`. With `θ(0) = 1` it starts as plain PD.
-//!   `τ_eq` comes from the supplied model, or is zero when none is given (model-free).
+//! - [`Structure::Additive`] (eqs. 55–75 with `M̂ = V̂ = Ĝ = 0`, the model-free compensator):
+//!   `τ = Kp e + Kv ė + θᵀζ(S) [+ K·sw(S)] [+ τ_eq]`, `S = ė + λe` (eq. 55), `θ̇ = γ S ζ(S)`
+//!   (eq. 70). The fuzzy estimate replaces the equivalent part and the switching gain; no
+//!   boundary layer. With `γ = 0`, `θ = 0` and `K > 0`, `sw = sgn` it is the paper's PD×SMC
+//!   baseline, with `γ > 0` and a small `K` its PD×SMC+FL (the text after eq. 77).
+//! - [`Structure::Serial`] (eqs. 76–77): `τ = τ_eq + K·sw(S) + f̂(S)·(Kp e + Kv ė)`, where the
+//!   fuzzy variable-structure output `f̂ = θᵀζ(S)` scales the PD action. `τ_eq` (eq. 77's
+//!   `[M⁻¹(B + C + G) + Ṡ]M`, our `M̂(q̈_d + λė) + N̂`) comes from the supplied model unless the
+//!   law is built model-free ([`PdFvsc::with_equivalent`]`(false)`); `sw` is `sat(S/φ)` by
+//!   default or `sgn(S)` (no boundary layer, as the paper's introduction asks) via
+//!   [`PdFvsc::with_switching`].
+//!
+//! **The serial adaptation law.** The paper gives none. From the same Lyapunov function
+//! `V = ½SᵀMS + Σ ϕ_jᵀϕ_j/(2γ_j)` (eq. 57, `ϕ = θ* − θ`), the closed loop `MṠ + CS = Y − τ`
+//! (`Y = Mq̈_r + Cq̇_r + g`) gives `V̇ = Σ S_j (Δ_j − θ_jᵀζ_j u_PD,j − K_j sw_j) + Σ ϕ_jᵀϕ̇_j/γ_j`;
+//! writing `Δ_j = θ*_jᵀζ_j u_PD,j + e_m,j`, the gradient choice `θ̇_j = γ_j S_j u_PD,j ζ_j`
+//! cancels the ϕ terms. But when `Kp = λKv`, `u_PD = Kv S` and `S·u_PD = Kv S² ≥ 0`: that law can
+//! only grow θ (more PD gain always lowers `V`), so θ ratchets to its projection bound and the
+//! controller is set by the bound, not by the plant. The θ* it chases does not exist: a residual
+//! `Δ ≠ 0` at `S → 0` needs `θ* → ∞` since `u_PD → 0` there. The remedy is the σ-modification
+//! about `θ(0) = 1` (plain PD), `θ̇ = γ(S u_PD ζ − σ(θ − θ(0)))`: the extra `V̇` term
+//! `σϕᵀ(θ − θ(0)) ≤ −σ|ϕ|²/2 + σ|θ* − θ(0)|²/2` makes `(S, ϕ)` uniformly ultimately bounded,
+//! θ decreases whenever `S u_PD ζ < σ(θ − θ(0))` (small errors), and its settled value,
+//! `θ(0) + S u_PD ζ/σ` on average, is set by the disturbance that sustains `S`. Use `sigma > 0`
+//! with the serial structure (the scenario files do).
+//!
+//! **Why not eq. 76 literally.** `U = (U_fuzzy + U_sliding) × U_PD` with `U_sliding = K·sgn(S)`
+//! and `Kp = λKv` contains `K·sgn(S)·Kv·S = K·Kv·|S| ≥ 0`: a torque of one sign whatever the
+//! sign of the error — it pushes the arm one way on both sides of the surface and never pushes
+//! back. Eq. 77 itself places the switching term outside the product
+//! (`U_fuzzy + U_switch × U_PD` with the fuzzy factor on the PD), which is the serial form here.
 
 use crate::control::adaptive::AdaptiveFuzzy;
+use crate::control::sliding::Switching;
 use crate::control::{
     check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
     Controller, ModelTerms, Sample, Terms,
 };
+use crate::error::Error;
 use crate::error::Result;
 use crate::Real;
 
@@ -23,9 +48,9 @@ use crate::Real;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Structure {
-    /// `τ = PD + θᵀζ(S)`.
+    /// `τ = PD + θᵀζ(S) + K·sw(S)` (+ `τ_eq` when asked for).
     Additive,
-    /// `τ = τ_eq + K sat(S/φ) + f̂(S)·PD`.
+    /// `τ = τ_eq + K·sw(S) + f̂(S)·PD` (`τ_eq` unless built model-free).
     Serial,
 }
 
@@ -39,14 +64,18 @@ pub struct PdFvsc<R: Real, const N: usize, const M: usize> {
     phi: [R; N],
     limit: [R; N],
     structure: Structure,
+    switching: Switching,
+    equivalent: bool,
     estimator: AdaptiveFuzzy<R, N, M>,
     s: [R; N],
     terms: Terms<R, N>,
 }
 
 impl<R: Real, const N: usize, const M: usize> PdFvsc<R, N, M> {
-    /// Gains `Kp`, `Kv`, surface slope `λ`, the serial form's switching gain `K` and boundary
-    /// layer `φ` (ignored by the additive form), torque limits, and the estimator.
+    /// Gains `Kp`, `Kv`, surface slope `λ`, switching gain `K` and boundary layer `φ`, torque
+    /// limits, and the estimator. Switching is `sat(S/φ)`; the serial form adds `τ_eq` from
+    /// the supplied model and the additive one does not (see [`Self::with_switching`] and
+    /// [`Self::with_equivalent`]).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         kp: [R; N],
@@ -72,10 +101,23 @@ impl<R: Real, const N: usize, const M: usize> PdFvsc<R, N, M> {
             phi,
             limit,
             structure,
+            switching: Switching::Saturation,
+            equivalent: structure == Structure::Serial,
             estimator,
             s: [R::zero(); N],
             terms: Terms::default(),
         })
+    }
+    /// The switching function of the `K` term (`Sign`: no boundary layer).
+    pub fn with_switching(mut self, switching: Switching) -> Self {
+        self.switching = switching;
+        self
+    }
+    /// Whether to add the equivalent control `τ_eq = M̂(q̈_d + λė) + N̂` (then a model must be
+    /// supplied at every step); `false` is the model-free law.
+    pub fn with_equivalent(mut self, equivalent: bool) -> Self {
+        self.equivalent = equivalent;
+        self
     }
     /// The sliding variable of the last step.
     pub fn sliding_variable(&self) -> &[R; N] {
@@ -108,32 +150,35 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
             *s = *ed + *l * *e; // eq. 55
         }
         self.terms.model = [R::zero(); N];
-        match self.structure {
+        if self.equivalent {
+            let m = model.ok_or(Error::NotReady {
+                reason: "the equivalent control needs model terms",
+            })?;
+            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
+            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
+        }
+        let (scale, f) = match self.structure {
             Structure::Additive => {
-                self.terms.pd = u_pd;
-                self.terms.switching =
-                    self.estimator
-                        .estimate_and_adapt(&self.s, &[R::one(); N], dt)?;
+                let f = self
+                    .estimator
+                    .estimate_and_adapt(&self.s, &[R::one(); N], dt)?;
+                ([R::one(); N], f)
             }
             Structure::Serial => {
-                if let Some(m) = model {
-                    let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
-                    inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
-                }
                 let f = self.estimator.estimate_and_adapt(&self.s, &u_pd, dt)?;
-                for ((((p, sw), u), fj), ((k, s), phi)) in self
-                    .terms
-                    .pd
-                    .iter_mut()
-                    .zip(self.terms.switching.iter_mut())
-                    .zip(&u_pd)
-                    .zip(&f)
-                    .zip(self.k.iter().zip(&self.s).zip(&self.phi))
-                {
-                    *p = *fj * *u; // eq. 76
-                    *sw = *k * (*s / *phi).max(-R::one()).min(R::one());
-                }
+                (f, [R::zero(); N])
             }
+        };
+        for (((p, sw), (u, fj)), ((k, s), (phi, add))) in self
+            .terms
+            .pd
+            .iter_mut()
+            .zip(self.terms.switching.iter_mut())
+            .zip(u_pd.iter().zip(&scale))
+            .zip(self.k.iter().zip(&self.s).zip(self.phi.iter().zip(&f)))
+        {
+            *p = *fj * *u; // eq. 76 (serial: f̂(S)·U_PD; additive: U_PD)
+            *sw = *add + *k * self.switching.apply(*s, *phi); // eq. 65 (additive) + K·sw(S)
         }
         self.terms.finish(&self.limit)?;
         Ok(&self.terms)
