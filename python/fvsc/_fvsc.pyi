@@ -7,7 +7,7 @@ import numpy.typing as npt
 
 __all__ = [
     "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "PAPER_CASES",
-    "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "ShapeError", "SimulationDiverged", "UrdfError",
+    "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
     "_reference_dof", "_reference_eval", "_reproduce", "_simulate", "_term_membership",
 ]
@@ -24,6 +24,7 @@ class ControlError(FvscError): ...
 
 MAX_JOINTS: int
 PAPER_TOML: str
+STIFFNESS_CASES: List[str]
 PAPER_CASES: List[str]
 PAPER_CONTROLLERS: List[str]
 PD: str
@@ -39,7 +40,8 @@ class _Report:
     def to_json(self) -> str: ...
     def traces(self) -> List[Tuple[str, str, _SimResult]]: ...
 
-def _reproduce(scenario_toml: Optional[str] = None, seeds: int = 1, traces: Sequence[Tuple[str, str]] = ...) -> _Report: ...
+def _reproduce(scenario_toml: Optional[str] = None, seeds: int = 1, traces: Sequence[Tuple[str, str]] = ...,
+               stiffness: bool = False) -> _Report: ...
 
 _ArrayLike = Union[npt.ArrayLike, Sequence[float], Sequence[Sequence[float]]]
 

@@ -234,35 +234,43 @@ class FuzzySlidingMode(Law):
 class AdaptiveFuzzySlidingMode(Law):
     """Adaptive fuzzy sliding mode: ``τ = τ_eq + θᵀζ(S)``, ``θ̇ = γ S ζ(S)`` (eqs. 55, 65–70),
     ``n_terms`` triangular terms on ``S/estimator_phi``; ``theta_bound`` projects θ onto
-    ``±bound`` (``inf``: the pure gradient law), ``sigma`` is σ-modification, ``dead_zone``
-    freezes adaptation for ``|S|`` below it."""
+    ``±bound`` (``inf``: the pure gradient law), ``sigma`` is σ-modification toward ``theta0``,
+    ``dead_zone`` freezes adaptation for ``|S|`` below it. ``form="nominal"`` (default) makes
+    ``τ_eq = M̂(q̈_d + λė) + N̂``; ``form="eq60"`` is eq. 60 as written, ``M̂q̈_r + V̂q̇_r + Ĝ − λS``
+    (paper's sign)."""
 
     _kind = "adaptive_fuzzy_sliding_mode"
 
     def __init__(self, *, lambda_: Any, gamma: Any, estimator_phi: Any = None, n_terms: Optional[int] = None,
                  theta0: Any = None, theta_bound: Optional[float] = None, sigma: Optional[float] = None,
-                 dead_zone: Optional[float] = None, equivalent: Optional[bool] = None, torque_limit: Any = None,
-                 model: Any = None) -> None:
+                 dead_zone: Optional[float] = None, equivalent: Optional[bool] = None, form: Optional[str] = None,
+                 torque_limit: Any = None, model: Any = None) -> None:
         super().__init__(lambda_=lambda_, gamma=gamma, estimator_phi=estimator_phi, n_terms=n_terms, theta0=theta0,
                          theta_bound=theta_bound, sigma=sigma, dead_zone=dead_zone, equivalent=equivalent,
-                         torque_limit=torque_limit, model=model)
+                         form=form, torque_limit=torque_limit, model=model)
 
 
 class PDFuzzyVSC(Law):
     """The paper's PD + fuzzy variable structure compensator (eqs. 55–77).
-    ``structure="additive"``: ``τ = Kp e + Kv ė + θᵀζ(S)``, model-free.
-    ``structure="serial"``: ``τ = τ_eq + K sat(S/φ) + f̂(S)(Kp e + Kv ė)``, ``f̂ = θᵀζ(S)``
-    starting at θ = 1 (plain PD); ``τ_eq`` from the model when there is one, else zero."""
+    ``structure="additive"`` (eqs. 55–75): ``τ = Kp e + Kv ė + θᵀζ(S) + K·sw(S)``, model-free
+    (``k`` defaults to 0; ``gamma=0, k>0, switching="sign"`` is the paper's PD×SMC).
+    ``structure="serial"`` (eqs. 76–77): ``τ = τ_eq + K·sw(S) + f̂(S)(Kp e + Kv ė)``,
+    ``f̂ = θᵀζ(S)`` starting at θ = 1 (plain PD); use ``sigma > 0`` (σ-modification toward
+    ``theta0``) so θ can decrease. ``equivalent`` adds ``τ_eq`` from the model (default: serial
+    only; ``False`` is model-free); ``switching`` is ``"saturation"`` (default, ``sat(S/φ)``),
+    ``"sign"`` (no boundary layer) or ``"tanh"``."""
 
     _kind = "pd_fvsc"
 
     def __init__(self, *, kp: Any, kv: Any, lambda_: Any, gamma: Any, structure: Optional[str] = None, k: Any = None,
-                 phi: Any = None, estimator_phi: Any = None, n_terms: Optional[int] = None, theta0: Any = None,
+                 phi: Any = None, switching: Optional[str] = None, equivalent: Optional[bool] = None,
+                 estimator_phi: Any = None, n_terms: Optional[int] = None, theta0: Any = None,
                  theta_bound: Optional[float] = None, sigma: Optional[float] = None, dead_zone: Optional[float] = None,
                  torque_limit: Any = None, model: Any = None) -> None:
         super().__init__(kp=kp, kv=kv, lambda_=lambda_, gamma=gamma, structure=structure, k=k, phi=phi,
-                         estimator_phi=estimator_phi, n_terms=n_terms, theta0=theta0, theta_bound=theta_bound,
-                         sigma=sigma, dead_zone=dead_zone, torque_limit=torque_limit, model=model)
+                         switching=switching, equivalent=equivalent, estimator_phi=estimator_phi, n_terms=n_terms,
+                         theta0=theta0, theta_bound=theta_bound, sigma=sigma, dead_zone=dead_zone,
+                         torque_limit=torque_limit, model=model)
 
 
 def _restore(cls: Type[Law], spec: Dict[str, Any], model: Any, state: Any) -> Law:

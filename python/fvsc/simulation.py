@@ -241,14 +241,20 @@ class Report:
 
 
 def reproduce(scenario: Optional[str] = None, *, seeds: int = 1,
-              traces: Sequence[Tuple[str, str]] = ()) -> Report:
+              traces: Sequence[Tuple[str, str]] = (), stiffness: bool = False) -> Report:
     """Runs a scenario like ``fvsc reproduce``: ``scenario`` is a TOML file path (default: the
     built-in ``scenarios/paper.toml``); ``seeds`` > 1 adds the seed study of the noisy cases;
-    ``traces`` names the ``(case, controller)`` runs to keep in full."""
+    ``traces`` names the ``(case, controller)`` runs to keep in full; ``stiffness=True`` runs
+    the PD-stiffness sweep instead (``fvsc reproduce --stiffness``: PD and the proposed
+    controller at the PD's natural frequency ×1, ×½, ×¼, same damping ratio)."""
     text = None
     if scenario is not None:
         with open(scenario) as f:
             text = f.read()
     if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or not 1 <= seeds <= 10_000:
         raise FvscError(f"seeds must be an integer in [1, 10000], got {seeds!r}")
-    return Report(_fvsc._reproduce(text, int(seeds), [(str(c), str(k)) for c, k in traces]))
+    if not isinstance(stiffness, (bool, np.bool_)):
+        from . import ArgumentError
+
+        raise ArgumentError(f"stiffness must be a bool, got {stiffness!r}")
+    return Report(_fvsc._reproduce(text, int(seeds), [(str(c), str(k)) for c, k in traces], bool(stiffness)))

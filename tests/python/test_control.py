@@ -80,7 +80,7 @@ def test_adaptive_laws_agree_and_reset():
 
 
 def test_serial_structure_starts_as_pd():
-    law = control.PDFuzzyVSC(kp=40.0, kv=4.0, lambda_=5.0, gamma=0.0, structure="serial")
+    law = control.PDFuzzyVSC(kp=40.0, kv=4.0, lambda_=5.0, gamma=0.0, structure="serial", equivalent=False)
     q, qd, qs, qds, qdds = sample(1)
     np.testing.assert_allclose(law.step(q, qd, qs, qds, qdds, 1e-3), 40 * (qs - q) + 4 * (qds - qd), rtol=1e-13)
     assert np.all(law.parameters == 1.0)

@@ -178,10 +178,10 @@ def test_robots_results_engines_references_and_exceptions_pickle():
         np.testing.assert_array_equal(getattr(u, k), getattr(res, k))
     assert u.metrics().keys() == res.metrics().keys()
     np.testing.assert_array_equal(u.metrics(transient=0.1)["overshoot_pct"], res.metrics(transient=0.1)["overshoot_pct"])
-    report = fvsc.reproduce(traces=[("sine", "pd")])
+    report = fvsc.reproduce(traces=[("paper_fig", "pd")])
     u = pickle.loads(pickle.dumps(report))
     assert str(u) == str(report)
-    np.testing.assert_array_equal(u.traces[("sine", "pd")].q, report.traces[("sine", "pd")].q)
+    np.testing.assert_array_equal(u.traces[("paper_fig", "pd")].q, report.traces[("paper_fig", "pd")].q)
     for ref in (reference.Sine(0.2, [0.5, 0.4, 0.3]), reference.Step(0.0, 1.0, 0.5), reference.Quintic(0.0, 1.0, 0.0, 1.0),
                 reference.Samples([0, 1, 2], [[0.0], [1.0], [0.5]]), disturbance.BandLimitedWhiteNoise(std=0.3)):
         u = pickle.loads(pickle.dumps(ref))

@@ -32,18 +32,18 @@ def test_python_api_reproduces_the_rust_experiment():
     (Law.from_spec) and run by fvsc.simulate, equals the Rust reproduce() trace bit for bit."""
     cfg = tomllib.loads(fvsc._fvsc.PAPER_TOML)
     names = list(cfg["controllers"])
-    report = fvsc.reproduce(traces=[("sine", c) for c in names])
+    report = fvsc.reproduce(traces=[("paper_fig", c) for c in names])
     ref = reference.Reference.from_spec(cfg["reference"])
     for name in names:
         law = control.Law.from_spec(cfg["controllers"][name])
         res = fvsc.simulate(PUMA3_RIGID, law, ref, cfg["duration"], cfg["control_dt"], plant=PUMA3,
                             substeps=cfg["integrator"]["substeps"], speed_limit=cfg["speed_limit"],
-                            transient=cfg["metrics"]["transient"])
-        want = report.traces[("sine", name)]
+                            transient=cfg["metrics"]["transient"], q0=[cfg["q0"]] * 3, qd0=[cfg["qd0"]] * 3)
+        want = report.traces[("paper_fig", name)]
         np.testing.assert_array_equal(res.t, want.t)
         np.testing.assert_array_equal(res.q, want.q, err_msg=name)
         np.testing.assert_array_equal(res.tau, want.tau, err_msg=name)
-        cell = report.table["scenarios"]["sine"]["cells"][name]
+        cell = report.table["scenarios"]["paper_fig"]["cells"][name]
         np.testing.assert_array_equal(res.metrics()["rms_error"], cell["rms_error"])
 
 
@@ -117,7 +117,7 @@ def test_reproduce_prints_the_rust_table_byte_for_byte(tmp_path):
                             cwd=tmp_path).stdout
     api = subprocess.run([sys.executable, "-c", "import fvsc; print(fvsc.reproduce())"], capture_output=True,
                          check=True, cwd=tmp_path).stdout
-    assert rust == module == api and b"scenario sine_noise" in rust
+    assert rust == module == api and b"scenario paper_fig_noise" in rust
 
 
 def test_callable_equals_the_rust_law():

@@ -51,20 +51,32 @@ impl PyReport {
 }
 
 /// Runs a scenario (TOML text; the built-in `scenarios/paper.toml` when `None`) like `fvsc
-/// reproduce`, keeping the full traces of the `(case, controller)` pairs in `traces`.
+/// reproduce`, keeping the full traces of the `(case, controller)` pairs in `traces`;
+/// `stiffness` runs its PD-stiffness sweep instead (`fvsc reproduce --stiffness`).
 #[pyfunction]
-#[pyo3(signature = (scenario_toml = None, seeds = 1, traces = Vec::new()))]
+#[pyo3(signature = (scenario_toml = None, seeds = 1, traces = Vec::new(), stiffness = false))]
 fn _reproduce(
     py: Python<'_>,
     scenario_toml: Option<&str>,
     seeds: u64,
     traces: Vec<(String, String)>,
+    stiffness: bool,
 ) -> PyResult<PyReport> {
     let spec = match scenario_toml {
         Some(t) => ScenarioSpec::from_toml(t),
         None => Ok(ScenarioSpec::paper()),
     }
     .map_err(errors::sim)?;
+    let spec = if stiffness {
+        fvsc_sim::reproduce::stiffness_sweep(
+            &spec,
+            &[fvsc_sim::scenario::PD, fvsc_sim::scenario::PROPOSED],
+            &fvsc_sim::scenario::STIFFNESS_CASES,
+        )
+        .map_err(errors::sim)?
+    } else {
+        spec
+    };
     let options = Options {
         seeds,
         traces,
@@ -103,6 +115,10 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::_noise_spec, m)?)?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;
     m.add("PAPER_TOML", fvsc_sim::PAPER_TOML)?;
+    m.add(
+        "STIFFNESS_CASES",
+        fvsc_sim::scenario::STIFFNESS_CASES.to_vec(),
+    )?;
     m.add("PAPER_CASES", fvsc_sim::scenario::PAPER_CASES.to_vec())?;
     m.add(
         "PAPER_CONTROLLERS",
