@@ -573,3 +573,52 @@ fn serial_gradient_law_without_sigma_only_ratchets_up() {
     assert!(peak(&theta[19_999]) > peak(&theta[9_999]));
     assert!(peak(&theta[19_999]) > 3.0, "{:?}", theta[19_999]);
 }
+
+#[test]
+fn eq54_fuzzy_parts_learn_an_unknown_position_and_velocity_dependent_load() {
+    use fvsc_core::control::decomposed::FuzzyDecomposed;
+    // J q̈ = τ − (3 sin q + 0.8 q̇): the load F¹(q, q̇) has to learn, tracking 0.5 sin(2π·0.2 t).
+    let (j, lam, kv) = (1.0, 5.0, 10.0);
+    let run = |gamma: f64| {
+        let mut c = FuzzyDecomposed::<f64, 1>::new(
+            [lam * kv],
+            [kv],
+            [lam],
+            [gamma],
+            [0.6, 0.7, 2.0, 2.0],
+            100.0,
+            0.0,
+            [INF],
+            false,
+        )
+        .unwrap();
+        let mut arm = Arm { j, q: 0.0, qd: 0.0 };
+        let (dt, w) = (1e-3, 2.0 * std::f64::consts::PI * 0.2);
+        let mut sq = 0.0;
+        for k in 0..30_000 {
+            let t = k as f64 * dt;
+            let s = Sample {
+                q: [arm.q],
+                qd: [arm.qd],
+                q_des: [0.5 * (w * t).sin()],
+                qd_des: [0.5 * w * (w * t).cos()],
+                qdd_des: [-0.5 * w * w * (w * t).sin()],
+            };
+            let tau = c.step(&s, dt, None).unwrap().torque[0];
+            if k >= 20_000 {
+                sq += (s.q_des[0] - arm.q).powi(2);
+            }
+            arm.step(tau, -(3.0 * arm.q.sin() + 0.8 * arm.qd), dt);
+        }
+        // The state round-trips through save/load.
+        let mut buf = vec![0.0; c.state_len()];
+        c.save_state(&mut buf).unwrap();
+        let mut d = c;
+        d.reset();
+        d.load_state(&buf).unwrap();
+        assert_eq!(d.theta(), c.theta());
+        (sq / 10_000.0).sqrt()
+    };
+    let (pd, fuzzy) = (run(0.0), run(50.0));
+    assert!(fuzzy < pd / 3.0, "eq. 54 RMS {fuzzy} vs PD {pd}");
+}

@@ -22,7 +22,7 @@ from ._util import as_float, vector
 
 __all__ = [
     "Law", "Terms", "PD", "PDGravity", "ComputedTorque", "SlidingMode", "FuzzySlidingMode",
-    "AdaptiveFuzzySlidingMode", "PDFuzzyVSC", "ControlError",
+    "AdaptiveFuzzySlidingMode", "PDFuzzyVSC", "FuzzyDecomposed", "ControlError",
 ]
 
 @dataclass(frozen=True)
@@ -273,6 +273,23 @@ class PDFuzzyVSC(Law):
                          torque_limit=torque_limit, model=model)
 
 
+class FuzzyDecomposed(Law):
+    """Eqs. 50–54: ``τ = [M̂q̈_r + N̂] + F¹(q, q̇) + F²(q, q̈_r) + F³(q, q̈) + Kp e + Kv ė``, each
+    ``F^k_j = θᵀε`` a 25-rule product-inference fuzzy system of joint j's ``(q_j, ·)`` (5 terms
+    per input, inputs divided by ``input_scale = [q, qd, qdd_r, qdd]``), adapted by
+    ``θ̇ = γ S ε`` (``sigma``: σ-modification; ``theta_bound``: projection). ``q̈`` is the backward
+    difference of ``q̇``. ``equivalent=False`` drops the model part."""
+
+    _kind = "fuzzy_decomposed"
+
+    def __init__(self, *, kp: Any, kv: Any, lambda_: Any, gamma: Any, input_scale: Any = None,
+                 theta_bound: Optional[float] = None, sigma: Optional[float] = None,
+                 equivalent: Optional[bool] = None, torque_limit: Any = None, model: Any = None) -> None:
+        super().__init__(kp=kp, kv=kv, lambda_=lambda_, gamma=gamma, input_scale=input_scale,
+                         theta_bound=theta_bound, sigma=sigma, equivalent=equivalent, torque_limit=torque_limit,
+                         model=model)
+
+
 def _restore(cls: Type[Law], spec: Dict[str, Any], model: Any, state: Any) -> Law:
     """A law from its ``__reduce__`` state."""
     law = cls.__new__(cls)
@@ -284,4 +301,4 @@ def _restore(cls: Type[Law], spec: Dict[str, Any], model: Any, state: Any) -> La
 
 
 _CLASSES: Dict[str, Type[Law]] = {c._kind: c for c in (PD, PDGravity, ComputedTorque, SlidingMode, FuzzySlidingMode,
-                                                   AdaptiveFuzzySlidingMode, PDFuzzyVSC)}
+                                                   AdaptiveFuzzySlidingMode, PDFuzzyVSC, FuzzyDecomposed)}

@@ -5,7 +5,8 @@ import sys
 
 import fvsc
 
-CONTROLLERS = ["pd", "pd_gravity", "computed_torque", "pd_smc", "pd_smc_fl", "pd_fvsc", "pd_fvsc_serial", "afsmc_eq60"]
+CONTROLLERS = ["pd", "pd_gravity", "computed_torque", "pd_smc", "pd_smc_fl", "pd_fvsc", "pd_fvsc_serial", "afsmc_eq60",
+               "eq54"]
 
 
 def test_reproduce_writes_the_table_and_the_figure(tmp_path):

@@ -10,12 +10,14 @@
 //! | `sliding_mode` | `SlidingMode` (eqs. 16–28) | `lambda`, `k`, `phi` (0.1), `switching` (`saturation`), `surface` (`pd`), `equivalent` (true) |
 //! | `fuzzy_sliding_mode` | `FuzzySlidingMode` | `lambda`, `k`, `phi_s` (1), `phi_ds` (1), `operators` (`max_min`), `equivalent` (true) |
 //! | `adaptive_fuzzy_sliding_mode` | `AdaptiveFuzzySlidingMode` (eqs. 55, 60, 65–70) | `lambda`, `gamma`, `estimator_phi` (1), `n_terms` (7), `theta0` (0), `theta_bound` (none), `sigma` (0), `dead_zone` (0), `equivalent` (true), `form` (`nominal`; `eq60`: eq. 60 as written) |
+//! | `fuzzy_decomposed` | `FuzzyDecomposed` (eqs. 50–54) | `kp`, `kv`, `lambda`, `gamma`, `input_scale` (`[q, qd, qdd_r, qdd]`, default `[1, 1, 10, 10]`), `theta_bound` (none), `sigma` (0), `equivalent` (true) |
 //! | `pd_fvsc` | `PdFvsc` (eqs. 55–77) | `kp`, `kv`, `lambda`, `gamma`, `structure` (`additive`), `k` (0), `phi` (1), `switching` (`saturation`), `equivalent` (false additive, true serial), `estimator_phi` (1), `n_terms` (7), `theta0` (0 additive, 1 serial), `theta_bound`, `sigma` (leak toward `theta0`), `dead_zone` |
 //!
 //! Every law also takes `torque_limit` (per joint, none by default).
 
 use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
 use fvsc_core::control::adaptive_sliding::{AdaptiveFuzzySlidingMode, EquivalentForm};
+use fvsc_core::control::decomposed::FuzzyDecomposed;
 use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
 use fvsc_core::control::pd::{ComputedTorque, Pd};
 use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
@@ -45,10 +47,12 @@ pub enum LawKind {
     AdaptiveFuzzySlidingMode,
     /// The paper's PD + fuzzy VSC.
     PdFvsc,
+    /// Eqs. 50–54: model part + F¹ + F² + F³ + PD.
+    FuzzyDecomposed,
 }
 
 /// Every law name, in the table's order.
-pub const LAW_NAMES: [&str; 7] = [
+pub const LAW_NAMES: [&str; 8] = [
     "pd",
     "pd_gravity",
     "computed_torque",
@@ -56,6 +60,7 @@ pub const LAW_NAMES: [&str; 7] = [
     "fuzzy_sliding_mode",
     "adaptive_fuzzy_sliding_mode",
     "pd_fvsc",
+    "fuzzy_decomposed",
 ];
 
 /// The initial adaptive parameters θ(0): one number, `n_terms` numbers (every joint),
@@ -166,6 +171,9 @@ pub struct LawSpec {
     pub dead_zone: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub structure: Option<Structure>,
+    /// Input scales of `fuzzy_decomposed`: `[q, qd, qdd_r, qdd]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_scale: Option<PerJoint>,
     /// The adaptive sliding law's model part: `nominal` or `eq60`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub form: Option<EquivalentForm>,
@@ -208,6 +216,17 @@ fn fields(kind: LawKind) -> &'static [(&'static str, bool)] {
             ("dead_zone", false),
             ("equivalent", false),
             ("form", false),
+            ("torque_limit", false),
+        ],
+        LawKind::FuzzyDecomposed => &[
+            ("kp", true),
+            ("kv", true),
+            ("lambda", true),
+            ("gamma", true),
+            ("input_scale", false),
+            ("theta_bound", false),
+            ("sigma", false),
+            ("equivalent", false),
             ("torque_limit", false),
         ],
         LawKind::PdFvsc => &[
@@ -259,6 +278,7 @@ impl LawSpec {
             sigma: None,
             dead_zone: None,
             structure: None,
+            input_scale: None,
             form: None,
             torque_limit: None,
         }
@@ -302,6 +322,13 @@ impl LawSpec {
         let one = |x: f64| Some(PerJoint::One(x));
         match s.law {
             LawKind::Pd | LawKind::PdGravity | LawKind::ComputedTorque => {}
+            LawKind::FuzzyDecomposed => {
+                s.input_scale = s
+                    .input_scale
+                    .or(Some(PerJoint::Each(vec![1.0, 1.0, 10.0, 10.0])));
+                s.sigma = s.sigma.or(Some(0.0));
+                s.equivalent = s.equivalent.or(Some(true));
+            }
             LawKind::SlidingMode => {
                 s.phi = s.phi.or(one(0.1));
                 s.switching = s.switching.or(Some(Switching::Saturation));
@@ -394,6 +421,17 @@ impl LawSpec {
         if let Some(b) = self.theta_bound {
             Rule::Positive.check(&format!("{path}theta_bound"), &[b])?;
         }
+        if let Some(v) = &self.input_scale {
+            let p = format!("{path}input_scale");
+            if v.values().len() != 4 {
+                return Err(SimError::SizeMismatch {
+                    what: format!("{p} ([q, qd, qdd_r, qdd])"),
+                    expected: 4,
+                    got: v.values().len(),
+                });
+            }
+            Rule::Positive.check(&p, v.values())?;
+        }
         for (name, v) in [("sigma", self.sigma), ("dead_zone", self.dead_zone)] {
             if let Some(v) = v {
                 Rule::NonNegative.check(&format!("{path}{name}"), &[v])?;
@@ -415,7 +453,8 @@ impl LawSpec {
             LawKind::PdGravity | LawKind::ComputedTorque => true,
             LawKind::SlidingMode
             | LawKind::FuzzySlidingMode
-            | LawKind::AdaptiveFuzzySlidingMode => self.equivalent.unwrap_or(true),
+            | LawKind::AdaptiveFuzzySlidingMode
+            | LawKind::FuzzyDecomposed => self.equivalent.unwrap_or(true),
             LawKind::PdFvsc => self
                 .equivalent
                 .unwrap_or(self.structure == Some(Structure::Serial)),
@@ -474,6 +513,30 @@ impl LawSpec {
                 )
                 .map_err(core)?,
             )),
+            LawKind::FuzzyDecomposed => {
+                let scale = s
+                    .input_scale
+                    .as_ref()
+                    .map(|v| v.values().to_vec())
+                    .unwrap_or_default();
+                let scale: [f64; 4] = scale
+                    .try_into()
+                    .map_err(|_| SimError::spec(format!("{path}input_scale"), "needs 4 values"))?;
+                AnyLaw::FuzzyDecomposed(Box::new(
+                    FuzzyDecomposed::new(
+                        arr(&s.kp, "kp")?,
+                        arr(&s.kv, "kv")?,
+                        arr(&s.lambda, "lambda")?,
+                        arr(&s.gamma, "gamma")?,
+                        scale,
+                        s.theta_bound.unwrap_or(f64::INFINITY),
+                        s.sigma.unwrap_or(0.0),
+                        limit,
+                        s.equivalent.unwrap_or(true),
+                    )
+                    .map_err(core)?,
+                ))
+            }
             LawKind::AdaptiveFuzzySlidingMode | LawKind::PdFvsc => {
                 crate::with_const!(s.n_terms.unwrap_or(7), M, [3 5 7 9] => adaptive::<N, M>(&s, path, limit)?,
                     adaptive::<N, 11>(&s, path, limit)?)
@@ -633,6 +696,7 @@ any_law! {
     ComputedTorque(ComputedTorque<f64, N>),
     SlidingMode(SlidingMode<f64, N>),
     FuzzySlidingMode(Box<FuzzySlidingMode<f64, N>>),
+    FuzzyDecomposed(Box<FuzzyDecomposed<f64, N>>),
     AdaptiveSliding3(AdaptiveFuzzySlidingMode<f64, N, 3>),
     AdaptiveSliding5(AdaptiveFuzzySlidingMode<f64, N, 5>),
     AdaptiveSliding7(AdaptiveFuzzySlidingMode<f64, N, 7>),

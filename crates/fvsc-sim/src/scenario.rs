@@ -33,7 +33,7 @@ pub const PAPER_CASES: [&str; 5] = [
     "regulation_noise",
 ];
 /// The paper's controllers, in `scenarios/paper.toml`, in table order.
-pub const PAPER_CONTROLLERS: [&str; 8] = [
+pub const PAPER_CONTROLLERS: [&str; 9] = [
     "pd",
     "pd_gravity",
     "computed_torque",
@@ -42,6 +42,7 @@ pub const PAPER_CONTROLLERS: [&str; 8] = [
     "pd_fvsc",
     "pd_fvsc_serial",
     "afsmc_eq60",
+    "eq54",
 ];
 /// The cases of the PD-stiffness sweep (`fvsc reproduce --stiffness`).
 pub const STIFFNESS_CASES: [&str; 2] = ["paper_fig", "paper_fig_noise"];

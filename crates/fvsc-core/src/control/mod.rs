@@ -11,6 +11,7 @@
 //! | eq. 26 | equivalent control `M̂(q̈_d + λė) + N̂` (our reading) | `inverse_dynamics` |
 //! | eq. 40 | error `e = q_d − q` | [`Sample::errors`] |
 //! | eq. 41 | PD + gravity and friction compensation `G + F` | [`pd::Pd::with_gravity_compensation`] |
+//! | eqs. 50–54 | `τ = M̂q̈_r + N̂ + F¹(q, q̇) + F²(q, q̈_r) + F³(q, q̈) + PD` | [`decomposed::FuzzyDecomposed`] |
 //! | eq. 55 | the compensator's surface `S = ė + λe` | [`pd_fvsc::PdFvsc`] |
 //! | eq. 60 | `M̂q̈_r + V̂q̇_r + Ĝ − λS − K` as written | [`adaptive_sliding::EquivalentForm::Eq60`] |
 //! | eq. 65 | estimate `K_j = θ_jᵀζ_j(S_j)` | [`adaptive::AdaptiveFuzzy`] |
@@ -26,6 +27,7 @@
 
 pub mod adaptive;
 pub mod adaptive_sliding;
+pub mod decomposed;
 pub mod fuzzy_sliding;
 pub mod pd;
 pub mod pd_fvsc;

@@ -1,0 +1,54 @@
+"""Prints the README's tables of "The paper's experiment" (markdown) from the same Rust
+``reproduce`` that ``fvsc reproduce`` runs: the paper cases, the stiffness sweep, and the
+seed study. ``python3 scripts/paper_tables.py [--seeds K]``."""
+import argparse
+
+import numpy as np
+
+import fvsc
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--seeds", type=int, default=8)
+args = ap.parse_args()
+
+
+def f(v, d):
+    return " / ".join("—" if x is None else f"{x:.{d}f}" for x in v)
+
+
+TRACK = [("crest_overshoot_pct", "crest overshoot %", 2), ("trough_overshoot_pct", "trough overshoot %", 2),
+         ("bias", "bias (rad)", 4), ("rms_error", "RMS error (rad)", 4), ("chattering", "chattering (N m/s)", 0),
+         ("rms_torque", "RMS torque (N m)", 1)]
+STEP = [("overshoot_pct", "overshoot %", 2), ("rise_time", "rise 10–90 % (s)", 3),
+        ("settling_time", "settling 2 % (s)", 3), ("steady_state_error", "steady-state error (rad)", 4),
+        ("chattering", "chattering (N m/s)", 0), ("rms_torque", "RMS torque (N m)", 1)]
+
+
+def table(report, cases, cols):
+    print("| case | controller | " + " | ".join(c[1] for c in cols) + " |")
+    print("| --- | --- |" + " --- |" * len(cols))
+    for case in cases:
+        for name, cell in report.table["scenarios"][case]["cells"].items():
+            bold = f"**{name}**" if name == fvsc._fvsc.PROPOSED else name
+            print(f"| {case} | {bold} | " + " | ".join(f(cell[k], d) for k, _, d in cols) + " |")
+    print()
+
+
+paper = fvsc.reproduce(seeds=args.seeds)
+cases = list(paper.table["scenarios"])
+table(paper, [c for c in cases if c.startswith("paper_fig")], TRACK)
+table(paper, [c for c in cases if c.startswith("regulation")], STEP)
+table(fvsc.reproduce(stiffness=True), list(fvsc._fvsc.STIFFNESS_CASES), TRACK[:4])
+print(f"Over {args.seeds} noise seeds (mean ± std, per joint):\n")
+print("| case | controller | crest overshoot % | trough overshoot % | RMS error (rad) |")
+print("| --- | --- | --- | --- | --- |")
+for case, study in paper.table["seed_studies"].items():
+    if not case.startswith("paper_fig"):
+        continue
+    for name in (fvsc._fvsc.PD, fvsc._fvsc.PROPOSED):
+        cells = study["cells"][name]
+        row = []
+        for k, d in (("crest_overshoot_pct", 2), ("trough_overshoot_pct", 2), ("rms_error", 4)):
+            v = np.array([c[k] for c in cells], float)
+            row.append(" / ".join(f"{m:.{d}f} ± {s:.{d}f}" for m, s in zip(v.mean(0), v.std(0, ddof=1))))
+        print(f"| {case} | {name} | " + " | ".join(row) + " |")
