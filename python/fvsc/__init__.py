@@ -34,10 +34,10 @@ class ArgumentError(FvscError, TypeError):
 ArgumentError.__module__ = "fvsc"
 
 __all__ = [
-    "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance",
+    "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
 
-from . import control, disturbance, fuzzy, reference  # noqa: E402
+from . import control, disturbance, fuzzy, reference, study  # noqa: E402
 from .simulation import Report, SimulationResult, reproduce, simulate  # noqa: E402

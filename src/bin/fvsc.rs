@@ -38,6 +38,14 @@ enum Command {
         #[arg(long)]
         stiffness: bool,
     },
+    /// A study (sweep / Monte Carlo, `fvsc_sim::study::StudySpec`): every run on every core.
+    Study {
+        /// Study file (TOML), e.g. crates/fvsc-sim/scenarios/robustness.toml.
+        file: PathBuf,
+        /// Output: one row per run, `.csv` or `.json`.
+        #[arg(long, default_value = "study.csv")]
+        out: PathBuf,
+    },
     /// One controller in one case, CSV out.
     Simulate {
         /// Scenario file (default: the built-in scenarios/paper.toml).
@@ -123,6 +131,34 @@ fn run() -> fvsc_sim::Result<()> {
             if let Some(path) = json {
                 std::fs::write(&path, report.to_json()).map_err(io(&path))?;
             }
+            Ok(())
+        }
+        Command::Study { file, out } => {
+            let text = std::fs::read_to_string(&file).map_err(io(&file))?;
+            let spec = fvsc_sim::StudySpec::from_toml(&text, file.parent())?;
+            spec.validate()?;
+            let (points, runs) = spec.size();
+            let bar = indicatif::ProgressBar::new(runs as u64);
+            let tick = || bar.inc(1);
+            let rows = fvsc_sim::run_study(&spec, None, Some(&tick), None)?;
+            bar.finish_and_clear();
+            let text =
+                match out.extension().and_then(|e| e.to_str()) {
+                    Some("json") => fvsc_sim::study::to_json(&rows),
+                    Some("csv") => fvsc_sim::study::to_csv(&spec, &rows),
+                    _ => return Err(SimError::BadChoice {
+                        path: "--out".into(),
+                        allowed:
+                            ".csv or .json (parquet: fvsc.study.Study(...).to_parquet in Python)",
+                        got: out.display().to_string(),
+                    }),
+                };
+            std::fs::write(&out, text).map_err(io(&out))?;
+            let failed = rows.iter().filter(|r| r.error.is_some()).count();
+            println!(
+                "{runs} runs ({points} points) -> {}; {failed} failed",
+                out.display()
+            );
             Ok(())
         }
         Command::Simulate {

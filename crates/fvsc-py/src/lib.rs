@@ -10,6 +10,7 @@ mod fuzzy;
 mod interrupt;
 mod robot;
 mod sim;
+mod study;
 
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::{Record, ScenarioSpec};
@@ -113,6 +114,9 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::_reference_dof, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_noise_sample, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_noise_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;
     m.add("PAPER_TOML", fvsc_sim::PAPER_TOML)?;
     m.add(

@@ -19,6 +19,7 @@ pub mod reproduce;
 pub mod scenario;
 pub mod sim;
 pub mod spec;
+pub mod study;
 
 pub use dyn_law::{DynLaw, MAX_JOINTS};
 pub use error::{BoxError, Result, SimError};
@@ -34,3 +35,4 @@ pub use sim::{
     MAX_STEPS,
 };
 pub use spec::PerJoint;
+pub use study::{run_study, StudySpec};

@@ -98,10 +98,29 @@ pub struct PlantSpec {
     /// A payload at the end effector.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<PayloadSpec>,
+    /// Every link's inertia (mass, first moment, rotational) × this (> 0; the payload is not
+    /// scaled). A study factor: the nominal model of the default `model` stays unscaled.
+    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    pub mass_scale: f64,
+    /// Every joint's viscous and Coulomb friction × this (≥ 0).
+    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    pub friction_scale: f64,
+    /// Every joint's armature × this (≥ 0).
+    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    pub armature_scale: f64,
 }
 
 fn yes() -> bool {
     true
+}
+
+fn unit() -> f64 {
+    1.0
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl PlantSpec {
@@ -125,6 +144,12 @@ impl PlantSpec {
             }
         };
         let base = if self.actuators { base } else { base.rigid() };
+        Rule::Positive.check(&format!("{path}mass_scale"), &[self.mass_scale])?;
+        Rule::NonNegative.check(&format!("{path}friction_scale"), &[self.friction_scale])?;
+        Rule::NonNegative.check(&format!("{path}armature_scale"), &[self.armature_scale])?;
+        let base = base
+            .with_scaled_bodies(self.mass_scale)?
+            .with_scaled_actuators(self.friction_scale, self.armature_scale)?;
         let mut locks = Vec::with_capacity(self.lock.len());
         for (name, value) in &self.lock {
             let index = match name.parse::<usize>() {
@@ -148,10 +173,14 @@ impl PlantSpec {
             )?,
         })
     }
-    /// The same arm without its actuator terms (the default nominal model).
+    /// The same arm without its actuator terms and without the study scales (the default
+    /// nominal model: what the controller designer believes).
     pub fn rigid(&self) -> PlantSpec {
         PlantSpec {
             actuators: false,
+            mass_scale: 1.0,
+            friction_scale: 1.0,
+            armature_scale: 1.0,
             ..self.clone()
         }
     }

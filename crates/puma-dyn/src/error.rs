@@ -179,6 +179,16 @@ pub enum Error {
         /// The value.
         value: f64,
     },
+    /// A scale factor outside its domain (`body scale` must be > 0, the actuator scales ≥ 0).
+    #[error("{what} must be finite and {domain}, got {value}")]
+    BadScale {
+        /// Which factor.
+        what: &'static str,
+        /// `> 0` or `>= 0`.
+        domain: &'static str,
+        /// The value.
+        value: f64,
+    },
 }
 
 /// `Result` with this crate's [`Error`].

@@ -272,6 +272,40 @@ impl Model {
     pub fn has_actuators(&self) -> bool {
         self.actuators.iter().any(|a| !a.is_zero())
     }
+    /// The same model with every body's inertia (mass, first moment, rotational inertia)
+    /// multiplied by `factor` — the same shapes at another density, centres of mass unchanged.
+    /// `factor` must be finite and > 0.
+    pub fn with_scaled_bodies(&self, factor: f64) -> Result<Model> {
+        check_factor("body scale", factor)?;
+        let mut m = self.clone();
+        for i in m.inertias.iter_mut() {
+            i.mass *= factor;
+            i.first_moment *= factor;
+            i.rotational *= factor;
+        }
+        Ok(m)
+    }
+    /// The same model with every joint's friction (viscous and Coulomb) multiplied by
+    /// `friction` and its armature by `armature` (each finite and ≥ 0).
+    pub fn with_scaled_actuators(&self, friction: f64, armature: f64) -> Result<Model> {
+        for (what, value) in [("friction scale", friction), ("armature scale", armature)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::BadScale {
+                    what,
+                    domain: ">= 0",
+                    value,
+                });
+            }
+        }
+        let mut m = self.clone();
+        for a in m.actuators.iter_mut() {
+            a.viscous *= friction;
+            a.coulomb_positive *= friction;
+            a.coulomb_negative *= friction;
+            a.armature *= armature;
+        }
+        Ok(m)
+    }
     /// The same model with every actuator term removed: rigid-body dynamics only.
     pub fn rigid(&self) -> Model {
         let mut m = self.clone();
@@ -344,5 +378,17 @@ impl Model {
             });
         }
         Ok(())
+    }
+}
+
+fn check_factor(what: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::BadScale {
+            what,
+            domain: "> 0",
+            value,
+        })
     }
 }

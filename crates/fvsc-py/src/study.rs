@@ -1,0 +1,58 @@
+//! `fvsc.study`'s Rust side: a study's canonical specification, its size, and the runs of a
+//! subset of its indices (the unit of work a Dask task executes), without the GIL.
+
+use fvsc_sim::StudySpec;
+use pyo3::prelude::*;
+
+use crate::errors;
+
+fn parse(spec_json: &str) -> PyResult<StudySpec> {
+    StudySpec::from_json(spec_json).map_err(errors::sim)
+}
+
+/// The canonical JSON of a study (base scenario inlined, every field checked, the first point
+/// built): `study_json` is the study dict as JSON, `scenario_toml` a scenario file's text that
+/// replaces its `base`.
+#[pyfunction]
+#[pyo3(signature = (study_json, scenario_toml = None))]
+pub fn _study_spec(study_json: &str, scenario_toml: Option<&str>) -> PyResult<String> {
+    let mut doc: serde_json::Value = serde_json::from_str(study_json)
+        .map_err(|e| errors::FvscError::new_err(format!("study: {e}")))?;
+    if let (Some(text), Some(map)) = (scenario_toml, doc.as_object_mut()) {
+        let scenario = fvsc_sim::ScenarioSpec::from_toml(text).map_err(errors::sim)?;
+        map.remove("base");
+        map.insert(
+            "scenario".into(),
+            serde_json::to_value(scenario)
+                .map_err(|e| errors::FvscError::new_err(format!("scenario: {e}")))?,
+        );
+    }
+    let spec = parse(&doc.to_string())?;
+    spec.validate().map_err(errors::sim)?;
+    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+}
+
+/// `(points, runs)` of a canonical study.
+#[pyfunction]
+pub fn _study_size(spec_json: &str) -> PyResult<(usize, usize)> {
+    Ok(parse(spec_json)?.size())
+}
+
+/// The rows (dicts) of runs `indices` (all when `None`), in the order asked, on Rust threads
+/// without the GIL; Ctrl-C stops them.
+#[pyfunction]
+#[pyo3(signature = (spec_json, indices = None))]
+pub fn _study_run(
+    py: Python<'_>,
+    spec_json: &str,
+    indices: Option<Vec<usize>>,
+) -> PyResult<Py<PyAny>> {
+    let spec = parse(spec_json)?;
+    let rows = crate::interrupt::interruptible(py, |cancel| {
+        fvsc_sim::run_study(&spec, indices.as_deref(), None, Some(cancel))
+    })?
+    .map_err(errors::sim)?;
+    Ok(pythonize::pythonize(py, &rows)
+        .map_err(|e| errors::FvscError::new_err(e.to_string()))?
+        .unbind())
+}

@@ -1,0 +1,632 @@
+//! Studies: parameter sweeps and Monte Carlo robustness over a base [`ScenarioSpec`].
+//!
+//! A [`StudySpec`] is a base scenario plus factors, each a list of values (a grid) or a
+//! distribution (uniform, normal, log-uniform) over any field path of the scenario
+//! (`plant.payload.mass`, `plant.mass_scale`, `controllers.pd.kp`, `cases.x.noise.relative`,
+//! `control_dt`, …). The grid's points (first factor slowest) times `runs` samples of the
+//! distributions (independent draws, or a Latin hypercube) are the study's *points*; every
+//! point runs every chosen (case, controller) pair, and those are its numbered *runs*:
+//! run `i = (point · cases + case) · controllers + controller`.
+//!
+//! **Determinism.** A point's sampled values and its noise seed (the case's seed plus
+//! [`point_seed`]`(seed, point)`) are functions of the root seed and the point's index only;
+//! controllers in a point face the same noise (paired comparisons). So any split of the runs
+//! over threads, processes or machines ([`run_study`] with a subset of indices) gives
+//! bit-identical rows. A run that fails (diverged, a sampled value out of its domain, …) is
+//! a row with its error, never the end of the study.
+
+use std::sync::atomic::AtomicBool;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::error::{Result, SimError};
+use crate::metrics::JointMetrics;
+use crate::scenario::ScenarioSpec;
+use crate::sim::Record;
+
+/// How the distributions are sampled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// Independent draws per run.
+    #[default]
+    Random,
+    /// A Latin hypercube: each factor's `runs` strata hit once, in a seeded random order.
+    Lhs,
+}
+
+/// One factor: a field path of the scenario and exactly one of `values` (a grid), `uniform =
+/// [lo, hi]`, `normal = [mean, std]` or `log_uniform = [lo, hi]` (0 < lo).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Factor {
+    /// Dotted path into the scenario (`[i]` indexes a list): `plant.payload.mass`.
+    pub path: String,
+    /// Grid values (numbers, lists, strings: whatever the field takes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<Value>>,
+    /// Uniform on `[lo, hi]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uniform: Option<[f64; 2]>,
+    /// Normal `[mean, std]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 2]>,
+    /// Log-uniform on `[lo, hi]`, `0 < lo ≤ hi`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_uniform: Option<[f64; 2]>,
+}
+
+/// Maximum runs in one study.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// A study: see the module docs. In TOML, `base = "paper"` (the built-in scenario) or `base =
+/// "file.toml"` (relative to the study file), or an inline `[scenario]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// The base scenario.
+    pub scenario: ScenarioSpec,
+    /// Controllers to run (default: all, in the scenario's order).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controllers: Vec<String>,
+    /// Cases to run (default: all).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<String>,
+    /// Samples of the distributions per grid point (default 1).
+    #[serde(default = "one")]
+    pub runs: usize,
+    /// Root seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// How distributions are sampled.
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// The factors.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub factors: Vec<Factor>,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// The study file format: [`StudySpec`] with the base given by name or file.
+#[derive(Deserialize)]
+struct StudyFile {
+    #[serde(default)]
+    base: Option<String>,
+    #[serde(default)]
+    scenario: Option<Value>,
+    #[serde(flatten)]
+    rest: serde_json::Map<String, Value>,
+}
+
+/// One run's outcome.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    /// Run index.
+    pub run: usize,
+    /// Point index.
+    pub point: usize,
+    /// Case name.
+    pub case: String,
+    /// Controller name.
+    pub controller: String,
+    /// The factors' values at this point, in factor order.
+    pub values: Vec<Value>,
+    /// The noise seed offset of the point.
+    pub seed_offset: u64,
+    /// Per-joint metrics (empty on error).
+    pub metrics: Vec<JointMetrics>,
+    /// The error, when the run failed.
+    pub error: Option<String>,
+}
+
+/// SplitMix64: the counter-based mixer behind every draw.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn draw(seed: u64, a: u64, b: u64, c: u64) -> u64 {
+    mix(mix(mix(seed ^ 0x5EED).wrapping_add(a)).wrapping_add(b)
+        ^ c.wrapping_mul(0xA24B_AED4_963E_E407))
+}
+
+/// A uniform in (0, 1) from a 64-bit draw.
+fn unit(x: u64) -> f64 {
+    ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+}
+
+/// The noise seed offset of `point` (added to each case's own seed).
+pub fn point_seed(seed: u64, point: usize) -> u64 {
+    draw(seed, 1, point as u64, 0)
+}
+
+/// Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383_577_518_672_69e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+impl Factor {
+    fn is_grid(&self) -> bool {
+        self.values.is_some()
+    }
+    fn check(&self, k: usize) -> Result<()> {
+        let path = format!("factors[{k}]");
+        let given = [
+            self.values.is_some(),
+            self.uniform.is_some(),
+            self.normal.is_some(),
+            self.log_uniform.is_some(),
+        ];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(SimError::spec(
+                path,
+                "give exactly one of values, uniform, normal or log_uniform",
+            ));
+        }
+        let bad = |what: &str, why: &'static str, v: f64| {
+            Err(SimError::bad(format!("{path}.{what}"), why, v))
+        };
+        if let Some(v) = &self.values {
+            if v.is_empty() {
+                return Err(SimError::spec(format!("{path}.values"), "is empty"));
+            }
+        }
+        for (what, r) in [("uniform", self.uniform), ("log_uniform", self.log_uniform)] {
+            if let Some([lo, hi]) = r {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                    return bad(
+                        what,
+                        "needs finite lo <= hi",
+                        if lo.is_finite() { hi } else { lo },
+                    );
+                }
+                if what == "log_uniform" && lo <= 0.0 {
+                    return bad(what, "needs lo > 0", lo);
+                }
+            }
+        }
+        if let Some([m, s]) = self.normal {
+            if !(m.is_finite() && s.is_finite() && s >= 0.0) {
+                return bad("normal", "needs a finite mean and a finite std >= 0", s);
+            }
+        }
+        Ok(())
+    }
+    /// The value at quantile `u` in (0, 1) (distributions only).
+    fn at(&self, u: f64) -> f64 {
+        if let Some([lo, hi]) = self.uniform {
+            lo + (hi - lo) * u
+        } else if let Some([m, s]) = self.normal {
+            m + s * normal_quantile(u)
+        } else if let Some([lo, hi]) = self.log_uniform {
+            (lo.ln() + (hi.ln() - lo.ln()) * u).exp()
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// Sets `value` at the dotted `path` (`a.b[2].c`) of `doc`, creating missing tables.
+fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Result<(), String> {
+    let mut cur = doc;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (n, part) in parts.iter().enumerate() {
+        let (key, index) = match part.find('[') {
+            Some(b) if part.ends_with(']') => {
+                let i: usize = part[b + 1..part.len() - 1]
+                    .parse()
+                    .map_err(|_| format!("bad index in {part:?}"))?;
+                (&part[..b], Some(i))
+            }
+            _ => (*part, None),
+        };
+        if key.is_empty() {
+            return Err(format!("empty segment in {path:?}"));
+        }
+        let map = cur
+            .as_object_mut()
+            .ok_or_else(|| format!("{key:?} is not inside a table"))?;
+        let last = n + 1 == parts.len();
+        if last && index.is_none() {
+            map.insert(key.to_string(), value);
+            return Ok(());
+        }
+        let entry = map
+            .entry(key.to_string())
+            .or_insert_with(|| Value::Object(Default::default()));
+        cur = match index {
+            Some(i) => {
+                let len = entry.as_array().map(|a| a.len());
+                let arr = entry
+                    .as_array_mut()
+                    .ok_or_else(|| format!("{key:?} is not a list"))?;
+                let item = arr
+                    .get_mut(i)
+                    .ok_or_else(|| format!("{key}[{i}] is out of range (length {len:?})"))?;
+                if last {
+                    *item = value;
+                    return Ok(());
+                }
+                item
+            }
+            None => entry,
+        };
+    }
+    Ok(())
+}
+
+impl StudySpec {
+    /// Parses a study file's text; `dir` resolves a `base` file path.
+    pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
+        let file: StudyFile = crate::spec::from_toml(text)?;
+        Self::from_parts(file, dir)
+    }
+    /// From a JSON value of the file format (Python passes its dict as JSON).
+    pub fn from_json(text: &str) -> Result<Self> {
+        let file: StudyFile = crate::spec::from_json(text)?;
+        Self::from_parts(file, None)
+    }
+    fn from_parts(file: StudyFile, dir: Option<&std::path::Path>) -> Result<Self> {
+        let scenario = match (file.base.as_deref(), file.scenario) {
+            (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
+            (Some(p), None) => {
+                let path = dir.map_or_else(|| p.into(), |d| d.join(p));
+                serde_json::to_value(ScenarioSpec::load(&path)?)
+            }
+            (None, Some(v)) => Ok(v),
+            _ => {
+                return Err(SimError::spec(
+                    "base",
+                    "give exactly one of base (\"paper\" or a file) or [scenario]",
+                ))
+            }
+        }
+        .map_err(|e| SimError::spec("scenario", e.to_string()))?;
+        let mut doc = Value::Object(file.rest);
+        set_path(&mut doc, "scenario", scenario).map_err(|e| SimError::spec("scenario", e))?;
+        let text = doc.to_string();
+        crate::spec::from_json(&text)
+    }
+
+    /// The chosen controllers and cases.
+    fn chosen(&self) -> (Vec<String>, Vec<String>) {
+        let ctl = if self.controllers.is_empty() {
+            self.scenario.controllers.keys().cloned().collect()
+        } else {
+            self.controllers.clone()
+        };
+        let cases = if self.cases.is_empty() {
+            self.scenario.case_names()
+        } else {
+            self.cases.clone()
+        };
+        (ctl, cases)
+    }
+
+    fn grid_points(&self) -> usize {
+        self.factors
+            .iter()
+            .filter_map(|f| f.values.as_ref().map(|v| v.len()))
+            .product()
+    }
+
+    /// Number of points and of runs.
+    pub fn size(&self) -> (usize, usize) {
+        let (ctl, cases) = self.chosen();
+        let points = self.grid_points().saturating_mul(self.runs);
+        (points, points.saturating_mul(ctl.len() * cases.len()))
+    }
+
+    /// Checks everything a run cannot fix: the factors, the names, the size, and that the base
+    /// scenario and the first point build (errors name the field path).
+    pub fn validate(&self) -> Result<()> {
+        for (k, f) in self.factors.iter().enumerate() {
+            f.check(k)?;
+        }
+        if self.runs == 0 {
+            return Err(SimError::bad("runs", "must be >= 1", 0.0));
+        }
+        let (points, total) = self.size();
+        if total > MAX_RUNS || points == 0 {
+            return Err(SimError::spec(
+                "runs",
+                format!("the study has {total} runs; the cap is {MAX_RUNS} (and at least 1)"),
+            ));
+        }
+        self.scenario.build()?;
+        let (ctl, cases) = self.chosen();
+        for c in &ctl {
+            if !self.scenario.controllers.contains_key(c) {
+                return Err(SimError::spec(
+                    "controllers",
+                    format!("no controller named {c:?}"),
+                ));
+            }
+        }
+        let names = self.scenario.case_names();
+        for c in &cases {
+            if !names.contains(c) {
+                return Err(SimError::spec("cases", format!("no case named {c:?}")));
+            }
+        }
+        self.point_spec(0)?.1.build()?;
+        Ok(())
+    }
+
+    /// The factors' values at `point` and the scenario they make.
+    pub fn point_spec(&self, point: usize) -> Result<(Vec<Value>, ScenarioSpec)> {
+        let runs = self.runs.max(1);
+        let (mut grid, sample) = (point / runs, point % runs);
+        let mut values = vec![Value::Null; self.factors.len()];
+        // The grid, first factor slowest.
+        for (k, f) in self.factors.iter().enumerate().rev() {
+            if let Some(v) = &f.values {
+                values[k] = v[grid % v.len()].clone();
+                grid /= v.len();
+            }
+        }
+        for (k, f) in self.factors.iter().enumerate() {
+            if f.is_grid() {
+                continue;
+            }
+            let jitter = unit(draw(self.seed, 2, sample as u64, k as u64));
+            let u = match self.sampling {
+                Sampling::Random => jitter,
+                Sampling::Lhs => {
+                    (lhs_stratum(self.seed, k, runs, sample) as f64 + jitter) / runs as f64
+                }
+            };
+            values[k] = Value::from(f.at(u));
+        }
+        let mut doc = serde_json::to_value(&self.scenario)
+            .map_err(|e| SimError::spec("scenario", e.to_string()))?;
+        for (f, v) in self.factors.iter().zip(&values) {
+            set_path(&mut doc, &f.path, v.clone())
+                .map_err(|e| SimError::spec(f.path.clone(), e))?;
+        }
+        let spec: ScenarioSpec = crate::spec::from_json(&doc.to_string())?;
+        Ok((values, spec))
+    }
+}
+
+/// Stratum of `sample` for factor `k` in a Latin hypercube of `n` strata: a seeded
+/// Fisher–Yates permutation, the same whoever computes it.
+fn lhs_stratum(seed: u64, k: usize, n: usize, sample: usize) -> usize {
+    let mut perm: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = (draw(seed, 3, k as u64, i as u64) % (i as u64 + 1)) as usize;
+        perm.swap(i, j);
+    }
+    perm[sample]
+}
+
+/// Runs the study's runs `indices` (all when `None`), points in parallel on rayon; rows come
+/// back in the order asked. `progress` is called once per finished run.
+pub fn run_study(
+    spec: &StudySpec,
+    indices: Option<&[usize]>,
+    progress: Option<&(dyn Fn() + Sync)>,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<Row>> {
+    spec.validate()?;
+    let (ctl, cases) = spec.chosen();
+    let per_point = ctl.len() * cases.len();
+    let (_, total) = spec.size();
+    let wanted: Vec<usize> = match indices {
+        Some(i) => {
+            if let Some(bad) = i.iter().find(|i| **i >= total) {
+                return Err(SimError::spec(
+                    "runs",
+                    format!("run index {bad} is out of range (0..{total})"),
+                ));
+            }
+            i.to_vec()
+        }
+        None => (0..total).collect(),
+    };
+    // Group by point, keeping the first appearance order.
+    let mut points: Vec<usize> = wanted.iter().map(|i| i / per_point).collect();
+    points.sort_unstable();
+    points.dedup();
+    let rows: Vec<Vec<Row>> = points
+        .par_iter()
+        .map(|&p| -> Result<Vec<Row>> {
+            let seed_offset = point_seed(spec.seed, p);
+            let mine: Vec<usize> = wanted
+                .iter()
+                .copied()
+                .filter(|i| i / per_point == p)
+                .collect();
+            let built = spec
+                .point_spec(p)
+                .and_then(|(v, s)| s.build().map(|b| (v, b)));
+            let mut out = Vec::with_capacity(mine.len());
+            let (values, scenario) = match built {
+                Ok(x) => x,
+                Err(e) => {
+                    let values = spec.point_spec(p).map(|x| x.0).unwrap_or_default();
+                    for i in mine {
+                        let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
+                        out.push(Row {
+                            run: i,
+                            point: p,
+                            case: cases[c].clone(),
+                            controller: ctl[k].clone(),
+                            values: values.clone(),
+                            seed_offset,
+                            metrics: Vec::new(),
+                            error: Some(e.to_string()),
+                        });
+                        if let Some(f) = progress {
+                            f();
+                        }
+                    }
+                    return Ok(out);
+                }
+            };
+            let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
+            for i in mine {
+                if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+                    return Err(SimError::Cancelled { t: 0.0 });
+                }
+                let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
+                let (case, controller) = (&cases[c], &ctl[k]);
+                let result = (|| -> Result<_> {
+                    let case_spec = scenario.case(case)?;
+                    let std = match case_spec
+                        .noise
+                        .as_ref()
+                        .and_then(|n| n.calibrate_with.as_ref())
+                    {
+                        Some(by) => {
+                            if calibrations[c].is_none() {
+                                calibrations[c] = Some(scenario.noise_std(case, by, cancel)?);
+                            }
+                            calibrations[c].clone().flatten()
+                        }
+                        None => None,
+                    };
+                    scenario.run(
+                        case,
+                        controller,
+                        seed_offset,
+                        std.as_deref(),
+                        Record::MetricsOnly,
+                        cancel,
+                    )
+                })();
+                let (metrics, error) = match result {
+                    Ok(r) => (r.metrics, None),
+                    Err(e @ SimError::Cancelled { .. }) => return Err(e),
+                    Err(e) => (Vec::new(), Some(e.to_string())),
+                };
+                out.push(Row {
+                    run: i,
+                    point: p,
+                    case: case.clone(),
+                    controller: controller.clone(),
+                    values: values.clone(),
+                    seed_offset,
+                    metrics,
+                    error,
+                });
+                if let Some(f) = progress {
+                    f();
+                }
+            }
+            Ok(out)
+        })
+        .collect::<Result<_>>()?;
+    let mut by_run: std::collections::HashMap<usize, Row> =
+        rows.into_iter().flatten().map(|r| (r.run, r)).collect();
+    Ok(wanted.iter().filter_map(|i| by_run.remove(i)).collect())
+}
+
+/// The rows as CSV: `run, point, case, controller`, each factor's path, `seed_offset`,
+/// `<metric>_<joint>` for every metric and joint (1-based; empty where it does not apply or the
+/// run failed), and `error`.
+pub fn to_csv(spec: &StudySpec, rows: &[Row]) -> String {
+    let dof = rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0);
+    let names = JointMetrics::default().values().map(|(n, _)| n);
+    let mut out = String::from("run,point,case,controller");
+    for f in &spec.factors {
+        out.push(',');
+        out.push_str(&f.path);
+    }
+    out.push_str(",seed_offset");
+    for n in names {
+        for j in 1..=dof {
+            out.push_str(&format!(",{n}_{j}"));
+        }
+    }
+    out.push_str(",error\n");
+    for r in rows {
+        out.push_str(&format!(
+            "{},{},{},{}",
+            r.run, r.point, r.case, r.controller
+        ));
+        for v in &r.values {
+            let s = match v {
+                Value::String(s) => s.clone(),
+                other => other.to_string(),
+            };
+            out.push(',');
+            out.push_str(&csv_field(&s));
+        }
+        out.push_str(&format!(",{}", r.seed_offset));
+        for k in 0..names.len() {
+            for j in 0..dof {
+                out.push(',');
+                if let Some(Some(x)) = r.metrics.get(j).map(|m| m.values()[k].1) {
+                    out.push_str(&format!("{x:e}"));
+                }
+            }
+        }
+        out.push(',');
+        out.push_str(&csv_field(r.error.as_deref().unwrap_or("")));
+        out.push('\n');
+    }
+    out
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The rows as a JSON array (each row's metrics per joint, by name).
+pub fn to_json(rows: &[Row]) -> String {
+    serde_json::to_string(rows).unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()))
+}

@@ -1,0 +1,173 @@
+"""Studies: parameter sweeps and Monte Carlo robustness (``fvsc_sim::study``), run in Rust on
+every core, or split over a Dask cluster.
+
+>>> from fvsc.study import Study
+>>> s = Study(factors=[{"path": "plant.payload.mass", "uniform": [0.0, 5.0]}], runs=20, seed=1,
+...           cases=["paper_fig_noise"], controllers=["pd", "pd_fvsc"])
+>>> df = s.run()                       # Rust threads, no GIL   # doctest: +SKIP
+>>> df = s.run(executor=client)        # a dask.distributed.Client   # doctest: +SKIP
+
+Run ``i``'s sampled values and noise seed depend on (``seed``, its point) only, so any split of
+the runs gives the same rows (tested: 1, 2 and 7 threads, and a Dask cluster).
+"""
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, List, Optional, Sequence
+
+from . import _fvsc
+
+__all__ = ["Study", "run_chunk"]
+
+#: Runs per Dask task.
+CHUNK = 200
+
+
+def run_chunk(spec_json: str, indices: Sequence[int]) -> List[Dict[str, Any]]:
+    """The rows of runs ``indices`` of the canonical study ``spec_json`` (what a Dask task runs)."""
+    return _fvsc._study_run(spec_json, [int(i) for i in indices])
+
+
+class Study:
+    """A study: a base scenario (``None``: the built-in paper scenario; a path to a scenario
+    TOML file), ``factors`` (dicts ``{"path": ..., "values": [...] | "uniform": [lo, hi] |
+    "normal": [mean, std] | "log_uniform": [lo, hi]}`` over any field path of the scenario),
+    ``runs`` samples per grid point, the root ``seed``, ``sampling`` (``"random"`` or ``"lhs"``),
+    and the ``controllers`` and ``cases`` to run (default: all). Rust checks everything on
+    construction (errors name the field path) — before any run or task."""
+
+    def __init__(self, scenario: Optional[str] = None, factors: Sequence[Dict[str, Any]] = (), *,
+                 runs: int = 1, seed: int = 0, sampling: str = "random",
+                 controllers: Sequence[str] = (), cases: Sequence[str] = ()) -> None:
+        study: Dict[str, Any] = {"runs": runs, "seed": seed, "sampling": sampling, "factors": list(factors),
+                                 "controllers": list(controllers), "cases": list(cases)}
+        text = None
+        if scenario is None:
+            study["base"] = "paper"
+        else:
+            with open(scenario) as f:
+                text = f.read()
+        self._spec = _fvsc._study_spec(json.dumps(study), text)
+
+    @classmethod
+    def from_file(cls, path: str) -> "Study":
+        """A study file (``fvsc study FILE``'s format)."""
+        import os
+
+        s = cls.__new__(cls)
+        with open(path) as f:
+            text = f.read()
+        try:
+            import tomllib
+        except ImportError:  # Python < 3.11
+            import tomli as tomllib  # type: ignore[no-redef,import-not-found]
+        doc = tomllib.loads(text)
+        base = doc.get("base")
+        scenario_text = None
+        if isinstance(base, str) and base != "paper":
+            with open(os.path.join(os.path.dirname(path), base)) as f:
+                scenario_text = f.read()
+        s._spec = _fvsc._study_spec(json.dumps(doc), scenario_text)
+        return s
+
+    @property
+    def spec(self) -> Dict[str, Any]:
+        """The canonical specification (base scenario inlined)."""
+        return json.loads(self._spec)
+
+    @property
+    def size(self) -> "tuple[int, int]":
+        """``(points, runs)``."""
+        return tuple(_fvsc._study_size(self._spec))  # type: ignore[return-value]
+
+    def __reduce__(self) -> Any:
+        return (_restore, (self._spec,))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Study) and other._spec == self._spec
+
+    def __repr__(self) -> str:
+        points, runs = self.size
+        return f"Study({points} points, {runs} runs)"
+
+    def rows(self, executor: Any = None, chunk: int = CHUNK) -> List[Dict[str, Any]]:
+        """Every run's row (dicts, in run order): in Rust threads without the GIL when
+        ``executor`` is ``None``; with a ``dask.distributed.Client``, tasks of ``chunk`` runs
+        each, executed in Rust on the workers and gathered in run order."""
+        if executor is None:
+            return _fvsc._study_run(self._spec, None)
+        _, total = self.size
+        chunks = [list(range(a, min(a + chunk, total))) for a in range(0, total, chunk)]
+        spec = executor.scatter(self._spec, broadcast=True)
+        futures = executor.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
+        out: List[Dict[str, Any]] = []
+        for part in executor.gather(futures):
+            out.extend(part)
+        return out
+
+    def run(self, executor: Any = None, chunk: int = CHUNK) -> Any:
+        """The rows as a pandas DataFrame: ``run, point, case, controller``, one column per factor
+        path, ``seed_offset``, ``<metric>_<joint>`` (1-based joints) and ``error``."""
+        return self.frame(self.rows(executor, chunk))
+
+    def frame(self, rows: List[Dict[str, Any]]) -> Any:
+        """``rows`` as the DataFrame of :meth:`run`."""
+        import pandas as pd  # type: ignore[import-untyped]
+
+        paths = [f["path"] for f in self.spec.get("factors", [])]
+        records = []
+        for r in rows:
+            rec: Dict[str, Any] = {"run": r["run"], "point": r["point"], "case": r["case"],
+                                   "controller": r["controller"]}
+            for p, v in zip(paths, r["values"]):
+                rec[p] = v
+            rec["seed_offset"] = r["seed_offset"]
+            for j, m in enumerate(r["metrics"], start=1):
+                for k, v in m.items():
+                    rec[f"{k}_{j}"] = v
+            rec["error"] = r["error"]
+            records.append(rec)
+        return pd.DataFrame.from_records(records)
+
+    def to_parquet(self, path: str, frame: Any = None, executor: Any = None) -> Any:
+        """Writes the study's DataFrame (``frame``, or a fresh run) to Parquet (pyarrow), with
+        the canonical specification in the file's metadata (``fvsc.study``); returns the frame."""
+        import pyarrow as pa  # type: ignore[import-untyped]
+        import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
+        df = self.run(executor) if frame is None else frame
+        table = pa.Table.from_pandas(df, preserve_index=False)
+        meta = dict(table.schema.metadata or {})
+        meta[b"fvsc.study"] = self._spec.encode()
+        pq.write_table(table.replace_schema_metadata(meta), path)
+        return df
+
+    def plot(self, frame: Any, metric: str = "rms_error_2", factor: Optional[str] = None) -> Any:
+        """Box plots of ``metric`` per controller and, with ``factor``, a metric-vs-factor scatter
+        (matplotlib); returns the figure."""
+        import matplotlib.pyplot as plt
+
+        ok = frame[frame["error"].isna()]
+        names = list(dict.fromkeys(ok["controller"]))
+        n = 2 if factor else 1
+        fig, axes = plt.subplots(1, n, figsize=(6 * n, 4), squeeze=False)
+        ax = axes[0][0]
+        ax.boxplot([ok[ok["controller"] == c][metric] for c in names], labels=names)
+        ax.set_ylabel(metric)
+        ax.set_title(f"{metric} over {ok['point'].nunique()} points")
+        if factor:
+            ax = axes[0][1]
+            for c in names:
+                sub = ok[ok["controller"] == c]
+                ax.scatter(sub[factor], sub[metric], s=10, label=c)
+            ax.set_xlabel(factor)
+            ax.set_ylabel(metric)
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        return fig
+
+
+def _restore(spec: str) -> Study:
+    s = Study.__new__(Study)
+    s._spec = spec
+    return s

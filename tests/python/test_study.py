@@ -1,0 +1,161 @@
+"""fvsc.study on every core and on a real Dask cluster: a scheduler and two single-threaded
+workers started here with the ``dask`` CLIs on 127.0.0.1, bounded in time, always torn down."""
+import hashlib
+import os
+import pickle
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+import fvsc
+from fvsc.study import Study
+
+pd = pytest.importorskip("pandas")
+distributed = pytest.importorskip("distributed")
+
+DASK = os.path.join(os.path.dirname(sys.executable), "dask")
+
+
+def _short_scenario(tmp_path, duration=2.0):
+    path = tmp_path / "short.toml"
+    path.write_text(fvsc._fvsc.PAPER_TOML.replace("duration = 10.0", f"duration = {duration}"))
+    return str(path)
+
+
+def _monte_carlo(scenario, runs=250):
+    return Study(scenario, [{"path": "plant.payload.mass", "uniform": [0.0, 5.0]},
+                            {"path": "plant.friction_scale", "normal": [1.0, 0.1]}],
+                 runs=runs, seed=3, sampling="lhs", cases=["paper_fig_noise"], controllers=["pd", "pd_fvsc"])
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)]
+    client = None
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen([DASK, "worker", addr, "--nthreads", "1", "--no-dashboard",
+                                           "--host", "127.0.0.1"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                          start_new_session=True))
+        client = distributed.Client(addr, timeout=60)
+        client.wait_for_workers(2, timeout=120)
+        yield client, procs
+    finally:
+        if client is not None:
+            client.close()
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        deadline = time.monotonic() + 20
+        for p in procs:
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=10)
+
+
+def test_a_500_run_monte_carlo_on_the_cluster_equals_the_local_run(cluster, tmp_path):
+    client, _ = cluster
+    study = _monte_carlo(_short_scenario(tmp_path))
+    assert study.size == (250, 500)
+    local = study.run()
+    remote = study.run(executor=client, chunk=60)
+    assert len(local) == 500 and local["error"].isna().all()
+    pd.testing.assert_frame_equal(local, remote)
+    assert list(remote["run"]) == list(range(500))
+
+
+def test_killing_a_worker_mid_study_still_returns_every_row_once(cluster, tmp_path):
+    client, procs = cluster
+    study = _monte_carlo(_short_scenario(tmp_path, 3.0))
+    local = study.run()
+    spec = client.scatter(study._spec, broadcast=True)
+    chunks = [list(range(a, min(a + 25, 500))) for a in range(0, 500, 25)]
+    futures = client.map(fvsc.study.run_chunk, [spec] * len(chunks), chunks, pure=False)
+    deadline = time.monotonic() + 60
+    while sum(f.done() for f in futures) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    victim = procs[2]
+    os.killpg(victim.pid, signal.SIGKILL)
+    victim.wait(timeout=10)
+    rows = [r for part in client.gather(futures) for r in part]
+    remote = study.frame(rows)
+    assert sorted(remote["run"]) == list(range(500))  # every row, none twice
+    pd.testing.assert_frame_equal(local, remote)
+
+
+def test_an_invalid_study_fails_before_any_task_is_sent(cluster):
+    client, _ = cluster
+
+    def counter():
+        return client.run_on_scheduler(lambda dask_scheduler: (len(dask_scheduler.tasks),
+                                                               dask_scheduler.transition_counter))
+
+    # Let the earlier tests' futures be forgotten, then no task may appear.
+    deadline, before = time.monotonic() + 30, counter()
+    while (before[0] or before != counter()) and time.monotonic() < deadline:
+        time.sleep(0.2)
+        before = counter()
+    with pytest.raises(fvsc.FvscError, match=r"controllers\.pd\.kp: must be finite and >= 0, got -1"):
+        Study(None, [{"path": "controllers.pd.kp", "values": [-1.0, 100.0]}]).run(executor=client)
+    with pytest.raises(fvsc.FvscError, match=r"factors\[0\]\.uniform"):
+        Study(None, [{"path": "plant.mass_scale", "uniform": [1.2, 0.8]}]).run(executor=client)
+    assert counter() == before == (0, before[1])
+
+
+def _digest(threads, scenario):
+    code = ("import hashlib, sys; from tests.python.test_study import _monte_carlo; "
+            f"df = _monte_carlo({scenario!r}, runs=40).run(); "
+            "print(hashlib.sha256(df.to_csv(index=False).encode()).hexdigest())")
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    return subprocess.run([sys.executable, "-c", code], env=env, cwd=root, capture_output=True, text=True,
+                          check=True, timeout=300).stdout.strip()
+
+
+def test_the_same_study_on_1_2_and_7_threads_gives_identical_frames(tmp_path):
+    scenario = _short_scenario(tmp_path, 1.0)
+    digests = {t: _digest(t, scenario) for t in (1, 2, 7)}
+    assert len(set(digests.values())) == 1, digests
+    df = _monte_carlo(scenario, runs=40).run()
+    assert hashlib.sha256(df.to_csv(index=False).encode()).hexdigest() == digests[1]
+    # A subset of the runs equals the same rows of the whole study.
+    part = df.iloc[[3, 17, 42, 79]].reset_index(drop=True)
+    rows = fvsc.study.run_chunk(_monte_carlo(scenario, runs=40)._spec, [3, 17, 42, 79])
+    pd.testing.assert_frame_equal(_monte_carlo(scenario, runs=40).frame(rows), part)
+
+
+def test_a_study_pickles_and_writes_parquet_with_its_spec(tmp_path):
+    pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    study = _monte_carlo(_short_scenario(tmp_path, 0.5), runs=3)
+    again = pickle.loads(pickle.dumps(study))
+    assert again == study and again.size == study.size
+    df = study.to_parquet(str(tmp_path / "s.parquet"))
+    back = pq.read_table(str(tmp_path / "s.parquet"))
+    pd.testing.assert_frame_equal(back.to_pandas(), df)
+    assert back.schema.metadata[b"fvsc.study"].decode() == study._spec
+
+
+def test_the_shipped_robustness_study_runs_from_its_file():
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    study = Study.from_file(os.path.join(root, "crates/fvsc-sim/scenarios/robustness.toml"))
+    assert study.size == (50, 250)
+    spec = study.spec
+    assert [f["path"] for f in spec["factors"]] == ["plant.payload.mass", "plant.mass_scale", "plant.friction_scale"]
