@@ -1,0 +1,80 @@
+//! Studies: numbering, determinism under any split, failed runs as rows, errors with paths.
+
+use fvsc_sim::study::{point_seed, run_study, StudySpec};
+
+fn study(extra: &str) -> StudySpec {
+    let text = format!(
+        "base = \"paper\"\ncases = [\"paper_fig_noise\"]\ncontrollers = [\"pd\", \"pd_fvsc\"]\n\
+         runs = 4\nseed = 9\nsampling = \"lhs\"\n{extra}"
+    );
+    let mut s = StudySpec::from_toml(&text, None).unwrap();
+    s.scenario.duration = 0.5;
+    s
+}
+
+#[test]
+fn any_subset_of_runs_equals_the_same_rows_of_the_whole_study() {
+    let s = study(
+        "[[factors]]\npath = \"plant.payload.mass\"\nuniform = [0.0, 5.0]\n\
+         [[factors]]\npath = \"plant.mass_scale\"\nvalues = [0.9, 1.1]\n",
+    );
+    assert_eq!(s.size(), (8, 16));
+    let all = run_study(&s, None, None, None).unwrap();
+    assert_eq!(all.iter().map(|r| r.run).collect::<Vec<_>>(), (0..16).collect::<Vec<_>>());
+    assert!(all.iter().all(|r| r.error.is_none() && r.metrics.len() == 3));
+    let some = run_study(&s, Some(&[13, 2, 7]), None, None).unwrap();
+    for r in &some {
+        assert_eq!(*r, all[r.run]);
+    }
+    assert_eq!(some.iter().map(|r| r.run).collect::<Vec<_>>(), [13, 2, 7]);
+    // The grid is slowest-first, the sampled values a Latin hypercube over the 4 samples.
+    let mass: Vec<f64> = (0..4).map(|p| all[2 * p].values[0].as_f64().unwrap()).collect();
+    let mut strata: Vec<usize> = mass.iter().map(|m| (m / 5.0 * 4.0) as usize).collect();
+    strata.sort_unstable();
+    assert_eq!(strata, [0, 1, 2, 3]);
+    assert_eq!(all[0].values[1], 0.9);
+    assert_eq!(all[8].values[1], 1.1);
+    // Controllers of a point face the same noise; points differ.
+    assert_eq!(all[0].seed_offset, all[1].seed_offset);
+    assert_eq!(all[0].seed_offset, point_seed(9, 0));
+    assert_ne!(all[0].seed_offset, all[2].seed_offset);
+}
+
+#[test]
+fn a_run_that_fails_is_a_row_with_its_error() {
+    let s = study("[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0, -1.0]\n");
+    let rows = run_study(&s, None, None, None).unwrap();
+    assert_eq!(rows.len(), 16);
+    for r in &rows {
+        if r.point >= 4 {
+            assert_eq!(
+                r.error.as_deref(),
+                Some("plant.mass_scale: must be finite and > 0, got -1")
+            );
+            assert!(r.metrics.is_empty());
+        } else {
+            assert!(r.error.is_none());
+        }
+    }
+}
+
+#[test]
+fn invalid_studies_name_the_field() {
+    let err = |extra: &str| {
+        let text = format!("base = \"paper\"\n{extra}");
+        StudySpec::from_toml(&text, None)
+            .and_then(|s| s.validate())
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(err("[[factors]]\npath = \"plant.wheels\"\nvalues = [1]\n").contains("plant"));
+    assert_eq!(
+        err("[[factors]]\npath = \"plant.mass_scale\"\nlog_uniform = [0.0, 1.0]\n"),
+        "factors[0].log_uniform: needs lo > 0, got 0"
+    );
+    assert!(err("controllers = [\"pid\"]\n").contains("no controller named \"pid\""));
+    assert!(err("runs = 0\n").starts_with("runs"));
+    assert!(err("runs = 100000000\n").contains("cap"));
+    assert!(err("[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0]\nuniform = [0.0, 1.0]\n")
+        .contains("exactly one"));
+}
