@@ -98,7 +98,7 @@ class Study:
             return _fvsc._study_run(self._spec, None)
         _, total = self.size
         chunks = [list(range(a, min(a + chunk, total))) for a in range(0, total, chunk)]
-        spec = executor.scatter(self._spec, broadcast=True)
+        spec = executor.scatter(self._spec, broadcast=True, hash=False)
         futures = executor.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
         out: List[Dict[str, Any]] = []
         for part in executor.gather(futures):
@@ -152,7 +152,8 @@ class Study:
         n = 2 if factor else 1
         fig, axes = plt.subplots(1, n, figsize=(6 * n, 4), squeeze=False)
         ax = axes[0][0]
-        ax.boxplot([ok[ok["controller"] == c][metric] for c in names], labels=names)
+        ax.boxplot([ok[ok["controller"] == c][metric] for c in names])
+        ax.set_xticks(range(1, len(names) + 1), names, rotation=20, fontsize=8)
         ax.set_ylabel(metric)
         ax.set_title(f"{metric} over {ok['point'].nunique()} points")
         if factor:

@@ -84,7 +84,7 @@ def test_killing_a_worker_mid_study_still_returns_every_row_once(cluster, tmp_pa
     client, procs = cluster
     study = _monte_carlo(_short_scenario(tmp_path, 3.0))
     local = study.run()
-    spec = client.scatter(study._spec, broadcast=True)
+    spec = client.scatter(study._spec, broadcast=True, hash=False)
     chunks = [list(range(a, min(a + 25, 500))) for a in range(0, 500, 25)]
     futures = client.map(fvsc.study.run_chunk, [spec] * len(chunks), chunks, pure=False)
     deadline = time.monotonic() + 60
@@ -151,6 +151,11 @@ def test_a_study_pickles_and_writes_parquet_with_its_spec(tmp_path):
     back = pq.read_table(str(tmp_path / "s.parquet"))
     pd.testing.assert_frame_equal(back.to_pandas(), df)
     assert back.schema.metadata[b"fvsc.study"].decode() == study._spec
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = study.plot(df, metric="rms_error_2", factor="plant.payload.mass")
+    assert len(fig.axes) == 2 and len(fig.axes[1].collections) == 2  # one scatter per controller
 
 
 def test_the_shipped_robustness_study_runs_from_its_file():
