@@ -35,9 +35,11 @@ ArgumentError.__module__ = "fvsc"
 
 __all__ = [
     "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
+    "tune", "TuneResult",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
 
 from . import control, disturbance, fuzzy, reference, study  # noqa: E402
 from .simulation import Report, SimulationResult, reproduce, simulate  # noqa: E402
+from .tune import TuneResult, tune  # noqa: E402

@@ -164,3 +164,20 @@ def test_the_shipped_robustness_study_runs_from_its_file():
     assert study.size == (50, 250)
     spec = study.spec
     assert [f["path"] for f in spec["factors"]] == ["plant.payload.mass", "plant.mass_scale", "plant.friction_scale"]
+
+
+def test_tune_improves_on_the_scenario_gains_under_frozen_noise_and_reports_every_trial():
+    pytest.importorskip("optuna")
+    space = {"controllers.pd.kp[1]": (500.0, 20000.0, "log"), "controllers.pd.kv[1]": (20.0, 1000.0, "log")}
+    r = fvsc.tune(None, "pd", space, objective="rms_error", constraints={"chattering": 5000.0}, trials=12, seeds=3,
+                  seed=2)
+    assert len(r.trials) == 12 and list(r.trials["number"]) == list(range(12))
+    # Trial 0 is the file's own gains; the best is at least as good and meets the constraint.
+    assert r.trials.loc[0, "controllers.pd.kp[1]"] == 4011.0
+    assert r.value <= r.trials.loc[0, "objective"] and r.feasible
+    assert r.law["kp"][1] == r.params["controllers.pd.kp[1]"] and r.law["kp"][0] == 3565.0
+    fvsc.control.Law.from_spec(r.law)  # a valid law
+    with pytest.raises(fvsc.ArgumentError, match="not a parameter of controllers.pd"):
+        fvsc.tune(None, "pd", {"plant.mass_scale": (0.5, 1.5)}, trials=1)
+    with pytest.raises(fvsc.ArgumentError, match="sampler"):
+        fvsc.tune(None, "pd", space, trials=1, sampler="grid")

@@ -20,15 +20,22 @@ fn any_subset_of_runs_equals_the_same_rows_of_the_whole_study() {
     );
     assert_eq!(s.size(), (8, 16));
     let all = run_study(&s, None, None, None).unwrap();
-    assert_eq!(all.iter().map(|r| r.run).collect::<Vec<_>>(), (0..16).collect::<Vec<_>>());
-    assert!(all.iter().all(|r| r.error.is_none() && r.metrics.len() == 3));
+    assert_eq!(
+        all.iter().map(|r| r.run).collect::<Vec<_>>(),
+        (0..16).collect::<Vec<_>>()
+    );
+    assert!(all
+        .iter()
+        .all(|r| r.error.is_none() && r.metrics.len() == 3));
     let some = run_study(&s, Some(&[13, 2, 7]), None, None).unwrap();
     for r in &some {
         assert_eq!(*r, all[r.run]);
     }
     assert_eq!(some.iter().map(|r| r.run).collect::<Vec<_>>(), [13, 2, 7]);
     // The grid is slowest-first, the sampled values a Latin hypercube over the 4 samples.
-    let mass: Vec<f64> = (0..4).map(|p| all[2 * p].values[0].as_f64().unwrap()).collect();
+    let mass: Vec<f64> = (0..4)
+        .map(|p| all[2 * p].values[0].as_f64().unwrap())
+        .collect();
     let mut strata: Vec<usize> = mass.iter().map(|m| (m / 5.0 * 4.0) as usize).collect();
     strata.sort_unstable();
     assert_eq!(strata, [0, 1, 2, 3]);
@@ -75,6 +82,8 @@ fn invalid_studies_name_the_field() {
     assert!(err("controllers = [\"pid\"]\n").contains("no controller named \"pid\""));
     assert!(err("runs = 0\n").starts_with("runs"));
     assert!(err("runs = 100000000\n").contains("cap"));
-    assert!(err("[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0]\nuniform = [0.0, 1.0]\n")
-        .contains("exactly one"));
+    assert!(err(
+        "[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0]\nuniform = [0.0, 1.0]\n"
+    )
+    .contains("exactly one"));
 }

@@ -1,0 +1,195 @@
+"""Gain tuning on Optuna: every trial's robustness is a small study (the same controller over
+``seeds`` noise seeds, in Rust, or on a Dask cluster), scored by an objective and checked
+against time-domain constraints — Simulink Design Optimization's response optimisation, with
+the seeds of a Monte Carlo inside each evaluation.
+
+>>> best = fvsc.tune(None, "pd", {"controllers.pd.kp[1]": (500.0, 20000.0, "log")},
+...                  objective="rms_error", constraints={"crest_overshoot_pct": 1.0},
+...                  trials=20)                                   # doctest: +SKIP
+>>> best.law, best.value, best.trials                             # doctest: +SKIP
+
+The disturbance is frozen before the first trial: a case whose noise is sized on a noise-free
+run (``relative``/``relative_power`` with ``calibrate_with``) gets that run's standard
+deviations as an absolute ``std``, so a trial that changes the calibrating controller's gains
+does not change the noise it faces.
+"""
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+from . import _fvsc
+from .study import Study
+
+__all__ = ["tune", "TuneResult"]
+
+Bound = Union[Tuple[float, float], Tuple[float, float, str]]
+
+
+class TuneResult:
+    """``law``: the best trial's controller spec (a ``[controllers.*]`` table / ``Law.from_spec``
+    dict); ``params``: its values by path; ``value``: its objective; ``feasible``: whether it
+    met every constraint; ``trials``: the trial table (pandas DataFrame: number, params,
+    objective, each constraint's worst value, feasible); ``study``: the Optuna study."""
+
+    def __init__(self, law: Dict[str, Any], params: Dict[str, float], value: float, feasible: bool, trials: Any,
+                 study: Any) -> None:
+        self.law, self.params, self.value, self.feasible, self.trials, self.study = (
+            law, params, value, feasible, trials, study)
+
+    def __repr__(self) -> str:
+        return f"TuneResult(value={self.value:.6g}, feasible={self.feasible}, trials={len(self.trials)})"
+
+
+def _frozen_noise(base: Dict[str, Any], case: str, scenario: Optional[str]) -> Optional[Dict[str, Any]]:
+    noise = base["cases"].get(case, {}).get("noise")
+    if not noise or "std" in noise or "power" in noise:
+        return None
+    from .simulation import reproduce
+
+    spec = dict(base)
+    spec["cases"] = {case: base["cases"][case]}
+    report = reproduce(scenario) if scenario else reproduce()
+    std = report.table["scenarios"][case]["noise"]["std"]
+    return {"std": std, "sample_time": noise.get("sample_time", 0.01), "seed": noise.get("seed", 0)}
+
+
+def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *,
+         objective: Union[str, Callable[[Any], float]] = "rms_error",
+         constraints: Optional[Mapping[str, float]] = None, case: str = "paper_fig_noise", seeds: int = 8,
+         trials: int = 50, sampler: str = "tpe", seed: int = 0, executor: Any = None) -> TuneResult:
+    """Tunes ``controller`` of ``scenario`` (``None``: the built-in paper scenario) in ``case``.
+
+    ``space`` maps field paths (``controllers.pd.kp[1]``) to ``(low, high)`` or ``(low, high,
+    "log")``. ``objective`` is a metric name (minimised: its mean over joints and seeds) or a
+    callable of the trial's DataFrame. ``constraints`` maps metric names to upper bounds on their
+    worst value over joints and seeds (a trial with a failed run is infeasible). ``sampler`` is
+    ``"tpe"`` (constrained TPE) or ``"cmaes"`` (constraints as a penalty). ``executor``: a
+    ``dask.distributed.Client`` to run each trial's seeds on. The first trial is the scenario's
+    own gains when they lie inside the space, so the best is never worse than where it started."""
+    import optuna
+    import pandas as pd  # type: ignore[import-untyped]
+
+    constraints = dict(constraints or {})
+    base = Study(scenario, cases=[case], controllers=[controller]).spec["scenario"]
+    frozen = _frozen_noise(base, case, scenario)
+    names = list(space)
+    if not names:
+        from . import ArgumentError
+
+        raise ArgumentError("space is empty")
+    for path in names:
+        if not path.startswith(f"controllers.{controller}."):
+            from . import ArgumentError
+
+            raise ArgumentError(f"space path {path!r} is not a parameter of controllers.{controller}")
+
+    def evaluate(params: Dict[str, float]) -> Tuple[float, Dict[str, float], bool]:
+        factors: List[Dict[str, Any]] = [{"path": p, "values": [v]} for p, v in params.items()]
+        if frozen is not None:
+            factors.append({"path": f"cases.{case}.noise", "values": [frozen]})
+        try:
+            study = Study(scenario, factors, runs=seeds, seed=seed, cases=[case], controllers=[controller])
+        except ValueError:
+            return math.inf, {k: math.inf for k in constraints}, False
+        df = study.run(executor=executor)
+        failed = bool(df["error"].notna().any())
+        ok = df[df["error"].isna()]
+
+        def cols(metric: str) -> List[str]:
+            return [c for c in ok.columns if c.rsplit("_", 1)[0] == metric and c.rsplit("_", 1)[1].isdigit()]
+
+        if failed or ok.empty:
+            return math.inf, {k: math.inf for k in constraints}, False
+        value = float(objective(ok)) if callable(objective) else float(ok[cols(objective)].to_numpy().mean())
+        worst = {k: float(ok[cols(k)].to_numpy().max()) for k in constraints}
+        feasible = all(worst[k] <= bound for k, bound in constraints.items())
+        return value, worst, feasible
+
+    def suggest(trial: Any) -> Dict[str, float]:
+        out = {}
+        for path in names:
+            b = space[path]
+            out[path] = trial.suggest_float(path, float(b[0]), float(b[1]), log=len(b) > 2 and b[2] == "log")
+        return out
+
+    def run_trial(trial: Any) -> float:
+        params = suggest(trial)
+        value, worst, feasible = evaluate(params)
+        trial.set_user_attr("worst", worst)
+        trial.set_user_attr("feasible", feasible)
+        violation = {k: worst[k] - b for k, b in constraints.items()}  # feasible: every value <= 0
+        if sampler == "tpe":
+            for k, v in violation.items():
+                trial.set_constraint(k, v if math.isfinite(v) else 1e300)
+        if sampler == "cmaes" and not feasible:
+            return value + 1e3 * (1.0 + sum(max(0.0, v) for v in violation.values() if math.isfinite(v)))
+        return value if math.isfinite(value) else 1e9
+
+    samp: Any
+    if sampler == "tpe":
+        samp = optuna.samplers.TPESampler(seed=seed)
+    elif sampler == "cmaes":
+        samp = optuna.samplers.CmaEsSampler(seed=seed)
+    else:
+        from . import ArgumentError
+
+        raise ArgumentError(f"sampler must be 'tpe' or 'cmaes', got {sampler!r}")
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    st = optuna.create_study(direction="minimize", sampler=samp)
+    # Trial 0 is the scenario's own gains (where inside the space): the result is never worse.
+    start = {}
+    for path in names:
+        v = _get(base["controllers"][controller], path[len(f"controllers.{controller}."):])
+        b = space[path]
+        if isinstance(v, (int, float)) and float(b[0]) <= v <= float(b[1]):
+            start[path] = float(v)
+    if len(start) == len(names):
+        st.enqueue_trial(start)
+    st.optimize(run_trial, n_trials=int(trials))
+    rows = []
+    for t in st.trials:
+        row: Dict[str, Any] = {"number": t.number, **t.params, "objective": t.value,
+                               "feasible": t.user_attrs.get("feasible", False)}
+        row.update({f"worst_{k}": v for k, v in t.user_attrs.get("worst", {}).items()})
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    feasible = table[table["feasible"]]
+    pick = feasible if not feasible.empty else table
+    best_row = pick.loc[pick["objective"].idxmin()]
+    best_params = {p: float(best_row[p]) for p in names}
+    law = json.loads(json.dumps(base["controllers"][controller]))
+    prefix = f"controllers.{controller}."
+    for path, v in best_params.items():
+        _set(law, path[len(prefix):], v)
+    _fvsc._law_spec(law)  # checked by Rust
+    value, _, ok = evaluate(best_params)
+    return TuneResult(law, best_params, value, ok, table, st)
+
+
+def _set(doc: Dict[str, Any], path: str, value: float) -> None:
+    """Sets ``value`` at ``path`` (``kp[1]``, ``a.b``) of ``doc`` (a one-number per-joint field
+    indexed by ``[j]`` must already be a list)."""
+    *heads, last = path.split(".")
+    for h in heads:
+        doc = doc[h]
+    if last.endswith("]") and "[" in last:
+        key, idx = last[:-1].split("[")
+        doc[key][int(idx)] = value
+    else:
+        doc[last] = value
+
+
+def _get(doc: Dict[str, Any], path: str) -> Any:
+    """The value at ``path`` of ``doc`` (``None`` when absent)."""
+    try:
+        *heads, last = path.split(".")
+        for h in heads:
+            doc = doc[h]
+        if last.endswith("]") and "[" in last:
+            key, idx = last[:-1].split("[")
+            return doc[key][int(idx)]
+        return doc[last]
+    except (KeyError, IndexError, TypeError, ValueError):
+        return None

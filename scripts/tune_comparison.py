@@ -1,0 +1,39 @@
+#!/usr/bin/env python3
+"""The experiment a reviewer of the paper asks for: PD tuned vs PD + fuzzy VSC tuned, under the
+same budget, constraints, seeds and disturbance, on `paper_fig_noise` (Optuna TPE, each trial
+the mean RMS error over 8 noise seeds; constraints: crest and trough overshoot <= 1 % and
+chattering <= 5000 N m/s on every joint and seed). The winners are then re-run on 8 fresh
+seeds (held out).
+
+  python3 scripts/tune_comparison.py [--trials N]
+"""
+import argparse
+
+import fvsc
+from fvsc.study import Study
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--trials", type=int, default=80)
+args = ap.parse_args()
+CONSTRAINTS = {"crest_overshoot_pct": 1.0, "trough_overshoot_pct": 1.0, "chattering": 5000.0}
+PD = {f"controllers.pd.kp[{j}]": (100.0, 20000.0, "log") for j in range(3)}
+PD.update({f"controllers.pd.kv[{j}]": (10.0, 1000.0, "log") for j in range(3)})
+FV = {p.replace("controllers.pd.", "controllers.pd_fvsc."): b for p, b in PD.items()}
+FV.update({f"controllers.pd_fvsc.gamma[{j}]": (10.0, 50000.0, "log") for j in range(3)})
+print(f"| controller | tuned parameters | trials (feasible) | mean RMS error, tuning seeds (rad) | "
+      "held-out seeds: RMS error per joint (rad) | worst crest / trough overshoot % | worst chattering (N m/s) |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
+for name, space in (("pd", PD), ("pd_fvsc", FV)):
+    r = fvsc.tune(None, name, space, objective="rms_error", constraints=CONSTRAINTS, trials=args.trials, seeds=8,
+                  seed=1)
+    factors = [{"path": p, "values": [v]} for p, v in r.params.items()]
+    noise = fvsc.tune.__globals__["_frozen_noise"](Study().spec["scenario"], "paper_fig_noise", None)
+    factors.append({"path": "cases.paper_fig_noise.noise", "values": [noise]})
+    held = Study(None, factors, runs=8, seed=1001, cases=["paper_fig_noise"], controllers=[name]).run()
+    rms = " / ".join(f"{held[f'rms_error_{j}'].mean():.4f}" for j in (1, 2, 3))
+    crest = max(held[f"crest_overshoot_pct_{j}"].max() for j in (1, 2, 3))
+    trough = max(held[f"trough_overshoot_pct_{j}"].max() for j in (1, 2, 3))
+    chat = max(held[f"chattering_{j}"].max() for j in (1, 2, 3))
+    gains = ", ".join(f"{p.split('.')[-1]}={v:.4g}" for p, v in r.params.items())
+    print(f"| {name} | {gains} | {len(r.trials)} ({int(r.trials['feasible'].sum())}) | {r.value:.5f}"
+          f"{'' if r.feasible else ' (infeasible)'} | {rms} | {crest:.2f} / {trough:.2f} | {chat:.0f} |")
