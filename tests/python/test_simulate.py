@@ -273,7 +273,12 @@ def test_readme_example_runs(tmp_path, monkeypatch):
     import matplotlib
     matplotlib.use("Agg")
     text = (ROOT / "README.md").read_text()
-    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+    assert len(blocks) >= 2
     monkeypatch.chdir(tmp_path)
-    exec(compile(block, "README.md", "exec"), {})
+    for block in blocks:  # every Python example in the README runs as written
+        if "fvsc.study" in block:
+            pytest.importorskip("optuna")
+        exec(compile(block, "README.md", "exec"), {})
     assert (tmp_path / "run.csv").stat().st_size > 0
+    assert (tmp_path / "study.parquet").stat().st_size > 0
