@@ -98,10 +98,11 @@ pub struct PlantSpec {
     /// A payload at the end effector.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<PayloadSpec>,
-    /// Every link's inertia (mass, first moment, rotational) × this (> 0; the payload is not
-    /// scaled). A study factor: the nominal model of the default `model` stays unscaled.
-    #[serde(default = "unit", skip_serializing_if = "is_unit")]
-    pub mass_scale: f64,
+    /// Each link's inertia (mass, first moment, rotational) × this (> 0): one number for every
+    /// link, or one per link of the unlocked arm in the model's body order (the PUMA 560's six;
+    /// the payload is not scaled). A study factor: the default nominal `model` stays unscaled.
+    #[serde(default = "unit_scale", skip_serializing_if = "is_unit_scale")]
+    pub mass_scale: PerJoint,
     /// Every joint's viscous and Coulomb friction × this (≥ 0).
     #[serde(default = "unit", skip_serializing_if = "is_unit")]
     pub friction_scale: f64,
@@ -116,6 +117,14 @@ fn yes() -> bool {
 
 fn unit() -> f64 {
     1.0
+}
+
+fn unit_scale() -> PerJoint {
+    PerJoint::One(1.0)
+}
+
+fn is_unit_scale(x: &PerJoint) -> bool {
+    x.values().iter().all(|v| *v == 1.0)
 }
 
 #[allow(clippy::trivially_copy_pass_by_ref)]
@@ -144,11 +153,20 @@ impl PlantSpec {
             }
         };
         let base = if self.actuators { base } else { base.rigid() };
-        Rule::Positive.check(&format!("{path}mass_scale"), &[self.mass_scale])?;
+        Rule::Positive.check(&format!("{path}mass_scale"), self.mass_scale.values())?;
+        let bodies = base.inertias().len();
+        if !matches!(self.mass_scale.values().len(), 1) && self.mass_scale.values().len() != bodies
+        {
+            return Err(SimError::SizeMismatch {
+                what: format!("{path}mass_scale (one number, or one per link)"),
+                expected: bodies,
+                got: self.mass_scale.values().len(),
+            });
+        }
         Rule::NonNegative.check(&format!("{path}friction_scale"), &[self.friction_scale])?;
         Rule::NonNegative.check(&format!("{path}armature_scale"), &[self.armature_scale])?;
         let base = base
-            .with_scaled_bodies(self.mass_scale)?
+            .with_scaled_bodies(self.mass_scale.values())?
             .with_scaled_actuators(self.friction_scale, self.armature_scale)?;
         let mut locks = Vec::with_capacity(self.lock.len());
         for (name, value) in &self.lock {
@@ -178,7 +196,7 @@ impl PlantSpec {
     pub fn rigid(&self) -> PlantSpec {
         PlantSpec {
             actuators: false,
-            mass_scale: 1.0,
+            mass_scale: PerJoint::One(1.0),
             friction_scale: 1.0,
             armature_scale: 1.0,
             ..self.clone()

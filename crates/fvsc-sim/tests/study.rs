@@ -81,9 +81,38 @@ fn invalid_studies_name_the_field() {
     );
     assert!(err("controllers = [\"pid\"]\n").contains("no controller named \"pid\""));
     assert!(err("runs = 0\n").starts_with("runs"));
+    assert!(err(
+        "[[factors]]\npath = \"plant.mass_scale\"\nvalues = [[1.0, 1.0, 1.0, 1.0, 1.0]]\n"
+    )
+    .contains("plant.mass_scale (one number, or one per link)"));
     assert!(err("runs = 100000000\n").contains("cap"));
     assert!(err(
         "[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0]\nuniform = [0.0, 1.0]\n"
     )
     .contains("exactly one"));
+}
+
+#[test]
+fn per_link_mass_scales_change_the_plant_only() {
+    let mut s = study(
+        "[[factors]]\npath = \"plant.mass_scale\"\n\
+         values = [1.0, [1.0, 1.0, 1.5, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]]\n",
+    );
+    s.cases = vec!["paper_fig".into()]; // noise-free: points differ only by their factors
+    let rows = run_study(&s, None, None, None).unwrap();
+    assert!(rows.iter().all(|r| r.error.is_none()));
+    // Sample 0 of grid points 0, 1, 2 is runs 0, 8, 16 (4 samples × 2 controllers per point).
+    let rms = |i: usize| rows[i].metrics[1].rms_error;
+    assert_ne!(rms(0), rms(8), "a heavier link 3 changes the tracking");
+    assert_eq!(rms(16), rms(0), "six ones equal one");
+    // The nominal model the controllers get stays the unscaled rigid arm.
+    let (_, spec) = s.point_spec(4).unwrap();
+    let built = spec.build().unwrap();
+    let unscaled = StudySpec::from_toml("base = \"paper\"\n", None)
+        .unwrap()
+        .scenario
+        .build()
+        .unwrap();
+    assert_eq!(built.model.inertias(), unscaled.model.inertias());
+    assert_ne!(built.plant.inertias(), unscaled.plant.inertias());
 }

@@ -272,16 +272,28 @@ impl Model {
     pub fn has_actuators(&self) -> bool {
         self.actuators.iter().any(|a| !a.is_zero())
     }
-    /// The same model with every body's inertia (mass, first moment, rotational inertia)
-    /// multiplied by `factor` — the same shapes at another density, centres of mass unchanged.
-    /// `factor` must be finite and > 0.
-    pub fn with_scaled_bodies(&self, factor: f64) -> Result<Model> {
-        check_factor("body scale", factor)?;
+    /// The same model with each body's inertia (mass, first moment, rotational inertia)
+    /// multiplied by its factor — the same shapes at another density, centres of mass unchanged.
+    /// `factors` holds one factor for every body, or one per body in [`Model::inertias`]'s order;
+    /// each finite and > 0.
+    pub fn with_scaled_bodies(&self, factors: &[f64]) -> Result<Model> {
+        let n = self.inertias.len();
+        if factors.len() != 1 && factors.len() != n {
+            return Err(Error::SizeMismatch {
+                what: "body scale factors",
+                expected: n,
+                got: factors.len(),
+            });
+        }
+        for f in factors {
+            check_factor("body scale", *f)?;
+        }
         let mut m = self.clone();
-        for i in m.inertias.iter_mut() {
-            i.mass *= factor;
-            i.first_moment *= factor;
-            i.rotational *= factor;
+        for (k, i) in m.inertias.iter_mut().enumerate() {
+            let f = factors.get(k).or(factors.first()).copied().unwrap_or(1.0);
+            i.mass *= f;
+            i.first_moment *= f;
+            i.rotational *= f;
         }
         Ok(m)
     }
