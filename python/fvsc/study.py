@@ -107,7 +107,8 @@ class Study:
 
     def run(self, executor: Any = None, chunk: int = CHUNK) -> Any:
         """The rows as a pandas DataFrame: ``run, point, case, controller``, one column per factor
-        path, ``seed_offset``, ``<metric>_<joint>`` (1-based joints) and ``error``."""
+        path, ``seed_offset``, ``<metric>_<joint>`` (1-based joints; floats, NaN where a metric
+        does not apply or the run failed) and ``error`` (``None`` when the run succeeded)."""
         return self.frame(self.rows(executor, chunk))
 
     def frame(self, rows: List[Dict[str, Any]]) -> Any:
@@ -127,7 +128,18 @@ class Study:
                     rec[f"{k}_{j}"] = v
             rec["error"] = r["error"]
             records.append(rec)
-        return pd.DataFrame.from_records(records)
+        df = pd.DataFrame.from_records(records)
+        # The Rust writers' column order: metric-major, joint-minor (``rms_error_1, rms_error_2, …``).
+        head = ["run", "point", "case", "controller", *paths, "seed_offset"]
+        metrics = [c for c in df.columns if c not in head and c != "error"]
+        joints = sorted({int(c.rsplit("_", 1)[1]) for c in metrics})
+        names = list(dict.fromkeys(c.rsplit("_", 1)[0] for c in metrics))
+        ordered = [f"{n}_{j}" for n in names for j in joints if f"{n}_{j}" in df.columns]
+        if not records:
+            return df
+        df = df[head + ordered + ["error"]].copy()
+        df[ordered] = df[ordered].astype(float)  # a metric that does not apply is NaN
+        return df
 
     def to_parquet(self, path: str, frame: Any = None, executor: Any = None) -> Any:
         """Writes the study's DataFrame (``frame``, or a fresh run) to Parquet (pyarrow), with

@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
+
+mod parquet_out;
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::{reproduce, Record, ScenarioSpec, SimError};
 
@@ -42,7 +44,7 @@ enum Command {
     Study {
         /// Study file (TOML), e.g. crates/fvsc-sim/scenarios/robustness.toml.
         file: PathBuf,
-        /// Output: one row per run, `.csv` or `.json`.
+        /// Output: one row per run, `.parquet`, `.csv` or `.json`.
         #[arg(long, default_value = "study.csv")]
         out: PathBuf,
     },
@@ -142,18 +144,22 @@ fn run() -> fvsc_sim::Result<()> {
             let tick = || bar.inc(1);
             let rows = fvsc_sim::run_study(&spec, None, Some(&tick), None)?;
             bar.finish_and_clear();
-            let text =
-                match out.extension().and_then(|e| e.to_str()) {
-                    Some("json") => fvsc_sim::study::to_json(&rows),
-                    Some("csv") => fvsc_sim::study::to_csv(&spec, &rows),
-                    _ => return Err(SimError::BadChoice {
+            match out.extension().and_then(|e| e.to_str()) {
+                Some("json") => {
+                    std::fs::write(&out, fvsc_sim::study::to_json(&rows)).map_err(io(&out))?
+                }
+                Some("csv") => {
+                    std::fs::write(&out, fvsc_sim::study::to_csv(&spec, &rows)).map_err(io(&out))?
+                }
+                Some("parquet") => parquet_out::write(&out, &spec, &rows)?,
+                _ => {
+                    return Err(SimError::BadChoice {
                         path: "--out".into(),
-                        allowed:
-                            ".csv or .json (parquet: fvsc.study.Study(...).to_parquet in Python)",
+                        allowed: ".parquet, .csv or .json",
                         got: out.display().to_string(),
-                    }),
-                };
-            std::fs::write(&out, text).map_err(io(&out))?;
+                    })
+                }
+            };
             let failed = rows.iter().filter(|r| r.error.is_some()).count();
             println!(
                 "{runs} runs ({points} points) -> {}; {failed} failed",

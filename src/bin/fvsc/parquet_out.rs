@@ -1,0 +1,165 @@
+//! A study's rows as a Parquet file (the columns of `fvsc_sim::study::to_csv`, typed), with
+//! the canonical study specification in the file's key-value metadata under `fvsc.study` —
+//! the same layout `fvsc.study.Study.to_parquet` writes.
+
+use std::sync::Arc;
+
+use fvsc_sim::study::{Row, StudySpec};
+use fvsc_sim::{JointMetrics, SimError};
+use parquet::basic::{IntType, LogicalType, Repetition, Type as Physical};
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::Type;
+use serde_json::Value;
+
+enum Column {
+    Int(Vec<i64>),
+    /// Unsigned 64-bit integers (their bits in the INT64 column, annotated unsigned).
+    Unsigned(Vec<i64>),
+    Text(Vec<Option<String>>),
+    Real(Vec<Option<f64>>),
+}
+
+fn field(name: &str, col: &Column) -> parquet::errors::Result<Arc<Type>> {
+    let (phys, rep, logical) = match col {
+        Column::Int(_) => (Physical::INT64, Repetition::REQUIRED, None),
+        Column::Unsigned(_) => (
+            Physical::INT64,
+            Repetition::REQUIRED,
+            Some(LogicalType::Integer(IntType {
+                bit_width: 64,
+                is_signed: false,
+            })),
+        ),
+        Column::Text(_) => (
+            Physical::BYTE_ARRAY,
+            Repetition::OPTIONAL,
+            Some(LogicalType::String),
+        ),
+        Column::Real(_) => (Physical::DOUBLE, Repetition::OPTIONAL, None),
+    };
+    Ok(Arc::new(
+        Type::primitive_type_builder(name, phys)
+            .with_repetition(rep)
+            .with_logical_type(logical)
+            .build()?,
+    ))
+}
+
+fn columns(spec: &StudySpec, rows: &[Row]) -> Vec<(String, Column)> {
+    let mut out = vec![
+        (
+            "run".to_string(),
+            Column::Int(rows.iter().map(|r| r.run as i64).collect()),
+        ),
+        (
+            "point".to_string(),
+            Column::Int(rows.iter().map(|r| r.point as i64).collect()),
+        ),
+        (
+            "case".to_string(),
+            Column::Text(rows.iter().map(|r| Some(r.case.clone())).collect()),
+        ),
+        (
+            "controller".to_string(),
+            Column::Text(rows.iter().map(|r| Some(r.controller.clone())).collect()),
+        ),
+    ];
+    for (k, f) in spec.factors.iter().enumerate() {
+        let vals: Vec<&Value> = rows.iter().filter_map(|r| r.values.get(k)).collect();
+        let col = if vals.iter().all(|v| v.is_number()) {
+            Column::Real(vals.iter().map(|v| v.as_f64()).collect())
+        } else {
+            Column::Text(vals.iter().map(|v| Some(v.to_string())).collect())
+        };
+        out.push((f.path.clone(), col));
+    }
+    out.push((
+        "seed_offset".to_string(),
+        Column::Unsigned(rows.iter().map(|r| r.seed_offset as i64).collect()),
+    ));
+    let dof = rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0);
+    for (m, (name, _)) in JointMetrics::default().values().iter().enumerate() {
+        for j in 0..dof {
+            out.push((
+                format!("{name}_{}", j + 1),
+                Column::Real(
+                    rows.iter()
+                        .map(|r| r.metrics.get(j).and_then(|x| x.values()[m].1))
+                        .collect(),
+                ),
+            ));
+        }
+    }
+    out.push((
+        "error".to_string(),
+        Column::Text(rows.iter().map(|r| r.error.clone()).collect()),
+    ));
+    out
+}
+
+fn write_inner(
+    path: &std::path::Path,
+    spec: &StudySpec,
+    rows: &[Row],
+) -> parquet::errors::Result<()> {
+    let cols = columns(spec, rows);
+    let fields = cols
+        .iter()
+        .map(|(n, c)| field(n, c))
+        .collect::<parquet::errors::Result<Vec<_>>>()?;
+    let schema = Arc::new(
+        Type::group_type_builder("study")
+            .with_fields(fields)
+            .build()?,
+    );
+    let meta = serde_json::to_string(spec).unwrap_or_default();
+    let props = Arc::new(
+        WriterProperties::builder()
+            .set_key_value_metadata(Some(vec![KeyValue::new("fvsc.study".into(), meta)]))
+            .build(),
+    );
+    let file = std::fs::File::create(path)
+        .map_err(|e| parquet::errors::ParquetError::External(Box::new(e)))?;
+    let mut writer = SerializedFileWriter::new(file, schema, props)?;
+    let mut group = writer.next_row_group()?;
+    let mut it = cols.iter();
+    while let Some(mut col) = group.next_column()? {
+        let Some((_, data)) = it.next() else { break };
+        match data {
+            Column::Int(v) | Column::Unsigned(v) => {
+                col.typed::<Int64Type>().write_batch(v, None, None)?;
+            }
+            Column::Text(v) => {
+                let def: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                let vals: Vec<ByteArray> = v
+                    .iter()
+                    .flatten()
+                    .map(|s| ByteArray::from(s.as_str()))
+                    .collect();
+                col.typed::<ByteArrayType>()
+                    .write_batch(&vals, Some(&def), None)?;
+            }
+            Column::Real(v) => {
+                let def: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                let vals: Vec<f64> = v.iter().flatten().copied().collect();
+                col.typed::<DoubleType>()
+                    .write_batch(&vals, Some(&def), None)?;
+            }
+        }
+        col.close()?;
+    }
+    group.close()?;
+    writer.close()?;
+    Ok(())
+}
+
+/// Writes `rows` of `spec` to `path`.
+pub fn write(path: &std::path::Path, spec: &StudySpec, rows: &[Row]) -> fvsc_sim::Result<()> {
+    write_inner(path, spec, rows).map_err(|e| SimError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
