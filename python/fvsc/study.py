@@ -33,14 +33,19 @@ class Study:
     TOML file), ``factors`` (dicts ``{"path": ..., "values": [...] | "uniform": [lo, hi] |
     "normal": [mean, std] | "log_uniform": [lo, hi]}`` over any field path of the scenario),
     ``runs`` samples per grid point, the root ``seed``, ``sampling`` (``"random"`` or ``"lhs"``),
-    and the ``controllers`` and ``cases`` to run (default: all). Rust checks everything on
-    construction (errors name the field path) — before any run or task."""
+    and the ``controllers`` and ``cases`` to run (default: all); ``trace_every=n`` keeps every
+    n-th control instant of each run in its row (``rows()[i]["trace"]``: the trace's flat
+    tables). Rust checks everything on construction (errors name the field path) — before any
+    run or task."""
 
     def __init__(self, scenario: Optional[str] = None, factors: Sequence[Dict[str, Any]] = (), *,
                  runs: int = 1, seed: int = 0, sampling: str = "random",
-                 controllers: Sequence[str] = (), cases: Sequence[str] = ()) -> None:
+                 controllers: Sequence[str] = (), cases: Sequence[str] = (),
+                 trace_every: Optional[int] = None) -> None:
         study: Dict[str, Any] = {"runs": runs, "seed": seed, "sampling": sampling, "factors": list(factors),
                                  "controllers": list(controllers), "cases": list(cases)}
+        if trace_every is not None:
+            study["trace_every"] = trace_every
         text = None
         if scenario is None:
             study["base"] = "paper"

@@ -86,6 +86,10 @@ pub struct StudySpec {
     /// The factors.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub factors: Vec<Factor>,
+    /// Keep every n-th control instant of each run's trace in its row (default: none, the
+    /// metrics-only recorder; memory grows with runs × duration / n).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace_every: Option<usize>,
 }
 
 fn one() -> usize {
@@ -122,6 +126,9 @@ pub struct Row {
     pub metrics: Vec<JointMetrics>,
     /// The error, when the run failed.
     pub error: Option<String>,
+    /// The decimated trace, when the study keeps one (`trace_every`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trace: Option<crate::sim::Trace>,
 }
 
 /// SplitMix64: the counter-based mixer behind every draw.
@@ -375,6 +382,9 @@ impl StudySpec {
         if self.runs == 0 {
             return Err(SimError::bad("runs", "must be >= 1", 0.0));
         }
+        if self.trace_every == Some(0) {
+            return Err(SimError::bad("trace_every", "must be >= 1", 0.0));
+        }
         let (points, total) = self.size();
         if total > MAX_RUNS || points == 0 {
             return Err(SimError::spec(
@@ -505,6 +515,7 @@ pub fn run_study(
                             seed_offset,
                             metrics: Vec::new(),
                             error: Some(e.to_string()),
+                            trace: None,
                         });
                         if let Some(f) = progress {
                             f();
@@ -535,19 +546,20 @@ pub fn run_study(
                         }
                         None => None,
                     };
+                    let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
                     scenario.run(
                         case,
                         controller,
                         seed_offset,
                         std.as_deref(),
-                        Record::MetricsOnly,
+                        record,
                         cancel,
                     )
                 })();
-                let (metrics, error) = match result {
-                    Ok(r) => (r.metrics, None),
+                let (metrics, error, trace) = match result {
+                    Ok(r) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
                     Err(e @ SimError::Cancelled { .. }) => return Err(e),
-                    Err(e) => (Vec::new(), Some(e.to_string())),
+                    Err(e) => (Vec::new(), Some(e.to_string()), None),
                 };
                 out.push(Row {
                     run: i,
@@ -558,6 +570,7 @@ pub fn run_study(
                     seed_offset,
                     metrics,
                     error,
+                    trace,
                 });
                 if let Some(f) = progress {
                     f();

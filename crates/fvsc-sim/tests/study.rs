@@ -116,3 +116,27 @@ fn per_link_mass_scales_change_the_plant_only() {
     assert_eq!(built.model.inertias(), unscaled.model.inertias());
     assert_ne!(built.plant.inertias(), unscaled.plant.inertias());
 }
+
+#[test]
+fn a_study_can_keep_decimated_traces_with_the_same_metrics() {
+    let plain = study("");
+    let mut traced = plain.clone();
+    traced.trace_every = Some(100);
+    let (a, b) = (
+        run_study(&plain, Some(&[0, 5]), None, None).unwrap(),
+        run_study(&traced, Some(&[0, 5]), None, None).unwrap(),
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.metrics, y.metrics);
+        assert!(x.trace.is_none());
+        let t = y.trace.as_ref().unwrap();
+        assert_eq!(t.rows(), 6); // 0.5 s at 1 kHz, every 100th instant
+        assert_eq!(t.t[5], 0.5);
+    }
+    traced.trace_every = Some(0);
+    assert!(traced
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("trace_every"));
+}
