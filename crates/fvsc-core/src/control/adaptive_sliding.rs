@@ -6,7 +6,7 @@ use crate::control::{
     check_gains, check_limits, slotine_li, surface_and_equivalent, Controller, ModelTerms, Sample,
     Terms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::Real;
 
 /// Which model part the law adds (when it adds one).
@@ -95,9 +95,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
                     &mut self.terms.model,
                 )?;
                 let (e, _) = sample.errors()?;
-                let m = model.ok_or(Error::NotReady {
-                    reason: "the equivalent control needs model terms",
-                })?;
+                let m = super::require_model(model)?;
                 slotine_li(
                     m,
                     sample,

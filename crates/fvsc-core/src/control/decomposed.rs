@@ -136,9 +136,7 @@ impl<R: Real, const N: usize> Controller<R, N> for FuzzyDecomposed<R, N> {
         let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
         self.terms.model = [R::zero(); N];
         if self.equivalent {
-            let m = model.ok_or(Error::NotReady {
-                reason: "the equivalent control needs model terms",
-            })?;
+            let m = super::require_model(model)?;
             inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?; // eq. 54's model part
         }
         let [sq, sqd, sr, sa] = self.scale;

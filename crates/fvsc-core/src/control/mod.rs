@@ -289,9 +289,7 @@ pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
     }
     *tau_eq = [R::zero(); N];
     if equivalent {
-        let m = model.ok_or(Error::NotReady {
-            reason: "the equivalent control needs model terms",
-        })?;
+        let m = require_model(model)?;
         let qdd_r = surface_acceleration(sample, &ed, lambda);
         inverse_dynamics(m, sample, &qdd_r, tau_eq)?;
     }
@@ -348,6 +346,15 @@ pub(crate) fn slotine_li<R: Real, const N: usize>(
         *o = mq + vq + at(&g) + at(&f) + at(lambda) * at(s);
     }
     Ok(())
+}
+
+/// The supplied model terms, or the error of a law whose equivalent (model) part needs them.
+pub(crate) fn require_model<R: Real, const N: usize>(
+    model: Option<&mut dyn ModelTerms<R, N>>,
+) -> Result<&mut dyn ModelTerms<R, N>> {
+    model.ok_or(Error::NotReady {
+        reason: "the equivalent control needs model terms",
+    })
 }
 
 /// `q̈_d + λ ė`, the reference acceleration of the surface `S = ė + λe`.

@@ -39,7 +39,6 @@ use crate::control::{
     check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
     Controller, ModelTerms, Sample, Terms,
 };
-use crate::error::Error;
 use crate::error::Result;
 use crate::Real;
 
@@ -151,9 +150,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
         }
         self.terms.model = [R::zero(); N];
         if self.equivalent {
-            let m = model.ok_or(Error::NotReady {
-                reason: "the equivalent control needs model terms",
-            })?;
+            let m = super::require_model(model)?;
             let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
             inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
         }

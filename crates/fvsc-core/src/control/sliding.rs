@@ -4,7 +4,7 @@ use crate::control::{
     check_dt, check_gains, check_limits, check_positive, inverse_dynamics, Controller, ModelTerms,
     Sample, Terms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::Real;
 
 /// The sliding surface.
@@ -137,9 +137,7 @@ impl<R: Real, const N: usize> Controller<R, N> for SlidingMode<R, N> {
         }
         self.terms.model = [R::zero(); N];
         if self.equivalent {
-            let m = model.ok_or(Error::NotReady {
-                reason: "the equivalent control needs model terms",
-            })?;
+            let m = super::require_model(model)?;
             inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
         }
         for (((sw, k), s), phi) in self
