@@ -448,6 +448,23 @@ impl StudySpec {
     }
 }
 
+/// `spec` with only the controllers and cases a study runs (and the controllers its noise
+/// calibrates on), so that building a point checks nothing it will not use. Runs are unchanged:
+/// each uses only its own controller and case.
+fn trimmed(mut spec: ScenarioSpec, ctl: &[String], cases: &[String]) -> ScenarioSpec {
+    if !spec.cases.is_empty() {
+        spec.cases.retain(|name, _| cases.contains(name));
+    }
+    let calibrators: Vec<String> = spec
+        .cases
+        .values()
+        .filter_map(|c| c.noise.as_ref()?.calibrate_with.clone())
+        .collect();
+    spec.controllers
+        .retain(|name, _| ctl.contains(name) || calibrators.contains(name));
+    spec
+}
+
 /// Stratum of `sample` for factor `k` in a Latin hypercube of `n` strata: a seeded
 /// Fisher–Yates permutation, the same whoever computes it.
 fn lhs_stratum(seed: u64, k: usize, n: usize, sample: usize) -> usize {
@@ -498,7 +515,7 @@ pub fn run_study(
                 .collect();
             let built = spec
                 .point_spec(p)
-                .and_then(|(v, s)| s.build().map(|b| (v, b)));
+                .and_then(|(v, s)| trimmed(s, &ctl, &cases).build().map(|b| (v, b)));
             let mut out = Vec::with_capacity(mine.len());
             let (values, scenario) = match built {
                 Ok(x) => x,
