@@ -5,7 +5,9 @@ the mean RMS error over 8 noise seeds; constraints: crest and trough overshoot <
 chattering <= 5000 N m/s on every joint and seed). The winners are then re-run on 8 fresh
 seeds (held out).
 
-  python3 scripts/tune_comparison.py [--trials N]
+  python3 scripts/tune_comparison.py [--trials N] [--plot docs/tuning.png]
+
+`--plot` draws each controller's best feasible objective against the trial number.
 """
 import argparse
 
@@ -14,6 +16,7 @@ from fvsc.study import Study
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--trials", type=int, default=80)
+ap.add_argument("--plot")
 args = ap.parse_args()
 CONSTRAINTS = {"crest_overshoot_pct": 1.0, "trough_overshoot_pct": 1.0, "chattering": 5000.0}
 PD = {f"controllers.pd.kp[{j}]": (100.0, 20000.0, "log") for j in range(3)}
@@ -23,9 +26,11 @@ FV.update({f"controllers.pd_fvsc.gamma[{j}]": (10.0, 50000.0, "log") for j in ra
 print(f"| controller | tuned parameters | trials (feasible) | mean RMS error, tuning seeds (rad) | "
       "held-out seeds: RMS error per joint (rad) | worst crest / trough overshoot % | worst chattering (N m/s) |")
 print("| --- | --- | --- | --- | --- | --- | --- |")
+histories = {}
 for name, space in (("pd", PD), ("pd_fvsc", FV)):
     r = fvsc.tune(None, name, space, objective="rms_error", constraints=CONSTRAINTS, trials=args.trials, seeds=8,
                   seed=1)
+    histories[name] = r.trials
     factors = [{"path": p, "values": [v]} for p, v in r.params.items()]
     noise = fvsc.tune.__globals__["_frozen_noise"](Study().spec["scenario"], "paper_fig_noise", None)
     factors.append({"path": "cases.paper_fig_noise.noise", "values": [noise]})
@@ -37,3 +42,24 @@ for name, space in (("pd", PD), ("pd_fvsc", FV)):
     gains = ", ".join(f"{p.split('.')[-1]}={v:.4g}" for p, v in r.params.items())
     print(f"| {name} | {gains} | {len(r.trials)} ({int(r.trials['feasible'].sum())}) | {r.value:.5f}"
           f"{'' if r.feasible else ' (infeasible)'} | {rms} | {crest:.2f} / {trough:.2f} | {chat:.0f} |")
+
+if args.plot:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, t in histories.items():
+        feasible = np.where(t["feasible"], t["objective"], np.inf)
+        best = np.minimum.accumulate(feasible)
+        ax.step(t["number"], np.where(np.isfinite(best), best, np.nan), where="post", label=f"{name}: best feasible")
+        ax.scatter(t["number"], np.where(t["feasible"], t["objective"], np.nan), s=8, alpha=0.4)
+    ax.set_yscale("log")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("mean RMS error over joints and 8 seeds (rad)")
+    ax.set_title("Optuna TPE, same budget and constraints (paper_fig_noise)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.plot, dpi=72)
