@@ -177,6 +177,8 @@ def test_tune_improves_on_the_scenario_gains_under_frozen_noise_and_reports_ever
     assert r.value <= r.trials.loc[0, "objective"] and r.feasible
     assert r.law["kp"][1] == r.params["controllers.pd.kp[1]"] and r.law["kp"][0] == 3565.0
     fvsc.control.Law.from_spec(r.law)  # a valid law
+    again = pickle.loads(pickle.dumps(r))
+    assert again.params == r.params and again.value == r.value and again.trials.equals(r.trials)
     with pytest.raises(fvsc.ArgumentError, match="not a parameter of controllers.pd"):
         fvsc.tune(None, "pd", {"plant.mass_scale": (0.5, 1.5)}, trials=1)
     with pytest.raises(fvsc.ArgumentError, match="sampler"):
