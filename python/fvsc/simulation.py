@@ -72,6 +72,42 @@ class SimulationResult:
         c = None if cutoff_hz is None else finite_scalar(cutoff_hz, "cutoff_hz")
         return {k: np.array(v, dtype=np.float64) for k, v in self._r.metrics(t, c) if all(x is not None for x in v)}
 
+    #: The per-joint tables of a trace, in column order.
+    TABLES = ("q", "qd", "q_des", "error", "tau", "disturbance", "tau_pd", "tau_model", "tau_switching")
+
+    def to_pandas(self, layout: str = "wide") -> Any:
+        """The recorded trace as a pandas DataFrame (``pip install .[study]``).
+
+        ``layout="wide"``: one row per recorded instant, column ``t``, then ``<table>_<joint>``
+        for every per-joint table (``q, qd, q_des, error, tau, disturbance, tau_pd, tau_model,
+        tau_switching``; joints 1-based), then ``theta_<k>`` for each adaptive parameter (0-based,
+        the law's own order). ``layout="tidy"``: one row per (instant, table, joint) with
+        columns ``t, quantity, joint, value`` for the per-joint tables (θ, which is not per joint
+        in general, only in the wide layout)."""
+        import pandas as pd  # type: ignore[import-untyped]
+
+        if layout not in ("wide", "tidy"):
+            from . import ArgumentError
+
+            raise ArgumentError(f"layout must be 'wide' or 'tidy', got {layout!r}")
+        n = self.dof
+        if layout == "wide":
+            cols: Dict[str, np.ndarray] = {"t": self.t}
+            for name in self.TABLES:
+                table = getattr(self, name)
+                for j in range(n):
+                    cols[f"{name}_{j + 1}"] = table[:, j]
+            for k in range(self.theta.shape[1]):
+                cols[f"theta_{k}"] = self.theta[:, k]
+            return pd.DataFrame(cols)
+        rows = len(self.t)
+        parts = []
+        for name in self.TABLES:
+            table = getattr(self, name)
+            parts.append(pd.DataFrame({"t": np.repeat(self.t, n), "quantity": name,
+                                       "joint": np.tile(np.arange(1, n + 1), rows), "value": table.reshape(-1)}))
+        return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["t", "quantity", "joint", "value"])
+
     def to_csv(self, path: str) -> None:
         """Writes every recorded column as CSV (header ``t, q0.., qd0.., q_des0.., error0.., tau0.., ...``)."""
         self._r.to_csv(str(path))

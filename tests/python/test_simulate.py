@@ -282,3 +282,19 @@ def test_readme_example_runs(tmp_path, monkeypatch):
         exec(compile(block, "README.md", "exec"), {})
     assert (tmp_path / "run.csv").stat().st_size > 0
     assert (tmp_path / "study.parquet").stat().st_size > 0
+
+
+def test_a_result_as_a_wide_and_a_tidy_data_frame():
+    pd = pytest.importorskip("pandas")
+    res = fvsc.simulate(PUMA3, control.PDFuzzyVSC(kp=400.0, kv=40.0, lambda_=10.0, gamma=100.0),
+                        reference.Sine(0.2, 0.5), 0.05, 1e-3)
+    wide = res.to_pandas()
+    assert list(wide.columns[:4]) == ["t", "q_1", "q_2", "q_3"] and len(wide) == len(res.t) == 51
+    np.testing.assert_array_equal(wide["tau_2"].to_numpy(), res.tau[:, 1])
+    np.testing.assert_array_equal(wide[[f"theta_{k}" for k in range(res.theta.shape[1])]].to_numpy(), res.theta)
+    tidy = res.to_pandas("tidy")
+    assert list(tidy.columns) == ["t", "quantity", "joint", "value"] and len(tidy) == 51 * 3 * 9
+    pivot = tidy[tidy["quantity"] == "q"].pivot(index="t", columns="joint", values="value")
+    np.testing.assert_array_equal(pivot.to_numpy(), res.q)
+    with pytest.raises(fvsc.ArgumentError, match="layout"):
+        res.to_pandas("long")
