@@ -13,6 +13,7 @@ import argparse
 
 import fvsc
 from fvsc.study import Study
+from fvsc.tune import frozen_noise
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--trials", type=int, default=80)
@@ -32,7 +33,7 @@ for name, space in (("pd", PD), ("pd_fvsc", FV)):
                   seed=1)
     histories[name] = r.trials
     factors = [{"path": p, "values": [v]} for p, v in r.params.items()]
-    noise = fvsc.tune.__globals__["_frozen_noise"](Study().spec["scenario"], "paper_fig_noise", None)
+    noise = frozen_noise(None, "paper_fig_noise")
     factors.append({"path": "cases.paper_fig_noise.noise", "values": [noise]})
     held = Study(None, factors, runs=8, seed=1001, cases=["paper_fig_noise"], controllers=[name]).run()
     rms = " / ".join(f"{held[f'rms_error_{j}'].mean():.4f}" for j in (1, 2, 3))

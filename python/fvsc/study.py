@@ -56,24 +56,8 @@ class Study:
 
     @classmethod
     def from_file(cls, path: str) -> "Study":
-        """A study file (``fvsc study FILE``'s format)."""
-        import os
-
-        s = cls.__new__(cls)
-        with open(path) as f:
-            text = f.read()
-        try:
-            import tomllib
-        except ImportError:  # Python < 3.11
-            import tomli as tomllib  # type: ignore[no-redef,import-not-found]
-        doc = tomllib.loads(text)
-        base = doc.get("base")
-        scenario_text = None
-        if isinstance(base, str) and base != "paper":
-            with open(os.path.join(os.path.dirname(path), base)) as f:
-                scenario_text = f.read()
-        s._spec = _fvsc._study_spec(json.dumps(doc), scenario_text)
-        return s
+        """A study file (``fvsc study FILE``'s format, read by the same Rust code)."""
+        return _restore(_fvsc._study_file(str(path)))
 
     @property
     def spec(self) -> Dict[str, Any]:

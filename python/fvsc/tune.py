@@ -22,7 +22,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 from . import _fvsc
 from .study import Study
 
-__all__ = ["tune", "TuneResult"]
+__all__ = ["tune", "TuneResult", "frozen_noise"]
 
 Bound = Union[Tuple[float, float], Tuple[float, float, str]]
 
@@ -42,16 +42,17 @@ class TuneResult:
         return f"TuneResult(value={self.value:.6g}, feasible={self.feasible}, trials={len(self.trials)})"
 
 
-def _frozen_noise(base: Dict[str, Any], case: str, scenario: Optional[str]) -> Optional[Dict[str, Any]]:
+def frozen_noise(scenario: Optional[str], case: str) -> Optional[Dict[str, Any]]:
+    """``case``'s noise as an absolute block (``std``, ``sample_time``, ``seed``) when the
+    scenario sizes it on a noise-free run; ``None`` when it has no noise or an absolute level.
+    ``scenario``: a scenario file, or ``None`` for the built-in paper scenario."""
+    base = Study(scenario, cases=[case]).spec["scenario"]
     noise = base["cases"].get(case, {}).get("noise")
     if not noise or "std" in noise or "power" in noise:
         return None
     from .simulation import reproduce
 
-    spec = dict(base)
-    spec["cases"] = {case: base["cases"][case]}
-    report = reproduce(scenario) if scenario else reproduce()
-    std = report.table["scenarios"][case]["noise"]["std"]
+    std = reproduce(scenario).table["scenarios"][case]["noise"]["std"]
     return {"std": std, "sample_time": noise.get("sample_time", 0.01), "seed": noise.get("seed", 0)}
 
 
@@ -73,7 +74,7 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
 
     constraints = dict(constraints or {})
     base = Study(scenario, cases=[case], controllers=[controller]).spec["scenario"]
-    frozen = _frozen_noise(base, case, scenario)
+    frozen = frozen_noise(scenario, case)
     names = list(space)
     if not names:
         from . import ArgumentError
@@ -168,28 +169,28 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     return TuneResult(law, best_params, value, ok, table, st)
 
 
-def _set(doc: Dict[str, Any], path: str, value: float) -> None:
-    """Sets ``value`` at ``path`` (``kp[1]``, ``a.b``) of ``doc`` (a one-number per-joint field
-    indexed by ``[j]`` must already be a list)."""
+
+def _walk(doc: Dict[str, Any], path: str) -> Tuple[Any, Any]:
+    """The container and key (or index) that ``path`` (``kp[1]``, ``a.b``) names in ``doc``."""
     *heads, last = path.split(".")
     for h in heads:
         doc = doc[h]
     if last.endswith("]") and "[" in last:
         key, idx = last[:-1].split("[")
-        doc[key][int(idx)] = value
-    else:
-        doc[last] = value
+        return doc[key], int(idx)
+    return doc, last
+
+
+def _set(doc: Dict[str, Any], path: str, value: float) -> None:
+    """Sets ``value`` at ``path`` of ``doc`` (an indexed per-joint field must be a list)."""
+    container, key = _walk(doc, path)
+    container[key] = value
 
 
 def _get(doc: Dict[str, Any], path: str) -> Any:
     """The value at ``path`` of ``doc`` (``None`` when absent)."""
     try:
-        *heads, last = path.split(".")
-        for h in heads:
-            doc = doc[h]
-        if last.endswith("]") and "[" in last:
-            key, idx = last[:-1].split("[")
-            return doc[key][int(idx)]
-        return doc[last]
+        container, key = _walk(doc, path)
+        return container[key]
     except (KeyError, IndexError, TypeError, ValueError):
         return None

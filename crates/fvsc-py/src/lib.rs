@@ -115,6 +115,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::_noise_sample, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_noise_spec, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_file, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;

@@ -32,6 +32,22 @@ pub fn _study_spec(study_json: &str, scenario_toml: Option<&str>) -> PyResult<St
     serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
 }
 
+/// The canonical JSON of a study file (`fvsc study FILE`'s format; a `base` file is found
+/// beside it), checked like [`_study_spec`].
+#[pyfunction]
+pub fn _study_file(path: &str) -> PyResult<String> {
+    let path = std::path::Path::new(path);
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        errors::sim(fvsc_sim::SimError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    })?;
+    let spec = StudySpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
+    spec.validate().map_err(errors::sim)?;
+    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+}
+
 /// `(points, runs)` of a canonical study.
 #[pyfunction]
 pub fn _study_size(spec_json: &str) -> PyResult<(usize, usize)> {

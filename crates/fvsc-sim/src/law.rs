@@ -514,14 +514,8 @@ impl LawSpec {
                 .map_err(core)?,
             )),
             LawKind::FuzzyDecomposed => {
-                let scale = s
-                    .input_scale
-                    .as_ref()
-                    .map(|v| v.values().to_vec())
-                    .unwrap_or_default();
-                let scale: [f64; 4] = scale
-                    .try_into()
-                    .map_err(|_| SimError::spec(format!("{path}input_scale"), "needs 4 values"))?;
+                // `check` has made it 4 positive values.
+                let scale = joints::<4>(&s.input_scale, path, "input_scale")?;
                 AnyLaw::FuzzyDecomposed(Box::new(
                     FuzzyDecomposed::new(
                         arr(&s.kp, "kp")?,

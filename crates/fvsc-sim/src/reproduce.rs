@@ -425,11 +425,7 @@ pub fn stiffness_sweep(
             ));
         }
     }
-    let calibrators: Vec<String> = out
-        .cases
-        .values()
-        .filter_map(|c| c.noise.as_ref()?.calibrate_with.clone())
-        .collect();
+    let calibrators = out.calibrators();
     out.controllers.clear();
     for name in controllers {
         let law = spec.controllers.get(*name).ok_or_else(|| {

@@ -493,6 +493,13 @@ impl ScenarioSpec {
         // cannot fail: the file is compiled in and parsed by the tests on every run.
         Self::from_toml(PAPER_TOML).unwrap_or_else(|e| unreachable!("scenarios/paper.toml: {e}"))
     }
+    /// The controllers whose noise-free runs size a case's noise (`calibrate_with`).
+    pub fn calibrators(&self) -> Vec<String> {
+        self.cases
+            .values()
+            .filter_map(|c| c.noise.as_ref()?.calibrate_with.clone())
+            .collect()
+    }
     /// The case names (`nominal` when there are none).
     pub fn case_names(&self) -> Vec<String> {
         if self.cases.is_empty() {

@@ -338,10 +338,9 @@ impl StudySpec {
             }
         }
         .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-        let mut doc = Value::Object(file.rest);
-        set_path(&mut doc, "scenario", scenario).map_err(|e| SimError::spec("scenario", e))?;
-        let text = doc.to_string();
-        crate::spec::from_json(&text)
+        let mut doc = file.rest;
+        doc.insert("scenario".into(), scenario);
+        crate::spec::from_json(&Value::Object(doc).to_string())
     }
 
     /// The chosen controllers and cases.
@@ -414,6 +413,39 @@ impl StudySpec {
 
     /// The factors' values at `point` and the scenario they make.
     pub fn point_spec(&self, point: usize) -> Result<(Vec<Value>, ScenarioSpec)> {
+        let values = self.point_values(point, &self.lhs_strata());
+        let spec = self.spec_at(&self.base_doc()?, &values)?;
+        Ok((values, spec))
+    }
+
+    /// The base scenario as a JSON document (the factors are set into copies of it).
+    fn base_doc(&self) -> Result<Value> {
+        serde_json::to_value(&self.scenario).map_err(|e| SimError::spec("scenario", e.to_string()))
+    }
+
+    /// Per sampled factor, the Latin hypercube's stratum of every sample: a seeded Fisher–Yates
+    /// permutation, the same whoever computes it (empty for grids and for random sampling).
+    fn lhs_strata(&self) -> Vec<Vec<usize>> {
+        let n = self.runs.max(1);
+        self.factors
+            .iter()
+            .enumerate()
+            .map(|(k, f)| {
+                if f.is_grid() || self.sampling != Sampling::Lhs {
+                    return Vec::new();
+                }
+                let mut perm: Vec<usize> = (0..n).collect();
+                for i in (1..n).rev() {
+                    let j = (draw(self.seed, 3, k as u64, i as u64) % (i as u64 + 1)) as usize;
+                    perm.swap(i, j);
+                }
+                perm
+            })
+            .collect()
+    }
+
+    /// The factors' values at `point` (`strata` from [`Self::lhs_strata`]).
+    fn point_values(&self, point: usize, strata: &[Vec<usize>]) -> Vec<Value> {
         let runs = self.runs.max(1);
         let (mut grid, sample) = (point / runs, point % runs);
         let mut values = vec![Value::Null; self.factors.len()];
@@ -429,22 +461,23 @@ impl StudySpec {
                 continue;
             }
             let jitter = unit(draw(self.seed, 2, sample as u64, k as u64));
-            let u = match self.sampling {
-                Sampling::Random => jitter,
-                Sampling::Lhs => {
-                    (lhs_stratum(self.seed, k, runs, sample) as f64 + jitter) / runs as f64
-                }
+            let u = match strata.get(k).and_then(|p| p.get(sample)) {
+                Some(stratum) => (*stratum as f64 + jitter) / runs as f64,
+                None => jitter,
             };
             values[k] = Value::from(f.at(u));
         }
-        let mut doc = serde_json::to_value(&self.scenario)
-            .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-        for (f, v) in self.factors.iter().zip(&values) {
+        values
+    }
+
+    /// The scenario `values` make from the base document `doc`.
+    fn spec_at(&self, doc: &Value, values: &[Value]) -> Result<ScenarioSpec> {
+        let mut doc = doc.clone();
+        for (f, v) in self.factors.iter().zip(values) {
             set_path(&mut doc, &f.path, v.clone())
                 .map_err(|e| SimError::spec(f.path.clone(), e))?;
         }
-        let spec: ScenarioSpec = crate::spec::from_json(&doc.to_string())?;
-        Ok((values, spec))
+        crate::spec::from_json(&doc.to_string())
     }
 }
 
@@ -455,25 +488,10 @@ fn trimmed(mut spec: ScenarioSpec, ctl: &[String], cases: &[String]) -> Scenario
     if !spec.cases.is_empty() {
         spec.cases.retain(|name, _| cases.contains(name));
     }
-    let calibrators: Vec<String> = spec
-        .cases
-        .values()
-        .filter_map(|c| c.noise.as_ref()?.calibrate_with.clone())
-        .collect();
+    let calibrators = spec.calibrators();
     spec.controllers
         .retain(|name, _| ctl.contains(name) || calibrators.contains(name));
     spec
-}
-
-/// Stratum of `sample` for factor `k` in a Latin hypercube of `n` strata: a seeded
-/// Fisher–Yates permutation, the same whoever computes it.
-fn lhs_stratum(seed: u64, k: usize, n: usize, sample: usize) -> usize {
-    let mut perm: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        let j = (draw(seed, 3, k as u64, i as u64) % (i as u64 + 1)) as usize;
-        perm.swap(i, j);
-    }
-    perm[sample]
 }
 
 /// Runs the study's runs `indices` (all when `None`), points in parallel on rayon; rows come
@@ -500,28 +518,27 @@ pub fn run_study(
         }
         None => (0..total).collect(),
     };
-    // Group by point, keeping the first appearance order.
-    let mut points: Vec<usize> = wanted.iter().map(|i| i / per_point).collect();
-    points.sort_unstable();
-    points.dedup();
-    let rows: Vec<Vec<Row>> = points
+    // The runs of each point, in the order asked.
+    let mut by_point: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for i in &wanted {
+        by_point.entry(i / per_point).or_default().push(*i);
+    }
+    let by_point: Vec<(usize, Vec<usize>)> = by_point.into_iter().collect();
+    let (strata, doc) = (spec.lhs_strata(), spec.base_doc()?);
+    let rows: Vec<Vec<Row>> = by_point
         .par_iter()
-        .map(|&p| -> Result<Vec<Row>> {
+        .map(|(p, mine)| -> Result<Vec<Row>> {
+            let p = *p;
             let seed_offset = point_seed(spec.seed, p);
-            let mine: Vec<usize> = wanted
-                .iter()
-                .copied()
-                .filter(|i| i / per_point == p)
-                .collect();
+            let values = spec.point_values(p, &strata);
             let built = spec
-                .point_spec(p)
-                .and_then(|(v, s)| trimmed(s, &ctl, &cases).build().map(|b| (v, b)));
+                .spec_at(&doc, &values)
+                .and_then(|s| trimmed(s, &ctl, &cases).build());
             let mut out = Vec::with_capacity(mine.len());
-            let (values, scenario) = match built {
+            let scenario = match built {
                 Ok(x) => x,
                 Err(e) => {
-                    let values = spec.point_spec(p).map(|x| x.0).unwrap_or_default();
-                    for i in mine {
+                    for &i in mine {
                         let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
                         out.push(Row {
                             run: i,
@@ -542,7 +559,7 @@ pub fn run_study(
                 }
             };
             let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
-            for i in mine {
+            for &i in mine {
                 if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
                     return Err(SimError::Cancelled { t: 0.0 });
                 }

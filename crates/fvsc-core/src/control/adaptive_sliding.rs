@@ -85,7 +85,7 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
     ) -> Result<&Terms<R, N>> {
         match (self.equivalent, self.form) {
             (true, EquivalentForm::Eq60) => {
-                let ed = surface_and_equivalent(
+                let (e, ed) = surface_and_equivalent(
                     sample,
                     dt,
                     &self.lambda,
@@ -94,7 +94,6 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
                     None,
                     &mut self.terms.model,
                 )?;
-                let (e, _) = sample.errors()?;
                 let m = super::require_model(model)?;
                 slotine_li(
                     m,

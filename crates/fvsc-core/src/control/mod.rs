@@ -272,7 +272,7 @@ pub(crate) fn inverse_dynamics<R: Real, const N: usize>(
 
 /// The common start of the sliding laws: checks `dt` and the sample, writes `S = ė + λe` into
 /// `s` and, when `equivalent`, the equivalent control `M̂(q̈_d + λė) + N̂` into `tau_eq` (zero
-/// otherwise; an error if the model is missing). Returns `ė`.
+/// otherwise; an error if the model is missing). Returns `(e, ė)`.
 pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
     sample: &Sample<R, N>,
     dt: R,
@@ -281,7 +281,7 @@ pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
     equivalent: bool,
     model: Option<&mut dyn ModelTerms<R, N>>,
     tau_eq: &mut [R; N],
-) -> Result<[R; N]> {
+) -> Result<([R; N], [R; N])> {
     check_dt(dt)?;
     let (e, ed) = sample.errors()?;
     for ((s, l), (e, ed)) in s.iter_mut().zip(lambda).zip(e.iter().zip(&ed)) {
@@ -293,7 +293,7 @@ pub(crate) fn surface_and_equivalent<R: Real, const N: usize>(
         let qdd_r = surface_acceleration(sample, &ed, lambda);
         inverse_dynamics(m, sample, &qdd_r, tau_eq)?;
     }
-    Ok(ed)
+    Ok((e, ed))
 }
 
 /// Eq. 60's model part as written, in our sign (`S = ė + λe = q̇_r − q̇`):
