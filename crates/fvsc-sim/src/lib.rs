@@ -5,6 +5,7 @@
 // Index loops mirror the numerical methods' textbook form (stage s, component i).
 #![allow(clippy::needless_range_loop)]
 
+mod any_law;
 mod controller;
 pub mod disturbance;
 pub mod dyn_law;
@@ -13,6 +14,7 @@ pub mod integrator;
 pub mod law;
 pub mod metrics;
 mod model_terms;
+pub mod plant;
 mod record;
 pub mod reference;
 pub mod reproduce;
