@@ -1,5 +1,6 @@
 //! Criterion benches of puma-dyn on the PUMA 560: the 6-DOF arm (rigid, as Pinocchio sees the
-//! URDF) and the paper's 3-DOF plant (wrist locked). Inputs are seeded; the timed closure
+//! URDF) and the paper's 3-DOF plant (wrist locked), each with its generated kernel and with the
+//! generic algorithms (`_generic`). Inputs are seeded; the timed closure
 //! cycles through 256 precomputed states.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -80,13 +81,29 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
             black_box(puma_dyn::rnea_batch(model, &mut batch, &qf, &vf, &af, &mut tau).is_ok())
         })
     });
+    let mut qdd = vec![0.0; STATES * n];
+    let mut abatch = puma_dyn::AbaBatchData::new(model);
+    group.bench_function(BenchmarkId::new("aba_batch_256", n), |b| {
+        b.iter(|| {
+            black_box(puma_dyn::aba_batch(model, &mut abatch, &qf, &vf, &af, &mut qdd).is_ok())
+        })
+    });
     group.finish();
 }
 
 fn dynamics(c: &mut Criterion) {
-    bench_model(c, "puma560_6dof", &puma_dyn::puma560_rigid());
+    // The built-in models carry their generated kernels (rnea, crba, aba, aba_batch use
+    // them); `.generic()` times the generic algorithms on the same parameters.
+    let full = puma_dyn::puma560_rigid();
     let reduced = puma_dyn::puma560_three_dof([0.0; 3], false).expect("valid lock");
+    assert!(full.kernel().is_some() && reduced.kernel().is_some());
+    bench_model(c, "puma560_6dof", &full);
     bench_model(c, "puma560_3dof", &reduced);
+    bench_model(c, "puma560_6dof_generic", &full.generic());
+    bench_model(c, "puma560_3dof_generic", &reduced.generic());
+    // The actuated arm, whose kernel has the AVX-512 lanes (the simulators' plant).
+    let actuated = puma_dyn::puma560();
+    bench_model(c, "puma560_6dof_actuated", &actuated);
 }
 
 criterion_group! {

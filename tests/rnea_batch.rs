@@ -8,35 +8,8 @@ use common::lcg;
 use puma_dyn::algorithm::rnea_batch::{sin_cos, LANES};
 use puma_dyn::*;
 
-/// A 4-DOF arm with what the URDF fixtures lack: axes off the coordinate axes, a negative
-/// axis, a prismatic joint off-axis, a branch (joint 3 hangs off joint 1), and actuators.
-const ODD_ARM: &str = r#"<robot name="odd">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0.1 0 0.05" rpy="0.1 0.2 0.3"/><mass value="2"/>
-    <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.025"/></inertial></link>
-  <link name="l2"><inertial><origin xyz="0 0.2 0" rpy="0 0 0"/><mass value="1.5"/>
-    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.011"/></inertial></link>
-  <link name="l3"><inertial><origin xyz="0 0 0.1" rpy="0 0 0"/><mass value="0.7"/>
-    <inertia ixx="0.004" ixy="0" ixz="0.0005" iyy="0.005" iyz="0" izz="0.003"/></inertial></link>
-  <link name="l4"><inertial><origin xyz="0.05 0.05 0" rpy="0 0 0"/><mass value="0.4"/>
-    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <origin xyz="0 0 0.3" rpy="0.2 -0.1 0.4"/><axis xyz="0.6 0 0.8"/>
-    <limit lower="-3" upper="3" effort="50" velocity="5"/><dynamics damping="0.3" friction="0.2"/></joint>
-  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.2 0 0" rpy="0 0.3 0"/><axis xyz="0 0.8 -0.6"/>
-    <limit lower="-0.5" upper="0.5" effort="50" velocity="1"/></joint>
-  <joint name="j3" type="continuous"><parent link="l1"/><child link="l3"/>
-    <origin xyz="0 0.1 0.2" rpy="0 0 0"/><axis xyz="0 -1 0"/></joint>
-  <joint name="j4" type="revolute"><parent link="l2"/><child link="l4"/>
-    <origin xyz="0 0.3 0" rpy="0.5 0 0"/><axis xyz="1 0 0"/>
-    <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
-</robot>"#;
-
 fn models() -> Vec<(&'static str, Model)> {
-    let mut arms = common::arms();
-    arms.push(("odd", model_from_urdf_str(ODD_ARM).unwrap()));
-    arms
+    common::arms_and_odd()
 }
 
 #[test]

@@ -83,3 +83,13 @@ pub fn arms() -> Vec<(&'static str, puma_dyn::Model)> {
         ("panda", urdf("panda.urdf")),
     ]
 }
+
+/// [`arms`] and a 4-DOF arm with what the URDF fixtures lack (`odd_arm.urdf`): axes off the
+/// coordinate axes, a negative axis, a prismatic joint off-axis, a branch (joint 3 hangs off
+/// joint 1), and actuators.
+pub fn arms_and_odd() -> Vec<(&'static str, puma_dyn::Model)> {
+    let mut arms = arms();
+    let odd = puma_dyn::model_from_urdf_file(root().join("tests/fixtures/urdf/odd_arm.urdf"));
+    arms.push(("odd", odd.unwrap()));
+    arms
+}

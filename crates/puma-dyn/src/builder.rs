@@ -67,6 +67,7 @@ impl ModelBuilder {
                 frames: Vec::new(),
                 end_effector: 0,
                 gravity: Vector3::new(0.0, 0.0, -9.81),
+                kernel: Default::default(),
             },
         }
     }
@@ -236,6 +237,6 @@ impl ModelBuilder {
             }
         }
         m.end_effector = m.default_end_effector();
-        self.model
+        self.model.specialised()
     }
 }

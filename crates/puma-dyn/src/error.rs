@@ -189,6 +189,14 @@ pub enum Error {
         /// The value.
         value: f64,
     },
+    /// A generated kernel attached to a model whose parameters it was not generated from.
+    #[error("kernel {kernel:?} was not generated from the parameters of model {model:?} (regenerate it with `fvsc codegen`)")]
+    KernelMismatch {
+        /// The kernel's label.
+        kernel: String,
+        /// The model's name.
+        model: String,
+    },
 }
 
 /// `Result` with this crate's [`Error`].

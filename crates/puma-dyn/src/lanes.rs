@@ -1,24 +1,45 @@
 //! Eight `f64` lanes for the batched algorithms ([`crate::rnea_batch`]): their arithmetic, lane
 //! by lane (which the compiler turns into SIMD), and a `sin_cos` that vectorises.
 
-use core::ops::{Add, Mul, Neg, Sub};
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// States per SIMD group in [`crate::rnea_batch`].
 pub const LANES: usize = 8;
 
 /// What the passes compute with: the arithmetic of [`Lanes`], written as a trait so that the
 /// passes read like the one-state algorithm.
-pub(crate) trait Real:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+///
+/// Implemented by [`Lanes`] (eight states), by `f64` (one state, the same operations bit for bit
+/// as one lane) and by the code generator's symbolic type, which records the operations.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
+    /// The constant `x` (in every lane).
     fn splat(x: f64) -> Self;
+    /// `(sin x, cos x)` by [`sin_cos`] (in every lane).
     fn sin_cos(self) -> (Self, Self);
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        sin_cos(self)
+    }
 }
 
 /// Eight `f64` lanes; every operation acts lane by lane.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(64))]
-pub(crate) struct Lanes(pub [f64; LANES]);
+pub struct Lanes(pub [f64; LANES]);
 
 macro_rules! lane_op {
     ($tr:ident, $f:ident, $op:tt) => {
@@ -40,6 +61,7 @@ macro_rules! lane_op {
 lane_op!(Add, add, +);
 lane_op!(Sub, sub, -);
 lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
 
 impl Neg for Lanes {
     type Output = Lanes;

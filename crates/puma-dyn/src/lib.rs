@@ -6,8 +6,10 @@
 mod actuator;
 pub mod algorithm;
 mod builder;
+pub mod codegen;
 mod data;
 mod error;
+pub mod generated;
 mod lanes;
 mod model;
 mod puma560;
@@ -17,6 +19,7 @@ mod urdf;
 mod xml;
 
 pub use algorithm::aba::aba;
+pub use algorithm::aba_batch::{aba_batch, AbaBatchData};
 pub use algorithm::cholesky::forward_dynamics;
 pub use algorithm::coriolis::coriolis_matrix;
 pub use algorithm::crba::crba;

@@ -5,6 +5,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 pub use crate::actuator::Actuator;
 pub use crate::builder::ModelBuilder;
 pub(crate) use crate::builder::{check_body, check_finite};
+use crate::codegen::Kernel;
 use crate::error::{Error, Result};
 use crate::spatial::{rotation_axis_angle, Inertia, Se3};
 
@@ -109,6 +110,20 @@ pub struct Model {
     pub(crate) frames: Vec<Frame>,
     pub(crate) end_effector: usize,
     pub(crate) gravity: Vector3<f64>,
+    /// The generated kernel for exactly these parameters, if there is one.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) kernel: KernelSlot,
+}
+
+/// A model's generated kernel. Not part of a model's identity: two models with the same
+/// parameters are equal whether or not one carries it.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct KernelSlot(pub(crate) Option<&'static Kernel>);
+
+impl PartialEq for KernelSlot {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The transform of a joint at position `q`: rotation about, or translation along, `axis`.
@@ -243,6 +258,7 @@ impl Model {
     pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<()> {
         check_finite(|| "gravity".to_string(), g.as_slice())?;
         self.gravity = g;
+        *self = self.clone().specialised();
         Ok(())
     }
     /// Replaces joint `joint`'s actuator terms.
@@ -257,6 +273,7 @@ impl Model {
         }
         actuator.validate(&self.joint_names[joint])?;
         self.actuators[joint] = actuator;
+        *self = self.clone().specialised();
         Ok(())
     }
     /// Whether the joints form one chain (`parent(i) = i − 1`), so no mass-matrix entry is
@@ -268,6 +285,42 @@ impl Model {
             .all(|(i, p)| *p == i.checked_sub(1))
     }
 
+    /// The same model with the built-in generated kernel made for exactly its parameters
+    /// ([`crate::codegen`]), if there is one, else without a kernel. Every constructor and
+    /// mutator of this crate calls it, so a model carries a kernel exactly when one matches.
+    pub fn specialised(mut self) -> Model {
+        let fp = crate::codegen::fingerprint(&self);
+        self.kernel = KernelSlot(
+            crate::generated::BUILT_IN
+                .iter()
+                .copied()
+                .find(|k| k.fingerprint == fp.as_slice()),
+        );
+        self
+    }
+    /// The same model with `kernel` (a generated file's `KERNEL`) attached. Fails with
+    /// [`Error::KernelMismatch`] unless it was generated from exactly these parameters.
+    pub fn with_kernel(&self, kernel: &'static Kernel) -> Result<Model> {
+        if kernel.fingerprint != crate::codegen::fingerprint(self).as_slice() {
+            return Err(Error::KernelMismatch {
+                kernel: kernel.name.to_string(),
+                model: self.name.clone(),
+            });
+        }
+        let mut m = self.clone();
+        m.kernel = KernelSlot(Some(kernel));
+        Ok(m)
+    }
+    /// The same model without a generated kernel: the generic algorithms only.
+    pub fn generic(&self) -> Model {
+        let mut m = self.clone();
+        m.kernel = KernelSlot(None);
+        m
+    }
+    /// The generated kernel the algorithms use for this model, if any.
+    pub fn kernel(&self) -> Option<&'static Kernel> {
+        self.kernel.0
+    }
     /// Whether any actuator term is non-zero.
     pub fn has_actuators(&self) -> bool {
         self.actuators.iter().any(|a| !a.is_zero())
@@ -295,7 +348,7 @@ impl Model {
             i.first_moment *= f;
             i.rotational *= f;
         }
-        Ok(m)
+        Ok(m.specialised())
     }
     /// The same model with every joint's friction (viscous and Coulomb) multiplied by
     /// `friction` and its armature by `armature` (each finite and ≥ 0).
@@ -316,7 +369,7 @@ impl Model {
             a.coulomb_negative *= friction;
             a.armature *= armature;
         }
-        Ok(m)
+        Ok(m.specialised())
     }
     /// The same model with every actuator term removed: rigid-body dynamics only.
     pub fn rigid(&self) -> Model {
@@ -324,7 +377,7 @@ impl Model {
         m.actuators
             .iter_mut()
             .for_each(|a| *a = Actuator::default());
-        m
+        m.specialised()
     }
 
     fn chain_depth(&self, joint: Option<usize>) -> usize {

@@ -38,7 +38,7 @@ pub fn puma560() -> Model {
         // The constants are valid by construction; `set_actuator` only rejects bad values.
         m.actuators[j] = Actuator::from_motor(jm, g, b, tp, tn);
     }
-    m
+    m.specialised()
 }
 
 /// The 6-DOF PUMA 560, rigid body only.

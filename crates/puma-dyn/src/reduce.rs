@@ -84,7 +84,7 @@ impl Model {
         let ee = self.end_effector;
         let mut model = out.model;
         model.end_effector = ee;
-        Ok(model)
+        Ok(model.specialised())
     }
 
     /// [`Model::locked`] by joint name.
@@ -113,6 +113,6 @@ impl Model {
         })?;
         let mut m = self.clone();
         m.inertias[joint] += Inertia::from_com(mass, com, inertia).transformed(&frame.placement);
-        Ok(m)
+        Ok(m.specialised())
     }
 }

@@ -48,6 +48,19 @@ enum Command {
         #[arg(long, default_value = "study.csv")]
         out: PathBuf,
     },
+    /// Generated dynamics (`puma_dyn::codegen`): straight-line Rust for one model's RNEA,
+    /// mass matrix and forward dynamics, attached with `Model::with_kernel(&file::KERNEL)`.
+    Codegen {
+        /// A URDF file (its chain of revolute/prismatic joints), or `--built-in`.
+        urdf: Option<PathBuf>,
+        /// Rewrite the built-in kernels under crates/puma-dyn/src/generated/ (from the
+        /// repository root).
+        #[arg(long)]
+        built_in: bool,
+        /// Output file for a URDF's kernel.
+        #[arg(long, default_value = "kernel.rs")]
+        out: PathBuf,
+    },
     /// One controller in one case, CSV out.
     Simulate {
         /// Scenario file (default: the built-in scenarios/paper.toml).
@@ -165,6 +178,40 @@ fn run() -> fvsc_sim::Result<()> {
                 "{runs} runs ({points} points) -> {}; {failed} failed",
                 out.display()
             );
+            Ok(())
+        }
+        Command::Codegen {
+            urdf,
+            built_in,
+            out,
+        } => {
+            let write = |path: &Path, text: String| std::fs::write(path, text).map_err(io(path));
+            if built_in {
+                let dir = Path::new("crates/puma-dyn/src/generated");
+                for (file, label, model, lanes) in puma_dyn::codegen::built_in_models() {
+                    let path = dir.join(file);
+                    write(
+                        &path,
+                        puma_dyn::codegen::generate(&model, label, "crate", lanes),
+                    )?;
+                    println!("wrote {}", path.display());
+                }
+                return Ok(());
+            }
+            let Some(urdf) = urdf else {
+                return Err(SimError::BadChoice {
+                    path: "codegen".into(),
+                    allowed: "a URDF file or --built-in",
+                    got: String::new(),
+                });
+            };
+            let model = puma_dyn::model_from_urdf_file(&urdf)
+                .map_err(|source| SimError::Dynamics { source })?;
+            write(
+                &out,
+                puma_dyn::codegen::generate(&model, model.name(), "puma_dyn", true),
+            )?;
+            println!("{} ({} DOF) -> {}", model.name(), model.nv(), out.display());
             Ok(())
         }
         Command::Simulate {

@@ -38,11 +38,18 @@ pub(crate) fn crba_passes(model: &Model, data: &mut Data) {
 ///
 /// Arguments: `q` of length `model.nv()`. Includes the actuator armature on the diagonal
 /// (as the Robotics Toolbox's `inertia` and Pinocchio's `model.armature`); use
-/// [`Model::rigid`] for the rigid body alone. Result in `data.m`.
+/// [`Model::rigid`] for the rigid body alone. Result in `data.m`. Runs the model's generated
+/// kernel when it has one ([`Model::kernel`]).
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     check_args(model, data, &[("q", q)])?;
-    joint_placements(model, data, q);
-    crba_passes(model, data);
+    match model.kernel() {
+        // Row-major and symmetric: the same as nalgebra's column-major storage.
+        Some(k) => (k.crba)(q, &[], &[], data.m.as_mut_slice(), &mut []),
+        None => {
+            joint_placements(model, data, q);
+            crba_passes(model, data);
+        }
+    }
     check_result("mass matrix", data.m.as_slice(), model.nv())?;
     Ok(&data.m)
 }

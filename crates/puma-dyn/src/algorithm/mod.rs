@@ -2,6 +2,7 @@
 //! finiteness of its arguments on entry, writes into `Data` and returns a reference to its result.
 
 pub mod aba;
+pub mod aba_batch;
 pub mod cholesky;
 pub mod coriolis;
 pub mod crba;

@@ -84,22 +84,37 @@ pub fn rnea<'a>(
     a: &[f64],
 ) -> Result<&'a DVector<f64>> {
     check_args(model, data, &[("q", q), ("v", v), ("a", a)])?;
-    joint_placements(model, data, q);
-    rnea_passes(model, data, Some(v), Some(a), true);
-    for (i, act) in model.actuators.iter().enumerate() {
-        data.tau[i] += act.armature * a[i] + act.friction(v[i]);
+    if let Some(k) = model.kernel() {
+        // Armature inside the kernel, friction here (it branches on q̇).
+        (k.rnea)(q, v, a, data.tau.as_mut_slice(), &mut []);
+        for (i, act) in model.actuators.iter().enumerate() {
+            data.tau[i] += act.friction(v[i]);
+        }
+    } else {
+        joint_placements(model, data, q);
+        rnea_passes(model, data, Some(v), Some(a), true);
+        for (i, act) in model.actuators.iter().enumerate() {
+            data.tau[i] += act.armature * a[i] + act.friction(v[i]);
+        }
     }
     check_result("tau", data.tau.as_slice(), model.nv())?;
     Ok(&data.tau)
 }
 
 /// Generalized gravity `g(q)` (length `model.nv()`), rigid body only (no actuator term acts
-/// at rest). Result in `data.g`.
+/// at rest). Result in `data.g`. Like [`rnea`], [`nonlinear_effects`], [`crate::crba`] and
+/// [`crate::aba`], it runs the model's generated kernel when it has one ([`Model::kernel`]).
 pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DVector<f64>> {
     check_args(model, data, &[("q", q)])?;
-    joint_placements(model, data, q);
-    rnea_passes(model, data, None, None, true);
-    data.g.copy_from(&data.tau);
+    if let Some(k) = model.kernel() {
+        data.scratch_c.fill(0.0);
+        let zero = &data.scratch_c;
+        (k.rnea)(q, zero, zero, data.g.as_mut_slice(), &mut []);
+    } else {
+        joint_placements(model, data, q);
+        rnea_passes(model, data, None, None, true);
+        data.g.copy_from(&data.tau);
+    }
     check_result("gravity", data.g.as_slice(), model.nv())?;
     Ok(&data.g)
 }
@@ -114,6 +129,15 @@ pub fn nonlinear_effects<'a>(
     v: &[f64],
 ) -> Result<&'a DVector<f64>> {
     check_args(model, data, &[("q", q), ("v", v)])?;
+    if let Some(k) = model.kernel() {
+        data.scratch_c.fill(0.0);
+        (k.rnea)(q, v, &data.scratch_c, data.nle.as_mut_slice(), &mut []);
+        for (i, act) in model.actuators.iter().enumerate() {
+            data.nle[i] += act.friction(v[i]);
+        }
+        check_result("nonlinear effects", data.nle.as_slice(), model.nv())?;
+        return Ok(&data.nle);
+    }
     joint_placements(model, data, q);
     rnea_passes(model, data, Some(v), None, true);
     for (i, act) in model.actuators.iter().enumerate() {

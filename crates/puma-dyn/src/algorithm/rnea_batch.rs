@@ -52,7 +52,7 @@ impl<S: Real> Work<S> {
 }
 
 #[inline(always)]
-fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+pub(crate) fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -61,18 +61,18 @@ fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
 }
 
 #[inline(always)]
-fn add3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+pub(crate) fn add3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline(always)]
-fn splat3<S: Real>(x: &nalgebra::Vector3<f64>) -> [S; 3] {
+pub(crate) fn splat3<S: Real>(x: &nalgebra::Vector3<f64>) -> [S; 3] {
     [S::splat(x.x), S::splat(x.y), S::splat(x.z)]
 }
 
 /// `R x` for a column-major rotation.
 #[inline(always)]
-fn rot_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
+pub(crate) fn rot_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
     [
         r[0] * x[0] + r[3] * x[1] + r[6] * x[2],
         r[1] * x[0] + r[4] * x[1] + r[7] * x[2],
@@ -82,7 +82,7 @@ fn rot_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
 
 /// `Rᵀ x` for a column-major rotation.
 #[inline(always)]
-fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
+pub(crate) fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
     [
         r[0] * x[0] + r[1] * x[1] + r[2] * x[2],
         r[3] * x[0] + r[4] * x[1] + r[5] * x[2],
@@ -92,7 +92,7 @@ fn rot_tr_mul<S: Real>(r: &[S; 9], x: [S; 3]) -> [S; 3] {
 
 /// `liMi` of joint `i` at angle or offset `q`: (rotation column-major, translation).
 #[inline(always)]
-fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
+pub(crate) fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
     let placement = &model.placements[i];
     // Column-major, as nalgebra stores it: r0[3 * col + row].
     let r0: [f64; 9] = {
@@ -165,7 +165,7 @@ fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9], [S; 3]) {
 
 /// A motion `m` of the parent frame, in the child frame: `(Rᵀ(lin − p × ang), Rᵀ ang)`.
 #[inline(always)]
-fn act_inv_motion<S: Real>(rot: &[S; 9], pos: [S; 3], m: &[S; 6]) -> [S; 6] {
+pub(crate) fn act_inv_motion<S: Real>(rot: &[S; 9], pos: [S; 3], m: &[S; 6]) -> [S; 6] {
     let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
     let l = rot_tr_mul(rot, sub3(lin, cross(pos, ang)));
     let w = rot_tr_mul(rot, ang);
@@ -173,13 +173,13 @@ fn act_inv_motion<S: Real>(rot: &[S; 9], pos: [S; 3], m: &[S; 6]) -> [S; 6] {
 }
 
 #[inline(always)]
-fn sub3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+pub(crate) fn sub3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// The momentum `I m` of body `i`.
 #[inline(always)]
-fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
+pub(crate) fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
     let inertia = &model.inertias[i];
     let h = splat3::<S>(&inertia.first_moment);
     let mass = S::splat(inertia.mass);
@@ -304,7 +304,7 @@ pub(crate) fn passes<S: Real>(
 /// `tau[i] += armature·a + friction(v)` lane by lane: the actuator terms of [`crate::rnea`],
 /// in its order of operations.
 #[inline(always)]
-fn add_actuators(model: &Model, v: &[Lanes], a: &[Lanes], tau: &mut [Lanes]) {
+pub(crate) fn add_actuators(model: &Model, v: &[Lanes], a: &[Lanes], tau: &mut [Lanes]) {
     for (i, act) in model.actuators.iter().enumerate() {
         if act.is_zero() {
             continue;

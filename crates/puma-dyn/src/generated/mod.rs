@@ -1,0 +1,22 @@
+//! The generated kernels of the built-in models (`fvsc codegen --built-in` writes them from
+//! [`crate::codegen::built_in_models`]; `tests/codegen.rs` fails while one is stale).
+
+use crate::codegen::Kernel;
+
+#[rustfmt::skip]
+pub mod puma560;
+#[rustfmt::skip]
+pub mod puma560_3dof;
+#[rustfmt::skip]
+pub mod puma560_3dof_rigid;
+#[rustfmt::skip]
+pub mod puma560_rigid;
+
+/// The built-in kernels; [`crate::Model::specialised`] attaches the one whose fingerprint
+/// matches.
+pub(crate) static BUILT_IN: [&Kernel; 4] = [
+    &puma560::KERNEL,
+    &puma560_rigid::KERNEL,
+    &puma560_3dof::KERNEL,
+    &puma560_3dof_rigid::KERNEL,
+];

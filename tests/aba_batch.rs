@@ -1,0 +1,189 @@
+//! `aba_batch` (eight states per SIMD group) equals `aba` row by row bit for bit (they run the
+//! same passes, or the same generated kernel), and `aba` equals the RNEA's inverse and the
+//! Cholesky forward dynamics; a state's accelerations do not depend on where it sits in the
+//! batch or on the instruction set; bad input is an error.
+
+mod common;
+
+use common::lcg;
+use puma_dyn::algorithm::rnea_batch::{Isa, LANES};
+use puma_dyn::*;
+
+fn random(seed: &mut u64, len: usize, scale: f64) -> Vec<f64> {
+    (0..len).map(|_| lcg(seed) * scale).collect()
+}
+
+/// Every test arm, each both with its generated kernel (where one is built in) and without.
+fn models() -> Vec<(String, Model)> {
+    let mut out = Vec::new();
+    for (name, model) in common::arms_and_odd() {
+        if model.kernel().is_some() {
+            out.push((format!("{name} (generic)"), model.generic()));
+        }
+        out.push((name.to_string(), model));
+    }
+    out
+}
+
+#[test]
+fn batches_equal_aba_row_by_row_bit_for_bit_and_do_not_depend_on_position() {
+    let mut seed = 3;
+    for (name, model) in models() {
+        let n = model.nv();
+        let mut data = Data::new(&model);
+        let mut batch = AbaBatchData::new(&model);
+        for rows in [0, 1, LANES - 1, LANES, LANES + 1, 3 * LANES + 5] {
+            let mut q = random(&mut seed, rows * n, 4.0);
+            for (k, x) in q.iter_mut().enumerate() {
+                if model.kinds()[k % n] == JointKind::Prismatic {
+                    *x /= 10.0;
+                }
+            }
+            if rows > 2 {
+                q[n] = 3.0e7; // beyond the polynomial sin_cos: libm in that lane
+            }
+            let (v, tau) = (
+                random(&mut seed, rows * n, 3.0),
+                random(&mut seed, rows * n, 20.0),
+            );
+            let mut qdd = vec![f64::NAN; rows * n];
+            aba_batch(&model, &mut batch, &q, &v, &tau, &mut qdd).unwrap();
+            for k in 0..rows {
+                let s = k * n..(k + 1) * n;
+                let one = aba(
+                    &model,
+                    &mut data,
+                    &q[s.clone()],
+                    &v[s.clone()],
+                    &tau[s.clone()],
+                )
+                .unwrap();
+                assert_eq!(one.as_slice(), &qdd[s], "{name}: row {k} of {rows}");
+            }
+            let pad = |x: &[f64]| [vec![0.25; 3 * n], x.to_vec()].concat();
+            let mut shifted = vec![0.0; (rows + 3) * n];
+            aba_batch(
+                &model,
+                &mut batch,
+                &pad(&q),
+                &pad(&v),
+                &pad(&tau),
+                &mut shifted,
+            )
+            .unwrap();
+            assert_eq!(&shifted[3 * n..], &qdd[..], "{name}: {rows} rows shifted");
+        }
+    }
+}
+
+#[test]
+fn aba_inverts_rnea_and_equals_the_cholesky_forward_dynamics() {
+    let mut seed = 17;
+    for (name, model) in models() {
+        let n = model.nv();
+        let mut data = Data::new(&model);
+        let mut worst = 0.0f64;
+        for _ in 0..100 {
+            let q = random(&mut seed, n, 3.0);
+            let v = random(&mut seed, n, 2.0);
+            let a = random(&mut seed, n, 5.0);
+            let tau = rnea(&model, &mut data, &q, &v, &a).unwrap().clone();
+            let got = aba(&model, &mut data, &q, &v, tau.as_slice())
+                .unwrap()
+                .clone();
+            let chol = forward_dynamics(&model, &mut data, &q, &v, tau.as_slice())
+                .unwrap()
+                .clone();
+            for i in 0..n {
+                worst = worst.max((got[i] - a[i]).abs() / (1.0 + a[i].abs()));
+                worst = worst.max((got[i] - chol[i]).abs() / (1.0 + chol[i].abs()));
+            }
+        }
+        println!("{name}: worst relative |aba - a|, |aba - cholesky| = {worst:.2e}");
+        assert!(worst < 1e-9, "{name}: {worst:e}");
+    }
+}
+
+#[test]
+fn every_instruction_set_computes_the_same_bits() {
+    let mut seed = 23;
+    for (name, model) in models() {
+        let n = model.nv();
+        let rows = 5 * LANES + 3;
+        let (q, v, tau) = (
+            random(&mut seed, rows * n, 4.0),
+            random(&mut seed, rows * n, 3.0),
+            random(&mut seed, rows * n, 20.0),
+        );
+        let run = |isa: Isa| {
+            let mut data = AbaBatchData::with_isa(&model, isa)?;
+            assert_eq!(data.isa(), isa);
+            let mut qdd = vec![0.0; rows * n];
+            aba_batch(&model, &mut data, &q, &v, &tau, &mut qdd).unwrap();
+            Some(qdd)
+        };
+        let portable = run(Isa::Portable).expect("always available");
+        let mut ran = vec!["portable"];
+        for (isa, label) in [(Isa::Avx2, "avx2"), (Isa::Avx512, "avx512")] {
+            if let Some(qdd) = run(isa) {
+                assert_eq!(qdd, portable, "{name}: {label} differs from portable");
+                ran.push(label);
+            }
+        }
+        assert_eq!(AbaBatchData::new(&model).isa(), Isa::best());
+        println!("{name}: {ran:?} agree");
+    }
+}
+
+#[test]
+fn bad_batches_are_errors() {
+    let model = puma560();
+    let mut batch = AbaBatchData::new(&model);
+    let z = vec![0.0; 18];
+    let mut qdd = vec![0.0; 18];
+    assert!(matches!(
+        aba_batch(&model, &mut batch, &z[..12], &z, &z, &mut qdd),
+        Err(Error::SizeMismatch {
+            what: "q",
+            expected: 18,
+            got: 12
+        })
+    ));
+    let mut v = z.clone();
+    v[13] = f64::INFINITY;
+    match aba_batch(&model, &mut batch, &z, &v, &z, &mut qdd) {
+        Err(Error::NonFinite { what, .. }) => assert_eq!(what, "v[2, 1]"),
+        other => panic!("{other:?}"),
+    }
+    let huge = vec![1e200; 18];
+    match aba_batch(&model, &mut batch, &z, &huge, &z, &mut qdd) {
+        Err(Error::NonFinite { what, .. }) => assert!(what.contains("overflow"), "{what}"),
+        other => panic!("{other:?}"),
+    }
+    let mut other = AbaBatchData::new(&puma560_three_dof([0.0; 3], true).unwrap());
+    assert!(matches!(
+        aba_batch(&model, &mut other, &z, &z, &z, &mut qdd),
+        Err(Error::SizeMismatch { .. })
+    ));
+    // A massless end link without armature: no unique acceleration.
+    let mut b = ModelBuilder::new("massless");
+    b.add_joint(JointSpec {
+        name: "j".into(),
+        parent: None,
+        placement: Se3::identity(),
+        kind: JointKind::Revolute,
+        axis: nalgebra::Vector3::z(),
+        inertia: Inertia::zero(),
+        body_name: "l".into(),
+        limits: JointLimits::default(),
+        actuator: Actuator::default(),
+    })
+    .unwrap();
+    let m = b.build();
+    let mut batch = AbaBatchData::new(&m);
+    let mut out = [0.0; 2];
+    assert!(matches!(
+        aba_batch(&m, &mut batch, &[0.0; 2], &[0.0; 2], &[1.0; 2], &mut out),
+        Err(Error::SingularMassMatrix { pivot: 0, .. })
+    ));
+}
