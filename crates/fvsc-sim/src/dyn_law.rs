@@ -6,6 +6,7 @@ use puma_dyn::Model;
 
 use crate::error::{Result, SimError};
 use crate::law::{AnyLaw, LawSpec};
+use crate::lockstep::{run_lockstep, LockstepRun};
 use crate::model_terms::ControllerModel;
 use crate::sim::{NominalModel, SimResult, Simulation};
 
@@ -74,6 +75,41 @@ pub trait DynLaw: Send {
     fn state(&self) -> Vec<f64>;
     /// Restores a [`DynLaw::state`] of a law with the same spec and joint count.
     fn set_state(&mut self, state: &[f64]) -> Result<()>;
+    /// The law as `Any`, for [`simulate_all`] to reach its typed parts.
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
+}
+
+/// Runs every `(simulation, law)` job, as [`DynLaw::simulate`] would one by one: jobs on the
+/// same plant with the same control period and RK4 substeps share SIMD lanes
+/// ([`crate::lockstep`]), with the same results bit for bit. Results in the order of `jobs`.
+pub fn simulate_all(jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)]) -> Vec<Result<SimResult>> {
+    fn typed<const N: usize>(
+        jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)],
+    ) -> Option<Vec<Result<SimResult>>> {
+        if !jobs
+            .iter_mut()
+            .all(|(_, l)| l.as_any_mut().is::<LawOf<N>>())
+        {
+            return None;
+        }
+        let mut runs = Vec::with_capacity(jobs.len());
+        for (sim, law) in jobs.iter_mut() {
+            let LawOf { law, model, .. } = law.as_any_mut().downcast_mut::<LawOf<N>>()?;
+            runs.push(LockstepRun {
+                sim: &*sim,
+                controller: law,
+                model: model.as_mut().map(|m| m as &mut dyn NominalModel<N>),
+            });
+        }
+        Some(run_lockstep::<N>(runs))
+    }
+    let dof = jobs.first().map_or(0, |(_, l)| l.dof());
+    let batched = if jobs.iter().all(|(_, l)| l.dof() == dof) {
+        with_joints!(dof, N => typed::<N>(jobs), None)
+    } else {
+        None
+    };
+    batched.unwrap_or_else(|| jobs.iter_mut().map(|(s, l)| l.simulate(s)).collect())
 }
 
 #[derive(Clone)]
@@ -144,6 +180,9 @@ impl<const N: usize> DynLaw for LawOf<N> {
     }
     fn clone_box(&self) -> Box<dyn DynLaw> {
         Box::new(self.clone())
+    }
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
     }
     fn state(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.law.state_len()];

@@ -110,8 +110,8 @@ const DP_B4: [f64; 7] = [
 /// Stage buffers of the integrators, allocated once per run (not per step).
 #[derive(Clone, Debug)]
 pub struct Stages {
-    k: [Vec<f64>; 7],
-    tmp: Vec<f64>,
+    pub(crate) k: [Vec<f64>; 7],
+    pub(crate) tmp: Vec<f64>,
     /// The last Dormand–Prince step's 5th-order solution.
     pub x5: Vec<f64>,
     /// The last Dormand–Prince step's embedded 4th-order solution.
@@ -151,26 +151,37 @@ pub fn dormand_prince_step(f: &mut Rhs<'_>, x: &[f64], h: f64, ws: &mut Stages) 
 
 /// One classical RK4 step of size `h`.
 pub fn rk4_step(f: &mut Rhs<'_>, x: &mut [f64], h: f64, ws: &mut Stages) -> Result<()> {
-    let m = x.len();
     let Stages { k, tmp, .. } = ws;
     let [k1, k2, k3, k4, ..] = k;
     f(x, k1)?;
-    for i in 0..m {
-        tmp[i] = x[i] + 0.5 * h * k1[i];
-    }
+    rk4_point(x, k1, RK4_NODES[0], h, tmp);
     f(tmp, k2)?;
-    for i in 0..m {
-        tmp[i] = x[i] + 0.5 * h * k2[i];
-    }
+    rk4_point(x, k2, RK4_NODES[1], h, tmp);
     f(tmp, k3)?;
-    for i in 0..m {
-        tmp[i] = x[i] + h * k3[i];
-    }
+    rk4_point(x, k3, RK4_NODES[2], h, tmp);
     f(tmp, k4)?;
-    for i in 0..m {
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
+    rk4_combine(x, [k1, k2, k3, k4], h);
     Ok(())
+}
+
+/// RK4's stage nodes after the first: the next stage is evaluated at `x + c h k`.
+pub(crate) const RK4_NODES: [f64; 3] = [0.5, 0.5, 1.0];
+
+/// `tmp = x + c h k` (the one-run and the lock-step RK4 share it, so they compute the same
+/// bits).
+#[inline]
+pub(crate) fn rk4_point(x: &[f64], k: &[f64], c: f64, h: f64, tmp: &mut [f64]) {
+    for i in 0..x.len() {
+        tmp[i] = x[i] + c * h * k[i];
+    }
+}
+
+/// `x += h/6 (k1 + 2 k2 + 2 k3 + k4)`.
+#[inline]
+pub(crate) fn rk4_combine(x: &mut [f64], k: [&[f64]; 4], h: f64) {
+    for i in 0..x.len() {
+        x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+    }
 }
 
 /// Step attempts [`dormand_prince`] makes over one span before it reports a stall.

@@ -12,6 +12,7 @@ pub mod dyn_law;
 mod error;
 pub mod integrator;
 pub mod law;
+pub mod lockstep;
 pub mod metrics;
 mod model_terms;
 pub mod plant;

@@ -519,6 +519,23 @@ impl Scenario {
         record: Record,
         cancel: Option<&AtomicBool>,
     ) -> Result<SimResult> {
+        let (sim, mut law) =
+            self.prepared(case, controller, seed_offset, noise_std, record, cancel)?;
+        law.simulate(&sim)
+    }
+
+    /// What [`Scenario::run`] runs: the simulation, disturbances included (a noise level
+    /// calibrated first when it must be), and the law. [`crate::dyn_law::simulate_all`] runs
+    /// many of them in lock-step.
+    pub fn prepared<'a>(
+        &'a self,
+        case: &str,
+        controller: &str,
+        seed_offset: u64,
+        noise_std: Option<&[f64]>,
+        record: Record,
+        cancel: Option<&'a AtomicBool>,
+    ) -> Result<(Simulation<'a>, Box<dyn DynLaw>)> {
         let c = self.case(case)?;
         let calibration = match (&c.noise, noise_std) {
             (Some(n), None) if n.calibrate_with.is_some() => {
@@ -528,9 +545,10 @@ impl Scenario {
         };
         let mut law = self.law(controller)?;
         let sim = self.simulation(case, record)?.cancel(cancel);
-        run_disturbed(sim, &c, seed_offset, calibration.as_deref(), &mut |s| {
+        let sim = disturbed(sim, &c, seed_offset, calibration.as_deref(), &mut |s| {
             law.simulate(s)
-        })
+        })?;
+        Ok((sim, law))
     }
 }
 
@@ -588,11 +606,22 @@ pub fn run_disturbed(
     calibration: Option<&[f64]>,
     run: &mut Runner<'_>,
 ) -> Result<SimResult> {
+    let sim = disturbed(sim, case, seed_offset, calibration, run)?;
+    run(&sim)
+}
+
+/// `sim` under `case`, as [`run_disturbed`] runs it.
+fn disturbed<'a>(
+    sim: Simulation<'a>,
+    case: &DisturbanceSpec,
+    seed_offset: u64,
+    calibration: Option<&[f64]>,
+    run: &mut Runner<'_>,
+) -> Result<Simulation<'a>> {
     let std = match (&case.noise, calibration) {
         (None, _) => None,
         (Some(_), Some(c)) => Some(c.to_vec()),
         (Some(_), None) => noise_std(&sim, case, run)?,
     };
-    let sim = with_disturbance(sim, case, std.as_deref().map(|s| (s, seed_offset)))?;
-    run(&sim)
+    with_disturbance(sim, case, std.as_deref().map(|s| (s, seed_offset)))
 }

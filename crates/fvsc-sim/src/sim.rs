@@ -70,14 +70,14 @@ pub struct Simulation<'a> {
     cancel: Option<&'a AtomicBool>,
 }
 
-struct Plant<'a> {
-    model: &'a Model,
-    data: Data,
+pub(crate) struct Plant<'a> {
+    pub(crate) model: &'a Model,
+    pub(crate) data: Data,
 }
 
 impl Plant<'_> {
     /// `ẋ` for `x = (q, q̇)` under torque `tau`.
-    fn deriv(&mut self, x: &[f64], tau: &[f64], dx: &mut [f64]) -> Result<()> {
+    pub(crate) fn deriv(&mut self, x: &[f64], tau: &[f64], dx: &mut [f64]) -> Result<()> {
         let n = tau.len();
         let acc = aba(self.model, &mut self.data, &x[..n], &x[n..], tau)?;
         dx[..n].copy_from_slice(&x[n..]);
@@ -167,6 +167,10 @@ impl<'a> Simulation<'a> {
     pub fn control_dt(&self) -> f64 {
         self.control_dt
     }
+    /// The plant integrator.
+    pub fn integrator_kind(&self) -> Integrator {
+        self.integrator
+    }
 
     /// Control instants the run takes (`duration / control_dt`, rounded, plus the one at 0),
     /// checked against [`MAX_STEPS`].
@@ -253,138 +257,33 @@ impl<'a> Simulation<'a> {
     pub fn run<const N: usize>(
         &self,
         controller: &mut dyn SimController<N>,
-        mut model: Option<&mut dyn NominalModel<N>>,
+        model: Option<&mut dyn NominalModel<N>>,
     ) -> Result<SimResult> {
-        let n = self.plant.nv();
-        if n != N {
-            return Err(SimError::SizeMismatch {
-                what: "controller joints (the plant's)".into(),
-                expected: n,
-                got: N,
-            });
-        }
-        let steps = self.validate(n)?;
+        let mut run = RunState::new(self, controller, model)?;
         let mut plant = Plant {
             model: self.plant,
             data: Data::new(self.plant),
         };
-        let (mut q_des, mut qd_des, mut qdd_des) = ([0.0; N], [0.0; N], [0.0; N]);
-        self.reference
-            .eval(0.0, &mut q_des, &mut qd_des, &mut qdd_des);
-        let mut x = vec![0.0; 2 * n];
-        x[..n].copy_from_slice(self.q0.as_deref().unwrap_or(&q_des));
-        if let Some(v) = &self.qd0 {
-            x[n..].copy_from_slice(v);
-        }
-        let mut noise = self.noise.clone();
-        let mut meas = self
-            .measurement_noise
-            .as_ref()
-            .map(|m| (m, Normal::new(m.seed)));
-        let step_targets = self.reference.step_targets();
-        let mut acc = MetricsAccumulator::new(
-            n,
-            steps + 1,
-            self.control_dt,
-            &self.metrics,
-            step_targets,
-            self.record == Record::All,
-        );
-        controller.reset();
-        let n_parameters = controller.parameters().len();
-        let mut trace = Trace::for_run(n, n_parameters, self.record, steps + 1)?;
         let mut h_dp = self.control_dt / 4.0;
-        let mut stages = Stages::new(2 * n);
-        let mut applied = [0.0; N];
-        for k in 0..=steps {
-            let t = k as f64 * self.control_dt;
-            if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                return Err(SimError::Cancelled { t });
-            }
-            for j in 0..n {
-                if !x[j].is_finite() || !x[n + j].is_finite() {
-                    return Err(SimError::Diverged {
-                        t,
-                        joint: j,
-                        reason: "non-finite state",
-                        value: if x[j].is_finite() { x[n + j] } else { x[j] },
-                    });
-                }
-                if x[n + j].abs() > self.speed_limit {
-                    return Err(SimError::Diverged {
-                        t,
-                        joint: j,
-                        reason: "joint speed beyond the limit",
-                        value: x[n + j],
-                    });
-                }
-            }
-            self.reference
-                .eval(t, &mut q_des, &mut qd_des, &mut qdd_des);
-            let mut s = Sample {
-                q: [0.0; N],
-                qd: [0.0; N],
-                q_des,
-                qd_des,
-                qdd_des,
-            };
-            s.q.copy_from_slice(&x[..n]);
-            s.qd.copy_from_slice(&x[n..]);
-            if let Some((m, rng)) = meas.as_mut() {
-                for j in 0..n {
-                    s.q[j] += m.std_q[j] * rng.sample();
-                    s.qd[j] += m.std_qd[j] * rng.sample();
-                }
-            }
-            let terms =
-                match controller.step(&s, self.control_dt, model.as_mut().map(|m| m.terms())) {
-                    Ok(terms) => terms,
-                    Err(StepError::Callback(source)) => {
-                        return Err(SimError::Callback { step: k, t, source })
-                    }
-                    Err(StepError::Core(source)) => {
-                        if let Some(cause) = model.as_mut().and_then(|m| m.take_error()) {
-                            return Err(SimError::Dynamics { source: cause });
-                        }
-                        return Err(SimError::Controller { step: k, t, source });
-                    }
-                };
-            let mut dist = [0.0; N];
-            if let Some(noise) = noise.as_mut() {
-                dist.copy_from_slice(noise.value(t));
-            }
-            if let Some(Load { constant, step }) = &self.load {
-                for j in 0..n {
-                    dist[j] += constant[j];
-                    if let Some((ts, extra)) = step {
-                        if t >= *ts {
-                            dist[j] += extra[j];
-                        }
-                    }
-                }
-            }
-            acc.push(k, t, &x[..n], &q_des, &terms.torque);
-            if self.record.keeps(k) {
-                trace.push(t, &x, &q_des, &terms, &dist, controller.parameters());
-            }
-            if k == steps {
+        let mut stages = Stages::new(2 * run.n);
+        for k in 0..=run.steps {
+            if !run.control(k)? {
                 break;
             }
-            for j in 0..n {
-                applied[j] = terms.torque[j] + dist[j];
-            }
-            let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied, dx);
+            let t = k as f64 * self.control_dt;
+            let RunState { x, applied, .. } = &mut run;
+            let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied[..], dx);
             match self.integrator {
                 Integrator::Rk4 { substeps } => {
                     let h = self.control_dt / substeps as f64;
                     for _ in 0..substeps {
-                        rk4_step(&mut f, &mut x, h, &mut stages)?;
+                        rk4_step(&mut f, x, h, &mut stages)?;
                     }
                 }
                 Integrator::DormandPrince { rtol, atol } => {
                     dormand_prince(
                         &mut f,
-                        &mut x,
+                        x,
                         self.control_dt,
                         rtol,
                         atol,
@@ -408,15 +307,196 @@ impl<'a> Simulation<'a> {
                 }
             }
         }
-        let metrics = acc.finish();
+        run.finish()
+    }
+}
+
+/// One run between control instants: everything but the plant integration, which the
+/// one-run loop ([`Simulation::run`]) and the lock-step loop ([`crate::lockstep`]) do their
+/// own way. `control(k)` reads the state `x` at instant `k`, steps the controller, records,
+/// and leaves the torque to hold (control plus disturbance) in `applied`.
+pub(crate) struct RunState<'r, 's, 'c, 'm, const N: usize> {
+    pub(crate) sim: &'r Simulation<'s>,
+    controller: &'r mut (dyn SimController<N> + 'c),
+    model: Option<&'r mut (dyn NominalModel<N> + 'm)>,
+    pub(crate) n: usize,
+    /// Control instants after the one at 0.
+    pub(crate) steps: usize,
+    /// The plant state `(q, q̇)`.
+    pub(crate) x: Vec<f64>,
+    /// The torque held until the next instant.
+    pub(crate) applied: [f64; N],
+    noise: Option<BandLimitedWhiteNoise>,
+    meas: Option<(&'r MeasurementNoise, Normal)>,
+    acc: MetricsAccumulator,
+    trace: Trace,
+    q_des: [f64; N],
+    qd_des: [f64; N],
+    qdd_des: [f64; N],
+}
+
+impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
+    /// Checks the options and the joint count, and starts the run (initial state, noise
+    /// streams, recorder, controller reset).
+    pub(crate) fn new(
+        sim: &'r Simulation<'s>,
+        controller: &'r mut (dyn SimController<N> + 'c),
+        model: Option<&'r mut (dyn NominalModel<N> + 'm)>,
+    ) -> Result<Self> {
+        let n = sim.plant.nv();
+        if n != N {
+            return Err(SimError::SizeMismatch {
+                what: "controller joints (the plant's)".into(),
+                expected: n,
+                got: N,
+            });
+        }
+        let steps = sim.validate(n)?;
+        let (mut q_des, mut qd_des, mut qdd_des) = ([0.0; N], [0.0; N], [0.0; N]);
+        sim.reference
+            .eval(0.0, &mut q_des, &mut qd_des, &mut qdd_des);
+        let mut x = vec![0.0; 2 * n];
+        x[..n].copy_from_slice(sim.q0.as_deref().unwrap_or(&q_des));
+        if let Some(v) = &sim.qd0 {
+            x[n..].copy_from_slice(v);
+        }
+        let acc = MetricsAccumulator::new(
+            n,
+            steps + 1,
+            sim.control_dt,
+            &sim.metrics,
+            sim.reference.step_targets(),
+            sim.record == Record::All,
+        );
+        controller.reset();
+        let n_parameters = controller.parameters().len();
+        let trace = Trace::for_run(n, n_parameters, sim.record, steps + 1)?;
+        Ok(Self {
+            sim,
+            controller,
+            model,
+            n,
+            steps,
+            x,
+            applied: [0.0; N],
+            noise: sim.noise.clone(),
+            meas: sim
+                .measurement_noise
+                .as_ref()
+                .map(|m| (m, Normal::new(m.seed))),
+            acc,
+            trace,
+            q_des,
+            qd_des,
+            qdd_des,
+        })
+    }
+
+    /// Control instant `k` at the state in `x`. `Ok(true)`: hold `applied` and integrate to
+    /// the next instant; `Ok(false)`: that was the last instant.
+    pub(crate) fn control(&mut self, k: usize) -> Result<bool> {
+        let (sim, n, x) = (self.sim, self.n, &self.x);
+        let t = k as f64 * sim.control_dt;
+        if sim.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(SimError::Cancelled { t });
+        }
+        for j in 0..n {
+            if !x[j].is_finite() || !x[n + j].is_finite() {
+                return Err(SimError::Diverged {
+                    t,
+                    joint: j,
+                    reason: "non-finite state",
+                    value: if x[j].is_finite() { x[n + j] } else { x[j] },
+                });
+            }
+            if x[n + j].abs() > sim.speed_limit {
+                return Err(SimError::Diverged {
+                    t,
+                    joint: j,
+                    reason: "joint speed beyond the limit",
+                    value: x[n + j],
+                });
+            }
+        }
+        sim.reference
+            .eval(t, &mut self.q_des, &mut self.qd_des, &mut self.qdd_des);
+        let mut s = Sample {
+            q: [0.0; N],
+            qd: [0.0; N],
+            q_des: self.q_des,
+            qd_des: self.qd_des,
+            qdd_des: self.qdd_des,
+        };
+        s.q.copy_from_slice(&x[..n]);
+        s.qd.copy_from_slice(&x[n..]);
+        if let Some((m, rng)) = self.meas.as_mut() {
+            for j in 0..n {
+                s.q[j] += m.std_q[j] * rng.sample();
+                s.qd[j] += m.std_qd[j] * rng.sample();
+            }
+        }
+        let model = &mut self.model;
+        let terms =
+            match self
+                .controller
+                .step(&s, sim.control_dt, model.as_mut().map(|m| m.terms()))
+            {
+                Ok(terms) => terms,
+                Err(StepError::Callback(source)) => {
+                    return Err(SimError::Callback { step: k, t, source })
+                }
+                Err(StepError::Core(source)) => {
+                    if let Some(cause) = model.as_mut().and_then(|m| m.take_error()) {
+                        return Err(SimError::Dynamics { source: cause });
+                    }
+                    return Err(SimError::Controller { step: k, t, source });
+                }
+            };
+        let mut dist = [0.0; N];
+        if let Some(noise) = self.noise.as_mut() {
+            dist.copy_from_slice(noise.value(t));
+        }
+        if let Some(Load { constant, step }) = &sim.load {
+            for j in 0..n {
+                dist[j] += constant[j];
+                if let Some((ts, extra)) = step {
+                    if t >= *ts {
+                        dist[j] += extra[j];
+                    }
+                }
+            }
+        }
+        self.acc.push(k, t, &x[..n], &self.q_des, &terms.torque);
+        if sim.record.keeps(k) {
+            self.trace.push(
+                t,
+                x,
+                &self.q_des,
+                &terms,
+                &dist,
+                self.controller.parameters(),
+            );
+        }
+        if k == self.steps {
+            return Ok(false);
+        }
+        for j in 0..n {
+            self.applied[j] = terms.torque[j] + dist[j];
+        }
+        Ok(true)
+    }
+
+    /// The result, after the last instant.
+    pub(crate) fn finish(self) -> Result<SimResult> {
+        let metrics = self.acc.finish();
         for (j, m) in metrics.iter().enumerate() {
             m.check_finite(j)?;
         }
         Ok(SimResult {
-            trace,
+            trace: self.trace,
             metrics,
-            steps: steps + 1,
-            control_dt: self.control_dt,
+            steps: self.steps + 1,
+            control_dt: self.sim.control_dt,
         })
     }
 }

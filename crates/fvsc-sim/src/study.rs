@@ -21,10 +21,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::dyn_law::simulate_all;
 use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
 use crate::scenario::ScenarioSpec;
-use crate::sim::Record;
+use crate::sim::{Record, SimResult};
 
 /// How the distributions are sampled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -559,13 +560,17 @@ pub fn run_study(
                 }
             };
             let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
+            let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
+            // Every run of the point prepared, then run in lock-step (they share the plant).
+            let mut jobs = Vec::with_capacity(mine.len());
+            let mut prepared: Vec<Result<usize>> = Vec::with_capacity(mine.len());
             for &i in mine {
                 if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
                     return Err(SimError::Cancelled { t: 0.0 });
                 }
                 let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
                 let (case, controller) = (&cases[c], &ctl[k]);
-                let result = (|| -> Result<_> {
+                let job = (|| -> Result<_> {
                     let case_spec = scenario.case(case)?;
                     let std = match case_spec
                         .noise
@@ -580,8 +585,7 @@ pub fn run_study(
                         }
                         None => None,
                     };
-                    let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
-                    scenario.run(
+                    scenario.prepared(
                         case,
                         controller,
                         seed_offset,
@@ -590,6 +594,25 @@ pub fn run_study(
                         cancel,
                     )
                 })();
+                prepared.push(match job {
+                    Ok(job) => {
+                        jobs.push(job);
+                        Ok(jobs.len() - 1)
+                    }
+                    Err(e @ SimError::Cancelled { .. }) => return Err(e),
+                    Err(e) => Err(e),
+                });
+            }
+            let mut results: Vec<Option<Result<SimResult>>> =
+                simulate_all(&mut jobs).into_iter().map(Some).collect();
+            for (&i, job) in mine.iter().zip(prepared) {
+                let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
+                let (case, controller) = (&cases[c], &ctl[k]);
+                let result = job.and_then(|j| {
+                    results[j]
+                        .take()
+                        .unwrap_or_else(|| unreachable!("one result per job"))
+                });
                 let (metrics, error, trace) = match result {
                     Ok(r) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
                     Err(e @ SimError::Cancelled { .. }) => return Err(e),

@@ -1,0 +1,283 @@
+//! Lock-step runs: up to eight runs on the same plant advance together, their plant
+//! integration in SIMD lanes ([`puma_dyn::aba_batch`]), each with its own controller, nominal
+//! model, reference, noise streams, parameters and recorder.
+//!
+//! Runs share lanes when they have the same plant (equal parameters), the same control
+//! period and RK4 with the same substeps; other runs (Dormand–Prince, whose steps adapt per
+//! run) go one at a time. A run that diverges or fails drops out of its lane with the error
+//! the one-run simulator gives; the others go on, and lanes whose runs are shorter finish
+//! early. The results are the one-run simulator's bit for bit: the lane arithmetic is the
+//! one-run RK4's ([`crate::integrator`]), and [`puma_dyn::aba_batch`] computes the same bits as
+//! [`puma_dyn::aba`] row by row (tested in puma-dyn and here on every paper controller).
+//!
+//! ```
+//! use fvsc_sim::lockstep::{run_lockstep, LockstepRun};
+//! use fvsc_sim::{Reference, Simulation};
+//! use fvsc_core::control::pd::Pd;
+//!
+//! let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+//! let reference = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+//! let sims: Vec<Simulation> = [1.0, 2.0]
+//!     .iter()
+//!     .map(|&d| Simulation::new(&plant, &reference, d, 1e-3))
+//!     .collect();
+//! let mut pds = vec![Pd::new([900.0; 3], [60.0; 3], [f64::INFINITY; 3]).unwrap(); 2];
+//! let runs = sims
+//!     .iter()
+//!     .zip(pds.iter_mut())
+//!     .map(|(sim, pd)| LockstepRun { sim, controller: pd, model: None })
+//!     .collect();
+//! let results = run_lockstep::<3>(runs);
+//! let mut pd = Pd::new([900.0; 3], [60.0; 3], [f64::INFINITY; 3]).unwrap();
+//! let alone = sims[1].run::<3>(&mut pd, None).unwrap();
+//! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
+//! ```
+
+use puma_dyn::algorithm::rnea_batch::LANES;
+use puma_dyn::{aba, aba_batch, AbaBatchData, Data, Model};
+
+use crate::error::{Result, SimError};
+use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
+use crate::sim::{NominalModel, RunState, SimController, SimResult, Simulation};
+
+/// One run of [`run_lockstep`]: the simulation, its controller and its nominal model.
+pub struct LockstepRun<'r, 's, const N: usize> {
+    /// The options of the run.
+    pub sim: &'r Simulation<'s>,
+    /// Its controller (reset at the start, as [`Simulation::run`] does).
+    pub controller: &'r mut dyn SimController<N>,
+    /// Its nominal model, if the controller uses one.
+    pub model: Option<&'r mut dyn NominalModel<N>>,
+}
+
+/// Whether two runs can share lanes: the same plant parameters, control period and RK4
+/// substeps.
+pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
+    let rk4 = |s: &Simulation<'_>| match s.integrator_kind() {
+        Integrator::Rk4 { substeps } => Some(substeps),
+        Integrator::DormandPrince { .. } => None,
+    };
+    rk4(a).is_some()
+        && rk4(a) == rk4(b)
+        && a.control_dt().to_bits() == b.control_dt().to_bits()
+        && (std::ptr::eq(a.plant(), b.plant()) || a.plant() == b.plant())
+}
+
+/// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
+/// the order given), the others one at a time; results in the order of `runs`.
+pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
+    let total = runs.len();
+    let mut results: Vec<Option<Result<SimResult>>> = (0..total).map(|_| None).collect();
+    let mut groups: Vec<Vec<(usize, LockstepRun<'_, '_, N>)>> = Vec::new();
+    for (i, run) in runs.into_iter().enumerate() {
+        if !compatible(run.sim, run.sim) {
+            let LockstepRun {
+                sim,
+                controller,
+                model,
+            } = run;
+            results[i] = Some(sim.run::<N>(controller, model));
+            continue;
+        }
+        match groups
+            .iter_mut()
+            .find(|g| g.len() < LANES && compatible(g[0].1.sim, run.sim))
+        {
+            Some(g) => g.push((i, run)),
+            None => groups.push(vec![(i, run)]),
+        }
+    }
+    for group in groups {
+        let (index, runs): (Vec<usize>, Vec<_>) = group.into_iter().unzip();
+        for (i, r) in index.into_iter().zip(lock_step(runs)) {
+            results[i] = Some(r);
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| unreachable!("every run has a result")))
+        .collect()
+}
+
+/// A lane: its run (while it goes on), its RK4 stages, and its result once it ends.
+struct Lane<'r, 's, 'c, 'm, const N: usize> {
+    state: Option<RunState<'r, 's, 'c, 'm, N>>,
+    stages: Stages,
+    result: Option<Result<SimResult>>,
+}
+
+impl<const N: usize> Lane<'_, '_, '_, '_, N> {
+    fn fail(&mut self, e: SimError) {
+        self.state = None;
+        self.result = Some(Err(e));
+    }
+}
+
+/// The lane buffers of one group's plant: inputs and outputs of [`aba_batch`] for up to
+/// eight rows, and a one-state workspace to find a failing row.
+struct Plant<'a> {
+    model: &'a Model,
+    batch: AbaBatchData,
+    one: Data,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    tau: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl<'a> Plant<'a> {
+    fn new(model: &'a Model) -> Self {
+        let n = model.nv();
+        Self {
+            model,
+            batch: AbaBatchData::new(model),
+            one: Data::new(model),
+            q: vec![0.0; LANES * n],
+            v: vec![0.0; LANES * n],
+            tau: vec![0.0; LANES * n],
+            qdd: vec![0.0; LANES * n],
+        }
+    }
+
+    /// RK4 stage `s` of the `active` lanes: `k[s] = f(x)` for `s = 0`, else `f(tmp)`. Lanes
+    /// whose dynamics fail drop out.
+    fn stage<const N: usize>(
+        &mut self,
+        lanes: &mut [Lane<'_, '_, '_, '_, N>],
+        active: &[usize],
+        s: usize,
+    ) {
+        let n = self.model.nv();
+        let rows = active.len();
+        for (r, &l) in active.iter().enumerate() {
+            let Lane { state, stages, .. } = &lanes[l];
+            let Some(st) = state else { continue };
+            let input: &[f64] = if s == 0 { &st.x } else { &stages.tmp };
+            self.q[r * n..(r + 1) * n].copy_from_slice(&input[..n]);
+            self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..]);
+            self.tau[r * n..(r + 1) * n].copy_from_slice(&st.applied);
+        }
+        let m = rows * n;
+        let batch = aba_batch(
+            self.model,
+            &mut self.batch,
+            &self.q[..m],
+            &self.v[..m],
+            &self.tau[..m],
+            &mut self.qdd[..m],
+        );
+        for (r, &l) in active.iter().enumerate() {
+            let row = r * n..(r + 1) * n;
+            if batch.is_err() {
+                // Which rows failed, one at a time (the same bits as the batch).
+                let one = aba(
+                    self.model,
+                    &mut self.one,
+                    &self.q[row.clone()],
+                    &self.v[row.clone()],
+                    &self.tau[row.clone()],
+                );
+                match one {
+                    Ok(qdd) => self.qdd[row.clone()].copy_from_slice(qdd.as_slice()),
+                    Err(e) => {
+                        lanes[l].fail(e.into());
+                        continue;
+                    }
+                }
+            }
+            let Lane { stages, .. } = &mut lanes[l];
+            let k = &mut stages.k[s];
+            k[..n].copy_from_slice(&self.v[row.clone()]);
+            k[n..].copy_from_slice(&self.qdd[row]);
+        }
+    }
+
+    /// One RK4 step of size `h` for the `active` lanes, the one-run [`crate::integrator`]
+    /// arithmetic lane by lane.
+    fn rk4<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, '_, N>], h: f64) {
+        let active = |lanes: &[Lane<'_, '_, '_, '_, N>]| -> Vec<usize> {
+            (0..lanes.len())
+                .filter(|&l| lanes[l].state.is_some())
+                .collect()
+        };
+        self.stage(lanes, &active(lanes), 0);
+        for s in 1..4 {
+            for l in active(lanes) {
+                let Lane { state, stages, .. } = &mut lanes[l];
+                let x = &state
+                    .as_ref()
+                    .map(|st| &st.x)
+                    .unwrap_or_else(|| unreachable!());
+                let Stages { k, tmp, .. } = stages;
+                rk4_point(x, &k[s - 1], RK4_NODES[s - 1], h, tmp);
+            }
+            self.stage(lanes, &active(lanes), s);
+        }
+        for l in active(lanes) {
+            let Lane { state, stages, .. } = &mut lanes[l];
+            if let Some(st) = state {
+                let [k1, k2, k3, k4, ..] = &stages.k;
+                rk4_combine(&mut st.x, [k1, k2, k3, k4], h);
+            }
+        }
+    }
+}
+
+/// One compatible group of at most eight runs, in lock-step.
+fn lock_step<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
+    let Some(first) = runs.first() else {
+        return Vec::new();
+    };
+    let sim0 = first.sim;
+    let substeps = match sim0.integrator_kind() {
+        Integrator::Rk4 { substeps } => substeps,
+        Integrator::DormandPrince { .. } => unreachable!("only RK4 runs are grouped"),
+    };
+    let h = sim0.control_dt() / substeps as f64;
+    let n = sim0.plant().nv();
+    let mut plant = Plant::new(sim0.plant());
+    let mut lanes: Vec<Lane<'_, '_, '_, '_, N>> = runs
+        .into_iter()
+        .map(|r| {
+            let (state, result) = match RunState::new(r.sim, r.controller, r.model) {
+                Ok(st) => (Some(st), None),
+                Err(e) => (None, Some(Err(e))),
+            };
+            Lane {
+                state,
+                stages: Stages::new(2 * n),
+                result,
+            }
+        })
+        .collect();
+    let last = lanes
+        .iter()
+        .filter_map(|l| l.state.as_ref().map(|s| s.steps))
+        .max()
+        .unwrap_or(0);
+    for k in 0..=last {
+        for lane in lanes.iter_mut() {
+            let Some(st) = lane.state.as_mut() else {
+                continue;
+            };
+            match st.control(k) {
+                Ok(true) => {}
+                Ok(false) => {
+                    let st = lane.state.take().unwrap_or_else(|| unreachable!());
+                    lane.result = Some(st.finish());
+                }
+                Err(e) => lane.fail(e),
+            }
+        }
+        if lanes.iter().all(|l| l.state.is_none()) {
+            break;
+        }
+        for _ in 0..substeps {
+            plant.rk4(&mut lanes, h);
+        }
+    }
+    lanes
+        .into_iter()
+        .map(|l| l.result.unwrap_or_else(|| unreachable!("every lane ends")))
+        .collect()
+}

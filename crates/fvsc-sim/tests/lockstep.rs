@@ -1,0 +1,170 @@
+//! The lock-step simulator (eight runs in SIMD lanes) against the one-run simulator: every
+//! controller of the paper scenario, with and without noise, gives the same trajectory bit for
+//! bit (the claim is ≤ 1e-9 rad over 10 s; it holds exactly), including when one lane diverges
+//! on purpose and the others go on, and when runs of different lengths share a group.
+
+use fvsc_core::control::pd::Pd;
+use fvsc_core::control::Sample;
+use fvsc_sim::dyn_law::simulate_all;
+use fvsc_sim::lockstep::{compatible, run_lockstep, LockstepRun};
+use fvsc_sim::scenario::PAPER_CONTROLLERS;
+use fvsc_sim::{
+    FnController, Integrator, Record, Reference, ScenarioSpec, SimError, SimResult, Simulation,
+};
+
+fn max_diff(a: &SimResult, b: &SimResult) -> f64 {
+    a.trace
+        .q
+        .iter()
+        .zip(&b.trace.q)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn assert_same(what: &str, batch: &SimResult, alone: &SimResult) {
+    assert_eq!(
+        batch.trace.q.len(),
+        alone.trace.q.len(),
+        "{what}: trace length"
+    );
+    let d = max_diff(batch, alone);
+    assert!(d <= 1e-9, "{what}: |q_lockstep - q_alone| = {d:e} rad");
+    // In fact the same bits: every recorded column and every metric.
+    assert_eq!(batch.trace, alone.trace, "{what}: trace");
+    assert_eq!(batch.metrics, alone.metrics, "{what}: metrics");
+    assert_eq!(batch.steps, alone.steps);
+}
+
+#[test]
+fn every_paper_controller_runs_the_same_in_lanes_with_and_without_noise() {
+    let scenario = ScenarioSpec::paper().build().unwrap();
+    for case in ["paper_fig", "paper_fig_noise"] {
+        let mut jobs = Vec::new();
+        for ctl in PAPER_CONTROLLERS {
+            jobs.push(
+                scenario
+                    .prepared(case, ctl, 0, None, Record::All, None)
+                    .unwrap(),
+            );
+        }
+        // Nine runs: a full group of eight and a group of one.
+        let batch = simulate_all(&mut jobs);
+        for (ctl, got) in PAPER_CONTROLLERS.iter().zip(batch) {
+            let alone = scenario.run(case, ctl, 0, None, Record::All, None).unwrap();
+            let got = got.unwrap();
+            assert_eq!(got.steps, 10_001, "{case}/{ctl}: 10 s at 1 kHz");
+            assert_same(&format!("{case}/{ctl}"), &got, &alone);
+        }
+    }
+}
+
+#[test]
+fn a_diverging_lane_drops_out_with_its_error_and_the_others_go_on() {
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+    let reference = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0, -0.6, 0.4]).unwrap();
+    let sim = |duration: f64| {
+        Simulation::new(&plant, &reference, duration, 1e-3)
+            .integrator(Integrator::Rk4 { substeps: 2 })
+            .speed_limit(50.0)
+    };
+    let sims = [sim(2.0), sim(2.0), sim(0.7), sim(2.0)];
+    let pd = || {
+        Pd::new(
+            [900.0, 1600.0, 700.0],
+            [60.0, 90.0, 40.0],
+            [f64::INFINITY; 3],
+        )
+        .unwrap()
+    };
+    // Pushes joint 2 ever harder the faster it goes: it passes the speed limit.
+    let runaway = || {
+        FnController::<_, 3>::new(|s: &Sample<f64, 3>, _dt: f64| {
+            Ok([
+                900.0 * (s.q_des[0] - s.q[0]),
+                500.0 * (1.0 + s.qd[1].abs()),
+                700.0 * (s.q_des[2] - s.q[2]),
+            ])
+        })
+    };
+    let (mut a, mut b, mut c, mut d) = (pd(), runaway(), pd(), pd());
+    let runs = vec![
+        LockstepRun {
+            sim: &sims[0],
+            controller: &mut a,
+            model: None,
+        },
+        LockstepRun {
+            sim: &sims[1],
+            controller: &mut b,
+            model: None,
+        },
+        LockstepRun {
+            sim: &sims[2],
+            controller: &mut c,
+            model: None,
+        },
+        LockstepRun {
+            sim: &sims[3],
+            controller: &mut d,
+            model: None,
+        },
+    ];
+    assert!(sims.windows(2).all(|w| compatible(&w[0], &w[1])));
+    let got = run_lockstep::<3>(runs);
+    let (mut a, mut b, mut c, mut d) = (pd(), runaway(), pd(), pd());
+    let alone = [
+        sims[0].run::<3>(&mut a, None),
+        sims[1].run::<3>(&mut b, None),
+        sims[2].run::<3>(&mut c, None),
+        sims[3].run::<3>(&mut d, None),
+    ];
+    match (&got[1], &alone[1]) {
+        (Err(e @ SimError::Diverged { t, .. }), Err(f)) => {
+            assert_eq!(e.to_string(), f.to_string());
+            assert!(*t < 2.0, "diverged at {t}");
+        }
+        other => panic!("the runaway lane should diverge: {other:?}"),
+    }
+    for k in [0, 2, 3] {
+        let (g, w) = (got[k].as_ref().unwrap(), alone[k].as_ref().unwrap());
+        assert_same(&format!("lane {k}"), g, w);
+    }
+    assert_eq!(
+        got[2].as_ref().unwrap().steps,
+        701,
+        "the short run ends on its own"
+    );
+}
+
+#[test]
+fn runs_that_cannot_share_lanes_still_run() {
+    // Rigid: Dormand–Prince stalls on Coulomb friction at rest.
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], false).unwrap();
+    let other = plant.with_scaled_bodies(&[1.2]).unwrap();
+    let reference = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+    let rk = Simulation::new(&plant, &reference, 0.5, 1e-3);
+    let dp = Simulation::new(&plant, &reference, 0.5, 1e-3).integrator(Integrator::DormandPrince {
+        rtol: 1e-8,
+        atol: 1e-10,
+    });
+    let scaled = Simulation::new(&other, &reference, 0.5, 1e-3);
+    let slow = Simulation::new(&plant, &reference, 0.5, 2e-3);
+    assert!(!compatible(&rk, &dp) && !compatible(&rk, &scaled) && !compatible(&rk, &slow));
+    let sims = [rk, dp, scaled, slow];
+    let pd = || Pd::new([900.0; 3], [60.0; 3], [f64::INFINITY; 3]).unwrap();
+    let mut ctl: Vec<Pd<f64, 3>> = (0..4).map(|_| pd()).collect();
+    let runs = sims
+        .iter()
+        .zip(ctl.iter_mut())
+        .map(|(sim, c)| LockstepRun {
+            sim,
+            controller: c,
+            model: None,
+        })
+        .collect();
+    let got = run_lockstep::<3>(runs);
+    for (sim, g) in sims.iter().zip(&got) {
+        let alone = sim.run::<3>(&mut pd(), None).unwrap();
+        assert_same("ungrouped", g.as_ref().unwrap(), &alone);
+    }
+}
