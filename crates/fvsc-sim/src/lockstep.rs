@@ -33,7 +33,7 @@
 //! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
 //! ```
 
-use puma_dyn::algorithm::rnea_batch::LANES;
+use puma_dyn::algorithm::rnea_batch::{Isa, LANES};
 use puma_dyn::{aba, aba_batch, AbaBatchData, Data, Model};
 
 use crate::error::{Result, SimError};
@@ -66,6 +66,15 @@ pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
 /// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
 /// the order given), the others one at a time; results in the order of `runs`.
 pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
+    run_lockstep_on(runs, Isa::best())
+}
+
+/// [`run_lockstep`] with the lanes on `isa` (the best one this CPU has when it lacks it), for
+/// comparing instruction sets; the results are the same bits on every one.
+pub fn run_lockstep_on<const N: usize>(
+    runs: Vec<LockstepRun<'_, '_, N>>,
+    isa: Isa,
+) -> Vec<Result<SimResult>> {
     let total = runs.len();
     let mut results: Vec<Option<Result<SimResult>>> = (0..total).map(|_| None).collect();
     let mut groups: Vec<Vec<(usize, LockstepRun<'_, '_, N>)>> = Vec::new();
@@ -89,7 +98,7 @@ pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Re
     }
     for group in groups {
         let (index, runs): (Vec<usize>, Vec<_>) = group.into_iter().unzip();
-        for (i, r) in index.into_iter().zip(lock_step(runs)) {
+        for (i, r) in index.into_iter().zip(lock_step(runs, isa)) {
             results[i] = Some(r);
         }
     }
@@ -126,11 +135,11 @@ struct Plant<'a> {
 }
 
 impl<'a> Plant<'a> {
-    fn new(model: &'a Model) -> Self {
+    fn new(model: &'a Model, isa: Isa) -> Self {
         let n = model.nv();
         Self {
             model,
-            batch: AbaBatchData::new(model),
+            batch: AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model)),
             one: Data::new(model),
             q: vec![0.0; LANES * n],
             v: vec![0.0; LANES * n],
@@ -224,7 +233,10 @@ impl<'a> Plant<'a> {
 }
 
 /// One compatible group of at most eight runs, in lock-step.
-fn lock_step<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
+fn lock_step<const N: usize>(
+    runs: Vec<LockstepRun<'_, '_, N>>,
+    isa: Isa,
+) -> Vec<Result<SimResult>> {
     let Some(first) = runs.first() else {
         return Vec::new();
     };
@@ -235,7 +247,7 @@ fn lock_step<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<Si
     };
     let h = sim0.control_dt() / substeps as f64;
     let n = sim0.plant().nv();
-    let mut plant = Plant::new(sim0.plant());
+    let mut plant = Plant::new(sim0.plant(), isa);
     let mut lanes: Vec<Lane<'_, '_, '_, '_, N>> = runs
         .into_iter()
         .map(|r| {

@@ -429,7 +429,8 @@ impl MetricsAccumulator {
     }
 }
 
-/// In-place radix-2 FFT of (re, im), length a power of two.
+/// In-place radix-2 FFT of (re, im), length a power of two. The twiddle factors are computed
+/// once per call (`n/2` of them), not once per butterfly.
 fn fft(re: &mut [f64], im: &mut [f64]) {
     let n = re.len();
     let mut j = 0;
@@ -445,12 +446,15 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
             im.swap(i, j);
         }
     }
+    // e^{−2πik/n}, k < n/2; a stage of length `len` uses every (n/len)-th.
+    let ang = -2.0 * std::f64::consts::PI / n as f64;
+    let twiddles: Vec<(f64, f64)> = (0..n / 2).map(|k| (ang * k as f64).sin_cos()).collect();
     let mut len = 2;
     while len <= n {
-        let ang = -2.0 * std::f64::consts::PI / len as f64;
+        let stride = n / len;
         for start in (0..n).step_by(len) {
             for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
+                let (s, c) = twiddles[k * stride];
                 let (a, b) = (start + k, start + k + len / 2);
                 let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
                 re[b] = re[a] - tr;

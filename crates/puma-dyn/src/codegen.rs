@@ -90,15 +90,46 @@ impl Sym {
     }
 }
 
+// The rewrites below are exact in IEEE arithmetic (up to the sign of a zero result):
+// `a + (−b) = a − b`, `(−a)·b = −(a·b)`, `a·b = b·a`, `a + b = b + a`, `−(a − b) = b − a`.
+// They move negations outwards and put commutative operands in one order, so that more equal
+// subexpressions meet.
+
+impl Sym {
+    /// `x` when this is `−x` (a negation, or a negative constant).
+    fn negated(self) -> Option<Sym> {
+        match node(self) {
+            Node::Neg(x) => Some(Sym(x)),
+            Node::Const(bits) if f64::from_bits(bits) < 0.0 => {
+                Some(Sym::splat(-f64::from_bits(bits)))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The operands in one order (by tape position).
+fn ordered(a: Sym, b: Sym) -> (u32, u32) {
+    (a.0.min(b.0), a.0.max(b.0))
+}
+
 impl Add for Sym {
     type Output = Sym;
     fn add(self, o: Sym) -> Sym {
         match (self.constant(), o.constant()) {
-            (Some(a), Some(b)) => Sym::splat(a + b),
-            (Some(a), _) if a == 0.0 => o,
-            (_, Some(b)) if b == 0.0 => self,
-            _ => push(Node::Add(self.0, o.0)),
+            (Some(a), Some(b)) => return Sym::splat(a + b),
+            (Some(a), _) if a == 0.0 => return o,
+            (_, Some(b)) if b == 0.0 => return self,
+            _ => {}
         }
+        if let Some(b) = o.negated() {
+            return self - b;
+        }
+        if let Some(a) = self.negated() {
+            return o - a;
+        }
+        let (a, b) = ordered(self, o);
+        push(Node::Add(a, b))
     }
 }
 
@@ -106,11 +137,18 @@ impl Sub for Sym {
     type Output = Sym;
     fn sub(self, o: Sym) -> Sym {
         match (self.constant(), o.constant()) {
-            (Some(a), Some(b)) => Sym::splat(a - b),
-            (_, Some(b)) if b == 0.0 => self,
-            (Some(a), _) if a == 0.0 => -o,
-            _ => push(Node::Sub(self.0, o.0)),
+            (Some(a), Some(b)) => return Sym::splat(a - b),
+            (_, Some(b)) if b == 0.0 => return self,
+            (Some(a), _) if a == 0.0 => return -o,
+            _ => {}
         }
+        if let Some(b) = o.negated() {
+            return self + b;
+        }
+        if let Some(a) = self.negated() {
+            return -(a + o);
+        }
+        push(Node::Sub(self.0, o.0))
     }
 }
 
@@ -118,13 +156,20 @@ impl Mul for Sym {
     type Output = Sym;
     fn mul(self, o: Sym) -> Sym {
         match (self.constant(), o.constant()) {
-            (Some(a), Some(b)) => Sym::splat(a * b),
-            (Some(a), _) | (_, Some(a)) if a == 0.0 => Sym::splat(0.0),
-            (Some(a), _) if a == 1.0 => o,
-            (_, Some(b)) if b == 1.0 => self,
-            (Some(a), _) if a == -1.0 => -o,
-            (_, Some(b)) if b == -1.0 => -self,
-            _ => push(Node::Mul(self.0, o.0)),
+            (Some(a), Some(b)) => return Sym::splat(a * b),
+            (Some(a), _) | (_, Some(a)) if a == 0.0 => return Sym::splat(0.0),
+            (Some(a), _) if a == 1.0 => return o,
+            (_, Some(b)) if b == 1.0 => return self,
+            _ => {}
+        }
+        match (self.negated(), o.negated()) {
+            (Some(a), Some(b)) => a * b,
+            (Some(a), None) => -(a * o),
+            (None, Some(b)) => -(self * b),
+            (None, None) => {
+                let (a, b) = ordered(self, o);
+                push(Node::Mul(a, b))
+            }
         }
     }
 }
@@ -133,9 +178,15 @@ impl Div for Sym {
     type Output = Sym;
     fn div(self, o: Sym) -> Sym {
         match (self.constant(), o.constant()) {
-            (Some(a), Some(b)) => Sym::splat(a / b),
-            (_, Some(b)) if b == 1.0 => self,
-            _ => push(Node::Div(self.0, o.0)),
+            (Some(a), Some(b)) => return Sym::splat(a / b),
+            (_, Some(b)) if b == 1.0 => return self,
+            _ => {}
+        }
+        match (self.negated(), o.negated()) {
+            (Some(a), Some(b)) => a / b,
+            (Some(a), None) => -(a / o),
+            (None, Some(b)) => -(self / b),
+            (None, None) => push(Node::Div(self.0, o.0)),
         }
     }
 }
@@ -146,6 +197,7 @@ impl Neg for Sym {
         match node(self) {
             Node::Const(bits) => Sym::splat(-f64::from_bits(bits)),
             Node::Neg(x) => Sym(x),
+            Node::Sub(a, b) => push(Node::Sub(b, a)),
             _ => push(Node::Neg(self.0)),
         }
     }
@@ -310,6 +362,60 @@ pub(crate) fn crba_passes<S: Real>(model: &Model, w: &mut CrbaWork<S>, q: &[S], 
     }
 }
 
+/// Forward dynamics over [`Real`] by the mass matrix ([`crba_passes`]), the nonlinear effects
+/// (the RNEA at zero acceleration) and an `LDLᵀ` factorisation (no square roots): `qdd =
+/// M⁻¹(tau − N)`, `pivots = D`. Traced for the kernels when it takes fewer operations than
+/// the ABA (it does on short chains: the two passes share the joint placements). Allocates.
+pub(crate) fn ldl_forward_dynamics<S: Real>(
+    model: &Model,
+    q: &[S],
+    v: &[S],
+    tau: &[S],
+    qdd: &mut [S],
+    pivots: &mut [S],
+) {
+    let n = model.nv();
+    let z = S::splat(0.0);
+    let mut m = vec![z; n * n];
+    crba_passes(model, &mut CrbaWork::new(n), q, &mut m);
+    let mut nle = vec![z; n];
+    crate::algorithm::rnea_batch::passes(model, &mut Work::new(n), q, v, &vec![z; n], &mut nle);
+    // M = L D Lᵀ, L unit lower triangular (row-major in `l`).
+    let mut l = vec![z; n * n];
+    let d = pivots;
+    for j in 0..n {
+        let mut djj = m[j * n + j];
+        for k in 0..j {
+            djj = djj - l[j * n + k] * l[j * n + k] * d[k];
+        }
+        d[j] = djj;
+        let inv = S::splat(1.0) / djj;
+        for i in j + 1..n {
+            let mut x = m[i * n + j];
+            for k in 0..j {
+                x = x - l[i * n + k] * l[j * n + k] * d[k];
+            }
+            l[i * n + j] = x * inv;
+        }
+    }
+    // L y = tau − N, then Lᵀ x = y / D.
+    let mut y = vec![z; n];
+    for i in 0..n {
+        let mut x = tau[i] - nle[i];
+        for k in 0..i {
+            x = x - l[i * n + k] * y[k];
+        }
+        y[i] = x;
+    }
+    for i in (0..n).rev() {
+        let mut x = y[i] / d[i];
+        for k in i + 1..n {
+            x = x - l[k * n + i] * qdd[k];
+        }
+        qdd[i] = x;
+    }
+}
+
 /// The model's parameters that a generated kernel folds in, as bits: per joint the parent,
 /// kind, axis, placement, inertia and armature; then gravity. (Friction is applied outside
 /// the kernel, from the model, so it is not part of it.)
@@ -376,34 +482,61 @@ pub fn snapped(model: &Model) -> Model {
 /// One traced function: its arguments (name, length) and outputs (name, values).
 struct Traced {
     outputs: Vec<(&'static str, Vec<Sym>)>,
+    /// The tape after the trace.
+    nodes: Vec<Node>,
+}
+
+impl Traced {
+    fn new(outputs: Vec<(&'static str, Vec<Sym>)>) -> Self {
+        Self {
+            outputs,
+            nodes: TAPE.with(|t| t.borrow().nodes.clone()),
+        }
+    }
+
+    /// Which nodes the outputs need.
+    fn live(&self) -> Vec<bool> {
+        let nodes = &self.nodes;
+        let mut live = vec![false; nodes.len()];
+        for (_, values) in &self.outputs {
+            for s in values {
+                live[s.0 as usize] = true;
+            }
+        }
+        for k in (0..nodes.len()).rev() {
+            if !live[k] {
+                continue;
+            }
+            match nodes[k] {
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
+                    live[a as usize] = true;
+                    live[b as usize] = true;
+                }
+                Node::Neg(a) | Node::Sin(a) => live[a as usize] = true,
+                Node::Cos(a) => {
+                    live[a as usize] = true;
+                    live[k - 1] = true;
+                }
+                Node::Const(_) | Node::Input(..) => {}
+            }
+        }
+        live
+    }
+
+    /// Operations emitted (a `sin_cos` counts once).
+    fn ops(&self) -> usize {
+        self.live()
+            .iter()
+            .zip(&self.nodes)
+            .filter(|(l, nd)| **l && !matches!(nd, Node::Cos(_) | Node::Const(_) | Node::Input(..)))
+            .count()
+    }
 }
 
 /// Emits `pub fn name<S: Real>(args…, outputs…)` for the nodes the outputs need.
 fn emit(out: &mut String, doc: &str, name: &str, args: &[&str], n: usize, traced: &Traced) {
-    let nodes = TAPE.with(|t| t.borrow().nodes.clone());
-    let mut live = vec![false; nodes.len()];
-    for (_, values) in &traced.outputs {
-        for s in values {
-            live[s.0 as usize] = true;
-        }
-    }
-    for k in (0..nodes.len()).rev() {
-        if !live[k] {
-            continue;
-        }
-        match nodes[k] {
-            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
-                live[a as usize] = true;
-                live[b as usize] = true;
-            }
-            Node::Neg(a) | Node::Sin(a) => live[a as usize] = true,
-            Node::Cos(a) => {
-                live[a as usize] = true;
-                live[k - 1] = true;
-            }
-            Node::Const(_) | Node::Input(..) => {}
-        }
-    }
+    let nodes = &traced.nodes;
+    let live = traced.live();
     let value = |k: u32| -> String {
         match nodes[k as usize] {
             Node::Const(bits) => format!("S::splat({:?})", f64::from_bits(bits)),
@@ -457,7 +590,7 @@ fn trace(f: impl FnOnce() -> Traced) -> Traced {
     f()
 }
 
-/// The generated Rust source for `model`: `rnea`, `crba` and `aba` over [`Real`], its
+/// The generated Rust source for `model`: `rnea`, `crba` and `forward_dynamics` over [`Real`], its
 /// fingerprint and a [`Kernel`] named `KERNEL`. `name` is the label in the header and the
 /// kernel; `crate_path` is how the file reaches this crate (`crate` inside puma-dyn,
 /// `puma_dyn` elsewhere). The output is deterministic: the same model gives the same bytes.
@@ -506,9 +639,7 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
             // The armature term of `rnea`; friction is added outside (it branches on q̇).
             tau[i] = tau[i] + Sym::splat(model.actuators[i].armature) * a[i];
         }
-        Traced {
-            outputs: vec![("tau", tau)],
-        }
+        Traced::new(vec![("tau", tau)])
     });
     emit(
         &mut out,
@@ -522,9 +653,7 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
         let q = inputs(0);
         let mut m = vec![Sym::splat(0.0); n * n];
         crba_passes(model, &mut CrbaWork::new(n), &q, &mut m);
-        Traced {
-            outputs: vec![("m", m)],
-        }
+        Traced::new(vec![("m", m)])
     });
     emit(
         &mut out,
@@ -534,28 +663,54 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
         n,
         &crba,
     );
+    // Forward dynamics two ways; the one with fewer operations is emitted.
     let aba = trace(|| {
         let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
         let mut w = AbaWork::<Sym>::new(n);
         let mut qdd = vec![Sym::splat(0.0); n];
         crate::algorithm::aba_batch::aba_passes(model, &mut w, &q, &v, &tau, &mut qdd);
-        Traced {
-            outputs: vec![("qdd", qdd), ("pivots", w.pivots.clone())],
-        }
+        Traced::new(vec![("qdd", qdd), ("pivots", w.pivots.clone())])
     });
+    let ldl = trace(|| {
+        let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
+        let mut qdd = vec![Sym::splat(0.0); n];
+        let mut pivots = vec![Sym::splat(0.0); n];
+        ldl_forward_dynamics(model, &q, &v, &tau, &mut qdd, &mut pivots);
+        Traced::new(vec![("qdd", qdd), ("pivots", pivots)])
+    });
+    let (fd, how) = if ldl.ops() < aba.ops() {
+        (&ldl, format!("CRBA + RNEA + LDLᵀ solve, {} operations against the ABA's {}; the pivots are LDLᵀ's D", ldl.ops(), aba.ops()))
+    } else {
+        (&aba, format!("the ABA, {} operations against CRBA + RNEA + LDLᵀ's {}; the pivots are the articulated D", aba.ops(), ldl.ops()))
+    };
     emit(
         &mut out,
-        "/// Forward dynamics `qdd = M⁻¹(tau − C v − g)` (tau with the friction already subtracted) and the articulated pivots (all > 0 for a valid state).",
-        "aba",
+        &format!("/// Forward dynamics `qdd = M⁻¹(tau − C v − g)` (tau with the friction already subtracted) and the pivots (all > 0 for a valid state), by {how}."),
+        "forward_dynamics",
         &["q", "v", "tau"],
         n,
-        &aba,
+        fd,
     );
     let _ = writeln!(
         out,
         "{crate_path}::kernel!(\n    /// The kernel of {name:?}, for `Model::with_kernel`.\n    KERNEL, {name:?}, {n}, FINGERPRINT, lanes = {lanes}\n);"
     );
     out
+}
+
+/// `x` as an array; its length must be `K` (the kernel's callers check the lengths first).
+#[inline(always)]
+pub fn fixed<T, const K: usize>(x: &[T]) -> &[T; K] {
+    x.try_into()
+        .unwrap_or_else(|_| unreachable!("length {} checked by the caller (want {K})", x.len()))
+}
+
+/// [`fixed`] for outputs.
+#[inline(always)]
+pub fn fixed_mut<T, const K: usize>(x: &mut [T]) -> &mut [T; K] {
+    let len = x.len();
+    x.try_into()
+        .unwrap_or_else(|_| unreachable!("length {len} checked by the caller (want {K})"))
 }
 
 /// A kernel function on one state.
@@ -577,24 +732,23 @@ pub struct Kernel {
     pub rnea: One,
     /// `crba(q, _, _, m, _)`, `m` row-major `nv × nv`.
     pub crba: One,
-    /// `aba(q, v, tau − friction, qdd, pivots)`.
-    pub aba: One,
-    /// `aba` over eight states in lanes, compiled for AVX-512 (only on a CPU that has it; the
-    /// straight-line lane code takes long to compile, so it is generated only on request and
-    /// for one instruction set: elsewhere [`crate::aba_batch`] runs the generic passes).
-    pub aba_lanes: Option<Eight>,
+    /// `forward_dynamics(q, v, tau − friction, qdd, pivots)`: what [`crate::aba`] runs.
+    pub forward_dynamics: One,
+    /// `forward_dynamics` over eight states in lanes, compiled for AVX-512 (call only on a
+    /// CPU that has it). The straight-line lane code is slow to compile, so it is generated
+    /// only on request and for one instruction set; elsewhere [`crate::aba_batch`] runs
+    /// `forward_dynamics` one state at a time (the same bits).
+    pub forward_dynamics_lanes: Option<Eight>,
 }
 
-/// Builds a generated file's `KERNEL` from its `rnea`, `crba` and `aba` (used by the
+/// Builds a generated file's `KERNEL` from its `rnea`, `crba` and `forward_dynamics` (used by the
 /// generated code).
 #[macro_export]
 macro_rules! kernel {
     ($(#[$doc:meta])* $kernel:ident, $name:expr, $n:expr, $fp:ident, lanes = $lanes:tt) => {
         fn __one_rnea(q: &[f64], v: &[f64], a: &[f64], tau: &mut [f64], _: &mut [f64]) {
-            let arr = |x: &[f64]| -> [f64; $n] { x.try_into().expect("length checked by the caller") };
-            let mut t = [0.0; $n];
-            rnea::<f64>(&arr(q), &arr(v), &arr(a), &mut t);
-            tau.copy_from_slice(&t);
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            rnea::<f64>(arr(q), arr(v), arr(a), fixed_mut(tau));
         }
         fn __one_crba(q: &[f64], _: &[f64], _: &[f64], m: &mut [f64], _: &mut [f64]) {
             let q: [f64; $n] = q.try_into().expect("length checked by the caller");
@@ -602,12 +756,9 @@ macro_rules! kernel {
             crba::<f64>(&q, &mut out);
             m.copy_from_slice(&out);
         }
-        fn __one_aba(q: &[f64], v: &[f64], tau: &[f64], qdd: &mut [f64], pivots: &mut [f64]) {
-            let arr = |x: &[f64]| -> [f64; $n] { x.try_into().expect("length checked by the caller") };
-            let (mut a, mut d) = ([0.0; $n], [0.0; $n]);
-            aba::<f64>(&arr(q), &arr(v), &arr(tau), &mut a, &mut d);
-            qdd.copy_from_slice(&a);
-            pivots.copy_from_slice(&d);
+        fn __one_fd(q: &[f64], v: &[f64], tau: &[f64], qdd: &mut [f64], pivots: &mut [f64]) {
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            forward_dynamics::<f64>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
         }
         $crate::kernel!(@lanes $lanes, $n);
         $(#[$doc])*
@@ -617,21 +768,21 @@ macro_rules! kernel {
             fingerprint: &$fp,
             rnea: __one_rnea,
             crba: __one_crba,
-            aba: __one_aba,
-            aba_lanes: $crate::kernel!(@table $lanes),
+            forward_dynamics: __one_fd,
+            forward_dynamics_lanes: $crate::kernel!(@table $lanes),
         };
     };
     (@table true) => {
-        Some(__avx512_aba)
+        Some(__avx512_fd)
     };
     (@table false) => {
         None
     };
     (@lanes false, $n:expr) => {};
     (@lanes true, $n:expr) => {
-        /// `aba` over eight states, compiled for AVX-512 (call only on a CPU that has it).
+        /// `forward_dynamics` over eight states, compiled for AVX-512 (call only on a CPU that has it).
         #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx512f,avx512dq,avx2,fma"))]
-        unsafe fn __avx512_aba(
+        unsafe fn __avx512_fd(
             q: &[$crate::codegen::Lanes],
             v: &[$crate::codegen::Lanes],
             tau: &[$crate::codegen::Lanes],
@@ -639,11 +790,8 @@ macro_rules! kernel {
             pivots: &mut [$crate::codegen::Lanes],
         ) {
             type L = $crate::codegen::Lanes;
-            let arr = |x: &[L]| -> [L; $n] { x.try_into().expect("length checked by the caller") };
-            let (mut a, mut d) = ([L::default(); $n], [L::default(); $n]);
-            aba::<L>(&arr(q), &arr(v), &arr(tau), &mut a, &mut d);
-            qdd.copy_from_slice(&a);
-            pivots.copy_from_slice(&d);
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            forward_dynamics::<L>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
         }
     };
 }

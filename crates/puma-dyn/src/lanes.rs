@@ -165,8 +165,10 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     let r2 = r * r;
     let s = r + r * r2 * horner(&SIN_TAYLOR, r2);
     let c = 1.0 + r2 * horner(&COS_TAYLOR, r2);
-    // x = kπ/2 + r: turn (sin r, cos r) by k quarter turns.
-    let quadrant = k - 4.0 * (k * 0.25).floor();
+    // x = kπ/2 + r: turn (sin r, cos r) by k quarter turns. k mod 4 without `floor` (a libm
+    // call on baseline x86-64): k/4 has a fractional part of 0, ¼, ½ or ¾, so floor(k/4) is
+    // k/4 − ⅜ rounded to the nearest integer; every step is exact.
+    let quadrant = k - 4.0 * ((k * 0.25 - 0.375 + ROUND) - ROUND);
     let odd = quadrant == 1.0 || quadrant == 3.0;
     let (a, b) = if odd { (c, s) } else { (s, c) };
     let sin = if quadrant >= 2.0 { -a } else { a };

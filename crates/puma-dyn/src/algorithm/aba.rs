@@ -34,7 +34,7 @@ pub fn aba<'a>(
     }
     let pivots = match model.kernel() {
         Some(k) => {
-            (k.aba)(
+            (k.forward_dynamics)(
                 q,
                 v,
                 &data.scratch_a,

@@ -502,6 +502,8 @@ fn avx2(
 /// The rows in groups of [`LANES`] (the last group padded with rest states), checking on
 /// the way that inputs, pivots and results are finite and the pivots positive.
 #[inline(always)]
+// `!(p > 0.0)` is deliberate: NaN must fail.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn groups(
     model: &Model,
     d: &mut AbaBatchData,
@@ -518,7 +520,7 @@ fn groups(
     let mut finite = true;
     let kernel = model.kernel();
     let lane_kernel = kernel
-        .and_then(|k| k.aba_lanes)
+        .and_then(|k| k.forward_dynamics_lanes)
         .filter(|_| d.isa == Isa::Avx512);
     if let (Some(k), None) = (kernel, lane_kernel) {
         // A kernel without lanes for this ISA: one state at a time is faster than the generic
@@ -532,7 +534,7 @@ fn groups(
                 tau_eff[i] = tau[i] - model.actuators[i].friction(v[i]);
             }
             let out = &mut qdd[s];
-            (k.aba)(q, v, tau_eff, out, pivots);
+            (k.forward_dynamics)(q, v, tau_eff, out, pivots);
             for (i, &value) in pivots.iter().enumerate() {
                 if !(value > 0.0 && value.is_finite()) {
                     return Err(Some((i, value)));
@@ -542,22 +544,29 @@ fn groups(
         }
         return if finite { Ok(()) } else { Err(None) };
     }
+    // `x · 0` is 0 for a finite x and NaN otherwise: one sum per lane checks everything
+    // (and vectorises, where `is_finite` branches did not).
+    let mut check = [0.0f64; LANES];
     for first in (0..rows).step_by(LANES) {
         let count = LANES.min(rows - first);
         let base = first * n;
         for i in 0..n {
             let act = &model.actuators[i];
+            let (visc, pos, neg) = (act.viscous, act.coulomb_positive, act.coulomb_negative);
+            let (q_i, v_i, t_i) = (&mut d.q[i].0, &mut d.v[i].0, &mut d.tau[i].0);
             for l in 0..LANES {
                 let k = base + l * n + i;
-                let (x, y, t) = if l < count {
+                let (x, y, t) = if count == LANES || l < count {
                     (q[k], v[k], tau[k])
                 } else {
                     (0.0, 0.0, 0.0)
                 };
-                finite &= x.is_finite() & y.is_finite() & t.is_finite();
-                d.q[i].0[l] = x;
-                d.v[i].0[l] = y;
-                d.tau[i].0[l] = t - act.friction(y);
+                check[l] += x * 0.0 + y * 0.0 + t * 0.0;
+                q_i[l] = x;
+                v_i[l] = y;
+                // `Actuator::friction` with two selects (which vectorise): the same bits.
+                let coulomb = if y > 0.0 { pos } else { 0.0 } + if y < 0.0 { neg } else { 0.0 };
+                t_i[l] = t - (visc * y + coulomb);
             }
         }
         match lane_kernel {
@@ -565,10 +574,21 @@ fn groups(
             Some(lanes) => unsafe { lanes(&d.q, &d.v, &d.tau, &mut d.qdd, &mut d.work.pivots) },
             None => aba_passes(model, &mut d.work, &d.q, &d.v, &d.tau, &mut d.qdd),
         }
-        for (i, pivot) in d.work.pivots.iter().enumerate() {
-            for l in 0..count {
-                let value = pivot.0[l];
-                if !(value > 0.0 && value.is_finite()) {
+        // Padding lanes hold a rest state, whose pivots are positive.
+        let mut bad = false;
+        for pivot in &d.work.pivots {
+            for l in 0..LANES {
+                let p = pivot.0[l];
+                // `!(p > 0)`: NaN must count as bad.
+                bad |= !(p > 0.0) | (p == f64::INFINITY);
+            }
+        }
+        if bad {
+            for (i, pivot) in d.work.pivots.iter().enumerate() {
+                if let Some(&value) = pivot.0[..count]
+                    .iter()
+                    .find(|p| !(**p > 0.0 && p.is_finite()))
+                {
                     return Err(Some((i, value)));
                 }
             }
@@ -578,10 +598,11 @@ fn groups(
             let out = &mut qdd[k..k + n];
             for i in 0..n {
                 out[i] = d.qdd[i].0[l];
-                finite &= out[i].is_finite();
+                check[l] += out[i] * 0.0;
             }
         }
     }
+    finite &= check.iter().all(|c| *c == 0.0);
     if finite {
         Ok(())
     } else {
