@@ -26,6 +26,7 @@ use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
 use crate::scenario::ScenarioSpec;
 use crate::sim::{Record, SimResult};
+use puma_dyn::algorithm::rnea_batch::LANES;
 
 /// How the distributions are sampled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -526,105 +527,96 @@ pub fn run_study(
     }
     let by_point: Vec<(usize, Vec<usize>)> = by_point.into_iter().collect();
     let (strata, doc) = (spec.lhs_strata(), spec.base_doc()?);
+    let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
+    let cancelled = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
+    // Points in chunks of eight: a chunk's runs are prepared together and run through
+    // `simulate_all`, so runs on equal plants share SIMD lanes across points too (the results
+    // do not depend on the grouping: the lanes compute the one-run simulator's bits).
     let rows: Vec<Vec<Row>> = by_point
-        .par_iter()
-        .map(|(p, mine)| -> Result<Vec<Row>> {
-            let p = *p;
-            let seed_offset = point_seed(spec.seed, p);
-            let values = spec.point_values(p, &strata);
-            let built = spec
-                .spec_at(&doc, &values)
-                .and_then(|s| trimmed(s, &ctl, &cases).build());
-            let mut out = Vec::with_capacity(mine.len());
-            let scenario = match built {
-                Ok(x) => x,
-                Err(e) => {
-                    for &i in mine {
-                        let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                        out.push(Row {
-                            run: i,
-                            point: p,
-                            case: cases[c].clone(),
-                            controller: ctl[k].clone(),
-                            values: values.clone(),
-                            seed_offset,
-                            metrics: Vec::new(),
-                            error: Some(e.to_string()),
-                            trace: None,
-                        });
-                        if let Some(f) = progress {
-                            f();
-                        }
+        .par_chunks(LANES)
+        .map(|chunk| -> Result<Vec<Row>> {
+            let built: Vec<_> = chunk
+                .iter()
+                .map(|(p, _)| {
+                    let values = spec.point_values(*p, &strata);
+                    let scenario = spec
+                        .spec_at(&doc, &values)
+                        .and_then(|s| trimmed(s, &ctl, &cases).build());
+                    (point_seed(spec.seed, *p), values, scenario)
+                })
+                .collect();
+            // Each run: its identity and where its result comes from.
+            let mut runs: Vec<(usize, usize, std::result::Result<usize, String>)> = Vec::new();
+            let mut jobs = Vec::new();
+            for ((p, mine), (seed_offset, _, scenario)) in chunk.iter().zip(&built) {
+                let scenario = match scenario {
+                    Ok(s) => s,
+                    Err(e) => {
+                        runs.extend(mine.iter().map(|&i| (i, *p, Err(e.to_string()))));
+                        continue;
                     }
-                    return Ok(out);
-                }
-            };
-            let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
-            let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
-            // Every run of the point prepared, then run in lock-step (they share the plant).
-            let mut jobs = Vec::with_capacity(mine.len());
-            let mut prepared: Vec<Result<usize>> = Vec::with_capacity(mine.len());
-            for &i in mine {
-                if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
-                    return Err(SimError::Cancelled { t: 0.0 });
-                }
-                let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                let (case, controller) = (&cases[c], &ctl[k]);
-                let job = (|| -> Result<_> {
-                    let case_spec = scenario.case(case)?;
-                    let std = match case_spec
-                        .noise
-                        .as_ref()
-                        .and_then(|n| n.calibrate_with.as_ref())
-                    {
-                        Some(by) => {
-                            if calibrations[c].is_none() {
-                                calibrations[c] = Some(scenario.noise_std(case, by, cancel)?);
+                };
+                let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
+                for &i in mine {
+                    if cancelled() {
+                        return Err(SimError::Cancelled { t: 0.0 });
+                    }
+                    let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
+                    let (case, controller) = (&cases[c], &ctl[k]);
+                    let job = (|| -> Result<_> {
+                        let case_spec = scenario.case(case)?;
+                        let by = case_spec
+                            .noise
+                            .as_ref()
+                            .and_then(|n| n.calibrate_with.as_ref());
+                        let std = match by {
+                            Some(by) => {
+                                if calibrations[c].is_none() {
+                                    calibrations[c] = Some(scenario.noise_std(case, by, cancel)?);
+                                }
+                                calibrations[c].clone().flatten()
                             }
-                            calibrations[c].clone().flatten()
+                            None => None,
+                        };
+                        let std = std.as_deref();
+                        scenario.prepared(case, controller, *seed_offset, std, record, cancel)
+                    })();
+                    let slot = match job {
+                        Ok(job) => {
+                            jobs.push(job);
+                            Ok(jobs.len() - 1)
                         }
-                        None => None,
+                        Err(e @ SimError::Cancelled { .. }) => return Err(e),
+                        Err(e) => Err(e.to_string()),
                     };
-                    scenario.prepared(
-                        case,
-                        controller,
-                        seed_offset,
-                        std.as_deref(),
-                        record,
-                        cancel,
-                    )
-                })();
-                prepared.push(match job {
-                    Ok(job) => {
-                        jobs.push(job);
-                        Ok(jobs.len() - 1)
-                    }
-                    Err(e @ SimError::Cancelled { .. }) => return Err(e),
-                    Err(e) => Err(e),
-                });
+                    runs.push((i, *p, slot));
+                }
             }
             let mut results: Vec<Option<Result<SimResult>>> =
                 simulate_all(&mut jobs).into_iter().map(Some).collect();
-            for (&i, job) in mine.iter().zip(prepared) {
+            let mut out = Vec::with_capacity(runs.len());
+            for (i, p, slot) in runs {
                 let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                let (case, controller) = (&cases[c], &ctl[k]);
-                let result = job.and_then(|j| {
+                let (seed_offset, values, _) =
+                    &built[chunk.iter().position(|x| x.0 == p).unwrap_or(0)];
+                let result = slot.map(|j| {
                     results[j]
                         .take()
                         .unwrap_or_else(|| unreachable!("one result per job"))
                 });
                 let (metrics, error, trace) = match result {
-                    Ok(r) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
-                    Err(e @ SimError::Cancelled { .. }) => return Err(e),
-                    Err(e) => (Vec::new(), Some(e.to_string()), None),
+                    Ok(Ok(r)) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
+                    Ok(Err(e @ SimError::Cancelled { .. })) => return Err(e),
+                    Ok(Err(e)) => (Vec::new(), Some(e.to_string()), None),
+                    Err(e) => (Vec::new(), Some(e), None),
                 };
                 out.push(Row {
                     run: i,
                     point: p,
-                    case: case.clone(),
-                    controller: controller.clone(),
+                    case: cases[c].clone(),
+                    controller: ctl[k].clone(),
                     values: values.clone(),
-                    seed_offset,
+                    seed_offset: *seed_offset,
                     metrics,
                     error,
                     trace,
