@@ -642,7 +642,8 @@ impl PyRobot {
         let mut de = pythonize::Depythonizer::from_object(state);
         let model: Model = serde::Deserialize::deserialize(&mut de)
             .map_err(|e| FvscError::new_err(format!("not a pickled Robot: {e}")))?;
-        Ok(Self::wrap(model))
+        // The generated kernel is not pickled: reattach the one its parameters match.
+        Ok(Self::wrap(model.specialised()))
     }
 
     fn __repr__(&self) -> String {

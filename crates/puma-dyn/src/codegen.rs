@@ -1,21 +1,25 @@
 //! Code generation: straight-line Rust for one model's RNEA, mass matrix and forward dynamics.
 //!
-//! The generic passes ([`crate::rnea_batch`]'s RNEA, [`crate::aba_batch`]'s ABA and the
-//! composite-inertia CRBA here) are written over [`Real`]. Run over [`Sym`], which records
-//! every operation on a tape instead of computing it, they leave the model's whole computation
-//! as an expression graph. Constants are folded as they are recorded (an operation on two
-//! constants is the `f64` operation itself, so the folded value is the bit the generic code
-//! computes), structural zeros and ones disappear (`0·x`, `x + 0`, `1·x`, `−(−x)`), equal
-//! subexpressions are recorded once, and only what reaches an output is emitted. The emitted
-//! functions are generic over [`Real`] too: over `f64` for one state and over [`Lanes`] for
-//! eight, with the same operations in the same order as the generic passes — so they compute
-//! the same bits as [`crate::aba`] and [`crate::aba_batch`] on the same model.
+//! The generic passes ([`crate::rnea_batch`]'s RNEA, [`crate::aba_batch`]'s ABA, and here the
+//! composite-inertia CRBA and forward dynamics by CRBA + RNEA + `LDLᵀ`) are written over
+//! [`Real`]. Run over [`Sym`], which records every operation on a tape instead of computing it,
+//! they leave the model's whole computation as an expression graph. Constants are folded as
+//! they are recorded (an operation on two constants is the `f64` operation itself, so the
+//! folded value is the bit the generic code computes), structural zeros and ones disappear
+//! (`0·x`, `x + 0`, `1·x`, `−(−x)`), negations move outwards and commutative operands are put
+//! in one order (exact rewrites), equal subexpressions are recorded once, and only what reaches
+//! an output is emitted. The emitted functions are generic over [`Real`] too: over `f64` for
+//! one state and over [`Lanes`] for eight, with the same operations in the same order, so a
+//! kernel's one-state and lane results are the same bits. Rotation entries within [`SNAP`] of
+//! 0 or ±1 are snapped before tracing ([`snapped`]): kernels equal the generic algorithms to
+//! about 1e-16 relative, not bit for bit.
 //!
-//! `fvsc codegen` (the CLI) writes the file for the built-in PUMA 560 or any URDF chain;
+//! `fvsc codegen` (the CLI) writes the file for the built-in PUMA 560 or any URDF;
 //! [`Model::with_kernel`] attaches a generated file's [`Kernel`] to its model, and the
-//! built-in ones ([`BUILT_IN`]) attach themselves to the models they were generated from, so
-//! [`crate::rnea`], [`crate::crba`], [`crate::aba`] and [`crate::aba_batch`] use them without
-//! new call sites.
+//! built-in ones attach themselves to the models they were generated from
+//! ([`Model::specialised`]), so [`crate::rnea`], [`crate::gravity`],
+//! [`crate::nonlinear_effects`], [`crate::crba`], [`crate::aba`] and [`crate::aba_batch`] use
+//! them without new call sites.
 
 // Guards spell the folding rules out (`x + 0`, `1·x`); both zeros fold.
 #![allow(clippy::redundant_guards)]

@@ -368,6 +368,7 @@ pub struct AbaBatchData {
     qdd: Vec<Lanes>,
     scratch: Vec<f64>,
     pivots: Vec<f64>,
+    one: AbaWork<f64>,
 }
 
 impl AbaBatchData {
@@ -398,6 +399,7 @@ impl AbaBatchData {
             qdd: vec![z; n],
             scratch: vec![0.0; n],
             pivots: vec![0.0; n],
+            one: AbaWork::new(n),
         }
     }
 }
@@ -522,33 +524,22 @@ fn groups(
     let lane_kernel = kernel
         .and_then(|k| k.forward_dynamics_lanes)
         .filter(|_| d.isa == Isa::Avx512);
-    if let (Some(k), None) = (kernel, lane_kernel) {
+    if let (Some(_), None) = (kernel, lane_kernel) {
         // A kernel without lanes for this ISA: one state at a time is faster than the generic
         // lanes, and computes the same bits as the lane kernel.
-        let (tau_eff, pivots) = (&mut d.scratch, &mut d.pivots);
-        for row in 0..rows {
-            let s = row * n..(row + 1) * n;
-            let (q, v, tau) = (&q[s.clone()], &v[s.clone()], &tau[s.clone()]);
-            for i in 0..n {
-                finite &= q[i].is_finite() & v[i].is_finite() & tau[i].is_finite();
-                tau_eff[i] = tau[i] - model.actuators[i].friction(v[i]);
-            }
-            let out = &mut qdd[s];
-            (k.forward_dynamics)(q, v, tau_eff, out, pivots);
-            for (i, &value) in pivots.iter().enumerate() {
-                if !(value > 0.0 && value.is_finite()) {
-                    return Err(Some((i, value)));
-                }
-            }
-            finite &= out.iter().all(|x| x.is_finite());
-        }
-        return if finite { Ok(()) } else { Err(None) };
+        return one_by_one(model, d, q, v, tau, qdd, 0..rows);
     }
     // `x · 0` is 0 for a finite x and NaN otherwise: one sum per lane checks everything
     // (and vectorises, where `is_finite` branches did not).
     let mut check = [0.0f64; LANES];
     for first in (0..rows).step_by(LANES) {
         let count = LANES.min(rows - first);
+        if 2 * count <= LANES {
+            // A group at most half full costs more in lanes than one state at a time (the
+            // same bits either way).
+            one_by_one(model, d, q, v, tau, qdd, first..first + count)?;
+            continue;
+        }
         let base = first * n;
         for i in 0..n {
             let act = &model.actuators[i];
@@ -603,6 +594,50 @@ fn groups(
         }
     }
     finite &= check.iter().all(|c| *c == 0.0);
+    if finite {
+        Ok(())
+    } else {
+        Err(None)
+    }
+}
+
+/// Rows `rows` one state at a time: the model's kernel or the generic passes on `f64`, the
+/// same bits as a lane of [`groups`].
+#[inline(always)]
+fn one_by_one(
+    model: &Model,
+    d: &mut AbaBatchData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+    rows: core::ops::Range<usize>,
+) -> core::result::Result<(), Failure> {
+    let n = model.nv();
+    let mut finite = true;
+    let (tau_eff, pivots) = (&mut d.scratch, &mut d.pivots);
+    for row in rows {
+        let s = row * n..(row + 1) * n;
+        let (q, v, tau) = (&q[s.clone()], &v[s.clone()], &tau[s.clone()]);
+        for i in 0..n {
+            finite &= q[i].is_finite() & v[i].is_finite() & tau[i].is_finite();
+            tau_eff[i] = tau[i] - model.actuators[i].friction(v[i]);
+        }
+        let out = &mut qdd[s];
+        match model.kernel() {
+            Some(k) => (k.forward_dynamics)(q, v, tau_eff, out, pivots),
+            None => {
+                aba_passes(model, &mut d.one, q, v, tau_eff, out);
+                pivots.copy_from_slice(&d.one.pivots);
+            }
+        }
+        for (i, &value) in pivots.iter().enumerate() {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(Some((i, value)));
+            }
+        }
+        finite &= out.iter().all(|x| x.is_finite());
+    }
     if finite {
         Ok(())
     } else {
