@@ -24,6 +24,8 @@ import pinocchio as pin
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 URDF = ROOT / "crates/puma-dyn/data/puma560.urdf"
 ALGOS = ["rnea", "crba", "aba", "forward_dynamics", "gravity", "forward_kinematics", "jacobian"]
+# The algorithms a generated kernel runs (the others are the same code with or without one).
+KERNEL_ALGOS = {"rnea", "crba", "aba", "gravity"}
 
 
 def prefix():
@@ -91,7 +93,8 @@ def criterion_times():
     subprocess.run(["cargo", "bench", "--bench", "dynamics", "--", "--noplot"], check=True, cwd=ROOT,
                    stdout=subprocess.DEVNULL)
     out = {}
-    for group, n in (("puma560_6dof", 6), ("puma560_3dof", 3)):
+    for group, n in (("puma560_6dof", 6), ("puma560_3dof", 3), ("puma560_6dof_generic", 6),
+                     ("puma560_3dof_generic", 3)):
         out[group] = {}
         for a in ALGOS + ["coriolis_matrix"]:
             est = ROOT / f"target/criterion/{group}/{a}/{n}/new/estimates.json"
@@ -112,20 +115,23 @@ def main():
         py = python_times(model)
         cpp = cpp_times(exe, lock) if exe else {}
         for a in ALGOS:
-            o = ours[group][a]
+            o, g = ours[group][a], ours[group + "_generic"][a]
             c = cpp.get(a)
-            rows.append((group, a, o, c, py[a]))
+            rows.append((group, a, o if a in KERNEL_ALGOS else None, g, c, py[a]))
     print(f"machine: {platform.processor() or platform.machine()}, {platform.python_version()}, pinocchio {pin.__version__}")
     print()
-    print("| model | algorithm | fvsc (ns) | Pinocchio C++ (ns) | ratio | Pinocchio Python (ns) | ratio |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
-    for g, a, o, c, p in rows:
+    print("| model | algorithm | generated (ns) | generic (ns) | Pinocchio C++ (ns) | generated / C++ "
+          "| generic / C++ | Pinocchio Python (ns) |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for m, a, o, g, c, p in rows:
         cs = f"{c:.0f}" if c else "-"
-        cr = f"{o / c:.2f}x" if c else "-"
-        print(f"| {g} | {a} | {o:.0f} | {cs} | {cr} | {p:.0f} | {o / p:.2f}x |")
+        gr = f"{o / c:.2f}x" if (c and o) else "-"
+        os_ = f"{o:.0f}" if o else "-"
+        print(f"| {m} | {a} | {os_} | {g:.0f} | {cs} | {gr} | {g / c:.2f}x | {p:.0f} |" if c else
+              f"| {m} | {a} | {os_} | {g:.0f} | - | - | - | {p:.0f} |")
     print()
-    print(f"coriolis_matrix (ours only): 6 dof {ours['puma560_6dof']['coriolis_matrix']:.0f} ns, "
-          f"3 dof {ours['puma560_3dof']['coriolis_matrix']:.0f} ns")
+    print(f"coriolis_matrix (ours only, generic): 6 dof {ours['puma560_6dof_generic']['coriolis_matrix']:.0f} ns, "
+          f"3 dof {ours['puma560_3dof_generic']['coriolis_matrix']:.0f} ns")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
-//! `aba_batch` (eight states per SIMD group) equals `aba` row by row bit for bit (they run the
-//! same passes, or the same generated kernel), and `aba` equals the RNEA's inverse and the
-//! Cholesky forward dynamics; a state's accelerations do not depend on where it sits in the
-//! batch or on the instruction set; bad input is an error.
+//! `aba_batch` (eight states per SIMD group) equals `aba` row by row: bit for bit on a model
+//! with a generated kernel (the same kernel runs), to a few ulps without one (the lane-generic
+//! passes against the nalgebra ones); `aba` equals the RNEA's inverse and the Cholesky forward
+//! dynamics; a state's accelerations do not depend on where it sits in the batch or on the
+//! instruction set; bad input is an error.
 
 mod common;
 
@@ -26,12 +27,13 @@ fn models() -> Vec<(String, Model)> {
 }
 
 #[test]
-fn batches_equal_aba_row_by_row_bit_for_bit_and_do_not_depend_on_position() {
+fn batches_equal_aba_row_by_row_and_do_not_depend_on_position() {
     let mut seed = 3;
     for (name, model) in models() {
         let n = model.nv();
         let mut data = Data::new(&model);
         let mut batch = AbaBatchData::new(&model);
+        let mut worst = 0.0f64;
         for rows in [0, 1, LANES - 1, LANES, LANES + 1, 3 * LANES + 5] {
             let mut q = random(&mut seed, rows * n, 4.0);
             for (k, x) in q.iter_mut().enumerate() {
@@ -58,7 +60,14 @@ fn batches_equal_aba_row_by_row_bit_for_bit_and_do_not_depend_on_position() {
                     &tau[s.clone()],
                 )
                 .unwrap();
-                assert_eq!(one.as_slice(), &qdd[s], "{name}: row {k} of {rows}");
+                if model.kernel().is_some() {
+                    assert_eq!(one.as_slice(), &qdd[s], "{name}: row {k} of {rows}");
+                } else {
+                    let scale = 1.0 + one.amax();
+                    for (x, y) in one.iter().zip(&qdd[s]) {
+                        worst = worst.max((x - y).abs() / (f64::EPSILON * scale));
+                    }
+                }
             }
             let pad = |x: &[f64]| [vec![0.25; 3 * n], x.to_vec()].concat();
             let mut shifted = vec![0.0; (rows + 3) * n];
@@ -73,6 +82,8 @@ fn batches_equal_aba_row_by_row_bit_for_bit_and_do_not_depend_on_position() {
             .unwrap();
             assert_eq!(&shifted[3 * n..], &qdd[..], "{name}: {rows} rows shifted");
         }
+        println!("{name}: worst |batch - aba| = {worst:.1} ulp of 1 + max|qdd|");
+        assert!(worst <= 16.0, "{name}: {worst} ulp");
     }
 }
 

@@ -6,7 +6,7 @@ use puma_dyn::Model;
 
 use crate::error::{Result, SimError};
 use crate::law::{AnyLaw, LawSpec};
-use crate::lockstep::{run_lockstep, LockstepRun};
+use crate::lockstep::{run_lockstep, run_lockstep_on, LockstepRun};
 use crate::model_terms::ControllerModel;
 use crate::sim::{NominalModel, SimResult, Simulation};
 
@@ -83,8 +83,18 @@ pub trait DynLaw: Send {
 /// same plant with the same control period and RK4 substeps share SIMD lanes
 /// ([`crate::lockstep`]), with the same results bit for bit. Results in the order of `jobs`.
 pub fn simulate_all(jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)]) -> Vec<Result<SimResult>> {
+    simulate_all_on(jobs, None)
+}
+
+/// [`simulate_all`], with `Some(isa)` grouping every compatible run in lanes on `isa`
+/// ([`crate::lockstep::run_lockstep_on`]; for tests and comparisons).
+pub fn simulate_all_on(
+    jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)],
+    isa: Option<puma_dyn::algorithm::rnea_batch::Isa>,
+) -> Vec<Result<SimResult>> {
     fn typed<const N: usize>(
         jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)],
+        isa: Option<puma_dyn::algorithm::rnea_batch::Isa>,
     ) -> Option<Vec<Result<SimResult>>> {
         if !jobs
             .iter_mut()
@@ -101,11 +111,14 @@ pub fn simulate_all(jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)]) -> Vec<Resul
                 model: model.as_mut().map(|m| m as &mut dyn NominalModel<N>),
             });
         }
-        Some(run_lockstep::<N>(runs))
+        Some(match isa {
+            Some(isa) => run_lockstep_on::<N>(runs, isa),
+            None => run_lockstep::<N>(runs),
+        })
     }
     let dof = jobs.first().map_or(0, |(_, l)| l.dof());
     let batched = if jobs.iter().all(|(_, l)| l.dof() == dof) {
-        with_joints!(dof, N => typed::<N>(jobs), None)
+        with_joints!(dof, N => typed::<N>(jobs, isa), None)
     } else {
         None
     };

@@ -7,8 +7,10 @@
 //! run) go one at a time. A run that diverges or fails drops out of its lane with the error
 //! the one-run simulator gives; the others go on, and lanes whose runs are shorter finish
 //! early. The results are the one-run simulator's bit for bit: the lane arithmetic is the
-//! one-run RK4's ([`crate::integrator`]), and [`puma_dyn::aba_batch`] computes the same bits as
-//! [`puma_dyn::aba`] row by row (tested in puma-dyn and here on every paper controller).
+//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in actuated PUMA 560s on
+//! AVX-512) [`puma_dyn::aba_batch`] computes the bits of [`puma_dyn::aba`] row by row, and
+//! without one the lanes call [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here
+//! on every paper controller).
 //!
 //! ```
 //! use fvsc_sim::lockstep::{run_lockstep, LockstepRun};
@@ -64,22 +66,42 @@ pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
 }
 
 /// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
-/// the order given), the others one at a time; results in the order of `runs`.
+/// the order given) when their plant has a lane kernel on this CPU (the built-in actuated PUMA
+/// 560s on AVX-512), the others one at a time (lanes would gain nothing); results in the order
+/// of `runs`, the same bits either way.
 pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
-    run_lockstep_on(runs, Isa::best())
+    lockstep_runs(runs, Isa::best(), false)
 }
 
-/// [`run_lockstep`] with the lanes on `isa` (the best one this CPU has when it lacks it), for
-/// comparing instruction sets; the results are the same bits on every one.
+/// [`run_lockstep`] with every compatible run grouped, lane kernel or not, and the lanes on
+/// `isa` (the best one this CPU has when it lacks it): for testing and comparing instruction
+/// sets; the results are the same bits on every one.
 pub fn run_lockstep_on<const N: usize>(
     runs: Vec<LockstepRun<'_, '_, N>>,
     isa: Isa,
+) -> Vec<Result<SimResult>> {
+    lockstep_runs(runs, isa, true)
+}
+
+fn lockstep_runs<const N: usize>(
+    runs: Vec<LockstepRun<'_, '_, N>>,
+    isa: Isa,
+    always: bool,
 ) -> Vec<Result<SimResult>> {
     let total = runs.len();
     let mut results: Vec<Option<Result<SimResult>>> = (0..total).map(|_| None).collect();
     let mut groups: Vec<Vec<(usize, LockstepRun<'_, '_, N>)>> = Vec::new();
     for (i, run) in runs.into_iter().enumerate() {
-        if !compatible(run.sim, run.sim) {
+        // Without a lane kernel the lanes would call `aba` row by row: no gain, so such runs
+        // (and Dormand–Prince ones) go one at a time, with the same results.
+        let lanes = always
+            || isa == Isa::Avx512
+                && run
+                    .sim
+                    .plant()
+                    .kernel()
+                    .is_some_and(|k| k.forward_dynamics_lanes.is_some());
+        if !lanes || !compatible(run.sim, run.sim) {
             let LockstepRun {
                 sim,
                 controller,
@@ -96,7 +118,14 @@ pub fn run_lockstep_on<const N: usize>(
             None => groups.push(vec![(i, run)]),
         }
     }
-    for group in groups {
+    for mut group in groups {
+        if group.len() == 1 {
+            let Some((i, run)) = group.pop() else {
+                continue;
+            };
+            results[i] = Some(run.sim.run::<N>(run.controller, run.model));
+            continue;
+        }
         let (index, runs): (Vec<usize>, Vec<_>) = group.into_iter().unzip();
         for (i, r) in index.into_iter().zip(lock_step(runs, isa)) {
             results[i] = Some(r);
@@ -132,14 +161,22 @@ struct Plant<'a> {
     v: Vec<f64>,
     tau: Vec<f64>,
     qdd: Vec<f64>,
+    /// Whether the plant's kernel has lanes on this ISA.
+    lanes: bool,
 }
 
 impl<'a> Plant<'a> {
     fn new(model: &'a Model, isa: Isa) -> Self {
         let n = model.nv();
+        let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
+        let lanes = batch.isa() == Isa::Avx512
+            && model
+                .kernel()
+                .is_some_and(|k| k.forward_dynamics_lanes.is_some());
         Self {
             model,
-            batch: AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model)),
+            lanes,
+            batch,
             one: Data::new(model),
             q: vec![0.0; LANES * n],
             v: vec![0.0; LANES * n],
@@ -167,17 +204,24 @@ impl<'a> Plant<'a> {
             self.tau[r * n..(r + 1) * n].copy_from_slice(&st.applied);
         }
         let m = rows * n;
-        let batch = aba_batch(
-            self.model,
-            &mut self.batch,
-            &self.q[..m],
-            &self.v[..m],
-            &self.tau[..m],
-            &mut self.qdd[..m],
-        );
+        // Lanes only with a lane kernel (it computes the one-state kernel's bits); otherwise
+        // `aba` row by row, which is what the one-run simulator calls.
+        let batch = if self.lanes {
+            aba_batch(
+                self.model,
+                &mut self.batch,
+                &self.q[..m],
+                &self.v[..m],
+                &self.tau[..m],
+                &mut self.qdd[..m],
+            )
+            .is_ok()
+        } else {
+            false
+        };
         for (r, &l) in active.iter().enumerate() {
             let row = r * n..(r + 1) * n;
-            if batch.is_err() {
+            if !batch {
                 // Which rows failed, one at a time (the same bits as the batch).
                 let one = aba(
                     self.model,

@@ -5,12 +5,13 @@
 
 use fvsc_core::control::pd::Pd;
 use fvsc_core::control::Sample;
-use fvsc_sim::dyn_law::simulate_all;
-use fvsc_sim::lockstep::{compatible, run_lockstep, LockstepRun};
+use fvsc_sim::dyn_law::simulate_all_on;
+use fvsc_sim::lockstep::{compatible, run_lockstep_on, LockstepRun};
 use fvsc_sim::scenario::PAPER_CONTROLLERS;
 use fvsc_sim::{
     FnController, Integrator, Record, Reference, ScenarioSpec, SimError, SimResult, Simulation,
 };
+use puma_dyn::algorithm::rnea_batch::Isa;
 
 fn max_diff(a: &SimResult, b: &SimResult) -> f64 {
     a.trace
@@ -48,7 +49,7 @@ fn every_paper_controller_runs_the_same_in_lanes_with_and_without_noise() {
             );
         }
         // Nine runs: a full group of eight and a group of one.
-        let batch = simulate_all(&mut jobs);
+        let batch = simulate_all_on(&mut jobs, Some(Isa::best()));
         for (ctl, got) in PAPER_CONTROLLERS.iter().zip(batch) {
             let alone = scenario.run(case, ctl, 0, None, Record::All, None).unwrap();
             let got = got.unwrap();
@@ -110,7 +111,7 @@ fn a_diverging_lane_drops_out_with_its_error_and_the_others_go_on() {
         },
     ];
     assert!(sims.windows(2).all(|w| compatible(&w[0], &w[1])));
-    let got = run_lockstep::<3>(runs);
+    let got = run_lockstep_on::<3>(runs, Isa::best());
     let (mut a, mut b, mut c, mut d) = (pd(), runaway(), pd(), pd());
     let alone = [
         sims[0].run::<3>(&mut a, None),
@@ -162,7 +163,7 @@ fn runs_that_cannot_share_lanes_still_run() {
             model: None,
         })
         .collect();
-    let got = run_lockstep::<3>(runs);
+    let got = run_lockstep_on::<3>(runs, Isa::best());
     for (sim, g) in sims.iter().zip(&got) {
         let alone = sim.run::<3>(&mut pd(), None).unwrap();
         assert_same("ungrouped", g.as_ref().unwrap(), &alone);

@@ -722,7 +722,7 @@ pub type One = fn(&[f64], &[f64], &[f64], &mut [f64], &mut [f64]);
 /// The lane version of [`One`] (eight states).
 pub type Eight = unsafe fn(&[Lanes], &[Lanes], &[Lanes], &mut [Lanes], &mut [Lanes]);
 
-/// A generated model's functions, as [`kernel!`] builds them from a generated file; attach it
+/// A generated model's functions, as [`crate::kernel!`] builds them from a generated file; attach it
 /// with [`Model::with_kernel`].
 #[derive(Debug)]
 pub struct Kernel {

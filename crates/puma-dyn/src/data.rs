@@ -1,6 +1,6 @@
 //! The preallocated workspace that the algorithms write into.
 
-use nalgebra::{DMatrix, DVector, Matrix6xX};
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
 
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
@@ -40,7 +40,12 @@ pub struct Data {
     /// End-effector (or frame) Jacobian from [`crate::frame_jacobian`], `[linear; angular]`.
     pub jacobian: Matrix6xX<f64>,
     // ABA workspace.
-    pub(crate) aba_work: crate::algorithm::aba_batch::AbaWork<f64>,
+    pub(crate) ia: Vec<Matrix6<f64>>,
+    pub(crate) pa: Vec<Vector6<f64>>,
+    pub(crate) u_vec: Vec<Vector6<f64>>,
+    pub(crate) d_inv: Vec<f64>,
+    pub(crate) u_scalar: Vec<f64>,
+    pub(crate) c_bias: Vec<Motion>,
     // Scratch vectors.
     pub(crate) scratch_a: Vec<f64>,
     pub(crate) scratch_b: Vec<f64>,
@@ -69,7 +74,12 @@ impl Data {
             c: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
             jacobian: Matrix6xX::zeros(n),
-            aba_work: crate::algorithm::aba_batch::AbaWork::new(n),
+            ia: vec![Matrix6::zeros(); n],
+            pa: vec![Vector6::zeros(); n],
+            u_vec: vec![Vector6::zeros(); n],
+            d_inv: vec![0.0; n],
+            u_scalar: vec![0.0; n],
+            c_bias: vec![Motion::zero(); n],
             scratch_a: vec![0.0; n],
             scratch_b: vec![0.0; n],
             scratch_c: vec![0.0; n],

@@ -115,6 +115,7 @@ impl Se3 {
 
     /// `aXb* I bXa` for a 6×6 symmetric (articulated) inertia `I` given in frame `b`: the same
     /// inertia expressed in frame `a`. Done on 3×3 blocks (9 block products, not 2 full 6×6).
+    #[inline]
     pub fn transform_inertia_matrix(&self, ia: &Matrix6<f64>) -> Matrix6<f64> {
         let r = &self.rotation;
         let rt = r.transpose();

@@ -437,15 +437,33 @@ pub fn aba_batch(
             });
         }
     }
+    // Rows one state at a time (outside the ISA-specific builds, where the one-state code
+    // ran at half speed): all of them when the kernel has no lanes for this ISA (one state at
+    // a time is then faster, and the same bits), else a last group at most half full.
+    let lanes = match model.kernel() {
+        None => true,
+        Some(k) => k.forward_dynamics_lanes.is_some() && data.isa == Isa::Avx512,
+    };
+    let tail = if !lanes {
+        rows
+    } else if 2 * (rows % LANES) <= LANES {
+        rows % LANES
+    } else {
+        0
+    };
+    let m = (rows - tail) * n;
+    let (q1, v1, t1) = (&q[..m], &v[..m], &tau[..m]);
     let ok = match data.isa {
+        _ if m == 0 => Ok(()),
         // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { avx512(model, data, q, v, tau, qdd) },
+        Isa::Avx512 => unsafe { avx512(model, data, q1, v1, t1, &mut qdd[..m]) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { avx2(model, data, q, v, tau, qdd) },
-        _ => groups(model, data, q, v, tau, qdd),
-    };
+        Isa::Avx2 => unsafe { avx2(model, data, q1, v1, t1, &mut qdd[..m]) },
+        _ => groups(model, data, q1, v1, t1, &mut qdd[..m]),
+    }
+    .and_then(|()| one_by_one(model, data, q, v, tau, qdd, rows - tail..rows));
     let Err(pivot) = ok else {
         return Ok(());
     };
@@ -524,22 +542,11 @@ fn groups(
     let lane_kernel = kernel
         .and_then(|k| k.forward_dynamics_lanes)
         .filter(|_| d.isa == Isa::Avx512);
-    if let (Some(_), None) = (kernel, lane_kernel) {
-        // A kernel without lanes for this ISA: one state at a time is faster than the generic
-        // lanes, and computes the same bits as the lane kernel.
-        return one_by_one(model, d, q, v, tau, qdd, 0..rows);
-    }
     // `x · 0` is 0 for a finite x and NaN otherwise: one sum per lane checks everything
     // (and vectorises, where `is_finite` branches did not).
     let mut check = [0.0f64; LANES];
     for first in (0..rows).step_by(LANES) {
         let count = LANES.min(rows - first);
-        if 2 * count <= LANES {
-            // A group at most half full costs more in lanes than one state at a time (the
-            // same bits either way).
-            one_by_one(model, d, q, v, tau, qdd, first..first + count)?;
-            continue;
-        }
         let base = first * n;
         for i in 0..n {
             let act = &model.actuators[i];
@@ -603,7 +610,6 @@ fn groups(
 
 /// Rows `rows` one state at a time: the model's kernel or the generic passes on `f64`, the
 /// same bits as a lane of [`groups`].
-#[inline(always)]
 fn one_by_one(
     model: &Model,
     d: &mut AbaBatchData,
