@@ -114,12 +114,12 @@ fn check_against_pinocchio(fixture: &str) {
             PIN_TOL,
         ));
         let dd = aba(&model, &mut data, &q, &v, &tau).unwrap().clone();
-        worst[5] = worst[5].max(assert_close(
-            "aba",
-            &p.to_pin(dd.as_slice()),
-            &vec_of(&s["aba"]),
-            PIN_TOL,
-        ));
+        // Relative to the largest acceleration: random torques on the light wrist give q̈ up to
+        // ~3e5 rad/s², where 1e-10 absolute is under one ulp.
+        let want = vec_of(&s["aba"]);
+        let scale = 1.0 + want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        worst[5] = worst[5]
+            .max(assert_close("aba", &p.to_pin(dd.as_slice()), &want, PIN_TOL * scale) / scale);
         let frames = forward_kinematics(&model, &mut data, &q).unwrap().to_vec();
         let want_frames = s["frames"].as_object().unwrap();
         assert_eq!(
