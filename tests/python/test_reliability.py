@@ -511,7 +511,7 @@ def test_a_law_busy_in_a_parent_thread_is_a_clear_error_in_the_forked_child():
         from fvsc import control, reference
         r = fvsc.Robot.puma560().locked({3: 0.0, 4: 0.0, 5: 0.0})
         law = control.PD(kp=100.0, kv=10.0)
-        t = threading.Thread(target=lambda: fvsc.simulate(r, law, reference.Sine(0.1, 0.5), 300.0, 1e-3,
+        t = threading.Thread(target=lambda: fvsc.simulate(r, law, reference.Sine(0.1, 0.5), 3000.0, 1e-3,
                                                          record="metrics", substeps=2))
         t.start()
         time.sleep(0.3)
