@@ -55,14 +55,18 @@ pub struct LockstepRun<'r, 's, const N: usize> {
 /// Whether two runs can share lanes: the same plant parameters, control period and RK4
 /// substeps.
 pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
-    let rk4 = |s: &Simulation<'_>| match s.integrator_kind() {
-        Integrator::Rk4 { substeps } => Some(substeps),
-        Integrator::DormandPrince { .. } => None,
-    };
-    rk4(a).is_some()
-        && rk4(a) == rk4(b)
+    rk4_substeps(a).is_some()
+        && rk4_substeps(a) == rk4_substeps(b)
         && a.control_dt().to_bits() == b.control_dt().to_bits()
         && (std::ptr::eq(a.plant(), b.plant()) || a.plant() == b.plant())
+}
+
+/// The RK4 substeps of a run, `None` for an adaptive integrator (which cannot share lanes).
+fn rk4_substeps(s: &Simulation<'_>) -> Option<usize> {
+    match s.integrator_kind() {
+        Integrator::Rk4 { substeps } => Some(substeps),
+        Integrator::DormandPrince { .. } => None,
+    }
 }
 
 /// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
@@ -101,7 +105,7 @@ fn lockstep_runs<const N: usize>(
                     .plant()
                     .kernel()
                     .is_some_and(|k| k.forward_dynamics_lanes.is_some());
-        if !lanes || !compatible(run.sim, run.sim) {
+        if !lanes || rk4_substeps(run.sim).is_none() {
             let LockstepRun {
                 sim,
                 controller,
@@ -118,23 +122,19 @@ fn lockstep_runs<const N: usize>(
             None => groups.push(vec![(i, run)]),
         }
     }
-    for mut group in groups {
-        if group.len() == 1 {
-            let Some((i, run)) = group.pop() else {
-                continue;
-            };
-            results[i] = Some(run.sim.run::<N>(run.controller, run.model));
-            continue;
-        }
+    for group in groups {
         let (index, runs): (Vec<usize>, Vec<_>) = group.into_iter().unzip();
-        for (i, r) in index.into_iter().zip(lock_step(runs, isa)) {
+        // A group of one gains nothing from lanes: the one-run loop (the same bits).
+        let out = match <[_; 1]>::try_from(runs) {
+            Ok([run]) => vec![run.sim.run::<N>(run.controller, run.model)],
+            Err(runs) => lock_step(runs, isa),
+        };
+        for (i, r) in index.into_iter().zip(out) {
             results[i] = Some(r);
         }
     }
-    results
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| unreachable!("every run has a result")))
-        .collect()
+    // Every run got a result above (alone, or from its group, one per member).
+    results.into_iter().flatten().collect()
 }
 
 /// A lane: its run (while it goes on), its RK4 stages, and its result once it ends.
@@ -161,6 +161,8 @@ struct Plant<'a> {
     v: Vec<f64>,
     tau: Vec<f64>,
     qdd: Vec<f64>,
+    /// The lane of each row of the last stage.
+    rows: Vec<usize>,
     /// Whether the plant's kernel has lanes on this ISA.
     lanes: bool,
 }
@@ -182,28 +184,32 @@ impl<'a> Plant<'a> {
             v: vec![0.0; LANES * n],
             tau: vec![0.0; LANES * n],
             qdd: vec![0.0; LANES * n],
+            rows: Vec::with_capacity(LANES),
         }
     }
 
-    /// RK4 stage `s` of the `active` lanes: `k[s] = f(x)` for `s = 0`, else `f(tmp)`. Lanes
-    /// whose dynamics fail drop out.
-    fn stage<const N: usize>(
-        &mut self,
-        lanes: &mut [Lane<'_, '_, '_, '_, N>],
-        active: &[usize],
-        s: usize,
-    ) {
+    /// RK4 stage `s` of the lanes still running: `k[s] = f(x)` for `s = 0`, else `f(tmp)`.
+    /// Lanes whose dynamics fail drop out.
+    fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, '_, N>], s: usize) {
         let n = self.model.nv();
-        let rows = active.len();
-        for (r, &l) in active.iter().enumerate() {
-            let Lane { state, stages, .. } = &lanes[l];
-            let Some(st) = state else { continue };
+        self.rows.clear();
+        for (l, lane) in lanes.iter().enumerate() {
+            let Lane {
+                state: Some(st),
+                stages,
+                ..
+            } = lane
+            else {
+                continue;
+            };
+            let r = self.rows.len();
+            self.rows.push(l);
             let input: &[f64] = if s == 0 { &st.x } else { &stages.tmp };
             self.q[r * n..(r + 1) * n].copy_from_slice(&input[..n]);
             self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..]);
             self.tau[r * n..(r + 1) * n].copy_from_slice(&st.applied);
         }
-        let m = rows * n;
+        let m = self.rows.len() * n;
         // Lanes only with a lane kernel (it computes the one-state kernel's bits); otherwise
         // `aba` row by row, which is what the one-run simulator calls.
         let batch = if self.lanes {
@@ -219,7 +225,7 @@ impl<'a> Plant<'a> {
         } else {
             false
         };
-        for (r, &l) in active.iter().enumerate() {
+        for (r, &l) in self.rows.iter().enumerate() {
             let row = r * n..(r + 1) * n;
             if !batch {
                 // Which rows failed, one at a time (the same bits as the batch).
@@ -245,33 +251,35 @@ impl<'a> Plant<'a> {
         }
     }
 
-    /// One RK4 step of size `h` for the `active` lanes, the one-run [`crate::integrator`]
-    /// arithmetic lane by lane.
+    /// One RK4 step of size `h` for the lanes still running, the one-run
+    /// [`crate::integrator`] arithmetic lane by lane.
     fn rk4<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, '_, N>], h: f64) {
-        let active = |lanes: &[Lane<'_, '_, '_, '_, N>]| -> Vec<usize> {
-            (0..lanes.len())
-                .filter(|&l| lanes[l].state.is_some())
-                .collect()
-        };
-        self.stage(lanes, &active(lanes), 0);
+        self.stage(lanes, 0);
         for s in 1..4 {
-            for l in active(lanes) {
-                let Lane { state, stages, .. } = &mut lanes[l];
-                let x = &state
-                    .as_ref()
-                    .map(|st| &st.x)
-                    .unwrap_or_else(|| unreachable!());
-                let Stages { k, tmp, .. } = stages;
-                rk4_point(x, &k[s - 1], RK4_NODES[s - 1], h, tmp);
+            for lane in lanes.iter_mut() {
+                let Lane {
+                    state: Some(st),
+                    stages: Stages { k, tmp, .. },
+                    ..
+                } = lane
+                else {
+                    continue;
+                };
+                rk4_point(&st.x, &k[s - 1], RK4_NODES[s - 1], h, tmp);
             }
-            self.stage(lanes, &active(lanes), s);
+            self.stage(lanes, s);
         }
-        for l in active(lanes) {
-            let Lane { state, stages, .. } = &mut lanes[l];
-            if let Some(st) = state {
-                let [k1, k2, k3, k4, ..] = &stages.k;
-                rk4_combine(&mut st.x, [k1, k2, k3, k4], h);
-            }
+        for lane in lanes.iter_mut() {
+            let Lane {
+                state: Some(st),
+                stages,
+                ..
+            } = lane
+            else {
+                continue;
+            };
+            let [k1, k2, k3, k4, ..] = &stages.k;
+            rk4_combine(&mut st.x, [k1, k2, k3, k4], h);
         }
     }
 }
@@ -285,10 +293,8 @@ fn lock_step<const N: usize>(
         return Vec::new();
     };
     let sim0 = first.sim;
-    let substeps = match sim0.integrator_kind() {
-        Integrator::Rk4 { substeps } => substeps,
-        Integrator::DormandPrince { .. } => unreachable!("only RK4 runs are grouped"),
-    };
+    // Only RK4 runs are grouped ([`compatible`]); 1 is never used otherwise.
+    let substeps = rk4_substeps(sim0).unwrap_or(1);
     let h = sim0.control_dt() / substeps as f64;
     let n = sim0.plant().nv();
     let mut plant = Plant::new(sim0.plant(), isa);
@@ -318,10 +324,7 @@ fn lock_step<const N: usize>(
             };
             match st.control(k) {
                 Ok(true) => {}
-                Ok(false) => {
-                    let st = lane.state.take().unwrap_or_else(|| unreachable!());
-                    lane.result = Some(st.finish());
-                }
+                Ok(false) => lane.result = lane.state.take().map(RunState::finish),
                 Err(e) => lane.fail(e),
             }
         }
@@ -332,8 +335,6 @@ fn lock_step<const N: usize>(
             plant.rk4(&mut lanes, h);
         }
     }
-    lanes
-        .into_iter()
-        .map(|l| l.result.unwrap_or_else(|| unreachable!("every lane ends")))
-        .collect()
+    // Every lane ends with a result: at its last instant, or when it fails.
+    lanes.into_iter().filter_map(|l| l.result).collect()
 }

@@ -545,14 +545,16 @@ pub fn run_study(
                     (point_seed(spec.seed, *p), values, scenario)
                 })
                 .collect();
-            // Each run: its identity and where its result comes from.
+            // Each run: its index, its point's place in the chunk, and where its result comes
+            // from (a job, or the error that stopped it before).
             let mut runs: Vec<(usize, usize, std::result::Result<usize, String>)> = Vec::new();
             let mut jobs = Vec::new();
-            for ((p, mine), (seed_offset, _, scenario)) in chunk.iter().zip(&built) {
+            for (b, ((_, mine), (seed_offset, _, scenario))) in chunk.iter().zip(&built).enumerate()
+            {
                 let scenario = match scenario {
                     Ok(s) => s,
                     Err(e) => {
-                        runs.extend(mine.iter().map(|&i| (i, *p, Err(e.to_string()))));
+                        runs.extend(mine.iter().map(|&i| (i, b, Err(e.to_string()))));
                         continue;
                     }
                 };
@@ -589,25 +591,22 @@ pub fn run_study(
                         Err(e @ SimError::Cancelled { .. }) => return Err(e),
                         Err(e) => Err(e.to_string()),
                     };
-                    runs.push((i, *p, slot));
+                    runs.push((i, b, slot));
                 }
             }
             let mut results: Vec<Option<Result<SimResult>>> =
                 simulate_all(&mut jobs).into_iter().map(Some).collect();
             let mut out = Vec::with_capacity(runs.len());
-            for (i, p, slot) in runs {
+            for (i, b, slot) in runs {
                 let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                let (seed_offset, values, _) =
-                    &built[chunk.iter().position(|x| x.0 == p).unwrap_or(0)];
-                let result = slot.map(|j| {
-                    results[j]
-                        .take()
-                        .unwrap_or_else(|| unreachable!("one result per job"))
-                });
+                let (p, (seed_offset, values, _)) = (chunk[b].0, &built[b]);
+                // `simulate_all` gives one result per job, each taken once.
+                let result = slot.map(|j| results[j].take());
                 let (metrics, error, trace) = match result {
-                    Ok(Ok(r)) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
-                    Ok(Err(e @ SimError::Cancelled { .. })) => return Err(e),
-                    Ok(Err(e)) => (Vec::new(), Some(e.to_string()), None),
+                    Ok(Some(Ok(r))) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
+                    Ok(Some(Err(e @ SimError::Cancelled { .. }))) => return Err(e),
+                    Ok(Some(Err(e))) => (Vec::new(), Some(e.to_string()), None),
+                    Ok(None) => (Vec::new(), Some("no result (internal error)".into()), None),
                     Err(e) => (Vec::new(), Some(e), None),
                 };
                 out.push(Row {

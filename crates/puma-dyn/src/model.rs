@@ -258,7 +258,7 @@ impl Model {
     pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<()> {
         check_finite(|| "gravity".to_string(), g.as_slice())?;
         self.gravity = g;
-        *self = self.clone().specialised();
+        self.attach_kernel();
         Ok(())
     }
     /// Replaces joint `joint`'s actuator terms.
@@ -273,7 +273,7 @@ impl Model {
         }
         actuator.validate(&self.joint_names[joint])?;
         self.actuators[joint] = actuator;
-        *self = self.clone().specialised();
+        self.attach_kernel();
         Ok(())
     }
     /// Whether the joints form one chain (`parent(i) = i − 1`), so no mass-matrix entry is
@@ -289,14 +289,18 @@ impl Model {
     /// ([`crate::codegen`]), if there is one, else without a kernel. Every constructor and
     /// mutator of this crate calls it, so a model carries a kernel exactly when one matches.
     pub fn specialised(mut self) -> Model {
-        let fp = crate::codegen::fingerprint(&self);
+        self.attach_kernel();
+        self
+    }
+    /// [`Model::specialised`] in place.
+    fn attach_kernel(&mut self) {
+        let fp = crate::codegen::fingerprint(self);
         self.kernel = KernelSlot(
             crate::generated::BUILT_IN
                 .iter()
                 .copied()
                 .find(|k| k.fingerprint == fp.as_slice()),
         );
-        self
     }
     /// The same model with `kernel` (a generated file's `KERNEL`) attached. Fails with
     /// [`Error::KernelMismatch`] unless it was generated from exactly these parameters.

@@ -2,6 +2,7 @@
 
 use nalgebra::{DVector, Vector6};
 
+use crate::algorithm::aba_batch::{bad_pivot, subtract_friction};
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::{check_args, check_result, motion_subspace};
 use crate::data::Data;
@@ -57,9 +58,7 @@ pub fn aba<'a>(
     check_args(model, data, &[("q", q), ("v", v), ("tau", tau)])?;
     if let Some(k) = model.kernel() {
         let n = model.nv();
-        for i in 0..n {
-            data.scratch_a[i] = tau[i] - model.actuators[i].friction(v[i]);
-        }
+        subtract_friction(model, v, tau, &mut data.scratch_a);
         (k.forward_dynamics)(
             q,
             v,
@@ -67,12 +66,7 @@ pub fn aba<'a>(
             data.ddq.as_mut_slice(),
             &mut data.scratch_b,
         );
-        if let Some((pivot, &value)) = data
-            .scratch_b
-            .iter()
-            .enumerate()
-            .find(|(_, d)| !(**d > 0.0 && d.is_finite()))
-        {
+        if let Some((pivot, value)) = bad_pivot(&data.scratch_b) {
             return Err(Error::SingularMassMatrix { pivot, value });
         }
         check_result("ddq", data.ddq.as_slice(), n)?;

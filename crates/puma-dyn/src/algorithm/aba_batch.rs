@@ -627,8 +627,8 @@ fn one_by_one(
         let (q, v, tau) = (&q[s.clone()], &v[s.clone()], &tau[s.clone()]);
         for i in 0..n {
             finite &= q[i].is_finite() & v[i].is_finite() & tau[i].is_finite();
-            tau_eff[i] = tau[i] - model.actuators[i].friction(v[i]);
         }
+        subtract_friction(model, v, tau, tau_eff);
         let out = &mut qdd[s];
         match model.kernel() {
             Some(k) => (k.forward_dynamics)(q, v, tau_eff, out, pivots),
@@ -637,10 +637,8 @@ fn one_by_one(
                 pivots.copy_from_slice(&d.one.pivots);
             }
         }
-        for (i, &value) in pivots.iter().enumerate() {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(Some((i, value)));
-            }
+        if let Some(bad) = bad_pivot(pivots) {
+            return Err(Some(bad));
         }
         finite &= out.iter().all(|x| x.is_finite());
     }
@@ -649,4 +647,19 @@ fn one_by_one(
     } else {
         Err(None)
     }
+}
+
+/// `out = tau − friction(v)`: the torque the articulated passes see.
+pub(crate) fn subtract_friction(model: &Model, v: &[f64], tau: &[f64], out: &mut [f64]) {
+    for (i, act) in model.actuators.iter().enumerate() {
+        out[i] = tau[i] - act.friction(v[i]);
+    }
+}
+
+/// The first pivot `(joint, value)` that is not finite and > 0.
+pub(crate) fn bad_pivot(pivots: &[f64]) -> Option<(usize, f64)> {
+    pivots
+        .iter()
+        .position(|d| !(*d > 0.0 && d.is_finite()))
+        .map(|i| (i, pivots[i]))
 }

@@ -1,0 +1,108 @@
+//! A generated file's functions as a [`Kernel`], built by [`crate::kernel!`].
+
+use crate::lanes::Lanes;
+
+/// `x` as an array; its length must be `K`.
+///
+/// # Panics
+/// When it is not: [`Kernel`]'s functions are called by this crate's algorithms after they
+/// checked every length against the model (`check_args`), and only with a kernel whose `nv`
+/// is the model's (the fingerprint starts with it).
+#[inline(always)]
+pub fn fixed<T, const K: usize>(x: &[T]) -> &[T; K] {
+    // cannot fail from this crate: lengths are checked on entry (see above).
+    x.try_into()
+        .unwrap_or_else(|_| unreachable!("length {} checked by the caller (want {K})", x.len()))
+}
+
+/// [`fixed`] for outputs.
+#[inline(always)]
+pub fn fixed_mut<T, const K: usize>(x: &mut [T]) -> &mut [T; K] {
+    let len = x.len();
+    // cannot fail from this crate: lengths are checked on entry (see [`fixed`]).
+    x.try_into()
+        .unwrap_or_else(|_| unreachable!("length {len} checked by the caller (want {K})"))
+}
+
+/// A kernel function on one state.
+pub type One = fn(&[f64], &[f64], &[f64], &mut [f64], &mut [f64]);
+/// The lane version of [`One`] (eight states).
+pub type Eight = unsafe fn(&[Lanes], &[Lanes], &[Lanes], &mut [Lanes], &mut [Lanes]);
+
+/// A generated model's functions, as [`crate::kernel!`] builds them from a generated file; attach it
+/// with [`crate::Model::with_kernel`].
+///
+/// Its functions take slices of length `nv` (`nv × nv` for the mass matrix) and panic on
+/// other lengths; the algorithms ([`crate::aba`], [`crate::crba`], ...) check them first.
+#[derive(Debug)]
+pub struct Kernel {
+    /// The model's label.
+    pub name: &'static str,
+    /// Degrees of freedom.
+    pub nv: usize,
+    /// The parameters it was generated for ([`super::fingerprint`]).
+    pub fingerprint: &'static [u64],
+    /// `rnea(q, v, a, tau, _)`, friction excluded.
+    pub rnea: One,
+    /// `crba(q, _, _, m, _)`, `m` row-major `nv × nv`.
+    pub crba: One,
+    /// `forward_dynamics(q, v, tau − friction, qdd, pivots)`: what [`crate::aba`] runs.
+    pub forward_dynamics: One,
+    /// `forward_dynamics` over eight states in lanes, compiled for AVX-512 (call only on a
+    /// CPU that has it). The straight-line lane code is slow to compile, so it is generated
+    /// only on request and for one instruction set; elsewhere [`crate::aba_batch`] runs
+    /// `forward_dynamics` one state at a time (the same bits).
+    pub forward_dynamics_lanes: Option<Eight>,
+}
+
+/// Builds a generated file's `KERNEL` from its `rnea`, `crba` and `forward_dynamics` (used by the
+/// generated code).
+#[macro_export]
+macro_rules! kernel {
+    ($(#[$doc:meta])* $kernel:ident, $name:expr, $n:expr, $fp:ident, lanes = $lanes:tt) => {
+        fn __one_rnea(q: &[f64], v: &[f64], a: &[f64], tau: &mut [f64], _: &mut [f64]) {
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            rnea::<f64>(arr(q), arr(v), arr(a), fixed_mut(tau));
+        }
+        fn __one_crba(q: &[f64], _: &[f64], _: &[f64], m: &mut [f64], _: &mut [f64]) {
+            crba::<f64>($crate::codegen::fixed(q), $crate::codegen::fixed_mut(m));
+        }
+        fn __one_fd(q: &[f64], v: &[f64], tau: &[f64], qdd: &mut [f64], pivots: &mut [f64]) {
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            forward_dynamics::<f64>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
+        }
+        $crate::kernel!(@lanes $lanes, $n);
+        $(#[$doc])*
+        pub static $kernel: $crate::codegen::Kernel = $crate::codegen::Kernel {
+            name: $name,
+            nv: $n,
+            fingerprint: &$fp,
+            rnea: __one_rnea,
+            crba: __one_crba,
+            forward_dynamics: __one_fd,
+            forward_dynamics_lanes: $crate::kernel!(@table $lanes),
+        };
+    };
+    (@table true) => {
+        Some(__avx512_fd)
+    };
+    (@table false) => {
+        None
+    };
+    (@lanes false, $n:expr) => {};
+    (@lanes true, $n:expr) => {
+        /// `forward_dynamics` over eight states, compiled for AVX-512 (call only on a CPU that has it).
+        #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx512f,avx512dq,avx2,fma"))]
+        unsafe fn __avx512_fd(
+            q: &[$crate::codegen::Lanes],
+            v: &[$crate::codegen::Lanes],
+            tau: &[$crate::codegen::Lanes],
+            qdd: &mut [$crate::codegen::Lanes],
+            pivots: &mut [$crate::codegen::Lanes],
+        ) {
+            type L = $crate::codegen::Lanes;
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            forward_dynamics::<L>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
+        }
+    };
+}
