@@ -55,6 +55,37 @@ fn sugeno() -> Engine<f64, 2, 1, 9, 9> {
     e
 }
 
+/// The 49-rule table with product implication and probabilistic-sum aggregation (MATLAB's
+/// `prod`/`probor`).
+fn prod_probor49() -> Engine<f64, 2, 1, 7, 49> {
+    let terms = library::seven_triangles::<f64>().unwrap();
+    let mut input = InputVariable::new(-1.0, 1.0).unwrap();
+    let mut output = OutputVariable::new(
+        -1.0,
+        1.0,
+        Aggregation::SNorm(SNorm::AlgebraicSum),
+        Defuzzifier::Centroid(Integration::Exact),
+        NoFire::Default(0.0),
+    )
+    .unwrap();
+    for t in terms {
+        input = input.term(t).unwrap();
+        output = output.term(t).unwrap();
+    }
+    let ops = Operators {
+        implication: Implication::TNorm(TNorm::AlgebraicProduct),
+        ..Operators::default()
+    };
+    let mut e = Engine::new(EngineKind::Mamdani, ops, [input, input], [output]).unwrap();
+    for i in 0..7u8 {
+        for j in 0..7u8 {
+            e.add_rule(Rule::and([i, j], [library::fsmc_consequent(i, j)]))
+                .unwrap();
+        }
+    }
+    e
+}
+
 fn fuzzy(c: &mut Criterion) {
     let xs = inputs(256);
     let mut k = 0usize;
@@ -90,6 +121,29 @@ fn fuzzy(c: &mut Criterion) {
     let xs32: Vec<[f32; 2]> = xs.iter().map(|x| [x[0] as f32, x[1] as f32]).collect();
     group.bench_function("mamdani49_exact_centroid_f32", |b| {
         b.iter(|| black_box(exact32.process(&xs32[next()])))
+    });
+    // The polynomial-piece sets: probor aggregation under min and product implication.
+    let mut probor = library::fsmc49::<f64>(
+        OperatorSet::MaxAlgebraicSum,
+        Defuzzifier::Centroid(Integration::Exact),
+        NoFire::Default(0.0),
+    )
+    .unwrap();
+    group.bench_function("mamdani49_max_algebraic_sum_exact_centroid", |b| {
+        b.iter(|| black_box(probor.process(&xs[next()])))
+    });
+    let mut probor_b = library::fsmc49::<f64>(
+        OperatorSet::MaxAlgebraicSum,
+        Defuzzifier::Bisector(Integration::Exact),
+        NoFire::Default(0.0),
+    )
+    .unwrap();
+    group.bench_function("mamdani49_max_algebraic_sum_exact_bisector", |b| {
+        b.iter(|| black_box(probor_b.process(&xs[next()])))
+    });
+    let mut prod_probor = prod_probor49();
+    group.bench_function("mamdani49_prod_probor_exact_centroid", |b| {
+        b.iter(|| black_box(prod_probor.process(&xs[next()])))
     });
     let mut mid = library::fsmc49::<f64>(
         OperatorSet::MaxMin,

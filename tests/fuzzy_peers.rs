@@ -165,7 +165,13 @@ fn exact_centroid_and_bisector_agree_with_the_peers_within_discretisation() {
     let res = fx["resolution"].as_u64().unwrap() as u32;
     let dx_fl = 2.0 / res as f64;
     let mut worst: f64 = 0.0;
-    for name in ["MaxMin", "SumMin", "MaxBoundedProduct", "MaxBoundedSum"] {
+    for name in [
+        "MaxMin",
+        "SumMin",
+        "MaxBoundedProduct",
+        "MaxBoundedSum",
+        "MaxAlgebraicSum",
+    ] {
         for d in ["centroid", "bisector"] {
             let want = fx["fuzzylite"][format!("{name}/{d}")].as_array().unwrap();
             let mut exact = fsmc(&fx, operator_set(name), defuzzifier(d, Integration::Exact));

@@ -10,15 +10,11 @@ use crate::fuzzy::library::fsmc49;
 use crate::fuzzy::{Defuzzifier, Engine, Integration, NoFire, OperatorSet};
 use crate::Real;
 
-/// Midpoint samples of the centroid for operator sets exact integration does not cover.
-pub const SAMPLED_RESOLUTION: u32 = 1000;
-
 /// `τ = τ_eq + K·FIS(S/φ_s, Ṡ/φ_d)` per joint, `S = ė + λe`, `Ṡ` by backward difference (zero
 /// on the first step). The table's output opposes `S + Ṡ` in the engine's own sign; it is
 /// negated here so that, like `K·sat(S/φ)`, a positive `S` gives a positive torque.
 /// `equivalent` adds `M̂(q̈_d + λė) + N̂` from the supplied model. The centroid is exact for
-/// every operator set whose aggregation is piecewise linear; Max-algebraic-sum's is not, so
-/// that set integrates on [`SAMPLED_RESOLUTION`] midpoint samples (fuzzylite's method).
+/// every operator set (Max-algebraic-sum's pieces are polynomials, integrated in closed form).
 #[derive(Clone, Copy, Debug)]
 pub struct FuzzySlidingMode<R: Real, const N: usize> {
     lambda: [R; N],
@@ -51,13 +47,9 @@ impl<R: Real, const N: usize> FuzzySlidingMode<R, N> {
         check_positive("phi_s", &phi_s)?;
         check_positive("phi_ds", &phi_ds)?;
         check_limits(&limit)?;
-        let integration = match operators {
-            OperatorSet::MaxAlgebraicSum => Integration::Midpoint(SAMPLED_RESOLUTION),
-            _ => Integration::Exact,
-        };
         let engine = fsmc49(
             operators,
-            Defuzzifier::Centroid(integration),
+            Defuzzifier::Centroid(Integration::Exact),
             NoFire::Default(R::zero()),
         )?;
         Ok(Self {

@@ -1,5 +1,6 @@
-//! The aggregated output fuzzy set of a Mamdani output, and its exact cutting into linear
-//! pieces for closed-form defuzzification.
+//! The aggregated output fuzzy set of a Mamdani output, and its exact cutting into polynomial
+//! pieces (linear for every aggregation but the algebraic sum) for closed-form
+//! defuzzification.
 
 use crate::error::{Error, Result};
 use crate::fuzzy::defuzzifier::FuzzySet;
@@ -13,6 +14,8 @@ pub const MAX_BREAKPOINTS: usize = 256;
 const MAX_LOCAL: usize = 48;
 /// Most implied sets alive over one elementary interval.
 const MAX_LINES: usize = 128;
+/// Highest polynomial degree of a piece (an algebraic-sum cell under every line).
+pub(crate) const MAX_DEGREE: usize = MAX_LINES;
 
 /// The aggregated output fuzzy set of one Mamdani output.
 pub(crate) struct Aggregated<'a, R: Real> {
@@ -108,7 +111,7 @@ impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
         acc
     }
 
-    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, R, R) -> bool) -> Result<()> {
+    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, &[R]) -> bool) -> Result<()> {
         let mut bp: Buffer<R, MAX_BREAKPOINTS> = Buffer::new();
         bp.push(min)?;
         bp.push(max)?;
@@ -228,17 +231,77 @@ impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
                 if !(b > a) {
                     continue;
                 }
+                if self.aggregation == Aggregation::SNorm(SNorm::AlgebraicSum) {
+                    // 1 − Π(1 − ℓᵢ): a polynomial, built in Bernstein form.
+                    let mut q = [R::zero(); MAX_DEGREE + 1];
+                    let n = probor_bernstein(lines, u1, a, b, &mut q)?;
+                    for c in q.iter_mut().take(n + 1) {
+                        *c = (R::one() - *c).max(R::zero());
+                    }
+                    if !f(a, b, q.get(..=n).unwrap_or(&[])) {
+                        return Ok(());
+                    }
+                    continue;
+                }
                 let k = b - a;
                 let (w1, w2) = (a + k * third, b - k * third);
                 let (g1, g2) = (at(w1), at(w2));
                 let slope = (g2 - g1) / (w2 - w1);
                 let fa = g1 + slope * (a - w1);
                 let fb = g1 + slope * (b - w1);
-                if !f(a, b, fa.max(R::zero()), fb.max(R::zero())) {
+                if !f(a, b, &[fa.max(R::zero()), fb.max(R::zero())]) {
                     return Ok(());
                 }
             }
         }
         Ok(())
     }
+}
+
+/// The Bernstein coefficients on `[a, b]` of `Π(1 − ℓᵢ)`, the lines given as (value at `u1`,
+/// slope) and clamped to `[0, 1]` at the ends; returns the degree (lines identically 0 are left
+/// out, so a cell under one set stays linear). Every factor is a convex combination
+/// `(1 − ℓᵢ(a))(1 − s) + (1 − ℓᵢ(b)) s`, so each product step is a convex blend of
+/// non-negative numbers: no cancellation.
+fn probor_bernstein<R: Real>(lines: &[(R, R)], u1: R, a: R, b: R, q: &mut [R]) -> Result<usize> {
+    if let Some(c) = q.first_mut() {
+        *c = R::one();
+    }
+    let mut n = 0usize;
+    for &(v1, s) in lines {
+        let clamp = |v: R| v.max(R::zero()).min(R::one());
+        let (la, lb) = (clamp(v1 + s * (a - u1)), clamp(v1 + s * (b - u1)));
+        if la == R::zero() && lb == R::zero() {
+            continue;
+        }
+        if n + 1 >= q.len() {
+            return Err(Error::Capacity {
+                what: "polynomial degree of an algebraic-sum cell",
+                capacity: q.len() - 1,
+            });
+        }
+        let (fa, fb) = (R::one() - la, R::one() - lb);
+        // (1 − s) B_{j,n} = (n + 1 − j)/(n + 1) B_{j,n+1};  s B_{j,n} = (j + 1)/(n + 1) B_{j+1,n+1}.
+        let m = R::lit((n + 1) as f64);
+        let mut prev = R::zero();
+        for j in 0..=n + 1 {
+            let cur = q.get(j).copied().unwrap_or(R::zero());
+            let cur = if j <= n { cur } else { R::zero() };
+            let jr = R::lit(j as f64);
+            let v = fa * cur * (m - jr) / m + fb * prev * jr / m;
+            if let Some(slot) = q.get_mut(j) {
+                *slot = v;
+            }
+            prev = cur;
+        }
+        n += 1;
+    }
+    if n == 0 {
+        // No factor: Q ≡ 1 on the cell, as a linear piece.
+        if let Some(c) = q.get_mut(1) {
+            *c = R::one();
+        }
+        n = 1;
+    }
+    Ok(n)
 }

@@ -7,9 +7,11 @@ use crate::Real;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Integration {
-    /// Closed form over the aggregated polygon: exact for triangles and trapezoids under
+    /// Closed form over the aggregated set's pieces: exact for triangles and trapezoids under
     /// implications min / product / bounded difference / drastic / max and aggregations
-    /// max / min / bounded sum / unbounded sum (see [`crate::fuzzy::Engine::is_ready`]).
+    /// max / min / bounded sum / unbounded sum (linear pieces) and algebraic sum (polynomial
+    /// pieces in Bernstein form; bisector by bisection on the cumulative polynomial to adjacent
+    /// floats); see [`crate::fuzzy::Engine::is_ready`].
     Exact,
     /// fuzzylite's rule: `n` midpoint samples `x_i = min + (i + ½)Δ`, `Δ = (max − min)/n`.
     Midpoint(u32),
@@ -52,13 +54,15 @@ impl Defuzzifier {
     }
 }
 
-/// A fuzzy set that can be sampled and, when piecewise linear, cut into linear pieces.
+/// A fuzzy set that can be sampled and, when piecewise polynomial, cut into polynomial pieces.
 pub trait FuzzySet<R: Real> {
     /// Membership at `x`.
     fn membership(&self, x: R) -> R;
-    /// Calls `f(x0, x1, f0, f1)` for consecutive linear pieces covering `[min, max]` in order
-    /// (`f0`, `f1`: the piece's one-sided limits at its ends); `f` returns `false` to stop.
-    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, R, R) -> bool) -> Result<()>;
+    /// Calls `f(x0, x1, b)` for consecutive polynomial pieces covering `[min, max]` in order;
+    /// `b` holds the piece's Bernstein coefficients on `[x0, x1]` (degree `b.len() − 1`, at
+    /// least 1, all in `[0, 1]`; `b[0]` and `b[last]` are its one-sided limits at the ends, so a
+    /// linear piece is `[f0, f1]`). `f` returns `false` to stop.
+    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, &[R]) -> bool) -> Result<()>;
 }
 
 struct Sampled<'a, R: Real> {
@@ -67,7 +71,7 @@ struct Sampled<'a, R: Real> {
 }
 
 impl<R: Real> Sampled<'_, R> {
-    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, R, R) -> bool) {
+    fn pieces(&self, min: R, max: R, f: &mut dyn FnMut(R, R, &[R]) -> bool) {
         let n = self.n;
         let step = (max - min) / R::lit(f64::from(n - 1));
         let mut x0 = min;
@@ -79,7 +83,7 @@ impl<R: Real> Sampled<'_, R> {
                 min + step * R::lit(f64::from(i))
             };
             let f1 = self.set.membership(x1);
-            if !f(x0, x1, f0, f1) {
+            if !f(x0, x1, &[f0, f1]) {
                 return;
             }
             x0 = x1;
@@ -94,7 +98,7 @@ fn for_pieces<R: Real>(
     integ: Integration,
     min: R,
     max: R,
-    f: &mut dyn FnMut(R, R, R, R) -> bool,
+    f: &mut dyn FnMut(R, R, &[R]) -> bool,
 ) -> Result<()> {
     match integ {
         Integration::Exact => set.pieces(min, max, f),
@@ -117,10 +121,23 @@ fn area_and_moment<R: Real>(
     let (mut area, mut moment) = (R::zero(), R::zero());
     let six = R::lit(6.0);
     let two = R::lit(2.0);
-    for_pieces(set, integ, min, max, &mut |x0, x1, f0, f1| {
+    for_pieces(set, integ, min, max, &mut |x0, x1, b| {
         let h = x1 - x0;
-        area = area + h * (f0 + f1) / two;
-        moment = moment + h / six * (x0 * (two * f0 + f1) + x1 * (f0 + two * f1));
+        if let [f0, f1] = *b {
+            area = area + h * (f0 + f1) / two;
+            moment = moment + h / six * (x0 * (two * f0 + f1) + x1 * (f0 + two * f1));
+        } else {
+            // ∫₀¹ B_{j,n} = 1/(n + 1);  ∫₀¹ s B_{j,n} = (j + 1)/((n + 1)(n + 2)).
+            let n = R::lit((b.len() - 1) as f64);
+            let (mut sum, mut first) = (R::zero(), R::zero());
+            for (j, &c) in b.iter().enumerate() {
+                sum = sum + c;
+                first = first + c * R::lit((j + 1) as f64);
+            }
+            let a = h * sum / (n + R::one());
+            area = area + a;
+            moment = moment + x0 * a + h * h * first / ((n + R::one()) * (n + two));
+        }
         true
     })?;
     Ok((area, moment))
@@ -174,8 +191,21 @@ pub(crate) fn defuzzify_integral<R: Real>(
             let half = area / R::lit(2.0);
             let mut acc = R::zero();
             let mut out = None;
-            for_pieces(set, integ, min, max, &mut |x0, x1, f0, f1| {
+            for_pieces(set, integ, min, max, &mut |x0, x1, b| {
                 let h = x1 - x0;
+                if b.len() > 2 {
+                    let a = h * b.iter().fold(R::zero(), |s, &c| s + c) / R::lit(b.len() as f64);
+                    if acc + a >= half && a > R::zero() {
+                        out = Some(x0 + h * bernstein_cumulative_root(b, (half - acc) / h));
+                        return false;
+                    }
+                    acc = acc + a;
+                    return true;
+                }
+                let (f0, f1) = (
+                    b.first().copied().unwrap_or(R::zero()),
+                    b.last().copied().unwrap_or(R::zero()),
+                );
                 let a = h * (f0 + f1) / R::lit(2.0);
                 if acc + a >= half && a > R::zero() {
                     // Solve f0 d + s d²/2 = r on [0, h], s = (f1 − f0)/h.
@@ -198,9 +228,19 @@ pub(crate) fn defuzzify_integral<R: Real>(
         }
         _ if matches!(integ, Integration::Grid(_)) => Ok(grid_maximum(set, d, min, max, integ)),
         _ => {
-            // Maximum-based: the maximum of a piecewise-linear set sits at piece ends.
+            // Maximum-based. The maximum of a linear piece sits at its ends; so does that of an
+            // algebraic-sum piece 1 − Π(1 − ℓᵢ): a product of non-negative linear factors is
+            // log-concave, so it takes its minimum over a cell at an end. A piece is a plateau
+            // when all its Bernstein coefficients are at the top (it is then constant).
+            let ends = |b: &[R]| {
+                (
+                    b.first().copied().unwrap_or(R::zero()),
+                    b.last().copied().unwrap_or(R::zero()),
+                )
+            };
             let mut top = R::neg_infinity();
-            for_pieces(set, integ, min, max, &mut |_, _, f0, f1| {
+            for_pieces(set, integ, min, max, &mut |_, _, b| {
+                let (f0, f1) = ends(b);
                 top = top.max(f0).max(f1);
                 true
             })?;
@@ -211,7 +251,8 @@ pub(crate) fn defuzzify_integral<R: Real>(
             let at_top = |v: R| (v - top).abs() <= tol;
             let (mut smallest, mut largest) = (R::infinity(), R::neg_infinity());
             let (mut plateau, mut plateau_moment) = (R::zero(), R::zero());
-            for_pieces(set, integ, min, max, &mut |x0, x1, f0, f1| {
+            for_pieces(set, integ, min, max, &mut |x0, x1, b| {
+                let (f0, f1) = ends(b);
                 if at_top(f0) {
                     smallest = smallest.min(x0);
                     largest = largest.max(x0);
@@ -220,7 +261,7 @@ pub(crate) fn defuzzify_integral<R: Real>(
                     smallest = smallest.min(x1);
                     largest = largest.max(x1);
                 }
-                if at_top(f0) && at_top(f1) {
+                if b.iter().all(|&c| at_top(c)) {
                     plateau = plateau + (x1 - x0);
                     plateau_moment = plateau_moment + (x1 - x0) * (x0 + x1) / R::lit(2.0);
                 }
@@ -239,6 +280,46 @@ pub(crate) fn defuzzify_integral<R: Real>(
             }))
         }
     }
+}
+
+/// The `s ∈ [0, 1]` where `∫₀ˢ p = r` for the polynomial `p` with Bernstein coefficients `b`
+/// (all ≥ 0, so the cumulative is non-decreasing): bisection on the cumulative polynomial, whose
+/// Bernstein coefficients are the partial sums `Σ_{i<j} bᵢ / (n + 1)`, evaluated by de
+/// Casteljau, down to adjacent floating-point numbers.
+fn bernstein_cumulative_root<R: Real>(b: &[R], r: R) -> R {
+    let n1 = R::lit(b.len() as f64);
+    let mut c = [R::zero(); crate::fuzzy::aggregated::MAX_DEGREE + 2];
+    let m = (b.len() + 1).min(c.len());
+    let mut acc = R::zero();
+    for (j, slot) in c.iter_mut().enumerate().take(m).skip(1) {
+        acc = acc + b.get(j - 1).copied().unwrap_or(R::zero()) / n1;
+        *slot = acc;
+    }
+    let cumulative = |s: R| {
+        let mut w = c;
+        for k in (1..m).rev() {
+            for i in 0..k {
+                let (lo, hi) = (w.get(i).copied(), w.get(i + 1).copied());
+                if let (Some(lo), Some(hi), Some(slot)) = (lo, hi, w.get_mut(i)) {
+                    *slot = lo + (hi - lo) * s;
+                }
+            }
+        }
+        w.first().copied().unwrap_or(R::zero())
+    };
+    let (mut lo, mut hi) = (R::zero(), R::one());
+    for _ in 0..200 {
+        let mid = (lo + hi) / R::lit(2.0);
+        if !(mid > lo && mid < hi) {
+            break;
+        }
+        if cumulative(mid) < r {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo + hi) / R::lit(2.0)
 }
 
 /// scikit-fuzzy's maximum-based rules on grid samples: the smallest, largest and mean of the

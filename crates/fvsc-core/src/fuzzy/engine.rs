@@ -281,7 +281,9 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
     }
 
     /// Checks that the engine can process: rules exist, terms match the kind, and exact
-    /// integration is only asked of piecewise-linear sets and operators.
+    /// integration is only asked of piecewise-polynomial sets and operators (triangle and
+    /// trapezoid output terms; every implication and aggregation but the rational Einstein and
+    /// Hamacher ones).
     pub fn is_ready(&self) -> Result<()> {
         if self.n_rules == 0 {
             return Err(Error::NotReady { reason: "no rules" });
@@ -360,15 +362,14 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                             Implication::TNorm(TNorm::EinsteinProduct | TNorm::HamacherProduct)
                         ) {
                             return Err(Error::NotReady {
-                                reason: "exact integration needs a piecewise-linear implication",
+                                reason:
+                                    "exact integration needs a piecewise-polynomial implication",
                             });
                         }
-                        if matches!(
-                            output.aggregation,
-                            Aggregation::SNorm(SNorm::AlgebraicSum | SNorm::EinsteinSum)
-                        ) {
+                        if matches!(output.aggregation, Aggregation::SNorm(SNorm::EinsteinSum)) {
                             return Err(Error::NotReady {
-                                reason: "exact integration needs a piecewise-linear aggregation",
+                                reason:
+                                    "exact integration needs a piecewise-polynomial aggregation",
                             });
                         }
                     }
