@@ -35,8 +35,20 @@ cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
 cargo test --workspace
 
-echo "== the Python package: pip install . and pytest (live Pinocchio / RTB cross-checks)"
-python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps .
+echo "== the Python package: an abi3 wheel and an sdist (maturin), installed, and pytest (live Pinocchio / RTB cross-checks)"
+rm -rf target/wheels
+maturin build --release --quiet --out target/wheels
+maturin sdist --out target/wheels >/dev/null
+wheel="$(ls target/wheels/fvsc-*-abi3-*.whl)"
+test -s "$(ls target/wheels/fvsc-*.tar.gz)"
+python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
+echo "== the wheel in fresh venvs without Rust: the README example and python -m fvsc reproduce"
+bash scripts/test_wheel.sh "$wheel"
+# abi3: the same wheel on the oldest and newest Pythons this machine has besides the default
+for v in 3.9 3.13; do
+  other="$(ls -d "$HOME"/.pyenv/versions/$v.*/bin/python3 2>/dev/null | tail -1 || true)"
+  if [ -n "$other" ]; then PYTHON="$other" bash scripts/test_wheel.sh "$wheel"; else echo "(no Python $v here)"; fi
+done
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 
