@@ -49,6 +49,7 @@ for v in 3.9 3.13; do
   other="$(ls -d "$HOME"/.pyenv/versions/$v.*/bin/python3 2>/dev/null | tail -1 || true)"
   if [ -n "$other" ]; then PYTHON="$other" bash scripts/test_wheel.sh "$wheel"; else echo "(no Python $v here)"; fi
 done
+cargo build --release --bin fvsc   # the CLI the run-file tests call (tests/python/test_provenance.py)
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 

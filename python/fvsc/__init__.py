@@ -6,7 +6,9 @@
 - ``fvsc.fuzzy``: fuzzy inference engines (builder API and MATLAB ``.fis`` import).
 - ``fvsc.control``: PD, PD + gravity, computed torque, sliding mode, fuzzy and adaptive fuzzy
   sliding mode, and the paper's PD + fuzzy VSC.
-- ``fvsc.reference``, ``fvsc.disturbance`` and ``fvsc.simulate``: closed-loop runs;
+- ``fvsc.reference``, ``fvsc.disturbance`` and ``fvsc.simulate``: closed-loop runs, written
+  with their provenance by ``SimulationResult.to_parquet``, read by ``fvsc.read_result`` and
+  rerun bit for bit by ``fvsc.rerun``;
   ``fvsc.reproduce``: the paper's comparison (the same Rust ``reproduce`` as ``fvsc reproduce``).
 
 Every error is a ``ValueError`` subclass (``fvsc.FvscError`` and below).
@@ -34,12 +36,13 @@ class ArgumentError(FvscError, TypeError):
 ArgumentError.__module__ = "fvsc"
 
 __all__ = [
-    "Robot", "simulate", "SimulationResult", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
+    "Robot", "simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
     "tune", "TuneResult",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
 
 from . import control, disturbance, fuzzy, reference, study  # noqa: E402
-from .simulation import Report, SimulationResult, reproduce, simulate  # noqa: E402
+from ._fvsc import __version__  # noqa: E402
+from .simulation import Report, SimulationResult, read_result, reproduce, rerun, simulate  # noqa: E402
 from .tune import TuneResult, tune  # noqa: E402

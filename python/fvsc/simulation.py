@@ -14,7 +14,7 @@ from .control import Law
 from .disturbance import BandLimitedWhiteNoise
 from .reference import Reference
 
-__all__ = ["simulate", "SimulationResult", "reproduce", "Report"]
+__all__ = ["simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report"]
 
 ControllerArg = Union[Law, Callable[..., Any]]
 
@@ -38,13 +38,40 @@ class SimulationResult:
     tau_switching: np.ndarray
     theta: np.ndarray
 
-    def __init__(self, inner: "_fvsc._SimResult") -> None:
+    def __init__(self, inner: "_fvsc._SimResult", provenance: Optional[Dict[str, Any]] = None) -> None:
         self._r = inner
+        self._provenance = provenance
         for k, v in inner.arrays().items():
             setattr(self, k, v)
 
     def __reduce__(self) -> Any:
-        return (SimulationResult, (self._r,))
+        return (SimulationResult, (self._r, self._provenance))
+
+    @property
+    def provenance(self) -> Optional[Dict[str, Any]]:
+        """What made the run, enough for ``fvsc.rerun`` to make it again bit for bit: for
+        ``fvsc.simulate``, ``kind="simulate"`` with the robot and plant (``origin``: built-in
+        name and options or URDF text, then the derivations; ``model``: the whole model), the
+        controller's spec, model and state at the start, every argument and the seed; for
+        ``fvsc simulate --out run.parquet``, ``kind="scenario"`` with the full scenario spec,
+        case, controller, seed offset and robots; both with ``fvsc_version``. ``None`` when
+        unknown (a Python callable controller is named, not stored)."""
+        return None if self._provenance is None else json.loads(json.dumps(self._provenance))
+
+    def to_parquet(self, path: str) -> None:
+        """Writes the run as Parquet (``pip install .[study]``: pyarrow): the wide columns of
+        ``to_pandas()`` (``t``, ``<table>_<joint>``, ``theta_<k>``, float64), and in the file's
+        key-value metadata ``fvsc.result`` (the metrics over every instant, the step targets,
+        the metric options) and ``fvsc.provenance`` (see ``provenance``). ``fvsc.read_result``
+        reads it back bit for bit; ``fvsc.rerun`` runs it again. ``fvsc simulate --out
+        run.parquet`` writes the same layout from the command line."""
+        import pyarrow as pa  # type: ignore[import-untyped]
+        import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
+        cols = self._r._columns()
+        table = pa.table({name: pa.array(col, type=pa.float64()) for name, col in cols})
+        meta = {"fvsc.result": self._r._summary(), "fvsc.provenance": json.dumps(self._provenance)}
+        pq.write_table(table.replace_schema_metadata(meta), str(path))
 
     @property
     def dof(self) -> int:
@@ -242,14 +269,95 @@ def simulate(
             raise FvscError("measurement_noise must be (std_q, std_qd)")
         dist["measurement_noise"] = {"std_q": vec(measurement_noise[0], "std_q"),
                                      "std_qd": vec(measurement_noise[1], "std_qd"), "seed": (int(seed) + 1) % 2**64}
-    r = _fvsc._simulate(
-        plant, ctl, reference._spec_for(n),
-        finite_scalar(duration, "duration"), finite_scalar(control_dt, "control_dt"), integ,
+    args: Dict[str, Any] = dict(
+        reference=reference._spec_for(n), duration=finite_scalar(duration, "duration"),
+        control_dt=finite_scalar(control_dt, "control_dt"), integrator=integ,
         q0=opt(q0, "q0"), qd0=opt(qd0, "qd0"), disturbance=dist, speed_limit=float(speed_limit),
         record=_record(record), metrics={"transient": finite_scalar(transient, "transient"),
                                          "cutoff_hz": finite_scalar(cutoff_hz, "cutoff_hz")},
     )
-    return SimulationResult(r)
+    law = controller if isinstance(controller, Law) else None
+    provenance = {
+        "kind": "simulate", "fvsc_version": _fvsc.__version__, "seed": int(seed),
+        "robot": _robot_provenance(robot), "plant": None if plant is robot else _robot_provenance(plant),
+        "controller": law.spec() if law is not None else None,
+        "controller_callable": None if law is not None else getattr(controller, "__qualname__", repr(controller)),
+        "controller_model": _robot_provenance(law.model) if law is not None and law.model is not None else None,
+        "controller_state": [ctl.dof, list(ctl._state())] if law is not None else None,
+        "args": args,
+    }
+    r = _fvsc._simulate(plant, ctl, args["reference"], args["duration"], args["control_dt"], integ, q0=args["q0"],
+                        qd0=args["qd0"], disturbance=dist, speed_limit=args["speed_limit"], record=args["record"],
+                        metrics=args["metrics"])
+    return SimulationResult(r, provenance)
+
+
+def _robot_provenance(robot: Any) -> Dict[str, Any]:
+    """A robot as its origin (how it was made) and its whole model (what rerun rebuilds)."""
+    fn, state = robot.__reduce__()
+    return {"origin": robot.origin, "model": state[0]}
+
+
+def _robot_from(p: Dict[str, Any]) -> Any:
+    from . import Robot
+
+    return Robot._from_state(p["model"], p.get("origin"))
+
+
+def _read_parquet(path: str) -> Tuple[Any, Dict[bytes, bytes]]:
+    import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
+    table = pq.read_table(str(path))
+    meta = table.schema.metadata or {}
+    if b"fvsc.result" not in meta:
+        raise FvscError(f"{path}: not an fvsc run file (no fvsc.result metadata)")
+    return table, meta
+
+
+def read_result(path: str) -> SimulationResult:
+    """The run a run file holds (``SimulationResult.to_parquet`` or ``fvsc simulate --out
+    run.parquet``), bit for bit: trace, metrics and provenance (pyarrow)."""
+    table, meta = _read_parquet(path)
+    cols = {name: np.ascontiguousarray(table.column(name).to_numpy(), dtype=np.float64)
+            for name in table.column_names}
+    inner = _fvsc._SimResult._from_file(meta[b"fvsc.result"].decode(), cols)
+    prov = meta.get(b"fvsc.provenance")
+    return SimulationResult(inner, None if prov is None else json.loads(prov.decode()))
+
+
+def rerun(source: Union[str, SimulationResult]) -> SimulationResult:
+    """Runs again what made a run (a run file's path, or a ``SimulationResult``) from its
+    provenance alone: the same robots, controller spec and state, reference, disturbances,
+    seeds and options, so the result equals the original bit for bit (on the same fvsc
+    version and machine). A run of a Python callable controller cannot be rerun (its code is
+    not stored): ``FvscError``."""
+    if isinstance(source, SimulationResult):
+        prov = source.provenance
+    else:
+        _, meta = _read_parquet(source)
+        raw = meta.get(b"fvsc.provenance")
+        prov = None if raw is None else json.loads(raw.decode())
+    if not prov:
+        raise FvscError("the run carries no provenance to rerun")
+    if prov.get("kind") == "scenario":
+        return SimulationResult(_fvsc._run_scenario(json.dumps(prov)), prov)
+    if prov.get("kind") != "simulate":
+        raise FvscError(f"provenance kind must be 'simulate' or 'scenario', got {prov.get('kind')!r}")
+    if prov["controller"] is None:
+        raise FvscError(f"the run's controller was a Python callable ({prov.get('controller_callable')}); "
+                        "its code is not in the provenance, so it cannot be rerun")
+    robot = _robot_from(prov["robot"])
+    plant = robot if prov["plant"] is None else _robot_from(prov["plant"])
+    model = None if prov["controller_model"] is None else _robot_from(prov["controller_model"])
+    law = Law.from_spec(prov["controller"], model=model)
+    dof, state = prov["controller_state"]
+    ctl = law._bind(int(dof), robot)
+    ctl._set_state([float(v) for v in state])
+    a = prov["args"]
+    r = _fvsc._simulate(plant, ctl, a["reference"], a["duration"], a["control_dt"], a["integrator"], q0=a["q0"],
+                        qd0=a["qd0"], disturbance=a["disturbance"], speed_limit=a["speed_limit"], record=a["record"],
+                        metrics=a["metrics"])
+    return SimulationResult(r, prov)
 
 
 class Report:

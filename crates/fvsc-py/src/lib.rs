@@ -110,6 +110,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fuzzy::_term_membership, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_reference_eval, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_reference_dof, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_noise_sample, m)?)?;
@@ -118,6 +119,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::_study_file, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;
     m.add("PAPER_TOML", fvsc_sim::PAPER_TOML)?;
     m.add(

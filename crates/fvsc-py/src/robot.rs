@@ -260,12 +260,32 @@ pub struct PyRobot {
     pub(crate) model: Model,
     /// The workspace of calls on the calling thread (threads take turns).
     data: Mutex<Data>,
+    /// How it was made: `{"built_in": ...}` or `{"urdf": text}`, then the derivations
+    /// (`"then": [...]`) in order; `null` when unknown (a robot unpickled from an older state).
+    origin: serde_json::Value,
 }
 
 impl PyRobot {
-    fn wrap(model: Model) -> Self {
+    fn made(model: Model, origin: serde_json::Value) -> Self {
         let data = Mutex::new(Data::new(&model));
-        Self { model, data }
+        Self {
+            model,
+            data,
+            origin,
+        }
+    }
+    /// `model`, derived from this robot by `step`.
+    fn derived(&self, model: Model, step: serde_json::Value) -> Self {
+        let mut origin = self.origin.clone();
+        if let serde_json::Value::Object(o) = &mut origin {
+            let then = o
+                .entry("then")
+                .or_insert_with(|| serde_json::Value::Array(Vec::new()));
+            if let serde_json::Value::Array(a) = then {
+                a.push(step);
+            }
+        }
+        Self::made(model, origin)
     }
 
     /// `f` on the shared workspace, or on a fresh one when another thread holds it: calls
@@ -404,6 +424,9 @@ impl PyRobot {
     }
 }
 
+/// A pickled robot: its model as a dict, and its origin.
+type RobotState<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>);
+
 #[pymethods]
 impl PyRobot {
     /// The built-in PUMA 560 (the Robotics Toolbox's parameters), with or without the motor
@@ -415,19 +438,28 @@ impl PyRobot {
             Some(a) => crate::errors::arg_bool(a, "actuators")?,
             None => true,
         };
-        Ok(Self::wrap(if actuators {
+        let model = if actuators {
             puma_dyn::puma560()
         } else {
             puma_dyn::puma560_rigid()
-        }))
+        };
+        Ok(Self::made(
+            model,
+            serde_json::json!({"built_in": "puma560", "actuators": actuators}),
+        ))
     }
 
     /// Loads a URDF file (raises `UrdfError`); parsed without the GIL.
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path = crate::errors::arg_path(path, "path")?;
-        let model = py.detach(|| puma_dyn::model_from_urdf_file(path));
-        Ok(Self::wrap(model.map_err(to_py)?))
+        let model = py.detach(|| puma_dyn::model_from_urdf_file(&path));
+        let model = model.map_err(to_py)?;
+        let origin = match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::json!({"urdf": text, "path": path.display().to_string()}),
+            Err(_) => serde_json::json!({"path": path.display().to_string()}),
+        };
+        Ok(Self::made(model, origin))
     }
 
     /// Loads URDF text (raises `UrdfError`); parsed without the GIL.
@@ -437,7 +469,10 @@ impl PyRobot {
             crate::errors::argument_error(py, "text must be a str holding URDF XML".into(), Some(e))
         })?;
         let model = py.detach(|| puma_dyn::model_from_urdf_str(&text));
-        Ok(Self::wrap(model.map_err(to_py)?))
+        Ok(Self::made(
+            model.map_err(to_py)?,
+            serde_json::json!({ "urdf": text }),
+        ))
     }
 
     /// Degrees of freedom.
@@ -461,7 +496,16 @@ impl PyRobot {
 
     /// The same robot without actuator terms (rigid body only).
     fn rigid(&self) -> Self {
-        Self::wrap(self.model.rigid())
+        self.derived(self.model.rigid(), serde_json::json!("rigid"))
+    }
+
+    /// How the robot was made, as a dict: `{"built_in": "puma560", "actuators": ...}` or
+    /// `{"urdf": text, "path": ...}`, with `"then"`: the derivations (`"rigid"`,
+    /// `{"locked": ...}`, `{"payload": ...}`, `{"end_effector": ...}`) in order; `None` when
+    /// unknown. Run files carry it; the model itself travels in full beside it.
+    #[getter]
+    fn origin<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        pythonize::pythonize(py, &self.origin).map_err(|e| FvscError::new_err(e.to_string()))
     }
 
     /// A reduced robot with the given joints (names or indices) held at the given values.
@@ -513,9 +557,8 @@ impl PyRobot {
             held.push((name, value));
         }
         let named: Vec<(&str, f64)> = held.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-        Ok(Self::wrap(
-            self.model.locked_by_name(&named).map_err(to_py)?,
-        ))
+        let step = serde_json::json!({ "locked": held.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>() });
+        Ok(self.derived(self.model.locked_by_name(&named).map_err(to_py)?, step))
     }
 
     /// The robot carrying a payload at the end effector: `mass` (kg), `com` (3,) and
@@ -540,18 +583,17 @@ impl PyRobot {
         };
         let c = fixed(com, "com", &[3])?;
         let i = fixed(inertia, "inertia", &[3, 3])?;
+        let step = serde_json::json!({"payload": {"mass": mass, "com": c, "inertia": i}});
         let i = puma_dyn::nalgebra::Matrix3::from_row_slice(&i);
         let c = puma_dyn::nalgebra::Vector3::from_column_slice(&c);
-        Ok(Self::wrap(
-            self.model.with_payload(mass, c, i).map_err(to_py)?,
-        ))
+        Ok(self.derived(self.model.with_payload(mass, c, i).map_err(to_py)?, step))
     }
 
     /// The same robot with another end-effector frame (a URDF link name).
     fn with_end_effector(&self, frame: &str) -> PyResult<Self> {
         let mut m = self.model.clone();
         m.set_end_effector(frame).map_err(to_py)?;
-        Ok(Self::wrap(m))
+        Ok(self.derived(m, serde_json::json!({ "end_effector": frame })))
     }
 
     /// Inverse dynamics τ(q, q̇, q̈), including the actuator terms.
@@ -626,24 +668,36 @@ impl PyRobot {
         self.eval(Op::Jacobian, &[q], &["q"])
     }
 
-    /// Pickling: the model itself (every joint, body, frame, actuator and gravity).
+    /// Pickling: the model itself (every joint, body, frame, actuator and gravity) and its
+    /// origin.
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+    ) -> PyResult<(Bound<'py, PyAny>, RobotState<'py>)> {
         let py = slf.py();
         let state = pythonize::pythonize(py, &slf.get().model)
             .map_err(|e| FvscError::new_err(e.to_string()))?;
-        Ok((slf.getattr("_from_state")?, (state,)))
+        let origin = pythonize::pythonize(py, &slf.get().origin)
+            .map_err(|e| FvscError::new_err(e.to_string()))?;
+        Ok((slf.getattr("_from_state")?, (state, origin)))
     }
 
-    /// The robot a `__reduce__` state describes.
+    /// The robot a `__reduce__` state describes (the model as a dict, and its origin).
     #[staticmethod]
-    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+    #[pyo3(signature = (state, origin = None))]
+    fn _from_state(state: &Bound<'_, PyAny>, origin: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let mut de = pythonize::Depythonizer::from_object(state);
         let model: Model = serde::Deserialize::deserialize(&mut de)
             .map_err(|e| FvscError::new_err(format!("not a pickled Robot: {e}")))?;
+        let origin = match origin {
+            Some(o) => {
+                let mut de = pythonize::Depythonizer::from_object(o);
+                serde::Deserialize::deserialize(&mut de)
+                    .map_err(|e| FvscError::new_err(format!("not a Robot origin: {e}")))?
+            }
+            None => serde_json::Value::Null,
+        };
         // The generated kernel is not pickled: reattach the one its parameters match.
-        Ok(Self::wrap(model.specialised()))
+        Ok(Self::made(model.specialised(), origin))
     }
 
     fn __repr__(&self) -> String {

@@ -5,6 +5,7 @@
 use fvsc_core::control::Sample;
 use fvsc_sim::disturbance::BandLimitedWhiteNoise;
 use fvsc_sim::metrics::MetricsOptions;
+use fvsc_sim::run_file::{self, RunSummary};
 use fvsc_sim::scenario::{run_disturbed, DisturbanceSpec};
 use fvsc_sim::sim::TABLES;
 use fvsc_sim::{
@@ -302,6 +303,46 @@ impl PySimResult {
             step,
         })
     }
+    /// The run-file summary (`fvsc_sim::run_file::RunSummary`) as JSON.
+    fn _summary(&self) -> String {
+        RunSummary::of(&self.r, self.full, self.metrics, self.step.clone()).to_json()
+    }
+    /// The run-file columns: `[(name, float64 array)]` (`t`, `<table>_<joint>`, `theta_<k>`).
+    fn _columns<'py>(&self, py: Python<'py>) -> Vec<(String, Bound<'py, PyArray1<f64>>)> {
+        run_file::columns(&self.r.trace)
+            .into_iter()
+            .map(|(n, c)| (n, PyArray1::from_vec(py, c)))
+            .collect()
+    }
+    /// The run a run file's summary JSON and columns (`{name: 1-D float64}`) describe.
+    #[staticmethod]
+    fn _from_file(summary: &str, columns: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let s = RunSummary::from_json(summary).map_err(errors::sim)?;
+        let (full, metrics, step) = (s.full, s.metrics_options, s.step.clone());
+        let mut failure: Option<PyErr> = None;
+        let mut get = |name: &str| -> Option<Vec<f64>> {
+            let col = columns.get_item(name).ok().flatten()?;
+            match col.extract::<PyReadonlyArray1<'_, f64>>() {
+                Ok(a) => Some(a.as_array().to_vec()),
+                Err(e) => {
+                    failure.get_or_insert(ShapeError::new_err(format!(
+                        "column {name} must be a 1-D float64 array: {e}"
+                    )));
+                    None
+                }
+            }
+        };
+        let r = run_file::from_columns(s, &mut get);
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        Ok(Self {
+            r: r.map_err(errors::sim)?,
+            full,
+            metrics,
+            step,
+        })
+    }
     /// Every recorded column as float64 arrays (`t` 1-D, the rest `(rows, ·)`).
     fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -494,4 +535,20 @@ pub fn _simulate(
     }
     .map_err(errors::sim)?;
     Ok(PySimResult::new(r, record, metrics, Some(&reference)))
+}
+
+/// Runs the scenario run a run file's provenance (JSON) describes, as `fvsc simulate` did.
+#[pyfunction]
+pub fn _run_scenario(py: Python<'_>, provenance: &str) -> PyResult<PySimResult> {
+    let prov: serde_json::Value = serde_json::from_str(provenance)
+        .map_err(|e| FvscError::new_err(format!("{}: {e}", run_file::PROVENANCE_KEY)))?;
+    let (r, s) =
+        crate::interrupt::interruptible(py, |cancel| run_file::run_scenario(&prov, Some(cancel)))?
+            .map_err(errors::sim)?;
+    Ok(PySimResult {
+        r,
+        full: s.full,
+        metrics: s.metrics_options,
+        step: s.step,
+    })
 }

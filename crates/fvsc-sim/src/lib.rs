@@ -19,6 +19,7 @@ pub mod plant;
 mod record;
 pub mod reference;
 pub mod reproduce;
+pub mod run_file;
 pub mod scenario;
 pub mod sim;
 pub mod spec;

@@ -75,7 +75,8 @@ enum Command {
         /// Keep every n-th control instant in the CSV.
         #[arg(long, default_value_t = 1)]
         every: usize,
-        /// CSV output path.
+        /// Output: `.csv` (the trace), or `.parquet` (the trace, its metrics and its provenance:
+        /// `fvsc.read_result` reads it, `fvsc.rerun` reruns it bit for bit).
         #[arg(long, default_value = "run.csv")]
         out: PathBuf,
     },
@@ -222,9 +223,19 @@ fn run() -> fvsc_sim::Result<()> {
             out,
         } => {
             let spec = spec(&scenario)?;
-            let s = spec.build()?;
-            let r = s.run(&case, &controller, 0, None, Record::Every(every), None)?;
-            r.trace.to_csv(&out)?;
+            let r = if out.extension().and_then(|e| e.to_str()) == Some("parquet") {
+                let record = Record::Every(every);
+                let prov =
+                    fvsc_sim::run_file::scenario_provenance(&spec, &case, &controller, 0, record)?;
+                let (r, summary) = fvsc_sim::run_file::run_scenario(&prov, None)?;
+                parquet_out::write_run(&out, &r, &summary, &prov)?;
+                r
+            } else {
+                let s = spec.build()?;
+                let r = s.run(&case, &controller, 0, None, Record::Every(every), None)?;
+                r.trace.to_csv(&out)?;
+                r
+            };
             let col = |f: fn(&fvsc_sim::JointMetrics) -> f64| {
                 r.metrics
                     .iter()

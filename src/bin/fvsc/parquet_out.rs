@@ -1,9 +1,11 @@
-//! A study's rows as a Parquet file (the columns of `fvsc_sim::study::to_csv`, typed), with
-//! the canonical study specification in the file's key-value metadata under `fvsc.study` —
-//! the same layout `fvsc.study.Study.to_parquet` writes.
+//! Parquet files: a study's rows (the columns of `fvsc_sim::study::to_csv`, typed), with the
+//! canonical study specification in the file's key-value metadata under `fvsc.study` — the
+//! same layout `fvsc.study.Study.to_parquet` writes; and one run (`fvsc_sim::run_file`), the
+//! layout `fvsc.SimulationResult.to_parquet` writes.
 
 use std::sync::Arc;
 
+use fvsc_sim::run_file::{self, RunSummary};
 use fvsc_sim::study::{Row, StudySpec};
 use fvsc_sim::{JointMetrics, SimError};
 use parquet::basic::{IntType, LogicalType, Repetition, Type as Physical};
@@ -102,23 +104,22 @@ fn columns(spec: &StudySpec, rows: &[Row]) -> Vec<(String, Column)> {
 
 fn write_inner(
     path: &std::path::Path,
-    spec: &StudySpec,
-    rows: &[Row],
+    group_name: &str,
+    cols: &[(String, Column)],
+    meta: Vec<KeyValue>,
 ) -> parquet::errors::Result<()> {
-    let cols = columns(spec, rows);
     let fields = cols
         .iter()
         .map(|(n, c)| field(n, c))
         .collect::<parquet::errors::Result<Vec<_>>>()?;
     let schema = Arc::new(
-        Type::group_type_builder("study")
+        Type::group_type_builder(group_name)
             .with_fields(fields)
             .build()?,
     );
-    let meta = serde_json::to_string(spec).unwrap_or_default();
     let props = Arc::new(
         WriterProperties::builder()
-            .set_key_value_metadata(Some(vec![KeyValue::new("fvsc.study".into(), meta)]))
+            .set_key_value_metadata(Some(meta))
             .build(),
     );
     let file = std::fs::File::create(path)
@@ -156,10 +157,36 @@ fn write_inner(
     Ok(())
 }
 
-/// Writes `rows` of `spec` to `path`.
-pub fn write(path: &std::path::Path, spec: &StudySpec, rows: &[Row]) -> fvsc_sim::Result<()> {
-    write_inner(path, spec, rows).map_err(|e| SimError::Io {
+fn io_error(path: &std::path::Path, e: parquet::errors::ParquetError) -> SimError {
+    SimError::Io {
         path: path.display().to_string(),
         source: std::io::Error::other(e.to_string()),
-    })
+    }
+}
+
+/// Writes `rows` of `spec` to `path`.
+pub fn write(path: &std::path::Path, spec: &StudySpec, rows: &[Row]) -> fvsc_sim::Result<()> {
+    let meta = serde_json::to_string(spec).unwrap_or_default();
+    let meta = vec![KeyValue::new("fvsc.study".into(), meta)];
+    write_inner(path, "study", &columns(spec, rows), meta).map_err(|e| io_error(path, e))
+}
+
+/// Writes one run to `path` in the run-file layout of `fvsc_sim::run_file` (the columns of
+/// `SimulationResult.to_pandas()`, the summary and the provenance in the metadata), the file
+/// `fvsc.read_result` reads and `fvsc.rerun` reruns.
+pub fn write_run(
+    path: &std::path::Path,
+    r: &fvsc_sim::SimResult,
+    summary: &RunSummary,
+    provenance: &Value,
+) -> fvsc_sim::Result<()> {
+    let cols: Vec<(String, Column)> = run_file::columns(&r.trace)
+        .into_iter()
+        .map(|(n, c)| (n, Column::Real(c.into_iter().map(Some).collect())))
+        .collect();
+    let meta = vec![
+        KeyValue::new(run_file::RESULT_KEY.into(), summary.to_json()),
+        KeyValue::new(run_file::PROVENANCE_KEY.into(), provenance.to_string()),
+    ];
+    write_inner(path, "run", &cols, meta).map_err(|e| io_error(path, e))
 }

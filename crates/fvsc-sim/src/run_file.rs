@@ -1,0 +1,324 @@
+//! A run as a self-describing table: the columns and metadata of a run file
+//! (`SimulationResult.to_parquet` in Python, `fvsc simulate --out run.parquet` from the CLI,
+//! both read back by `fvsc.read_result`).
+//!
+//! Columns, all float64, one row per recorded control instant: `t`, then `<table>_<joint>` for
+//! every per-joint table of [`TABLES`] (joints 1-based), then `theta_<k>` (0-based). Key-value
+//! metadata: [`RESULT_KEY`] holds a [`RunSummary`] as JSON (what the columns alone do not:
+//! the metrics over every instant, the step targets, the metric options), [`PROVENANCE_KEY`]
+//! the provenance JSON the writer gives (scenario or call, robot, seed, fvsc version).
+
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use crate::error::{Result, SimError};
+use crate::metrics::{JointMetrics, MetricsOptions};
+use crate::plant::PlantSpec;
+use crate::record::{Record, SimResult, Trace, TABLES};
+use crate::scenario::ScenarioSpec;
+
+/// The metadata key of the [`RunSummary`].
+pub const RESULT_KEY: &str = "fvsc.result";
+/// The metadata key of the provenance.
+pub const PROVENANCE_KEY: &str = "fvsc.provenance";
+
+/// Everything of a run besides its trace columns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSummary {
+    /// Joints.
+    pub dof: usize,
+    /// Adaptive parameters per row.
+    pub n_parameters: usize,
+    /// Control instants simulated.
+    pub steps: usize,
+    /// Control period (s).
+    pub control_dt: f64,
+    /// Whether every control instant was recorded.
+    pub full: bool,
+    /// The options the metrics were computed with.
+    pub metrics_options: MetricsOptions,
+    /// `(initial, target)` per joint when the reference is a step.
+    pub step: Option<Vec<(f64, f64)>>,
+    /// Per-joint metrics over every control instant.
+    pub metrics: Vec<JointMetrics>,
+}
+
+impl RunSummary {
+    /// The summary of `r`, recorded in full or not, with its metric options and step targets.
+    pub fn of(
+        r: &SimResult,
+        full: bool,
+        metrics_options: MetricsOptions,
+        step: Option<Vec<(f64, f64)>>,
+    ) -> Self {
+        Self {
+            dof: r.trace.dof,
+            n_parameters: r.trace.n_parameters,
+            steps: r.steps,
+            control_dt: r.control_dt,
+            full,
+            metrics_options,
+            step,
+            metrics: r.metrics.clone(),
+        }
+    }
+
+    /// As JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// From JSON; errors name the metadata key.
+    pub fn from_json(text: &str) -> Result<Self> {
+        serde_json::from_str(text).map_err(|e| SimError::Spec {
+            path: RESULT_KEY.into(),
+            message: e.to_string(),
+        })
+    }
+}
+
+/// The column names of a trace of `dof` joints and `n_parameters` adaptive parameters.
+pub fn column_names(dof: usize, n_parameters: usize) -> Vec<String> {
+    let mut out = vec!["t".to_string()];
+    for name in TABLES {
+        out.extend((1..=dof).map(|j| format!("{name}_{j}")));
+    }
+    out.extend((0..n_parameters).map(|k| format!("theta_{k}")));
+    out
+}
+
+/// The trace as named columns, in [`column_names`] order.
+pub fn columns(trace: &Trace) -> Vec<(String, Vec<f64>)> {
+    let (n, p, rows) = (trace.dof, trace.n_parameters, trace.rows());
+    let pick = |flat: &[f64], width: usize, j: usize| -> Vec<f64> {
+        (0..rows)
+            .map(|r| flat.get(r * width + j).copied().unwrap_or(f64::NAN))
+            .collect()
+    };
+    let mut cols = vec![trace.t.clone()];
+    for table in trace.tables() {
+        cols.extend((0..n).map(|j| pick(table, n, j)));
+    }
+    cols.extend((0..p).map(|k| pick(&trace.theta, p, k)));
+    column_names(n, p).into_iter().zip(cols).collect()
+}
+
+/// The run a summary and its columns describe; `column(name)` gives a column by name. Missing
+/// columns and columns of the wrong length are errors naming them.
+pub fn from_columns(
+    summary: RunSummary,
+    column: &mut dyn FnMut(&str) -> Option<Vec<f64>>,
+) -> Result<SimResult> {
+    let (n, p) = (summary.dof, summary.n_parameters);
+    let t = column("t").ok_or_else(|| missing("t"))?;
+    let rows = t.len();
+    let mut gather = |prefix: &str, width: usize, first: usize| -> Result<Vec<f64>> {
+        let mut flat = vec![0.0; rows * width];
+        for j in 0..width {
+            let name = format!("{prefix}_{}", j + first);
+            let col = column(&name).ok_or_else(|| missing(&name))?;
+            if col.len() != rows {
+                return Err(SimError::SizeMismatch {
+                    what: format!("column {name}"),
+                    expected: rows,
+                    got: col.len(),
+                });
+            }
+            for (r, v) in col.into_iter().enumerate() {
+                flat[r * width + j] = v;
+            }
+        }
+        Ok(flat)
+    };
+    let mut tables = Vec::with_capacity(TABLES.len());
+    for name in TABLES {
+        tables.push(gather(name, n, 1)?);
+    }
+    let theta = gather("theta", p, 0)?;
+    let mut it = tables.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    let trace = Trace {
+        dof: n,
+        n_parameters: p,
+        t,
+        q: next(),
+        qd: next(),
+        q_des: next(),
+        error: next(),
+        tau: next(),
+        disturbance: next(),
+        tau_pd: next(),
+        tau_model: next(),
+        tau_switching: next(),
+        theta,
+    };
+    Ok(SimResult {
+        trace,
+        metrics: summary.metrics,
+        steps: summary.steps,
+        control_dt: summary.control_dt,
+    })
+}
+
+/// The provenance of one run of a scenario: the full specification, the case, the controller,
+/// the seed offset, the recorder, the robots (built-in name and options, or the URDF text
+/// itself, so the file stands alone) and the fvsc version. [`run_scenario`] runs it.
+pub fn scenario_provenance(
+    spec: &ScenarioSpec,
+    case: &str,
+    controller: &str,
+    seed_offset: u64,
+    record: Record,
+) -> Result<Value> {
+    let robot = |p: &PlantSpec| -> Result<Value> {
+        Ok(match &p.urdf {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
+                json!({"urdf": text, "path": path})
+            }
+            None => json!({"built_in": p.robot, "actuators": p.actuators}),
+        })
+    };
+    Ok(json!({
+        "kind": "scenario",
+        "fvsc_version": env!("CARGO_PKG_VERSION"),
+        "scenario": spec,
+        "case": case,
+        "controller": controller,
+        "seed_offset": seed_offset,
+        "record": record,
+        "robot": robot(&spec.plant)?,
+        "model": spec.model.as_ref().map(robot).transpose()?,
+    }))
+}
+
+/// Runs what a [`scenario_provenance`] describes, and its summary. A URDF path that no longer
+/// exists is replaced by the text the provenance carries (written to a temporary file).
+/// `cancel` stops the run between control instants.
+pub fn run_scenario(
+    provenance: &Value,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<(SimResult, RunSummary)> {
+    let field = |k: &str| {
+        provenance.get(k).ok_or_else(|| SimError::Spec {
+            path: format!("{PROVENANCE_KEY}.{k}"),
+            message: "missing".into(),
+        })
+    };
+    let parse = |k: &str| -> Result<String> {
+        field(k)?
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| SimError::Spec {
+                path: format!("{PROVENANCE_KEY}.{k}"),
+                message: "must be a string".into(),
+            })
+    };
+    let mut spec: ScenarioSpec =
+        serde_json::from_value(field("scenario")?.clone()).map_err(|e| SimError::Spec {
+            path: format!("{PROVENANCE_KEY}.scenario"),
+            message: e.to_string(),
+        })?;
+    let record: Record =
+        serde_json::from_value(field("record")?.clone()).map_err(|e| SimError::Spec {
+            path: format!("{PROVENANCE_KEY}.record"),
+            message: e.to_string(),
+        })?;
+    let seed_offset = field("seed_offset")?.as_u64().unwrap_or(0);
+    let mut temporary = Vec::new();
+    let mut restore = |plant: &mut PlantSpec, key: &str| -> Result<()> {
+        let Some(path) = &plant.urdf else {
+            return Ok(());
+        };
+        if std::path::Path::new(path).exists() {
+            return Ok(());
+        }
+        let text = provenance
+            .get(key)
+            .and_then(|r| r.get("urdf"))
+            .and_then(Value::as_str);
+        if let Some(text) = text {
+            let file = std::env::temp_dir().join(format!(
+                "fvsc-rerun-{}-{key}-{}.urdf",
+                std::process::id(),
+                temporary.len()
+            ));
+            std::fs::write(&file, text).map_err(|source| SimError::Io {
+                path: file.display().to_string(),
+                source,
+            })?;
+            plant.urdf = Some(file.display().to_string());
+            temporary.push(file);
+        }
+        Ok(())
+    };
+    restore(&mut spec.plant, "robot")?;
+    if let Some(m) = spec.model.as_mut() {
+        restore(m, "model")?;
+    }
+    let (case, controller) = (parse("case")?, parse("controller")?);
+    let built = spec.build();
+    for f in &temporary {
+        let _ = std::fs::remove_file(f);
+    }
+    let scenario = built?;
+    let r = scenario.run(&case, &controller, seed_offset, None, record, cancel)?;
+    let full = matches!(record, Record::All | Record::Every(1));
+    let step = scenario.reference_of(&case).step_targets();
+    let summary = RunSummary::of(&r, full, spec.metrics, step);
+    Ok((r, summary))
+}
+
+fn missing(name: &str) -> SimError {
+    SimError::Spec {
+        path: format!("column {name}"),
+        message: "missing from the run file".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_round_trip_bit_for_bit() {
+        let trace = Trace {
+            dof: 2,
+            n_parameters: 3,
+            t: vec![0.0, 0.1],
+            q: vec![1.0, 2.0, 3.0, 4.0],
+            qd: vec![0.1; 4],
+            q_des: vec![0.2; 4],
+            error: vec![0.3; 4],
+            tau: vec![f64::MIN_POSITIVE, -0.0, 1e300, 5.0],
+            disturbance: vec![0.0; 4],
+            tau_pd: vec![0.5; 4],
+            tau_model: vec![0.6; 4],
+            tau_switching: vec![0.7; 4],
+            theta: (0..6).map(f64::from).collect(),
+        };
+        let r = SimResult {
+            trace,
+            metrics: vec![JointMetrics::default(); 2],
+            steps: 2,
+            control_dt: 0.1,
+        };
+        let summary = RunSummary::of(&r, true, MetricsOptions::default(), None);
+        let summary = RunSummary::from_json(&summary.to_json()).unwrap();
+        let cols = columns(&r.trace);
+        assert_eq!(cols.len(), 1 + 9 * 2 + 3);
+        assert_eq!(cols[1].0, "q_1");
+        assert_eq!(cols[2].1, vec![2.0, 4.0]);
+        let mut get = |name: &str| cols.iter().find(|(n, _)| n == name).map(|(_, c)| c.clone());
+        let back = from_columns(summary.clone(), &mut get).unwrap();
+        assert_eq!(back.trace, r.trace);
+        assert_eq!(back.trace.tau[1].to_bits(), (-0.0f64).to_bits());
+        let mut none = |name: &str| (name != "theta_2").then(|| get(name)).flatten();
+        let e = from_columns(summary, &mut none).unwrap_err().to_string();
+        assert!(e.contains("theta_2"), "{e}");
+    }
+}
