@@ -27,7 +27,9 @@ fi
 
 echo "== format and lints"
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets -- -D warnings
+cargo clippy --workspace --all-targets -- -D warnings -D missing_docs
+echo "== Rust docs: every public item documented, no rustdoc warnings (crate READMEs are the crate docs; their code blocks run as doctests in cargo test)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
 echo "== fvsc-core builds for a Cortex-M4F with no default features"
 cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features

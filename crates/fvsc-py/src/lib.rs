@@ -1,8 +1,5 @@
-//! pyo3 layer of fvsc: `fvsc.Robot` (puma-dyn) in full, and the compiled halves of
-//! `fvsc.fuzzy`, `fvsc.control`, `fvsc.simulate` and `fvsc.reproduce`, whose pure-Python
-//! halves (`python/fvsc`) keep the keyword-only constructors and docs. Specifications travel as
-//! dicts and are checked by fvsc-sim; work runs with the GIL released where it is worth it, and
-//! every Rust error becomes an exception that subclasses `ValueError`.
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 mod control;
 mod errors;

@@ -52,7 +52,7 @@ impl<C: Controller<f64, N>, const N: usize> SimController<N> for C {
 
 /// A controller written as a closure `(sample, dt) -> Result<torque, error>`, for prototyping
 /// and for callables from other languages; its terms report everything as the PD part. An
-/// error ends the run as [`SimError::Callback`] carrying it unchanged.
+/// error ends the run as [`crate::SimError::Callback`] carrying it unchanged.
 pub struct FnController<F, const N: usize> {
     f: F,
 }

@@ -1,6 +1,6 @@
 //! The one law factory: a [`LawSpec`] (TOML table, Python dict, JSON) is normalised (the
 //! defaults filled in), checked field by field, and built into an [`AnyLaw`] for `N` joints,
-//! or a [`DynLaw`] whose joint count is chosen at run time.
+//! or a [`crate::DynLaw`] whose joint count is chosen at run time.
 //!
 //! | `law` | fvsc-core type | parameters (defaults) |
 //! | --- | --- | --- |

@@ -1,6 +1,6 @@
 //! Scenarios: a plant, its nominal model, a reference, run options, named controllers and
 //! named disturbance cases — one TOML file (`scenarios/paper.toml` is the paper's), one
-//! [`ScenarioSpec`]; [`ScenarioSpec::run`] runs one (case, controller) pair.
+//! [`ScenarioSpec`]; [`Scenario::run`] runs one (case, controller) pair.
 
 use std::sync::atomic::AtomicBool;
 
