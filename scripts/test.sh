@@ -6,9 +6,10 @@ cd "$(dirname "$0")/.."
 echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy llvm-tools
-if ! command -v qemu-system-arm >/dev/null; then
+# QEMU for the firmware; the fuzzylite 6 command-line tool for the interchange cross-checks
+if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null; then
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite >/dev/null
 fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.

@@ -115,7 +115,24 @@ class Robot:
 @final
 class _Engine:
     @staticmethod
-    def from_fis(text: str, integration_name: str = "grid", resolution: int = 101) -> _Engine: ...
+    def _recipe(text: str, format: str, integration_name: str, resolution: int) -> Tuple[
+        str, str, str, str, str, Optional[float], List[_VariableSpec],
+        List[Tuple[_VariableSpec, str, str, str, float]], List[str]]: ...
+    @staticmethod
+    def _export(
+        format: str,
+        name: str,
+        kind: str,
+        conjunction: str,
+        disjunction: str,
+        implication: str,
+        activation: Optional[float],
+        integration_name: str,
+        resolution: int,
+        inputs: Sequence[_VariableSpec],
+        outputs: Sequence[Tuple[_VariableSpec, str, str, str, float]],
+        rules: Sequence[str],
+    ) -> str: ...
     @staticmethod
     def build(
         kind: str,

@@ -11,7 +11,8 @@ Build an engine term by term and rule by rule::
     e.add_rule("if error is N then u is P").add_rule("if error is P then u is N")
     e.evaluate([0.3])
 
-or load a MATLAB ``.fis`` file with ``Engine.from_fis``.
+or load a MATLAB ``.fis`` file with ``Engine.from_fis`` or an FCL (IEC 61131-7) function block
+with ``Engine.from_fcl``; ``to_fis()`` and ``to_fcl()`` write them, names kept.
 """
 from __future__ import annotations
 
@@ -153,6 +154,25 @@ class Linear(Term):
 
 TermsArg = Union[None, Sequence[Tuple[str, Term]], "dict[str, Term]"]
 
+_TERMS: Dict[str, type] = {c.kind: c for c in (Triangle, Trapezoid, Gaussian, GaussianProduct, Bell, Sigmoid,
+                                                SigmoidDifference, Constant, Linear)}
+
+
+def _read_text(path_or_text: Union[str, "os.PathLike[str]"], marker: str, what: str) -> str:
+    """The text itself, or the file's text when given a path."""
+    text = os.fspath(path_or_text) if isinstance(path_or_text, os.PathLike) else path_or_text
+    if not isinstance(text, str):
+        raise FuzzyError(f"expected a path or {what} text, got {type(path_or_text).__name__}")
+    if "\n" not in text and marker not in text:
+        try:
+            with open(text, encoding="utf-8") as f:
+                return f.read()
+        except OSError as err:
+            raise _fvsc.FisError(f"cannot read {text!r}: {err.strerror}") from None
+        except UnicodeDecodeError as err:
+            raise _fvsc.FisError(f"{text!r} is not a text file (a {what} file is UTF-8 text)") from err
+    return text
+
 
 class _Variable:
     def __init__(self, name: str, minimum: float, maximum: float, terms: TermsArg, owner: Optional["Engine"]) -> None:
@@ -267,8 +287,7 @@ class Engine:
         self.outputs: List[OutputVariable] = []
         self.rules: List[str] = []
         self._compiled: Optional[_fvsc._Engine] = None
-        self._fis = False
-        self._fis_text: Optional[str] = None
+        self.name = "fvsc"
         for v in inputs:
             self._adopt(v, self.inputs)
         for o in outputs:
@@ -279,33 +298,67 @@ class Engine:
     @classmethod
     def from_fis(cls, path_or_text: Union[str, "os.PathLike[str]"], *, integration: str = "grid", resolution: int = 101) -> "Engine":
         """Loads a MATLAB ``.fis`` system from a path or its text (``FisError`` names the
-        line). MATLAB integrates on 101 grid points, hence the defaults."""
-        text = str(path_or_text)
-        if "\n" not in text and "[System]" not in text:
-            try:
-                with open(text, encoding="utf-8") as f:
-                    text = f.read()
-            except OSError as err:
-                raise _fvsc.FisError(f"cannot read {text!r}: {err.strerror}") from None
-            except UnicodeDecodeError as err:
-                raise _fvsc.FisError(f"{text!r} is not a text file (a .fis file is UTF-8 text)") from err
-        engine = cls(integration=integration, resolution=resolution)
-        engine._compiled = _fvsc._Engine.from_fis(text, integration, engine.resolution)
-        engine._fis = True
-        engine._fis_text = text
+        line), names included: an ordinary engine, editable and exportable. MATLAB integrates
+        on 101 grid points, hence the defaults."""
+        return cls._from_text(_read_text(path_or_text, "[System]", ".fis"), "fis", integration, resolution)
+
+    @classmethod
+    def from_fcl(cls, path_or_text: Union[str, "os.PathLike[str]"], *, integration: str = "midpoint", resolution: int = 100) -> "Engine":
+        """Loads an FCL (IEC 61131-7) function block from a path or its text (fuzzylite's
+        dialect and the standard's; ``FisError`` names the line), names included. fuzzylite
+        integrates on 100 midpoints, hence the defaults."""
+        return cls._from_text(_read_text(path_or_text, "FUNCTION_BLOCK", "FCL"), "fcl", integration, resolution)
+
+    @classmethod
+    def _from_text(cls, text: str, fmt: str, integration: str, resolution: int) -> "Engine":
+        probe = cls(integration=integration, resolution=resolution)  # checks both first
+        name, kind, conj, disj, imp, act, inputs, outputs, rules = _fvsc._Engine._recipe(
+            text, fmt, integration, probe.resolution)
+
+        def terms(spec: Any) -> List[Tuple[str, Term]]:
+            return [(n, _TERMS[k](*p)) for n, k, p in spec[3]]
+
+        engine = cls(kind, conjunction=conj, disjunction=disj, implication=imp,
+                     activation="general" if act is None else act, integration=integration,
+                     resolution=probe.resolution,
+                     inputs=[InputVariable(v[0], v[1], v[2], terms(v)) for v in inputs],
+                     outputs=[OutputVariable(v[0], v[1], v[2], terms(v), aggregation=agg, defuzzifier=d,
+                                             no_fire=nf, default_value=dv) for v, agg, d, nf, dv in outputs],
+                     rules=rules)
+        engine.name = name
         return engine
 
+    def _recipe_args(self) -> Tuple[Any, ...]:
+        act = None if self.activation == "general" else float(self.activation)
+        return (self.kind, self.conjunction, self.disjunction, self.implication, act, self.integration,
+                self.resolution, [v._spec() for v in self.inputs], [o._out_spec() for o in self.outputs],
+                list(self.rules))
+
+    def to_fis(self) -> str:
+        """The engine as MATLAB ``.fis`` text: names kept, numbers exact, so ``from_fis`` of it
+        evaluates identically (with the same ``integration``, which ``.fis`` does not carry).
+        Beyond MATLAB: fuzzylite's norm names, and ``% fvsc:`` comments for an activation
+        threshold and the no-fire policies. Raises ``FuzzyError`` for what ``.fis`` cannot
+        hold (outputs with different aggregations or defuzzifiers)."""
+        return _fvsc._Engine._export("fis", self.name, *self._recipe_args())
+
+    def to_fcl(self) -> str:
+        """The engine as an FCL function block in fuzzylite's dialect (names kept, numbers
+        exact); ``from_fcl`` of it evaluates identically."""
+        return _fvsc._Engine._export("fcl", self.name, *self._recipe_args())
+
     def __getstate__(self) -> Dict[str, Any]:
-        """Pickling: the recipe (variables, terms, rules, operators, or the .fis text); the
-        compiled engine is rebuilt on load (a ``hold`` output starts again from its default)."""
+        """Pickling: the recipe (variables, terms, rules, operators); the compiled engine is
+        rebuilt on load (a ``hold`` output starts again from its default)."""
         state = dict(self.__dict__)
         state["_compiled"] = None
         return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
+        state.pop("_fis", None)
+        state.pop("_fis_text", None)
+        state.setdefault("name", "fvsc")
         self.__dict__.update(state)
-        if self._fis and self._fis_text is not None:
-            self._compiled = _fvsc._Engine.from_fis(self._fis_text, self.integration, self.resolution)
 
     def _adopt(self, v: Any, into: list) -> None:
         kind = InputVariable if into is self.inputs else OutputVariable
@@ -316,14 +369,9 @@ class Engine:
         limit = LIMITS["inputs" if kind is InputVariable else "outputs"]
         if len(into) >= limit:
             raise FuzzyError(f"at most {limit} {'inputs' if kind is InputVariable else 'outputs'} are supported")
-        self._editable()
         v._owner = self
         into.append(v)
         self._changed()
-
-    def _editable(self) -> None:
-        if self._fis:
-            raise FuzzyError("an engine loaded from .fis cannot be edited")
 
     def _changed(self) -> None:
         self._compiled = None
@@ -343,7 +391,6 @@ class Engine:
     def add_rule(self, text: str) -> "Engine":
         """Adds a rule such as ``"if e is N and de is not P then u is Z with 0.5"``
         (checked when the engine is next used)."""
-        self._editable()
         if not isinstance(text, str):
             raise FuzzyError(f"a rule is text, got {type(text).__name__}")
         if len(self.rules) >= LIMITS["rules"]:
@@ -354,12 +401,7 @@ class Engine:
 
     def _engine(self) -> "_fvsc._Engine":
         if self._compiled is None:
-            act = None if self.activation == "general" else float(self.activation)
-            self._compiled = _fvsc._Engine.build(
-                self.kind, self.conjunction, self.disjunction, self.implication, act,
-                self.integration, self.resolution,
-                [v._spec() for v in self.inputs], [o._out_spec() for o in self.outputs], list(self.rules),
-            )
+            self._compiled = _fvsc._Engine.build(*self._recipe_args())
         return self._compiled
 
     def is_ready(self) -> bool:
@@ -373,12 +415,12 @@ class Engine:
     @property
     def n_inputs(self) -> int:
         """Number of inputs."""
-        return self._engine().n_inputs if self._fis else len(self.inputs)
+        return len(self.inputs)
 
     @property
     def n_outputs(self) -> int:
         """Number of outputs."""
-        return self._engine().n_outputs if self._fis else len(self.outputs)
+        return len(self.outputs)
 
     def evaluate(self, x: Any) -> np.ndarray:
         """Crisp outputs for one input vector ``(n_inputs,)`` → ``(n_outputs,)``, or for the
@@ -395,6 +437,4 @@ class Engine:
         raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
 
     def __repr__(self) -> str:
-        if self._fis:
-            return f"Engine(from .fis, {self.n_inputs} inputs, {self.n_outputs} outputs)"
         return f"Engine({self.kind!r}, inputs={[v.name for v in self.inputs]}, outputs={[v.name for v in self.outputs]}, rules={len(self.rules)})"

@@ -71,6 +71,14 @@ pub enum Error {
         /// What is wrong.
         reason: &'static str,
     },
+    /// An FCL (IEC 61131-7) text that cannot be read (1-based line number; 0 for the text as a
+    /// whole).
+    Fcl {
+        /// The line.
+        line: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// A text rule that cannot be parsed (`word`: 1-based position of the offending word).
     BadRule {
         /// Which word.
@@ -114,6 +122,7 @@ impl core::fmt::Display for Error {
             Error::BadParameter { what, value } => write!(f, "invalid {what}: {value}"),
             Error::BadRule { word, reason } => write!(f, "rule word {word}: {reason}"),
             Error::Fis { line, reason } => write!(f, ".fis line {line}: {reason}"),
+            Error::Fcl { line, reason } => write!(f, "FCL line {line}: {reason}"),
             Error::SizeMismatch {
                 what,
                 expected,

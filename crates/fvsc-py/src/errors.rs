@@ -51,7 +51,7 @@ create_exception!(
     fvsc,
     FisError,
     FuzzyError,
-    "A MATLAB .fis file that cannot be read (the message names the line)."
+    "A MATLAB .fis or FCL text that cannot be read (the message names the line)."
 );
 create_exception!(
     fvsc,
@@ -199,7 +199,7 @@ pub fn core(e: fvsc_core::Error, prefix: &str) -> PyErr {
     use fvsc_core::Error as E;
     let msg = format!("{prefix}{e}");
     match e {
-        E::Fis { .. } => FisError::new_err(msg),
+        E::Fis { .. } | E::Fcl { .. } => FisError::new_err(msg),
         E::NonFinite { .. } => NonFiniteError::new_err(msg),
         E::SizeMismatch { .. } => ShapeError::new_err(msg),
         _ => FuzzyError::new_err(msg),

@@ -5,8 +5,8 @@
 //! is a `FuzzyError` naming the limit.
 
 use fvsc_core::fuzzy::{
-    fis, Activation, Aggregation, Defuzzifier, Engine, EngineKind, Implication, InputVariable,
-    Integration, NoFire, Operators, OutputVariable, Rule, SNorm, TNorm, Term,
+    Activation, Aggregation, Defuzzifier, Engine, EngineKind, Implication, Integration, NoFire,
+    Operators, SNorm, System, SystemOutput, SystemTerm, SystemVariable, TNorm, Term,
 };
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -162,8 +162,9 @@ struct Spec {
     rules: Vec<String>,
 }
 
-fn build<const NI: usize, const NO: usize>(s: &Spec) -> PyResult<Box<dyn DynEngine>> {
-    let terms = |v: &VariableSpec| -> PyResult<Vec<Term<f64>>> {
+/// The named system a builder description gives (`name`: the system's name).
+fn system(name: &str, s: &Spec) -> PyResult<System> {
+    let variable = |v: &VariableSpec| -> PyResult<SystemVariable> {
         if v.3.len() > MAX_TERMS {
             return Err(FuzzyError::new_err(format!(
                 "variable {:?} has {} terms, at most {MAX_TERMS} are supported",
@@ -171,26 +172,36 @@ fn build<const NI: usize, const NO: usize>(s: &Spec) -> PyResult<Box<dyn DynEngi
                 v.3.len()
             )));
         }
-        v.3.iter()
-            .map(|(name, kind, p)| {
-                term(kind, p).map_err(|e| {
-                    FuzzyError::new_err(format!("variable {:?}, term {name:?}: {e}", v.0))
-                })
-            })
-            .collect()
-    };
-    let named = |v: &VariableSpec, e: fvsc_core::Error| {
-        FuzzyError::new_err(format!("variable {:?}: {e}", v.0))
-    };
-    let mut ins = Vec::with_capacity(NI);
-    for v in &s.inputs {
-        let mut iv = InputVariable::new(v.1, v.2).map_err(|e| named(v, e))?;
-        for t in terms(v)? {
-            iv = iv.term(t).map_err(|e| named(v, e))?;
+        if !(v.1.is_finite() && v.2.is_finite() && v.1 < v.2) {
+            return Err(FuzzyError::new_err(format!(
+                "variable {:?}: invalid range [{}, {}]: need finite min < max",
+                v.0, v.1, v.2
+            )));
         }
-        ins.push(iv);
+        let mut terms = Vec::with_capacity(v.3.len());
+        for (name, kind, p) in &v.3 {
+            let t = term(kind, p).map_err(|e| {
+                FuzzyError::new_err(format!("variable {:?}, term {name:?}: {e}", v.0))
+            })?;
+            terms.push(SystemTerm {
+                name: name.clone(),
+                term: t,
+                line: 0,
+            });
+        }
+        Ok(SystemVariable {
+            name: v.0.clone(),
+            min: v.1,
+            max: v.2,
+            terms,
+            line: 0,
+        })
+    };
+    let mut inputs = Vec::with_capacity(s.inputs.len());
+    for v in &s.inputs {
+        inputs.push(variable(v)?);
     }
-    let mut outs = Vec::with_capacity(NO);
+    let mut outputs = Vec::with_capacity(s.outputs.len());
     for (v, agg, defuzz, no_fire, value) in &s.outputs {
         let aggregation = match agg.as_str() {
             "minimum" => Aggregation::Minimum,
@@ -206,48 +217,229 @@ fn build<const NI: usize, const NO: usize>(s: &Spec) -> PyResult<Box<dyn DynEngi
                 )))
             }
         };
-        let mut ov = OutputVariable::new(
-            v.1,
-            v.2,
+        outputs.push(SystemOutput {
+            variable: variable(v)?,
             aggregation,
-            defuzzifier(defuzz, s.integration)?,
+            defuzzifier: defuzzifier(defuzz, s.integration)?,
             no_fire,
-        )
-        .map_err(|e| named(v, e))?;
-        for t in terms(v)? {
-            ov = ov.term(t).map_err(|e| named(v, e))?;
-        }
-        outs.push(ov);
+        });
     }
-    let count = |what: &str| ShapeError::new_err(format!("{what} count differs from the engine's"));
-    let ins: [InputVariable<f64, MAX_TERMS>; NI] = ins.try_into().map_err(|_| count("input"))?;
-    let outs: [OutputVariable<f64, MAX_TERMS>; NO] =
-        outs.try_into().map_err(|_| count("output"))?;
-    let mut engine: Box<Sized<NI, NO>> =
-        Box::new(Engine::new(s.kind, s.ops, ins, outs).map_err(fuzzy_err)?);
-    fn term_names(v: &VariableSpec) -> Vec<&str> {
-        v.3.iter().map(|t| t.0.as_str()).collect()
-    }
-    let in_terms: Vec<Vec<&str>> = s.inputs.iter().map(term_names).collect();
-    let out_terms: Vec<Vec<&str>> = s.outputs.iter().map(|o| term_names(&o.0)).collect();
-    let in_names: [(&str, &[&str]); NI] =
-        std::array::from_fn(|i| (s.inputs[i].0.as_str(), in_terms[i].as_slice()));
-    let out_names: [(&str, &[&str]); NO] =
-        std::array::from_fn(|i| (s.outputs[i].0 .0.as_str(), out_terms[i].as_slice()));
     if s.rules.len() > MAX_RULES {
         return Err(FuzzyError::new_err(format!(
             "{} rules, at most {MAX_RULES} are supported",
             s.rules.len()
         )));
     }
+    let mut sys = System {
+        name: name.to_string(),
+        kind: s.kind,
+        operators: s.ops,
+        inputs,
+        outputs,
+        rules: Vec::with_capacity(s.rules.len()),
+        format: None,
+    };
     for (k, text) in s.rules.iter().enumerate() {
-        let rule = Rule::parse(text, &in_names, &out_names)
-            .and_then(|r| engine.add_rule(r).map(|_| ()))
-            .map_err(|e| core(e, &format!("rule {k} ({text:?}): ")));
-        rule?;
+        let rule = sys
+            .parse_rule(text, 0)
+            .map_err(|e| core(e, &format!("rule {k} ({text:?}): ")))?;
+        sys.rules.push(rule);
     }
+    Ok(sys)
+}
+
+fn build<const NI: usize, const NO: usize>(s: &System) -> PyResult<Box<dyn DynEngine>> {
+    let engine: Box<Sized<NI, NO>> = Box::new(s.engine().map_err(fuzzy_err)?);
     engine.is_ready().map_err(fuzzy_err)?;
     Ok(Box::new(engine))
+}
+
+/// The engine `system` describes, in the instantiation its size needs.
+fn engine_of(system: &System) -> PyResult<Box<dyn DynEngine>> {
+    let (ni, no) = (system.inputs.len(), system.outputs.len());
+    with_const!(ni, NI, [1 2 3 4 5 6] => with_const!(no, NO, [1 2 3] =>
+        build::<NI, NO>(system), Err(too_big(ni, no))), Err(too_big(ni, no)))
+}
+
+/// A builder description checked into a [`Spec`].
+#[allow(clippy::too_many_arguments)]
+fn spec(
+    kind: &str,
+    conjunction: &str,
+    disjunction: &str,
+    implication: &str,
+    activation: Option<f64>,
+    integration_name: &str,
+    resolution: u32,
+    inputs: Vec<VariableSpec>,
+    outputs: Vec<OutputSpec>,
+    rules: Vec<String>,
+) -> PyResult<Spec> {
+    let kind = match kind {
+        "mamdani" => EngineKind::Mamdani,
+        "sugeno" | "takagi_sugeno" => EngineKind::Sugeno,
+        _ => {
+            return Err(FuzzyError::new_err(format!(
+                "unknown engine kind {kind:?} (mamdani or sugeno)"
+            )))
+        }
+    };
+    let implication = match implication {
+        "maximum" => Implication::Maximum,
+        other => Implication::TNorm(tnorm(other)?),
+    };
+    let ops = Operators {
+        conjunction: tnorm(conjunction)?,
+        disjunction: snorm(disjunction)?,
+        implication,
+        activation: activation.map_or(Activation::General, Activation::Threshold),
+    };
+    Ok(Spec {
+        kind,
+        ops,
+        integration: integration(integration_name, resolution)?,
+        inputs,
+        outputs,
+        rules,
+    })
+}
+
+/// `(name, kind, conjunction, disjunction, implication, activation, inputs, outputs, rules)`.
+type Recipe = (
+    String,
+    String,
+    String,
+    String,
+    String,
+    Option<f64>,
+    Vec<VariableSpec>,
+    Vec<OutputSpec>,
+    Vec<String>,
+);
+
+fn tnorm_name(t: TNorm) -> &'static str {
+    match t {
+        TNorm::Minimum => "minimum",
+        TNorm::AlgebraicProduct => "algebraic_product",
+        TNorm::BoundedDifference => "bounded_difference",
+        TNorm::DrasticProduct => "drastic_product",
+        TNorm::EinsteinProduct => "einstein_product",
+        TNorm::HamacherProduct => "hamacher_product",
+        _ => "minimum",
+    }
+}
+
+fn snorm_name(s: SNorm) -> &'static str {
+    match s {
+        SNorm::Maximum => "maximum",
+        SNorm::AlgebraicSum => "algebraic_sum",
+        SNorm::BoundedSum => "bounded_sum",
+        SNorm::DrasticSum => "drastic_sum",
+        SNorm::EinsteinSum => "einstein_sum",
+        SNorm::UnboundedSum => "unbounded_sum",
+        _ => "maximum",
+    }
+}
+
+/// A term as the Python classes take it: kind and constructor parameters.
+fn term_spec(t: &Term<f64>) -> (String, Vec<f64>) {
+    let (k, p): (&str, Vec<f64>) = match *t {
+        Term::Triangle { a, b, c } => ("triangle", vec![a, b, c]),
+        Term::Trapezoid { a, b, c, d } => ("trapezoid", vec![a, b, c, d]),
+        Term::Gaussian { mean, sigma } => ("gaussian", vec![mean, sigma]),
+        Term::GaussianProduct {
+            mean1,
+            sigma1,
+            mean2,
+            sigma2,
+        } => ("gaussian_product", vec![mean1, sigma1, mean2, sigma2]),
+        Term::Bell {
+            center,
+            width,
+            slope,
+        } => ("bell", vec![center, width, slope]),
+        Term::Sigmoid { inflection, slope } => ("sigmoid", vec![inflection, slope]),
+        Term::SigmoidDifference {
+            left,
+            rising,
+            right,
+            falling,
+        } => ("sigmoid_difference", vec![left, rising, right, falling]),
+        Term::Constant { value } => ("constant", vec![value]),
+        Term::Linear { coefficients, len } => {
+            ("linear", coefficients.iter().take(len).copied().collect())
+        }
+        _ => ("constant", vec![0.0]),
+    };
+    (k.to_string(), p)
+}
+
+/// The builder description of a system.
+fn recipe(s: &System) -> Recipe {
+    let variable = |v: &SystemVariable| -> VariableSpec {
+        let terms = v
+            .terms
+            .iter()
+            .map(|t| {
+                let (k, p) = term_spec(&t.term);
+                (t.name.clone(), k, p)
+            })
+            .collect();
+        (v.name.clone(), v.min, v.max, terms)
+    };
+    let outputs = s
+        .outputs
+        .iter()
+        .map(|o| {
+            let agg = match o.aggregation {
+                Aggregation::SNorm(n) => snorm_name(n),
+                _ => "minimum",
+            };
+            let defuzz = match o.defuzzifier {
+                Defuzzifier::Centroid(_) => "centroid",
+                Defuzzifier::Bisector(_) => "bisector",
+                Defuzzifier::MeanOfMaximum(_) => "mean_of_maximum",
+                Defuzzifier::SmallestOfMaximum(_) => "smallest_of_maximum",
+                Defuzzifier::LargestOfMaximum(_) => "largest_of_maximum",
+                Defuzzifier::WeightedAverage => "weighted_average",
+                _ => "weighted_sum",
+            };
+            let (policy, value) = match o.no_fire {
+                NoFire::Default(v) => ("default", v),
+                NoFire::HoldPrevious(v) => ("hold", v),
+                _ => ("report", 0.0),
+            };
+            (
+                variable(&o.variable),
+                agg.to_string(),
+                defuzz.to_string(),
+                policy.to_string(),
+                value,
+            )
+        })
+        .collect();
+    let imp = match s.operators.implication {
+        Implication::TNorm(t) => tnorm_name(t),
+        _ => "maximum",
+    };
+    let act = match s.operators.activation {
+        Activation::Threshold(t) => Some(t),
+        _ => None,
+    };
+    (
+        s.name.clone(),
+        match s.kind {
+            EngineKind::Mamdani => "mamdani".into(),
+            EngineKind::Sugeno => "sugeno".into(),
+        },
+        tnorm_name(s.operators.conjunction).into(),
+        snorm_name(s.operators.disjunction).into(),
+        imp.into(),
+        act,
+        s.inputs.iter().map(variable).collect(),
+        outputs,
+        s.rules.iter().map(|r| s.rule_text(r)).collect(),
+    )
 }
 
 fn too_big(ni: usize, no: usize) -> PyErr {
@@ -293,17 +485,73 @@ impl PyEngine {
 
 #[pymethods]
 impl PyEngine {
-    /// Loads MATLAB `.fis` text; integral defuzzifiers use `integration` / `resolution`.
+    /// The builder description of a `.fis` (`format="fis"`) or FCL (`"fcl"`) text, names
+    /// included; integral defuzzifiers use `integration` / `resolution`.
     #[staticmethod]
-    #[pyo3(signature = (text, integration_name = "grid", resolution = 101))]
-    fn from_fis(text: &str, integration_name: &str, resolution: u32) -> PyResult<Self> {
+    fn _recipe(
+        text: &str,
+        format: &str,
+        integration_name: &str,
+        resolution: u32,
+    ) -> PyResult<Recipe> {
         let i = integration(integration_name, resolution)?;
-        let (ni, no) = fis::dimensions(text);
-        let load = |e: fvsc_core::Result<Box<dyn DynEngine>>| e.map_err(fuzzy_err);
-        let engine = with_const!(ni, NI, [1 2 3 4 5 6] => with_const!(no, NO, [1 2 3] =>
-            load(Sized::<NI, NO>::from_fis(text, i).map(|e| Box::new(Box::new(e)) as Box<dyn DynEngine>)),
-            Err(too_big(ni, no))), Err(too_big(ni, no)))?;
-        Ok(Self::wrap(engine))
+        let system = match format {
+            "fis" => System::from_fis(text, i),
+            "fcl" => System::from_fcl(text, i),
+            _ => {
+                return Err(FuzzyError::new_err(format!(
+                    "format must be 'fis' or 'fcl', got {format:?}"
+                )))
+            }
+        }
+        .map_err(fuzzy_err)?;
+        // The file must also make an engine (capacities, operators, rules).
+        engine_of(&system)?;
+        Ok(recipe(&system))
+    }
+
+    /// The builder description as `.fis` (`format="fis"`) or FCL (`"fcl"`) text.
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (format, name, kind, conjunction, disjunction, implication, activation, integration_name, resolution, inputs, outputs, rules))]
+    fn _export(
+        format: &str,
+        name: &str,
+        kind: &str,
+        conjunction: &str,
+        disjunction: &str,
+        implication: &str,
+        activation: Option<f64>,
+        integration_name: &str,
+        resolution: u32,
+        inputs: Vec<VariableSpec>,
+        outputs: Vec<OutputSpec>,
+        rules: Vec<String>,
+    ) -> PyResult<String> {
+        let spec = spec(
+            kind,
+            conjunction,
+            disjunction,
+            implication,
+            activation,
+            integration_name,
+            resolution,
+            inputs,
+            outputs,
+            rules,
+        )?;
+        let system = system(name, &spec)?;
+        engine_of(&system)?;
+        match format {
+            "fis" => system.to_fis(),
+            "fcl" => system.to_fcl(),
+            _ => {
+                return Err(FuzzyError::new_err(format!(
+                    "format must be 'fis' or 'fcl', got {format:?}"
+                )))
+            }
+        }
+        .map_err(fuzzy_err)
     }
 
     /// Builds an engine from the Python builder's description.
@@ -322,37 +570,19 @@ impl PyEngine {
         outputs: Vec<OutputSpec>,
         rules: Vec<String>,
     ) -> PyResult<Self> {
-        let kind = match kind {
-            "mamdani" => EngineKind::Mamdani,
-            "sugeno" | "takagi_sugeno" => EngineKind::Sugeno,
-            _ => {
-                return Err(FuzzyError::new_err(format!(
-                    "unknown engine kind {kind:?} (mamdani or sugeno)"
-                )))
-            }
-        };
-        let implication = match implication {
-            "maximum" => Implication::Maximum,
-            other => Implication::TNorm(tnorm(other)?),
-        };
-        let ops = Operators {
-            conjunction: tnorm(conjunction)?,
-            disjunction: snorm(disjunction)?,
-            implication,
-            activation: activation.map_or(Activation::General, Activation::Threshold),
-        };
-        let spec = Spec {
+        let spec = spec(
             kind,
-            ops,
-            integration: integration(integration_name, resolution)?,
+            conjunction,
+            disjunction,
+            implication,
+            activation,
+            integration_name,
+            resolution,
             inputs,
             outputs,
             rules,
-        };
-        let (ni, no) = (spec.inputs.len(), spec.outputs.len());
-        let engine = with_const!(ni, NI, [1 2 3 4 5 6] => with_const!(no, NO, [1 2 3] =>
-            build::<NI, NO>(&spec), Err(too_big(ni, no))), Err(too_big(ni, no)))?;
-        Ok(Self::wrap(engine))
+        )?;
+        Ok(Self::wrap(engine_of(&system("fvsc", &spec)?)?))
     }
 
     #[getter]

@@ -670,9 +670,7 @@ impl PyRobot {
 
     /// Pickling: the model itself (every joint, body, frame, actuator and gravity) and its
     /// origin.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, RobotState<'py>)> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, RobotState<'py>)> {
         let py = slf.py();
         let state = pythonize::pythonize(py, &slf.get().model)
             .map_err(|e| FvscError::new_err(e.to_string()))?;

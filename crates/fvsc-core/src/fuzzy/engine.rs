@@ -154,6 +154,14 @@ impl<R: Real, const T: usize> OutputVariable<R, T> {
     pub fn defuzzifier(&self) -> Defuzzifier {
         self.defuzzifier
     }
+    /// Its aggregation.
+    pub fn aggregation(&self) -> Aggregation {
+        self.aggregation
+    }
+    /// Its no-fire policy.
+    pub fn no_fire(&self) -> NoFire<R> {
+        self.no_fire
+    }
 }
 
 /// Mamdani (fuzzy consequents, integral defuzzifiers) or Takagi-Sugeno (constant or linear
@@ -273,6 +281,23 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         self.n_rules += 1;
         self.ready = false;
         Ok(self)
+    }
+
+    /// Mamdani or Sugeno.
+    pub fn kind(&self) -> EngineKind {
+        self.kind
+    }
+    /// The operators.
+    pub fn operators(&self) -> Operators<R> {
+        self.ops
+    }
+    /// The input variables.
+    pub fn inputs(&self) -> &[InputVariable<R, T>; NI] {
+        &self.inputs
+    }
+    /// The output variables.
+    pub fn outputs(&self) -> &[OutputVariable<R, T>; NO] {
+        &self.outputs
     }
 
     /// The rules added so far.

@@ -1,4 +1,4 @@
-//! Import of MATLAB Fuzzy Logic Toolbox `.fis` files (feature `std`).
+//! MATLAB Fuzzy Logic Toolbox `.fis` files, read and written (feature `std`).
 //!
 //! Sections `[System]`, `[InputN]`, `[OutputN]`, `[Rules]`; types `mamdani` and `sugeno`;
 //! `AndMethod` `min`/`prod`, `OrMethod` `max`/`probor`, `ImpMethod` `min`/`prod`, `AggMethod`
@@ -7,15 +7,25 @@
 //! `dsigmf`, `constant`, `linear`. Rules `i1 i2 ..., o1 ... (weight) : connective` with 1-based
 //! term indices, 0 for "any", negative for NOT, connective 1 = and, 2 = or. Every error names
 //! the line.
+//!
+//! Beyond MATLAB's names, the norms fuzzylite writes to `.fis` (`bounded_difference`,
+//! `drastic_product`, `einstein_product`, `hamacher_product`, `bounded_sum`, `drastic_sum`,
+//! `einstein_sum`) are read and written, and `ImpMethod='max'` / `AggMethod='min'` (MATLAB calls
+//! those functions by name) give the Min-max set. What `.fis` has no key for travels in
+//! comments that MATLAB and fuzzylite skip: `% fvsc: activation threshold 0.25` and
+//! `% fvsc: output 1 no_fire default 0` (or `hold 0`, `report`); without them an engine
+//! reports when no rule fires.
 
+use std::format;
 use std::string::{String, ToString};
 use std::vec::Vec;
 
 use crate::error::{Error, Result};
 use crate::fuzzy::defuzzifier::{Defuzzifier, Integration};
-use crate::fuzzy::engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
+use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
 use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
-use crate::fuzzy::rule::{Activation, Clause, Connective, Rule};
+use crate::fuzzy::rule::{Activation, Clause, Connective};
+use crate::fuzzy::system::{Format, System, SystemOutput, SystemRule, SystemTerm, SystemVariable};
 use crate::fuzzy::term::Term;
 use crate::Real;
 
@@ -26,8 +36,9 @@ fn err<T>(line: usize, reason: &'static str) -> Result<T> {
 #[derive(Default)]
 struct Variable {
     line: usize,
+    name: Option<String>,
     range: Option<(f64, f64)>,
-    mfs: Vec<(usize, String, Vec<f64>)>,
+    mfs: Vec<(usize, String, String, Vec<f64>)>,
 }
 
 fn unquote(v: &str) -> &str {
@@ -47,7 +58,7 @@ fn numbers(line: usize, v: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
-fn term<R: Real>(line: usize, kind: &str, p: &[f64]) -> Result<Term<R>> {
+fn term(line: usize, kind: &str, p: &[f64]) -> Result<Term<f64>> {
     let want = |n: usize| {
         if p.len() == n {
             Ok(())
@@ -56,7 +67,7 @@ fn term<R: Real>(line: usize, kind: &str, p: &[f64]) -> Result<Term<R>> {
         }
     };
     let r = |i: usize| {
-        p.get(i).map(|v| R::lit(*v)).ok_or(Error::Fis {
+        p.get(i).copied().ok_or(Error::Fis {
             line,
             reason: "missing parameter",
         })
@@ -94,10 +105,7 @@ fn term<R: Real>(line: usize, kind: &str, p: &[f64]) -> Result<Term<R>> {
             want(1)?;
             Term::constant(r(0)?)
         }
-        "linear" => {
-            let c: Vec<R> = p.iter().map(|v| R::lit(*v)).collect();
-            Term::linear(&c)
-        }
+        "linear" => Term::linear(p),
         _ => return err(line, "unknown membership function type"),
     };
     t.or_else(|_| err(line, "invalid membership function parameters"))
@@ -124,16 +132,136 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
 {
     /// Loads a MATLAB `.fis` system. `integration` is used for Mamdani integral defuzzifiers
     /// (MATLAB itself samples 101 points: `Integration::Grid(101)`); outputs report when no rule
-    /// fires. The file's input, output, term and rule counts must fit the engine's capacities.
+    /// fires unless an `% fvsc:` comment says otherwise. The file's input, output, term and rule
+    /// counts must fit the engine's capacities. [`System::from_fis`] keeps the names.
+    pub fn from_fis(text: &str, integration: Integration) -> Result<Self> {
+        System::from_fis(text, integration)?.engine()
+    }
+}
+
+fn tnorm_fis(name: &str) -> Option<TNorm> {
+    Some(match name {
+        "min" => TNorm::Minimum,
+        "prod" => TNorm::AlgebraicProduct,
+        "bounded_difference" => TNorm::BoundedDifference,
+        "drastic_product" => TNorm::DrasticProduct,
+        "einstein_product" => TNorm::EinsteinProduct,
+        "hamacher_product" => TNorm::HamacherProduct,
+        _ => return None,
+    })
+}
+
+fn snorm_fis(name: &str) -> Option<SNorm> {
+    Some(match name {
+        "max" => SNorm::Maximum,
+        "probor" => SNorm::AlgebraicSum,
+        "bounded_sum" => SNorm::BoundedSum,
+        "drastic_sum" => SNorm::DrasticSum,
+        "einstein_sum" => SNorm::EinsteinSum,
+        "sum" => SNorm::UnboundedSum,
+        _ => return None,
+    })
+}
+
+fn tnorm_name(t: TNorm) -> &'static str {
+    match t {
+        TNorm::Minimum => "min",
+        TNorm::AlgebraicProduct => "prod",
+        TNorm::BoundedDifference => "bounded_difference",
+        TNorm::DrasticProduct => "drastic_product",
+        TNorm::EinsteinProduct => "einstein_product",
+        TNorm::HamacherProduct => "hamacher_product",
+    }
+}
+
+fn snorm_name(s: SNorm) -> &'static str {
+    match s {
+        SNorm::Maximum => "max",
+        SNorm::AlgebraicSum => "probor",
+        SNorm::BoundedSum => "bounded_sum",
+        SNorm::DrasticSum => "drastic_sum",
+        SNorm::EinsteinSum => "einstein_sum",
+        SNorm::UnboundedSum => "sum",
+    }
+}
+
+/// A number as MATLAB reads it back exactly (`Inf`, `-Inf`; the shortest exact decimal).
+fn num(v: f64) -> String {
+    if v.is_infinite() {
+        if v > 0.0 { "Inf" } else { "-Inf" }.to_string()
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn nums(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| num(*x)).collect();
+    format!("[{}]", parts.join(" "))
+}
+
+/// A term as `.fis` `'type',[params]`.
+fn mf(t: &Term<f64>) -> (&'static str, Vec<f64>) {
+    match *t {
+        Term::Triangle { a, b, c } => ("trimf", std::vec![a, b, c]),
+        Term::Trapezoid { a, b, c, d } => ("trapmf", std::vec![a, b, c, d]),
+        Term::Gaussian { mean, sigma } => ("gaussmf", std::vec![sigma, mean]),
+        Term::GaussianProduct {
+            mean1,
+            sigma1,
+            mean2,
+            sigma2,
+        } => ("gauss2mf", std::vec![sigma1, mean1, sigma2, mean2]),
+        Term::Bell {
+            center,
+            width,
+            slope,
+        } => ("gbellmf", std::vec![width, slope, center]),
+        Term::Sigmoid { inflection, slope } => ("sigmf", std::vec![slope, inflection]),
+        Term::SigmoidDifference {
+            left,
+            rising,
+            right,
+            falling,
+        } => ("dsigmf", std::vec![rising, left, falling, right]),
+        Term::Constant { value } => ("constant", std::vec![value]),
+        Term::Linear { coefficients, len } => {
+            ("linear", coefficients.iter().take(len).copied().collect())
+        }
+    }
+}
+
+/// The one value every output shares, or an error naming what differs.
+pub(crate) fn shared<T: PartialEq + Copy>(
+    outputs: &[SystemOutput],
+    get: impl Fn(&SystemOutput) -> T,
+    what: &'static str,
+) -> Result<Option<T>> {
+    let mut it = outputs.iter().map(get);
+    let first = it.next();
+    if let Some(f) = first {
+        if it.any(|v| v != f) {
+            return Err(Error::NotReady { reason: what });
+        }
+    }
+    Ok(first)
+}
+
+impl System {
+    /// Reads a MATLAB `.fis` system, names included (see [`Engine::from_fis`]).
     pub fn from_fis(text: &str, integration: Integration) -> Result<Self> {
         let mut section = String::new();
         let mut system: Vec<(usize, String, String)> = Vec::new();
         let mut inputs: Vec<Variable> = Vec::new();
         let mut outputs: Vec<Variable> = Vec::new();
         let mut rules: Vec<(usize, String)> = Vec::new();
+        let mut extensions: Vec<(usize, String)> = Vec::new();
         for (k, raw) in text.lines().enumerate() {
             let line = k + 1;
             let l = raw.trim();
+            if let Some(ext) = l.strip_prefix("% fvsc:") {
+                extensions.push((line, ext.trim().to_string()));
+                continue;
+            }
             if l.is_empty() || l.starts_with('%') || l.starts_with('#') {
                 continue;
             }
@@ -216,9 +344,14 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                     .map(unquote)
                     .unwrap_or_default()
                     .to_string();
-                var.mfs
-                    .push((line, unquote(kind).to_string(), numbers(line, params)?));
-                let _ = name;
+                var.mfs.push((
+                    line,
+                    name,
+                    unquote(kind).to_string(),
+                    numbers(line, params)?,
+                ));
+            } else if key == "Name" {
+                var.name = Some(unquote(value).to_string());
             }
         }
         let get = |key: &str| {
@@ -238,29 +371,30 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         };
         let method = |key: &str, default: &'static str| get(key).unwrap_or((0, default));
         let (l, v) = method("AndMethod", "min");
-        let conjunction = match v {
-            "min" => TNorm::Minimum,
-            "prod" => TNorm::AlgebraicProduct,
-            _ => return err(l, "AndMethod must be min or prod"),
-        };
+        let conjunction = tnorm_fis(v).ok_or(Error::Fis {
+            line: l,
+            reason: "AndMethod must be min, prod or a fuzzylite t-norm name",
+        })?;
         let (l, v) = method("OrMethod", "max");
-        let disjunction = match v {
-            "max" => SNorm::Maximum,
-            "probor" => SNorm::AlgebraicSum,
-            _ => return err(l, "OrMethod must be max or probor"),
-        };
+        let disjunction = snorm_fis(v).ok_or(Error::Fis {
+            line: l,
+            reason: "OrMethod must be max, probor or a fuzzylite s-norm name",
+        })?;
         let (l, v) = method("ImpMethod", "min");
         let implication = match v {
-            "min" => Implication::TNorm(TNorm::Minimum),
-            "prod" => Implication::TNorm(TNorm::AlgebraicProduct),
-            _ => return err(l, "ImpMethod must be min or prod"),
+            "max" => Implication::Maximum,
+            v => Implication::TNorm(tnorm_fis(v).ok_or(Error::Fis {
+                line: l,
+                reason: "ImpMethod must be min, prod, max or a fuzzylite t-norm name",
+            })?),
         };
         let (l, v) = method("AggMethod", "max");
         let aggregation = match v {
-            "max" => Aggregation::SNorm(SNorm::Maximum),
-            "sum" => Aggregation::SNorm(SNorm::UnboundedSum),
-            "probor" => Aggregation::SNorm(SNorm::AlgebraicSum),
-            _ => return err(l, "AggMethod must be max, sum or probor"),
+            "min" => Aggregation::Minimum,
+            v => Aggregation::SNorm(snorm_fis(v).ok_or(Error::Fis {
+                line: l,
+                reason: "AggMethod must be max, sum, probor, min or a fuzzylite s-norm name",
+            })?),
         };
         let (l, v) = method(
             "DefuzzMethod",
@@ -280,89 +414,235 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
             "wtsum" => Defuzzifier::WeightedSum,
             _ => return err(l, "unknown DefuzzMethod"),
         };
-        if inputs.len() != NI {
-            return err(
-                inputs.last().map_or(0, |v| v.line),
-                "number of inputs differs from the engine's",
-            );
-        }
-        if outputs.len() != NO {
-            return err(
-                outputs.last().map_or(0, |v| v.line),
-                "number of outputs differs from the engine's",
-            );
-        }
-        let build_in = |v: &Variable| -> Result<InputVariable<R, T>> {
-            let (a, b) = v.range.ok_or(Error::Fis {
-                line: v.line,
-                reason: "variable has no Range",
-            })?;
-            let mut iv = InputVariable::new(R::lit(a), R::lit(b))
-                .or_else(|_| err(v.line, "invalid Range"))?;
-            for (line, kind, p) in &v.mfs {
-                iv = iv
-                    .term(term(*line, kind, p)?)
-                    .or_else(|_| err(*line, "more membership functions than the engine holds"))?;
+        let mut activation = Activation::General;
+        let mut no_fire: Vec<(usize, NoFire<f64>)> = Vec::new();
+        for (line, ext) in &extensions {
+            let words: Vec<&str> = ext.split_whitespace().collect();
+            let number = |w: Option<&&str>| -> Result<f64> {
+                w.and_then(|w| w.parse::<f64>().ok()).ok_or(Error::Fis {
+                    line: *line,
+                    reason: "fvsc comment: expected a number",
+                })
+            };
+            match words.as_slice() {
+                ["activation", "threshold", ..] => {
+                    activation = Activation::Threshold(number(words.get(2))?)
+                }
+                ["output", k, "no_fire", policy, ..] => {
+                    let k: usize = k
+                        .parse()
+                        .or_else(|_| err(*line, "fvsc comment: bad output"))?;
+                    let p = match *policy {
+                        "default" => NoFire::Default(number(words.get(4))?),
+                        "hold" => NoFire::HoldPrevious(number(words.get(4))?),
+                        "report" => NoFire::Report,
+                        _ => return err(*line, "fvsc comment: no_fire is default, hold or report"),
+                    };
+                    no_fire.push((k, p));
+                }
+                _ => return err(*line, "unknown fvsc comment"),
             }
-            Ok(iv)
-        };
-        let build_out = |v: &Variable| -> Result<OutputVariable<R, T>> {
+        }
+        let variable = |v: &Variable, k: usize, prefix: &str| -> Result<SystemVariable> {
             let (a, b) = v.range.ok_or(Error::Fis {
                 line: v.line,
                 reason: "variable has no Range",
             })?;
-            let mut ov = OutputVariable::new(
-                R::lit(a),
-                R::lit(b),
+            let mut terms = Vec::with_capacity(v.mfs.len());
+            for (j, (line, name, kind, p)) in v.mfs.iter().enumerate() {
+                terms.push(SystemTerm {
+                    name: if name.is_empty() {
+                        format!("mf{}", j + 1)
+                    } else {
+                        name.clone()
+                    },
+                    term: term(*line, kind, p)?,
+                    line: *line,
+                });
+            }
+            Ok(SystemVariable {
+                name: v
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("{prefix}{}", k + 1)),
+                min: a,
+                max: b,
+                terms,
+                line: v.line,
+            })
+        };
+        let mut ins = Vec::with_capacity(inputs.len());
+        for (k, v) in inputs.iter().enumerate() {
+            ins.push(variable(v, k, "input")?);
+        }
+        let mut outs = Vec::with_capacity(outputs.len());
+        for (k, v) in outputs.iter().enumerate() {
+            let policy = no_fire
+                .iter()
+                .rev()
+                .find(|(i, _)| *i == k + 1)
+                .map_or(NoFire::Report, |(_, p)| *p);
+            outs.push(SystemOutput {
+                variable: variable(v, k, "output")?,
                 aggregation,
                 defuzzifier,
-                NoFire::Report,
-            )
-            .or_else(|_| err(v.line, "invalid Range"))?;
-            for (line, kind, p) in &v.mfs {
-                ov = ov
-                    .term(term(*line, kind, p)?)
-                    .or_else(|_| err(*line, "more membership functions than the engine holds"))?;
-            }
-            Ok(ov)
-        };
-        let mut ins = Vec::with_capacity(NI);
-        for v in &inputs {
-            ins.push(build_in(v)?);
+                no_fire: policy,
+            });
         }
-        let mut outs = Vec::with_capacity(NO);
-        for v in &outputs {
-            outs.push(build_out(v)?);
-        }
-        let ins: [InputVariable<R, T>; NI] = ins.try_into().or_else(|_| err(0, "input count"))?;
-        let outs: [OutputVariable<R, T>; NO] =
-            outs.try_into().or_else(|_| err(0, "output count"))?;
-        let ops = Operators {
-            conjunction,
-            disjunction,
-            implication,
-            activation: Activation::General,
-        };
-        let mut engine =
-            Engine::new(kind, ops, ins, outs).or_else(|_| err(0, "invalid operators"))?;
+        let mut parsed = Vec::with_capacity(rules.len());
         for (line, text) in &rules {
-            let rule = parse_rule::<R, NI, NO>(*line, text)?;
-            engine.add_rule(rule).or_else(|e| match e {
-                Error::Capacity { .. } => err(*line, "more rules than the engine holds"),
-                _ => err(
-                    *line,
-                    "rule names a term that does not exist, or a bad weight",
-                ),
-            })?;
+            parsed.push(parse_rule(*line, text, ins.len(), outs.len())?);
         }
-        Ok(engine)
+        let name = get("Name").map_or("fis", |(_, v)| v).to_string();
+        Ok(System {
+            name,
+            kind,
+            operators: Operators {
+                conjunction,
+                disjunction,
+                implication,
+                activation,
+            },
+            inputs: ins,
+            outputs: outs,
+            rules: parsed,
+            format: Some(Format::Fis),
+        })
+    }
+
+    /// Writes the system as MATLAB `.fis` text (names kept; numbers as the shortest decimals
+    /// that read back exactly). Every output must share one aggregation and one defuzzifier
+    /// (a `.fis` has one of each); the integration rule is not part of the format (pass it to
+    /// [`System::from_fis`] again). Read back, it gives the same engine.
+    pub fn to_fis(&self) -> Result<String> {
+        self.check_names()?;
+        let agg = shared(
+            &self.outputs,
+            |o| o.aggregation,
+            "outputs with different aggregations cannot be written to one .fis",
+        )?;
+        let defuzz = shared(
+            &self.outputs,
+            |o| o.defuzzifier,
+            "outputs with different defuzzifiers cannot be written to one .fis",
+        )?;
+        let mut out = String::new();
+        let mut put = |s: String| {
+            out.push_str(&s);
+            out.push('\n');
+        };
+        put("[System]".into());
+        put(format!("Name='{}'", self.name));
+        put(format!(
+            "Type='{}'",
+            match self.kind {
+                EngineKind::Mamdani => "mamdani",
+                EngineKind::Sugeno => "sugeno",
+            }
+        ));
+        put("Version=2.0".into());
+        put(format!("NumInputs={}", self.inputs.len()));
+        put(format!("NumOutputs={}", self.outputs.len()));
+        put(format!("NumRules={}", self.rules.len()));
+        put(format!(
+            "AndMethod='{}'",
+            tnorm_name(self.operators.conjunction)
+        ));
+        put(format!(
+            "OrMethod='{}'",
+            snorm_name(self.operators.disjunction)
+        ));
+        put(format!(
+            "ImpMethod='{}'",
+            match self.operators.implication {
+                Implication::TNorm(t) => tnorm_name(t),
+                Implication::Maximum => "max",
+            }
+        ));
+        put(format!(
+            "AggMethod='{}'",
+            match agg {
+                Some(Aggregation::Minimum) => "min",
+                Some(Aggregation::SNorm(s)) => snorm_name(s),
+                None => "max",
+            }
+        ));
+        put(format!(
+            "DefuzzMethod='{}'",
+            match defuzz {
+                Some(Defuzzifier::Bisector(_)) => "bisector",
+                Some(Defuzzifier::MeanOfMaximum(_)) => "mom",
+                Some(Defuzzifier::SmallestOfMaximum(_)) => "som",
+                Some(Defuzzifier::LargestOfMaximum(_)) => "lom",
+                Some(Defuzzifier::WeightedAverage) => "wtaver",
+                Some(Defuzzifier::WeightedSum) => "wtsum",
+                _ => "centroid",
+            }
+        ));
+        if let Activation::Threshold(t) = self.operators.activation {
+            put(format!("% fvsc: activation threshold {t:?}"));
+        }
+        for (k, o) in self.outputs.iter().enumerate() {
+            match o.no_fire {
+                NoFire::Default(v) => {
+                    put(format!("% fvsc: output {} no_fire default {v:?}", k + 1))
+                }
+                NoFire::HoldPrevious(v) => {
+                    put(format!("% fvsc: output {} no_fire hold {v:?}", k + 1))
+                }
+                _ => {}
+            }
+        }
+        let mut section = |title: String, v: &SystemVariable| {
+            put(String::new());
+            put(title);
+            put(format!("Name='{}'", v.name));
+            put(format!("Range={}", nums(&[v.min, v.max])));
+            put(format!("NumMFs={}", v.terms.len()));
+            for (j, t) in v.terms.iter().enumerate() {
+                let (kind, p) = mf(&t.term);
+                put(format!("MF{}='{}':'{kind}',{}", j + 1, t.name, nums(&p)));
+            }
+        };
+        for (k, v) in self.inputs.iter().enumerate() {
+            section(format!("[Input{}]", k + 1), v);
+        }
+        for (k, o) in self.outputs.iter().enumerate() {
+            section(format!("[Output{}]", k + 1), &o.variable);
+        }
+        put(String::new());
+        put("[Rules]".into());
+        for r in &self.rules {
+            let ante: Vec<String> = r
+                .antecedent
+                .iter()
+                .map(|c| match *c {
+                    Clause::Any => "0".to_string(),
+                    Clause::Is(t) => format!("{}", u32::from(t) + 1),
+                    Clause::IsNot(t) => format!("-{}", u32::from(t) + 1),
+                })
+                .collect();
+            let cons: Vec<String> = r
+                .consequent
+                .iter()
+                .map(|c| c.map_or("0".to_string(), |t| format!("{}", u32::from(t) + 1)))
+                .collect();
+            let conn = match r.connective {
+                Connective::And => 1,
+                Connective::Or => 2,
+            };
+            put(format!(
+                "{}, {} ({:?}) : {conn}",
+                ante.join(" "),
+                cons.join(" "),
+                r.weight
+            ));
+        }
+        Ok(out)
     }
 }
 
-fn parse_rule<R: Real, const NI: usize, const NO: usize>(
-    line: usize,
-    text: &str,
-) -> Result<Rule<R, NI, NO>> {
+fn parse_rule(line: usize, text: &str, ni: usize, no: usize) -> Result<SystemRule> {
     let (body, connective) = text.split_once(':').ok_or(Error::Fis {
         line,
         reason: "rule needs ': connective'",
@@ -396,16 +676,19 @@ fn parse_rule<R: Real, const NI: usize, const NO: usize>(
     };
     let ante = parse(ante)?;
     let cons = parse(cons)?;
-    if ante.len() != NI {
+    if ante.len() != ni {
         return err(line, "rule has the wrong number of input indices");
     }
-    if cons.len() != NO {
+    if cons.len() != no {
         return err(line, "rule has the wrong number of output indices");
     }
-    let mut rule = Rule::new().weight(R::lit(weight));
-    if connective == Connective::Or {
-        rule = rule.or();
-    }
+    let mut rule = SystemRule {
+        antecedent: std::vec![Clause::Any; ni],
+        connective,
+        consequent: std::vec![None; no],
+        weight,
+        line,
+    };
     let index = |i: i64| {
         u8::try_from(i.unsigned_abs() - 1).or_else(|_| err(line, "rule index out of range"))
     };

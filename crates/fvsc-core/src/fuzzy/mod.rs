@@ -7,10 +7,14 @@ pub mod basis;
 pub mod defuzzifier;
 pub mod engine;
 #[cfg(feature = "std")]
+pub mod fcl;
+#[cfg(feature = "std")]
 pub mod fis;
 pub mod library;
 pub mod norm;
 pub mod rule;
+#[cfg(feature = "std")]
+pub mod system;
 pub mod term;
 
 pub use basis::FuzzyBasis;
@@ -18,4 +22,6 @@ pub use defuzzifier::{Defuzzifier, Integration};
 pub use engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
 pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
 pub use rule::{Activation, Clause, Connective, Names, Rule};
+#[cfg(feature = "std")]
+pub use system::{System, SystemOutput, SystemRule, SystemTerm, SystemVariable};
 pub use term::Term;

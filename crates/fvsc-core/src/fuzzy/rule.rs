@@ -106,129 +106,153 @@ impl<R: Real, const NI: usize, const NO: usize> Rule<R, NI, NO> {
     /// output, in index order). Clauses are joined by all-`and` or all-`or`; `with w` sets the
     /// weight; several consequents are joined by `and`. Allocation-free.
     pub fn parse(text: &str, inputs: &[Names<'_>; NI], outputs: &[Names<'_>; NO]) -> Result<Self> {
-        fn bad<T>(word: usize, reason: &'static str) -> Result<T> {
-            Err(Error::BadRule { word, reason })
-        }
         let mut rule = Self::new();
-        let mut words = text
-            .split_whitespace()
-            .enumerate()
-            .map(|(i, w)| (i + 1, w))
-            .peekable();
-        match words.next() {
-            Some((_, "if")) => {}
-            Some((i, _)) => return bad(i, "a rule starts with 'if'"),
-            None => return bad(0, "empty rule"),
-        }
-        let mut connective: Option<Connective> = None;
-        loop {
-            let Some((i, var)) = words.next() else {
-                return bad(0, "rule ends inside its antecedent");
-            };
-            let Some(v) = inputs.iter().position(|(n, _)| *n == var) else {
-                return bad(i, "unknown input variable");
-            };
-            match words.next() {
-                Some((_, "is")) => {}
-                Some((i, _)) => return bad(i, "expected 'is'"),
-                None => return bad(0, "rule ends after a variable"),
-            }
-            let mut negated = false;
-            let Some((mut i, mut term)) = words.next() else {
-                return bad(0, "rule ends before a term");
-            };
-            if term == "not" {
-                negated = true;
-                let Some(next) = words.next() else {
-                    return bad(0, "rule ends after 'not'");
-                };
-                (i, term) = next;
-            }
-            let names = inputs.get(v).map_or(&[][..], |(_, t)| *t);
-            let Some(t) = names.iter().position(|n| *n == term) else {
-                return bad(i, "unknown term of that input");
-            };
-            let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
-            let slot = rule.antecedent.get_mut(v).ok_or(Error::BadRule {
-                word: i,
-                reason: "input index",
-            })?;
-            if *slot != Clause::Any {
-                return bad(i, "input appears twice");
-            }
-            *slot = if negated {
-                Clause::IsNot(t)
-            } else {
-                Clause::Is(t)
-            };
-            match words.next() {
-                Some((_, "then")) => break,
-                Some((i, w)) if w == "and" || w == "or" => {
-                    let c = if w == "and" {
-                        Connective::And
-                    } else {
-                        Connective::Or
-                    };
-                    if connective.is_some_and(|p| p != c) {
-                        return bad(
-                            i,
-                            "mixing 'and' and 'or' needs parentheses, which are not supported",
-                        );
-                    }
-                    connective = Some(c);
-                }
-                Some((i, _)) => return bad(i, "expected 'and', 'or' or 'then'"),
-                None => return bad(0, "rule has no 'then'"),
-            }
-        }
-        rule.connective = connective.unwrap_or(Connective::And);
-        loop {
-            let Some((i, var)) = words.next() else {
-                return bad(0, "rule ends inside its consequent");
-            };
-            let Some(v) = outputs.iter().position(|(n, _)| *n == var) else {
-                return bad(i, "unknown output variable");
-            };
-            match words.next() {
-                Some((_, "is")) => {}
-                Some((i, _)) => return bad(i, "expected 'is'"),
-                None => return bad(0, "rule ends after a variable"),
-            }
-            let Some((i, term)) = words.next() else {
-                return bad(0, "rule ends before a term");
-            };
-            let names = outputs.get(v).map_or(&[][..], |(_, t)| *t);
-            let Some(t) = names.iter().position(|n| *n == term) else {
-                return bad(i, "unknown term of that output");
-            };
-            let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
-            let slot = rule.consequent.get_mut(v).ok_or(Error::BadRule {
-                word: i,
-                reason: "output index",
-            })?;
-            *slot = Some(t);
-            match words.next() {
-                None => break,
-                Some((_, "and")) => {}
-                Some((i, "with")) => {
-                    let Some((j, w)) = words.next() else {
-                        return bad(i, "'with' needs a weight");
-                    };
-                    let w: f64 = w.parse().or_else(|_| bad(j, "weight is not a number"))?;
-                    if !(0.0..=1.0).contains(&w) {
-                        return bad(j, "weight must be in [0, 1]");
-                    }
-                    rule.weight = R::lit(w);
-                    if let Some((k, _)) = words.next() {
-                        return bad(k, "text after the weight");
-                    }
-                    break;
-                }
-                Some((i, _)) => return bad(i, "expected 'and', 'with' or the end"),
-            }
+        let (connective, weight) = parse_into(
+            text,
+            inputs,
+            outputs,
+            &mut rule.antecedent,
+            &mut rule.consequent,
+        )?;
+        rule.connective = connective;
+        if weight != 1.0 {
+            rule.weight = R::lit(weight);
         }
         Ok(rule)
     }
+}
+
+/// [`Rule::parse`] over slices: fills `antecedent` (one clause per input, all `Any` on entry)
+/// and `consequent` (one per output, all `None`), returns the connective and the weight.
+pub(crate) fn parse_into(
+    text: &str,
+    inputs: &[Names<'_>],
+    outputs: &[Names<'_>],
+    antecedent: &mut [Clause],
+    consequent: &mut [Option<u8>],
+) -> Result<(Connective, f64)> {
+    fn bad<T>(word: usize, reason: &'static str) -> Result<T> {
+        Err(Error::BadRule { word, reason })
+    }
+    let mut weight = 1.0;
+    let mut words = text
+        .split_whitespace()
+        .enumerate()
+        .map(|(i, w)| (i + 1, w))
+        .peekable();
+    match words.next() {
+        Some((_, "if")) => {}
+        Some((i, _)) => return bad(i, "a rule starts with 'if'"),
+        None => return bad(0, "empty rule"),
+    }
+    let mut connective: Option<Connective> = None;
+    loop {
+        let Some((i, var)) = words.next() else {
+            return bad(0, "rule ends inside its antecedent");
+        };
+        let Some(v) = inputs.iter().position(|(n, _)| *n == var) else {
+            return bad(i, "unknown input variable");
+        };
+        match words.next() {
+            Some((_, "is")) => {}
+            Some((i, _)) => return bad(i, "expected 'is'"),
+            None => return bad(0, "rule ends after a variable"),
+        }
+        let mut negated = false;
+        let Some((mut i, mut term)) = words.next() else {
+            return bad(0, "rule ends before a term");
+        };
+        if term == "not" {
+            negated = true;
+            let Some(next) = words.next() else {
+                return bad(0, "rule ends after 'not'");
+            };
+            (i, term) = next;
+        }
+        let names = inputs.get(v).map_or(&[][..], |(_, t)| *t);
+        let Some(t) = names.iter().position(|n| *n == term) else {
+            return bad(i, "unknown term of that input");
+        };
+        let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
+        let slot = antecedent.get_mut(v).ok_or(Error::BadRule {
+            word: i,
+            reason: "input index",
+        })?;
+        if *slot != Clause::Any {
+            return bad(i, "input appears twice");
+        }
+        *slot = if negated {
+            Clause::IsNot(t)
+        } else {
+            Clause::Is(t)
+        };
+        match words.next() {
+            Some((_, "then")) => break,
+            Some((i, w)) if w == "and" || w == "or" => {
+                let c = if w == "and" {
+                    Connective::And
+                } else {
+                    Connective::Or
+                };
+                if connective.is_some_and(|p| p != c) {
+                    return bad(
+                        i,
+                        "mixing 'and' and 'or' needs parentheses, which are not supported",
+                    );
+                }
+                connective = Some(c);
+            }
+            Some((i, _)) => return bad(i, "expected 'and', 'or' or 'then'"),
+            None => return bad(0, "rule has no 'then'"),
+        }
+    }
+    let connective = connective.unwrap_or(Connective::And);
+    loop {
+        let Some((i, var)) = words.next() else {
+            return bad(0, "rule ends inside its consequent");
+        };
+        let Some(v) = outputs.iter().position(|(n, _)| *n == var) else {
+            return bad(i, "unknown output variable");
+        };
+        match words.next() {
+            Some((_, "is")) => {}
+            Some((i, _)) => return bad(i, "expected 'is'"),
+            None => return bad(0, "rule ends after a variable"),
+        }
+        let Some((i, term)) = words.next() else {
+            return bad(0, "rule ends before a term");
+        };
+        let names = outputs.get(v).map_or(&[][..], |(_, t)| *t);
+        let Some(t) = names.iter().position(|n| *n == term) else {
+            return bad(i, "unknown term of that output");
+        };
+        let t = u8::try_from(t).or_else(|_| bad(i, "term index too large"))?;
+        let slot = consequent.get_mut(v).ok_or(Error::BadRule {
+            word: i,
+            reason: "output index",
+        })?;
+        *slot = Some(t);
+        match words.next() {
+            None => break,
+            Some((_, "and")) => {}
+            Some((i, "with")) => {
+                let Some((j, w)) = words.next() else {
+                    return bad(i, "'with' needs a weight");
+                };
+                let w: f64 = w.parse().or_else(|_| bad(j, "weight is not a number"))?;
+                if !(0.0..=1.0).contains(&w) {
+                    return bad(j, "weight must be in [0, 1]");
+                }
+                weight = w;
+                if let Some((k, _)) = words.next() {
+                    return bad(k, "text after the weight");
+                }
+                break;
+            }
+            Some((i, _)) => return bad(i, "expected 'and', 'with' or the end"),
+        }
+    }
+    Ok((connective, weight))
 }
 
 /// Which rules fire.
