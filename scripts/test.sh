@@ -17,6 +17,8 @@ python3 -m pip install --quiet --disable-pip-version-check roboticstoolbox-pytho
 python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest hypothesis==6.173.2 mypy==2.4.1 joblib
 # the study extra (pip install .[study]): Dask, Optuna, pandas, pyarrow
 python3 -m pip install --quiet --disable-pip-version-check "dask[distributed]==2026.11.0" optuna==5.1.0 pandas==3.1.2 pyarrow==26.0.1
+# the examples' extra (examples/python): MuJoCo
+python3 -m pip install --quiet --disable-pip-version-check mujoco==4.1.0
 
 echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws"
 if cargo tree -p fvsc-py -e normal --prefix none | grep -E "^(clap|indicatif|fvsc) "; then

@@ -149,6 +149,22 @@ class Law:
         p = np.array(self._rust.parameters())
         return p.reshape(self._rust.dof, -1) if p.size else np.zeros((self._rust.dof, 0))
 
+    def explain(self) -> Dict[str, np.ndarray]:
+        """The law's adaptive fuzzy part after its last step (eqs. 65–66), per joint: ``s``
+        (the sliding variable S), ``zeta`` (ζ(S), the normalised firing strengths, ``(dof,
+        n_terms)``), ``theta`` (θ, same shape), ``estimate`` (θᵀζ, the fuzzy compensator's
+        output) and ``switching`` (the switching torque the last step applied). For
+        ``PDFuzzyVSC`` and ``AdaptiveFuzzySlidingMode``; other laws raise ``ControlError``."""
+        part = None if self._rust is None else self._rust._fuzzy_part()
+        if part is None:
+            if self._rust is None and self._kind in ("pd_fvsc", "adaptive_fuzzy_sliding_mode"):
+                raise ControlError(f"{type(self).__name__} has not been bound to a joint count yet: step it first")
+            raise ControlError(f"{type(self).__name__} has no adaptive fuzzy part to explain")
+        s, zeta, theta, estimate = part
+        t = self.terms
+        return {"s": np.array(s), "zeta": np.array(zeta), "theta": np.array(theta), "estimate": np.array(estimate),
+                "switching": np.zeros(len(s)) if t is None else t.switching}
+
     def reset(self) -> None:
         """Back to the initial state (integrators, adaptive parameters, last terms)."""
         if self._rust is not None:

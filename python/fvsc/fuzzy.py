@@ -23,10 +23,11 @@ import numpy as np
 
 from . import _fvsc
 from ._fvsc import FuzzyError, ShapeError
+from ._explain import Explanation, OutputExplanation
 from ._util import as_float, finite_scalar
 
 __all__ = [
-    "Term", "Triangle", "Trapezoid", "Gaussian", "GaussianProduct", "Bell", "Sigmoid",
+    "Explanation", "OutputExplanation", "Term", "Triangle", "Trapezoid", "Gaussian", "GaussianProduct", "Bell", "Sigmoid",
     "SigmoidDifference", "Constant", "Linear", "InputVariable", "OutputVariable", "Engine",
     "LIMITS", "FuzzyError",
 ]
@@ -435,6 +436,31 @@ class Engine:
         if a.ndim == 2 and a.shape[1] == e.n_inputs:
             return e._evaluate(a).reshape(a.shape[0], e.n_outputs)
         raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
+
+    def explain(self, x: Any, *, samples: int = 201) -> "Explanation":
+        """What the engine computes at one input vector ``x`` ``(n_inputs,)``: every rule's
+        activation degree and whether it fires, each output's aggregated fuzzy set (sampled at
+        ``samples`` points over its universe, and its exact pieces / polygon vertices for
+        triangle and trapezoid terms) or, for Sugeno, each rule's consequent value, and the
+        crisp outputs. Runs on a copy: a ``hold`` output's state is left as it was."""
+        from ._explain import explain
+
+        return explain(self, x, samples)
+
+    def plot(self, variable: str, *, ax: Any = None, samples: int = 401) -> Any:
+        """A matplotlib figure of one variable's terms (by name; ``fvsc[plot]``)."""
+        from ._explain import plot_terms
+
+        return plot_terms(self, variable, ax, samples)
+
+    def plot_surface(self, x_var: str, y_var: str, *, output: Optional[str] = None,
+                     inputs: Optional[Dict[str, float]] = None, resolution: int = 41, ax: Any = None) -> Any:
+        """The control surface of ``output`` (default: the first) over inputs ``x_var`` and
+        ``y_var``, on a ``resolution`` × ``resolution`` grid, other inputs held at ``inputs``
+        (default: mid-range); a matplotlib 3-D figure (``fvsc[plot]``)."""
+        from ._explain import plot_surface
+
+        return plot_surface(self, x_var, y_var, output, inputs, resolution, ax)
 
     def __repr__(self) -> str:
         return f"Engine({self.kind!r}, inputs={[v.name for v in self.inputs]}, outputs={[v.name for v in self.outputs]}, rules={len(self.rules)})"

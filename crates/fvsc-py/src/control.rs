@@ -165,6 +165,16 @@ impl PyController {
     fn _state(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
         self.with(py, |l| l.state())
     }
+    /// `(S, ζ, θ, θᵀζ)` of the adaptive fuzzy part after the last step, or `None`.
+    #[allow(clippy::type_complexity)]
+    fn _fuzzy_part(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<Option<(Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>)>> {
+        Ok(self
+            .with(py, |l| l.fuzzy_part())?
+            .map(|p| (p.s, p.zeta, p.theta, p.estimate)))
+    }
     /// Restores a `_state()` of a law built from the same spec.
     fn _set_state(&self, py: Python<'_>, state: Vec<f64>) -> PyResult<()> {
         self.with(py, |l| l.set_state(&state))?.map_err(sim_err)

@@ -32,6 +32,9 @@ fn fuzzy_err(e: fvsc_core::Error) -> PyErr {
 /// An engine of any supported size.
 trait DynEngine: Send {
     fn dims(&self) -> (usize, usize);
+    /// What the engine computes at `x` (length `NI`), on a copy (a `hold` output keeps its
+    /// state); Mamdani sets sampled at `samples` points.
+    fn explain(&self, x: &[f64], samples: usize) -> Result<Explanation, fvsc_core::Error>;
     /// Processes `rows` inputs stored row-major in `x`, appending the outputs to `out`; the
     /// error carries the failing row.
     fn process_rows(
@@ -42,9 +45,79 @@ trait DynEngine: Send {
     ) -> Result<(), (usize, fvsc_core::Error)>;
 }
 
+/// One output's part of an explanation.
+struct OutputExplanation {
+    /// Sample points over the universe and the aggregated membership there (Mamdani).
+    universe: Vec<f64>,
+    membership: Vec<f64>,
+    /// The exact pieces `(x0, x1, Bernstein coefficients)`, when the terms allow them.
+    pieces: Option<Vec<(f64, f64, Vec<f64>)>>,
+    /// Each rule's consequent value (Sugeno).
+    consequents: Vec<f64>,
+}
+
+/// What an engine computes at one input.
+struct Explanation {
+    degrees: Vec<f64>,
+    fired: Vec<bool>,
+    outputs: Vec<OutputExplanation>,
+    /// The crisp outputs, or `None` where no rule fired and the policy is to report.
+    value: Option<Vec<f64>>,
+}
+
 impl<const NI: usize, const NO: usize> DynEngine for Box<Sized<NI, NO>> {
     fn dims(&self) -> (usize, usize) {
         (NI, NO)
+    }
+    fn explain(&self, x: &[f64], samples: usize) -> Result<Explanation, fvsc_core::Error> {
+        let mut e: Sized<NI, NO> = **self;
+        let mut v = [0.0; NI];
+        for (slot, xi) in v.iter_mut().zip(x) {
+            *slot = *xi;
+        }
+        let mut degrees = vec![0.0; e.rules().len()];
+        e.activation_degrees(&v, &mut degrees)?;
+        let fired = degrees.iter().map(|d| e.fires(*d)).collect();
+        let mut outputs = Vec::with_capacity(NO);
+        for j in 0..NO {
+            let o = &e.outputs()[j];
+            let (min, max) = (o.terms().min(), o.terms().max());
+            let mut out = OutputExplanation {
+                universe: Vec::new(),
+                membership: Vec::new(),
+                pieces: None,
+                consequents: Vec::new(),
+            };
+            if e.kind() == EngineKind::Mamdani {
+                let n = samples.max(2);
+                out.universe = (0..n)
+                    .map(|k| min + (max - min) * k as f64 / (n - 1) as f64)
+                    .collect();
+                out.membership = vec![0.0; n];
+                e.aggregated_membership(&v, j, &out.universe, &mut out.membership)?;
+                let mut pieces = Vec::new();
+                let exact = e.aggregated_pieces(&v, j, &mut |a, b, c| {
+                    pieces.push((a, b, c.to_vec()));
+                    true
+                });
+                out.pieces = exact.ok().map(|_| pieces);
+            } else {
+                out.consequents = vec![0.0; e.rules().len()];
+                e.consequent_values(&v, j, &mut out.consequents)?;
+            }
+            outputs.push(out);
+        }
+        let value = match e.process(&v) {
+            Ok(y) => Some(y.to_vec()),
+            Err(fvsc_core::Error::NoRuleFired { .. }) => None,
+            Err(other) => return Err(other),
+        };
+        Ok(Explanation {
+            degrees,
+            fired,
+            outputs,
+            value,
+        })
     }
     fn process_rows(
         &mut self,
@@ -449,6 +522,16 @@ fn too_big(ni: usize, no: usize) -> PyErr {
     ))
 }
 
+/// `(universe, membership, exact pieces, consequent values)` of one output.
+type OutputTuple = (
+    Vec<f64>,
+    Vec<f64>,
+    Option<Vec<(f64, f64, Vec<f64>)>>,
+    Vec<f64>,
+);
+/// `(degrees, fired, outputs, value)`.
+type ExplainTuple = (Vec<f64>, Vec<bool>, Vec<OutputTuple>, Option<Vec<f64>>);
+
 /// A fuzzy inference engine; see the Python `fvsc.fuzzy.Engine` for the documented API.
 #[pyclass(name = "_Engine", module = "fvsc._fvsc", frozen)]
 pub struct PyEngine {
@@ -583,6 +666,33 @@ impl PyEngine {
             rules,
         )?;
         Ok(Self::wrap(engine_of(&system("fvsc", &spec)?)?))
+    }
+
+    /// `(degrees, fired, [(universe, membership, pieces or None, consequents)], value or None)`
+    /// at one input vector: see the Python `Engine.explain`.
+    fn _explain(&self, x: PyReadonlyArray1<'_, f64>, samples: usize) -> PyResult<ExplainTuple> {
+        let v = x.as_array();
+        if v.len() != self.dims.0 {
+            return Err(ShapeError::new_err(format!(
+                "x has length {}, expected {}",
+                v.len(),
+                self.dims.0
+            )));
+        }
+        if samples > 1_000_000 {
+            return Err(FuzzyError::new_err(format!(
+                "samples must be at most 1e6, got {samples}"
+            )));
+        }
+        let x: Vec<f64> = v.iter().copied().collect();
+        let guard = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let e = guard.explain(&x, samples).map_err(fuzzy_err)?;
+        let outputs = e
+            .outputs
+            .into_iter()
+            .map(|o| (o.universe, o.membership, o.pieces, o.consequents))
+            .collect();
+        Ok((e.degrees, e.fired, outputs, e.value))
     }
 
     #[getter]

@@ -101,3 +101,57 @@ adaptive_from! {
     9 => AdaptiveSliding9, PdFvsc9;
     11 => AdaptiveSliding11, PdFvsc11;
 }
+
+/// The adaptive fuzzy part of a law after its last step (eqs. 65–66), per joint `j`: the
+/// sliding variable `S_j`, the normalised firing strengths `ζ_j(S_j)`, the parameters `θ_j`
+/// and the estimate `K_j = θ_jᵀζ_j(S_j)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FuzzyPart {
+    /// `S_j`.
+    pub s: Vec<f64>,
+    /// `ζ_j(S_j)`, one row per joint.
+    pub zeta: Vec<Vec<f64>>,
+    /// `θ_j`, one row per joint.
+    pub theta: Vec<Vec<f64>>,
+    /// `K_j = θ_jᵀζ_j(S_j)`.
+    pub estimate: Vec<f64>,
+}
+
+fn part<const N: usize, const M: usize>(
+    s: &[f64; N],
+    est: &fvsc_core::control::adaptive::AdaptiveFuzzy<f64, N, M>,
+) -> FuzzyPart {
+    let zeta: Vec<Vec<f64>> = (0..N).map(|j| est.regressor(j, s[j]).to_vec()).collect();
+    let theta: Vec<Vec<f64>> = est.theta().iter().map(|t| t.to_vec()).collect();
+    let estimate = zeta
+        .iter()
+        .zip(&theta)
+        .map(|(z, t)| z.iter().zip(t).map(|(a, b)| a * b).sum())
+        .collect();
+    FuzzyPart {
+        s: s.to_vec(),
+        zeta,
+        theta,
+        estimate,
+    }
+}
+
+macro_rules! fuzzy_parts {
+    ($($variant:ident),* $(,)?) => {
+        impl<const N: usize> AnyLaw<N> {
+            /// The adaptive fuzzy part (PD + fuzzy VSC, adaptive fuzzy sliding mode), `None`
+            /// for the other laws.
+            pub fn fuzzy_part(&self) -> Option<FuzzyPart> {
+                match self {
+                    $(AnyLaw::$variant(l) => Some(part(l.sliding_variable(), l.estimator())),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+fuzzy_parts! {
+    AdaptiveSliding3, AdaptiveSliding5, AdaptiveSliding7, AdaptiveSliding9, AdaptiveSliding11,
+    PdFvsc3, PdFvsc5, PdFvsc7, PdFvsc9, PdFvsc11,
+}

@@ -64,6 +64,10 @@ pub trait DynLaw: Send {
     fn terms(&self) -> TermsVec;
     /// Adaptive parameters, flattened joint-major.
     fn parameters(&self) -> Vec<f64>;
+    /// The adaptive fuzzy part after the last step (`None` for laws without one).
+    fn fuzzy_part(&self) -> Option<crate::any_law::FuzzyPart> {
+        None
+    }
     /// Back to the initial state.
     fn reset(&mut self);
     /// Runs `sim` with this law and its model.
@@ -178,6 +182,9 @@ impl<const N: usize> DynLaw for LawOf<N> {
     }
     fn parameters(&self) -> Vec<f64> {
         self.law.parameters().to_vec()
+    }
+    fn fuzzy_part(&self) -> Option<crate::any_law::FuzzyPart> {
+        self.law.fuzzy_part()
     }
     fn reset(&mut self) {
         self.law.reset();

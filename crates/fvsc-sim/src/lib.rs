@@ -25,6 +25,7 @@ pub mod sim;
 pub mod spec;
 pub mod study;
 
+pub use any_law::FuzzyPart;
 pub use dyn_law::{DynLaw, MAX_JOINTS};
 pub use error::{BoxError, Result, SimError};
 pub use integrator::Integrator;

@@ -170,6 +170,10 @@ impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
             }
             let h = q - p;
             let (u1, u2) = (p + h * third, q - h * third);
+            if !(u2 > u1) {
+                // An interval a few ulps wide: no area, and its ends are its neighbours'.
+                continue;
+            }
             // Each implied set is linear on (p, q): its value at u1 and its slope.
             let mut nl = 0usize;
             for &(t, w) in self.sets {
@@ -245,10 +249,13 @@ impl<R: Real> FuzzySet<R> for Aggregated<'_, R> {
                 }
                 let k = b - a;
                 let (w1, w2) = (a + k * third, b - k * third);
+                if !(w2 > w1) {
+                    // A cell a few ulps wide: no area, and its ends are its neighbours'.
+                    continue;
+                }
                 let (g1, g2) = (at(w1), at(w2));
                 let slope = (g2 - g1) / (w2 - w1);
-                let fa = g1 + slope * (a - w1);
-                let fb = g1 + slope * (b - w1);
+                let (fa, fb) = (g1 + slope * (a - w1), g1 + slope * (b - w1));
                 if !f(a, b, &[fa.max(R::zero()), fb.max(R::zero())]) {
                     return Ok(());
                 }

@@ -409,6 +409,24 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
     /// Inputs must be finite (an error names the first that is not). Outputs for which no
     /// rule fires follow their [`NoFire`] policy, so no NaN is ever returned.
     pub fn process(&mut self, x: &[R; NI]) -> Result<[R; NO]> {
+        let degree = self.degrees(x)?;
+        let mut out = [R::zero(); NO];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.output_value(j, &degree, x)?;
+            if !o.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "output (overflow: the universe or the terms are too large)",
+                    index: j,
+                    value: o.to_f64_lossless(),
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// Checks the engine and the inputs, then every rule's activation degree (weight × firing
+    /// strength) at `x`, in rule order (zeros past the last rule).
+    pub(crate) fn degrees(&mut self, x: &[R; NI]) -> Result<[R; NR]> {
         if !self.ready {
             self.is_ready()?;
             self.ready = true;
@@ -429,23 +447,11 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                 *m = t.membership(*xi);
             }
         }
-        // Activation degree of every rule.
         let mut degree = [R::zero(); NR];
         for (d, rule) in degree.iter_mut().zip(self.rules()) {
             *d = rule.weight * self.firing_strength(rule, &mu);
         }
-        let mut out = [R::zero(); NO];
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = self.output_value(j, &degree, x)?;
-            if !o.is_finite() {
-                return Err(Error::NonFinite {
-                    what: "output (overflow: the universe or the terms are too large)",
-                    index: j,
-                    value: o.to_f64_lossless(),
-                });
-            }
-        }
-        Ok(out)
+        Ok(degree)
     }
 
     fn firing_strength(&self, rule: &Rule<R, NI, NO>, mu: &[[R; T]; NI]) -> R {
@@ -467,7 +473,50 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         acc.unwrap_or(R::zero())
     }
 
-    fn fires(&self, d: R) -> bool {
+    /// The (consequent term, degree) pairs output `j` aggregates (Mamdani): one per firing
+    /// rule that names a term of `j`, merged per term for max/min aggregation (idempotent).
+    pub(crate) fn implied_sets(
+        &self,
+        j: usize,
+        degree: &[R; NR],
+    ) -> Result<([(u8, R); NR], usize)> {
+        let output = self.outputs.get(j).ok_or(Error::BadIndex {
+            what: "output",
+            index: j,
+            len: NO,
+        })?;
+        let mut sets = [(0u8, R::zero()); NR];
+        let mut n = 0usize;
+        let merge = matches!(
+            output.aggregation,
+            Aggregation::SNorm(SNorm::Maximum) | Aggregation::Minimum
+        );
+        for (rule, &d) in self.rules().iter().zip(degree) {
+            let Some(Some(t)) = rule.consequent.get(j) else {
+                continue;
+            };
+            if !self.fires_degree(d) {
+                continue;
+            }
+            let existing = if merge {
+                sets.iter_mut().take(n).find(|(k, _)| k == t)
+            } else {
+                None
+            };
+            match existing {
+                Some(slot) => slot.1 = output.aggregation.compute(slot.1, d),
+                None => {
+                    if let Some(slot) = sets.get_mut(n) {
+                        *slot = (*t, d);
+                        n += 1;
+                    }
+                }
+            }
+        }
+        Ok((sets, n))
+    }
+
+    pub(crate) fn fires_degree(&self, d: R) -> bool {
         match self.ops.activation {
             Activation::General => d > R::zero(),
             Activation::Threshold(t) => d > R::zero() && d >= t,
@@ -487,7 +536,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                     let Some(Some(t)) = rule.consequent.get(j) else {
                         continue;
                     };
-                    if !self.fires(d) {
+                    if !self.fires_degree(d) {
                         continue;
                     }
                     let z = output
@@ -509,34 +558,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                 }
             }
             EngineKind::Mamdani => {
-                let mut sets = [(0u8, R::zero()); NR];
-                let mut n = 0usize;
-                let merge = matches!(
-                    output.aggregation,
-                    Aggregation::SNorm(SNorm::Maximum) | Aggregation::Minimum
-                );
-                for (rule, &d) in self.rules().iter().zip(degree) {
-                    let Some(Some(t)) = rule.consequent.get(j) else {
-                        continue;
-                    };
-                    if !self.fires(d) {
-                        continue;
-                    }
-                    let existing = if merge {
-                        sets.iter_mut().take(n).find(|(k, _)| k == t)
-                    } else {
-                        None
-                    };
-                    match existing {
-                        Some(slot) => slot.1 = output.aggregation.compute(slot.1, d),
-                        None => {
-                            if let Some(slot) = sets.get_mut(n) {
-                                *slot = (*t, d);
-                                n += 1;
-                            }
-                        }
-                    }
-                }
+                let (sets, n) = self.implied_sets(j, degree)?;
                 if n == 0 {
                     None
                 } else {

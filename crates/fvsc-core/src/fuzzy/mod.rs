@@ -6,6 +6,7 @@ mod aggregated;
 pub mod basis;
 pub mod defuzzifier;
 pub mod engine;
+mod explain;
 #[cfg(feature = "std")]
 pub mod fcl;
 #[cfg(feature = "std")]
