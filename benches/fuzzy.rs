@@ -55,37 +55,6 @@ fn sugeno() -> Engine<f64, 2, 1, 9, 9> {
     e
 }
 
-/// The 49-rule table with product implication and probabilistic-sum aggregation (MATLAB's
-/// `prod`/`probor`).
-fn prod_probor49() -> Engine<f64, 2, 1, 7, 49> {
-    let terms = library::seven_triangles::<f64>().unwrap();
-    let mut input = InputVariable::new(-1.0, 1.0).unwrap();
-    let mut output = OutputVariable::new(
-        -1.0,
-        1.0,
-        Aggregation::SNorm(SNorm::AlgebraicSum),
-        Defuzzifier::Centroid(Integration::Exact),
-        NoFire::Default(0.0),
-    )
-    .unwrap();
-    for t in terms {
-        input = input.term(t).unwrap();
-        output = output.term(t).unwrap();
-    }
-    let ops = Operators {
-        implication: Implication::TNorm(TNorm::AlgebraicProduct),
-        ..Operators::default()
-    };
-    let mut e = Engine::new(EngineKind::Mamdani, ops, [input, input], [output]).unwrap();
-    for i in 0..7u8 {
-        for j in 0..7u8 {
-            e.add_rule(Rule::and([i, j], [library::fsmc_consequent(i, j)]))
-                .unwrap();
-        }
-    }
-    e
-}
-
 fn fuzzy(c: &mut Criterion) {
     let xs = inputs(256);
     let mut k = 0usize;
@@ -141,7 +110,14 @@ fn fuzzy(c: &mut Criterion) {
     group.bench_function("mamdani49_max_algebraic_sum_exact_bisector", |b| {
         b.iter(|| black_box(probor_b.process(&xs[next()])))
     });
-    let mut prod_probor = prod_probor49();
+    // MATLAB's prod / probor.
+    let mut prod_probor = library::fsmc49_with::<f64>(
+        Implication::TNorm(TNorm::AlgebraicProduct),
+        Aggregation::SNorm(SNorm::AlgebraicSum),
+        Defuzzifier::Centroid(Integration::Exact),
+        NoFire::Default(0.0),
+    )
+    .unwrap();
     group.bench_function("mamdani49_prod_probor_exact_centroid", |b| {
         b.iter(|| black_box(prod_probor.process(&xs[next()])))
     });

@@ -10,25 +10,7 @@ type Fsmc = Engine<f64, 2, 1, 7, 49>;
 
 /// The 49-rule table under `implication` and `aggregation`.
 fn table(implication: Implication, aggregation: Aggregation, d: Defuzzifier) -> Fsmc {
-    let terms = library::seven_triangles::<f64>().unwrap();
-    let mut input = InputVariable::new(-1.0, 1.0).unwrap();
-    let mut output = OutputVariable::new(-1.0, 1.0, aggregation, d, NoFire::Report).unwrap();
-    for t in terms {
-        input = input.term(t).unwrap();
-        output = output.term(t).unwrap();
-    }
-    let ops = Operators {
-        implication,
-        ..Operators::default()
-    };
-    let mut e = Engine::new(EngineKind::Mamdani, ops, [input, input], [output]).unwrap();
-    for i in 0..7u8 {
-        for j in 0..7u8 {
-            e.add_rule(Rule::and([i, j], [library::fsmc_consequent(i, j)]))
-                .unwrap();
-        }
-    }
-    e
+    library::fsmc49_with(implication, aggregation, d, NoFire::Report).unwrap()
 }
 
 fn with(i: Integration, kind: &str) -> Defuzzifier {

@@ -205,6 +205,10 @@ fn names_that_cannot_be_written_are_refused() {
     s.inputs[0].terms[0].name = "good".into();
     let e = s.to_fis().unwrap_err().to_string();
     assert!(e.contains("share a name"), "{e}");
+    s.inputs[0].terms[0].name = "poor".into();
+    s.name = "my tipper".into();
+    let e = s.to_fis().unwrap_err().to_string();
+    assert!(e.contains("system name"), "{e}");
 }
 
 /// The standard's point lists and jFuzzyLogic's term names read as the same terms.

@@ -34,6 +34,9 @@ PROPOSED: str
 
 _F64 = npt.NDArray[np.float64]
 _VariableSpec = Tuple[str, float, float, List[Tuple[str, str, List[float]]]]
+# (kind, conjunction, disjunction, implication, activation, integration, resolution, inputs, outputs, rules)
+_Builder = Tuple[str, str, str, str, Optional[float], str, int, List[_VariableSpec],
+                 List[Tuple[_VariableSpec, str, str, str, float]], List[str]]
 
 _Spec = Dict[str, Any]
 
@@ -119,33 +122,9 @@ class _Engine:
         str, str, str, str, str, Optional[float], List[_VariableSpec],
         List[Tuple[_VariableSpec, str, str, str, float]], List[str]]: ...
     @staticmethod
-    def _export(
-        format: str,
-        name: str,
-        kind: str,
-        conjunction: str,
-        disjunction: str,
-        implication: str,
-        activation: Optional[float],
-        integration_name: str,
-        resolution: int,
-        inputs: Sequence[_VariableSpec],
-        outputs: Sequence[Tuple[_VariableSpec, str, str, str, float]],
-        rules: Sequence[str],
-    ) -> str: ...
+    def _export(format: str, name: str, builder: _Builder) -> str: ...
     @staticmethod
-    def build(
-        kind: str,
-        conjunction: str,
-        disjunction: str,
-        implication: str,
-        activation: Optional[float],
-        integration_name: str,
-        resolution: int,
-        inputs: Sequence[_VariableSpec],
-        outputs: Sequence[Tuple[_VariableSpec, str, str, str, float]],
-        rules: Sequence[str],
-    ) -> _Engine: ...
+    def build(builder: _Builder) -> _Engine: ...
     @property
     def n_inputs(self) -> int: ...
     @property

@@ -341,12 +341,12 @@ class Engine:
         Beyond MATLAB: fuzzylite's norm names, and ``% fvsc:`` comments for an activation
         threshold and the no-fire policies. Raises ``FuzzyError`` for what ``.fis`` cannot
         hold (outputs with different aggregations or defuzzifiers)."""
-        return _fvsc._Engine._export("fis", self.name, *self._recipe_args())
+        return _fvsc._Engine._export("fis", self.name, self._recipe_args())
 
     def to_fcl(self) -> str:
         """The engine as an FCL function block in fuzzylite's dialect (names kept, numbers
         exact); ``from_fcl`` of it evaluates identically."""
-        return _fvsc._Engine._export("fcl", self.name, *self._recipe_args())
+        return _fvsc._Engine._export("fcl", self.name, self._recipe_args())
 
     def __getstate__(self) -> Dict[str, Any]:
         """Pickling: the recipe (variables, terms, rules, operators); the compiled engine is
@@ -402,7 +402,7 @@ class Engine:
 
     def _engine(self) -> "_fvsc._Engine":
         if self._compiled is None:
-            self._compiled = _fvsc._Engine.build(*self._recipe_args())
+            self._compiled = _fvsc._Engine.build(self._recipe_args())
         return self._compiled
 
     def is_ready(self) -> bool:

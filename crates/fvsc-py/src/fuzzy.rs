@@ -334,21 +334,36 @@ fn engine_of(system: &System) -> PyResult<Box<dyn DynEngine>> {
         build::<NI, NO>(system), Err(too_big(ni, no))), Err(too_big(ni, no)))
 }
 
+/// The Python builder's description: `(kind, conjunction, disjunction, implication,
+/// activation, integration, resolution, inputs, outputs, rules)`.
+type BuilderArgs = (
+    String,
+    String,
+    String,
+    String,
+    Option<f64>,
+    String,
+    u32,
+    Vec<VariableSpec>,
+    Vec<OutputSpec>,
+    Vec<String>,
+);
+
 /// A builder description checked into a [`Spec`].
-#[allow(clippy::too_many_arguments)]
-fn spec(
-    kind: &str,
-    conjunction: &str,
-    disjunction: &str,
-    implication: &str,
-    activation: Option<f64>,
-    integration_name: &str,
-    resolution: u32,
-    inputs: Vec<VariableSpec>,
-    outputs: Vec<OutputSpec>,
-    rules: Vec<String>,
-) -> PyResult<Spec> {
-    let kind = match kind {
+fn spec(builder: BuilderArgs) -> PyResult<Spec> {
+    let (
+        kind,
+        conjunction,
+        disjunction,
+        implication,
+        activation,
+        integ,
+        resolution,
+        inputs,
+        outputs,
+        rules,
+    ) = builder;
+    let kind = match kind.as_str() {
         "mamdani" => EngineKind::Mamdani,
         "sugeno" | "takagi_sugeno" => EngineKind::Sugeno,
         _ => {
@@ -357,20 +372,20 @@ fn spec(
             )))
         }
     };
-    let implication = match implication {
+    let implication = match implication.as_str() {
         "maximum" => Implication::Maximum,
         other => Implication::TNorm(tnorm(other)?),
     };
     let ops = Operators {
-        conjunction: tnorm(conjunction)?,
-        disjunction: snorm(disjunction)?,
+        conjunction: tnorm(&conjunction)?,
+        disjunction: snorm(&disjunction)?,
         implication,
         activation: activation.map_or(Activation::General, Activation::Threshold),
     };
     Ok(Spec {
         kind,
         ops,
-        integration: integration(integration_name, resolution)?,
+        integration: integration(&integ, resolution)?,
         inputs,
         outputs,
         rules,
@@ -447,8 +462,22 @@ fn term_spec(t: &Term<f64>) -> (String, Vec<f64>) {
     (k.to_string(), p)
 }
 
-/// The builder description of a system.
+/// The builder description of a system. Names with white space (MATLAB allows them) get
+/// underscores instead, since rules are text.
 fn recipe(s: &System) -> Recipe {
+    let word = |n: &str| n.split_whitespace().collect::<Vec<_>>().join("_");
+    let mut s = s.clone();
+    for v in s
+        .inputs
+        .iter_mut()
+        .chain(s.outputs.iter_mut().map(|o| &mut o.variable))
+    {
+        v.name = word(&v.name);
+        for t in &mut v.terms {
+            t.name = word(&t.name);
+        }
+    }
+    let s = &s;
     let variable = |v: &SystemVariable| -> VariableSpec {
         let terms = v
             .terms
@@ -595,35 +624,8 @@ impl PyEngine {
 
     /// The builder description as `.fis` (`format="fis"`) or FCL (`"fcl"`) text.
     #[staticmethod]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (format, name, kind, conjunction, disjunction, implication, activation, integration_name, resolution, inputs, outputs, rules))]
-    fn _export(
-        format: &str,
-        name: &str,
-        kind: &str,
-        conjunction: &str,
-        disjunction: &str,
-        implication: &str,
-        activation: Option<f64>,
-        integration_name: &str,
-        resolution: u32,
-        inputs: Vec<VariableSpec>,
-        outputs: Vec<OutputSpec>,
-        rules: Vec<String>,
-    ) -> PyResult<String> {
-        let spec = spec(
-            kind,
-            conjunction,
-            disjunction,
-            implication,
-            activation,
-            integration_name,
-            resolution,
-            inputs,
-            outputs,
-            rules,
-        )?;
-        let system = system(name, &spec)?;
+    fn _export(format: &str, name: &str, builder: BuilderArgs) -> PyResult<String> {
+        let system = system(name, &spec(builder)?)?;
         engine_of(&system)?;
         match format {
             "fis" => system.to_fis(),
@@ -639,33 +641,8 @@ impl PyEngine {
 
     /// Builds an engine from the Python builder's description.
     #[staticmethod]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (kind, conjunction, disjunction, implication, activation, integration_name, resolution, inputs, outputs, rules))]
-    fn build(
-        kind: &str,
-        conjunction: &str,
-        disjunction: &str,
-        implication: &str,
-        activation: Option<f64>,
-        integration_name: &str,
-        resolution: u32,
-        inputs: Vec<VariableSpec>,
-        outputs: Vec<OutputSpec>,
-        rules: Vec<String>,
-    ) -> PyResult<Self> {
-        let spec = spec(
-            kind,
-            conjunction,
-            disjunction,
-            implication,
-            activation,
-            integration_name,
-            resolution,
-            inputs,
-            outputs,
-            rules,
-        )?;
-        Ok(Self::wrap(engine_of(&system("fvsc", &spec)?)?))
+    fn build(builder: BuilderArgs) -> PyResult<Self> {
+        Ok(Self::wrap(engine_of(&system("fvsc", &spec(builder)?)?)?))
     }
 
     /// `(degrees, fired, [(universe, membership, pieces or None, consequents)], value or None)`

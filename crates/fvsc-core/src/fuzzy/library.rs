@@ -4,7 +4,7 @@
 use crate::error::Result;
 use crate::fuzzy::defuzzifier::Defuzzifier;
 use crate::fuzzy::engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
-use crate::fuzzy::norm::OperatorSet;
+use crate::fuzzy::norm::{Aggregation, Implication, OperatorSet};
 use crate::fuzzy::rule::Rule;
 use crate::fuzzy::term::Term;
 use crate::Real;
@@ -37,8 +37,18 @@ pub fn fsmc49<R: Real>(
     defuzzifier: Defuzzifier,
     no_fire: NoFire<R>,
 ) -> Result<Engine<R, 2, 1, 7, 49>> {
-    let terms = seven_triangles::<R>()?;
     let (implication, aggregation) = set.operators();
+    fsmc49_with(implication, aggregation, defuzzifier, no_fire)
+}
+
+/// [`fsmc49`] under any implication and aggregation (e.g. MATLAB's `prod` / `probor`).
+pub fn fsmc49_with<R: Real>(
+    implication: Implication,
+    aggregation: Aggregation,
+    defuzzifier: Defuzzifier,
+    no_fire: NoFire<R>,
+) -> Result<Engine<R, 2, 1, 7, 49>> {
+    let terms = seven_triangles::<R>()?;
     let mut input = InputVariable::new(-R::one(), R::one())?;
     let mut output = OutputVariable::new(-R::one(), R::one(), aggregation, defuzzifier, no_fire)?;
     for t in terms {

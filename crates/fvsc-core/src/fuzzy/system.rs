@@ -122,6 +122,9 @@ impl System {
     /// that rules written with them parse back: an exporter's first step.
     pub fn check_names(&self) -> Result<()> {
         let bad = |what: &'static str| Err(Error::NotReady { reason: what });
+        if !is_identifier(&self.name) {
+            return bad("the system name is not an identifier (letters, digits, _)");
+        }
         let vars: Vec<&SystemVariable> = self
             .inputs
             .iter()
@@ -316,71 +319,8 @@ fn term_names(v: &SystemVariable) -> Vec<&str> {
     v.terms.iter().map(|t| t.name.as_str()).collect()
 }
 
-/// A term in another precision.
-fn term_as<R: Real>(t: &Term<f64>) -> Result<Term<R>> {
-    let l = R::lit;
-    Ok(match *t {
-        Term::Triangle { a, b, c } => Term::Triangle {
-            a: l(a),
-            b: l(b),
-            c: l(c),
-        },
-        Term::Trapezoid { a, b, c, d } => Term::Trapezoid {
-            a: l(a),
-            b: l(b),
-            c: l(c),
-            d: l(d),
-        },
-        Term::Gaussian { mean, sigma } => Term::Gaussian {
-            mean: l(mean),
-            sigma: l(sigma),
-        },
-        Term::GaussianProduct {
-            mean1,
-            sigma1,
-            mean2,
-            sigma2,
-        } => Term::GaussianProduct {
-            mean1: l(mean1),
-            sigma1: l(sigma1),
-            mean2: l(mean2),
-            sigma2: l(sigma2),
-        },
-        Term::Bell {
-            center,
-            width,
-            slope,
-        } => Term::Bell {
-            center: l(center),
-            width: l(width),
-            slope: l(slope),
-        },
-        Term::Sigmoid { inflection, slope } => Term::Sigmoid {
-            inflection: l(inflection),
-            slope: l(slope),
-        },
-        Term::SigmoidDifference {
-            left,
-            rising,
-            right,
-            falling,
-        } => Term::SigmoidDifference {
-            left: l(left),
-            rising: l(rising),
-            right: l(right),
-            falling: l(falling),
-        },
-        Term::Constant { value } => Term::Constant { value: l(value) },
-        Term::Linear { coefficients, len } => {
-            let c: Vec<R> = coefficients.iter().take(len).map(|v| l(*v)).collect();
-            Term::linear(&c)?
-        }
-    })
-}
-
-/// A term in f64.
-fn term_f64<R: Real>(t: &Term<R>) -> Result<Term<f64>> {
-    let f = |v: R| v.to_f64_lossless();
+/// A term in another precision, each parameter through `f`.
+fn convert<A: Real, B: Real>(t: &Term<A>, f: impl Fn(A) -> B) -> Result<Term<B>> {
     Ok(match *t {
         Term::Triangle { a, b, c } => Term::Triangle {
             a: f(a),
@@ -434,10 +374,20 @@ fn term_f64<R: Real>(t: &Term<R>) -> Result<Term<f64>> {
         },
         Term::Constant { value } => Term::Constant { value: f(value) },
         Term::Linear { coefficients, len } => {
-            let c: Vec<f64> = coefficients.iter().take(len).map(|v| f(*v)).collect();
+            let c: Vec<B> = coefficients.iter().take(len).map(|v| f(*v)).collect();
             Term::linear(&c)?
         }
     })
+}
+
+/// A term in `R`.
+fn term_as<R: Real>(t: &Term<f64>) -> Result<Term<R>> {
+    convert(t, R::lit)
+}
+
+/// A term in f64 (exact from f32 and f64).
+fn term_f64<R: Real>(t: &Term<R>) -> Result<Term<f64>> {
+    convert(t, |v: R| v.to_f64_lossless())
 }
 
 impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
