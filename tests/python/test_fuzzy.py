@@ -212,3 +212,26 @@ def test_fuzz_fis_text(text):
         fuzzy.Engine.from_fis(text + "\n")
     except ValueError:
         pass
+
+
+FCL = fuzzy.Engine.from_fis(FIS / "tipper.fis").to_fcl()
+
+
+@settings(max_examples=200, deadline=None)
+@given(text=st.text(max_size=200) | st.sampled_from([FCL[:k] for k in range(0, len(FCL), 41)]))
+def test_fuzz_fcl_text(text):
+    try:
+        e = fuzzy.Engine.from_fcl(text + "\n")
+    except ValueError:
+        return
+    e.to_fcl()
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=junk(2, [(2,)]), samples=st.integers(-3, 5000) | st.sampled_from([None, 2.5, "many"]))
+def test_fuzz_explain(x, samples):
+    try:
+        ex = ENGINE.explain(x, samples=samples)
+    except ValueError:
+        return
+    assert np.all(np.isfinite(ex.activation)) and ex.value is None or np.all(np.isfinite(ex.value))

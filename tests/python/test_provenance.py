@@ -151,3 +151,18 @@ def test_the_command_line_writes_the_same_layout_and_it_reruns_bit_for_bit(tmp_p
     py = tmp_path / "py.parquet"
     res.to_parquet(py)
     assert pq.read_schema(py).names == pq.read_schema(out).names
+
+
+def test_a_summary_that_lies_about_its_size_is_an_error_not_an_abort(tmp_path):
+    res = noisy_run(fvsc.Robot.puma560().locked({3: 0.0, 4: 0.0, 5: 0.0}))
+    res.to_parquet(tmp_path / "run.parquet")
+    table = pq.read_table(tmp_path / "run.parquet")
+    meta = dict(table.schema.metadata)
+    import json
+    for field, value in [("dof", 10**12), ("n_parameters", 10**15), ("dof", -1), ("steps", "many")]:
+        summary = json.loads(meta[b"fvsc.result"])
+        summary[field] = value
+        bad = {**meta, b"fvsc.result": json.dumps(summary).encode()}
+        pq.write_table(table.replace_schema_metadata(bad), tmp_path / "bad.parquet")
+        with pytest.raises(fvsc.FvscError):
+            fvsc.read_result(tmp_path / "bad.parquet")

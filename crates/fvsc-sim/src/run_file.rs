@@ -114,7 +114,9 @@ pub fn from_columns(
     let t = column("t").ok_or_else(|| missing("t"))?;
     let rows = t.len();
     let mut gather = |prefix: &str, width: usize, first: usize| -> Result<Vec<f64>> {
-        let mut flat = vec![0.0; rows * width];
+        // Every column first: a summary claiming more joints than the file has columns is an
+        // error before anything is allocated for them.
+        let mut cols = Vec::new();
         for j in 0..width {
             let name = format!("{prefix}_{}", j + first);
             let col = column(&name).ok_or_else(|| missing(&name))?;
@@ -125,9 +127,11 @@ pub fn from_columns(
                     got: col.len(),
                 });
             }
-            for (r, v) in col.into_iter().enumerate() {
-                flat[r * width + j] = v;
-            }
+            cols.push(col);
+        }
+        let mut flat = Vec::with_capacity(rows * width);
+        for r in 0..rows {
+            flat.extend(cols.iter().map(|c| c.get(r).copied().unwrap_or(f64::NAN)));
         }
         Ok(flat)
     };
