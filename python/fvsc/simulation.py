@@ -286,10 +286,14 @@ def simulate(
         "controller_state": [ctl.dof, list(ctl._state())] if law is not None else None,
         "args": args,
     }
-    r = _fvsc._simulate(plant, ctl, args["reference"], args["duration"], args["control_dt"], integ, q0=args["q0"],
-                        qd0=args["qd0"], disturbance=dist, speed_limit=args["speed_limit"], record=args["record"],
-                        metrics=args["metrics"])
-    return SimulationResult(r, provenance)
+    return SimulationResult(_run(plant, ctl, args), provenance)
+
+
+def _run(plant: Any, ctl: Any, a: Dict[str, Any]) -> "_fvsc._SimResult":
+    """One ``_fvsc._simulate`` call from the arguments a provenance records."""
+    return _fvsc._simulate(plant, ctl, a["reference"], a["duration"], a["control_dt"], a["integrator"], q0=a["q0"],
+                           qd0=a["qd0"], disturbance=a["disturbance"], speed_limit=a["speed_limit"],
+                           record=a["record"], metrics=a["metrics"])
 
 
 def _robot_provenance(robot: Any) -> Dict[str, Any]:
@@ -353,11 +357,7 @@ def rerun(source: Union[str, SimulationResult]) -> SimulationResult:
     dof, state = prov["controller_state"]
     ctl = law._bind(int(dof), robot)
     ctl._set_state([float(v) for v in state])
-    a = prov["args"]
-    r = _fvsc._simulate(plant, ctl, a["reference"], a["duration"], a["control_dt"], a["integrator"], q0=a["q0"],
-                        qd0=a["qd0"], disturbance=a["disturbance"], speed_limit=a["speed_limit"], record=a["record"],
-                        metrics=a["metrics"])
-    return SimulationResult(r, prov)
+    return SimulationResult(_run(plant, ctl, prov["args"]), prov)
 
 
 class Report:

@@ -4,8 +4,10 @@
 mod control;
 mod errors;
 mod fuzzy;
+mod fuzzy_recipe;
 mod interrupt;
 mod robot;
+mod robot_batch;
 mod sim;
 mod study;
 

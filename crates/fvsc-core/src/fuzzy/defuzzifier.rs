@@ -295,8 +295,12 @@ fn bernstein_cumulative_root<R: Real>(b: &[R], r: R) -> R {
         acc = acc + b.get(j - 1).copied().unwrap_or(R::zero()) / n1;
         *slot = acc;
     }
-    let cumulative = |s: R| {
-        let mut w = c;
+    let coefficients = c.get(..m).unwrap_or(&[]);
+    // One scratch for every evaluation; each copies only the `m` live coefficients.
+    let mut scratch = [R::zero(); crate::fuzzy::aggregated::MAX_DEGREE + 2];
+    let mut cumulative = |s: R| {
+        let w = scratch.get_mut(..m).unwrap_or(&mut []);
+        w.copy_from_slice(coefficients);
         for k in (1..m).rev() {
             for i in 0..k {
                 let (lo, hi) = (w.get(i).copied(), w.get(i + 1).copied());

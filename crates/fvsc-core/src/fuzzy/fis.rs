@@ -25,7 +25,9 @@ use crate::fuzzy::defuzzifier::{Defuzzifier, Integration};
 use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
 use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
 use crate::fuzzy::rule::{Activation, Clause, Connective};
-use crate::fuzzy::system::{Format, System, SystemOutput, SystemRule, SystemTerm, SystemVariable};
+use crate::fuzzy::system::{
+    shared, Format, System, SystemOutput, SystemRule, SystemTerm, SystemVariable,
+};
 use crate::fuzzy::term::Term;
 use crate::Real;
 
@@ -228,22 +230,6 @@ fn mf(t: &Term<f64>) -> (&'static str, Vec<f64>) {
             ("linear", coefficients.iter().take(len).copied().collect())
         }
     }
-}
-
-/// The one value every output shares, or an error naming what differs.
-pub(crate) fn shared<T: PartialEq + Copy>(
-    outputs: &[SystemOutput],
-    get: impl Fn(&SystemOutput) -> T,
-    what: &'static str,
-) -> Result<Option<T>> {
-    let mut it = outputs.iter().map(get);
-    let first = it.next();
-    if let Some(f) = first {
-        if it.any(|v| v != f) {
-            return Err(Error::NotReady { reason: what });
-        }
-    }
-    Ok(first)
 }
 
 impl System {

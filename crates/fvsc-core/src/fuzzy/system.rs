@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::fuzzy::defuzzifier::Defuzzifier;
 use crate::fuzzy::engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
 use crate::fuzzy::norm::Aggregation;
-use crate::fuzzy::rule::{parse_into, Clause, Connective, Names, Rule};
+use crate::fuzzy::rule::{parse_into, Activation, Clause, Connective, Names, Rule};
 use crate::fuzzy::term::Term;
 use crate::Real;
 
@@ -251,11 +251,7 @@ impl System {
         let mut outs = Vec::with_capacity(NO);
         for o in &self.outputs {
             let v = &o.variable;
-            let no_fire = match o.no_fire {
-                NoFire::Default(x) => NoFire::Default(R::lit(x)),
-                NoFire::HoldPrevious(x) => NoFire::HoldPrevious(R::lit(x)),
-                _ => NoFire::Report,
-            };
+            let no_fire = no_fire_as(o.no_fire, R::lit);
             let mut ov = OutputVariable::new(
                 R::lit(v.min),
                 R::lit(v.max),
@@ -277,12 +273,7 @@ impl System {
             conjunction: self.operators.conjunction,
             disjunction: self.operators.disjunction,
             implication: self.operators.implication,
-            activation: match self.operators.activation {
-                crate::fuzzy::rule::Activation::Threshold(t) => {
-                    crate::fuzzy::rule::Activation::Threshold(R::lit(t))
-                }
-                _ => crate::fuzzy::rule::Activation::General,
-            },
+            activation: activation_as(self.operators.activation, R::lit),
         };
         let mut engine = Engine::new(self.kind, ops, ins, outs)
             .map_err(|e| self.located(0, e, "invalid operators"))?;
@@ -315,8 +306,41 @@ impl System {
     }
 }
 
+/// The one value every output shares, or an error naming what differs.
+pub(crate) fn shared<T: PartialEq + Copy>(
+    outputs: &[SystemOutput],
+    get: impl Fn(&SystemOutput) -> T,
+    what: &'static str,
+) -> Result<Option<T>> {
+    let mut it = outputs.iter().map(get);
+    let first = it.next();
+    if let Some(f) = first {
+        if it.any(|v| v != f) {
+            return Err(Error::NotReady { reason: what });
+        }
+    }
+    Ok(first)
+}
+
 fn term_names(v: &SystemVariable) -> Vec<&str> {
     v.terms.iter().map(|t| t.name.as_str()).collect()
+}
+
+/// An activation in another precision.
+fn activation_as<A: Real, B: Real>(a: Activation<A>, f: impl Fn(A) -> B) -> Activation<B> {
+    match a {
+        Activation::Threshold(t) => Activation::Threshold(f(t)),
+        _ => Activation::General,
+    }
+}
+
+/// A no-fire policy in another precision.
+fn no_fire_as<A: Real, B: Real>(p: NoFire<A>, f: impl Fn(A) -> B) -> NoFire<B> {
+    match p {
+        NoFire::Default(v) => NoFire::Default(f(v)),
+        NoFire::HoldPrevious(v) => NoFire::HoldPrevious(f(v)),
+        _ => NoFire::Report,
+    }
 }
 
 /// A term in another precision, each parameter through `f`.
@@ -455,11 +479,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                 )?,
                 aggregation: o.aggregation(),
                 defuzzifier: o.defuzzifier(),
-                no_fire: match o.no_fire() {
-                    NoFire::Default(v) => NoFire::Default(v.to_f64_lossless()),
-                    NoFire::HoldPrevious(v) => NoFire::HoldPrevious(v.to_f64_lossless()),
-                    _ => NoFire::Report,
-                },
+                no_fire: no_fire_as(o.no_fire(), |v: R| v.to_f64_lossless()),
             });
         }
         let ops = self.operators();
@@ -481,12 +501,7 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
                 conjunction: ops.conjunction,
                 disjunction: ops.disjunction,
                 implication: ops.implication,
-                activation: match ops.activation {
-                    crate::fuzzy::rule::Activation::Threshold(t) => {
-                        crate::fuzzy::rule::Activation::Threshold(t.to_f64_lossless())
-                    }
-                    _ => crate::fuzzy::rule::Activation::General,
-                },
+                activation: activation_as(ops.activation, |t: R| t.to_f64_lossless()),
             },
             inputs: ins,
             outputs: outs,
