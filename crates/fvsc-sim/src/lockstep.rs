@@ -53,7 +53,7 @@ pub struct LockstepRun<'r, 's, const N: usize> {
 }
 
 /// Whether two runs can share lanes: the same plant parameters, control period and RK4
-/// substeps.
+/// substeps (a run with a torque loop, [`crate::hardware`], always runs alone).
 pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
     rk4_substeps(a).is_some()
         && rk4_substeps(a) == rk4_substeps(b)
@@ -105,7 +105,12 @@ fn lockstep_runs<const N: usize>(
                     .plant()
                     .kernel()
                     .is_some_and(|k| k.forward_dynamics_lanes.is_some());
-        if !lanes || rk4_substeps(run.sim).is_none() {
+        // A torque loop adds actuator states the lanes do not carry: such runs go alone.
+        let torque_loop = run
+            .sim
+            .hardware_spec()
+            .is_some_and(|h| h.has_torque_loop());
+        if !lanes || rk4_substeps(run.sim).is_none() || torque_loop {
             let LockstepRun {
                 sim,
                 controller,

@@ -31,8 +31,13 @@ pub struct JointMetrics {
     /// Steps: 10–90 % rise time (s), `None` if `q` never reaches 90 % of the step (and for
     /// tracking).
     pub rise_time: Option<f64>,
-    /// RMS of the error `e = q_d − q`.
+    /// RMS of the error `e = q_d − q` over the whole run, start-up included (window: every
+    /// control instant).
     pub rms_error: f64,
+    /// RMS of the error after the transient (window: `metrics.transient` s to the end; the
+    /// whole run when `transient` is 0).
+    #[serde(default)]
+    pub rms_error_settled: f64,
     /// Largest |e|.
     pub max_abs_error: f64,
     /// ∫|e| dt (trapezoidal).
@@ -56,8 +61,13 @@ pub struct JointMetrics {
     /// RMS τ after the transient (N m): `settled_rms_torque²` is the mean power the
     /// `relative_power` noise is sized on.
     pub settled_rms_torque: f64,
-    /// Chattering: total variation of τ per second (N m / s).
+    /// Chattering: total variation of τ per second over the whole run, start-up included
+    /// (N m / s; window: every control instant).
     pub chattering: f64,
+    /// Chattering after the transient: total variation of τ between consecutive instants
+    /// both past `metrics.transient`, per second of that window (N m / s).
+    #[serde(default)]
+    pub chattering_settled: f64,
     /// Share of the torque's power (mean removed, zero-padded periodogram) above the cut-off
     /// frequency, in [0, 1]; `None` when the run kept no full torque trace.
     pub high_frequency_share: Option<f64>,
@@ -65,7 +75,7 @@ pub struct JointMetrics {
 
 impl JointMetrics {
     /// Every metric by name (`None` where it does not apply), in a fixed order.
-    pub fn values(&self) -> [(&'static str, Option<f64>); 19] {
+    pub fn values(&self) -> [(&'static str, Option<f64>); 21] {
         [
             ("overshoot_pct", Some(self.overshoot_pct)),
             ("crest_overshoot_pct", self.crest_overshoot_pct),
@@ -86,6 +96,8 @@ impl JointMetrics {
             ("settled_rms_torque", Some(self.settled_rms_torque)),
             ("chattering", Some(self.chattering)),
             ("high_frequency_share", self.high_frequency_share),
+            ("rms_error_settled", Some(self.rms_error_settled)),
+            ("chattering_settled", Some(self.chattering_settled)),
         ]
     }
 
@@ -165,6 +177,8 @@ struct Joint {
     q_des_range: (f64, f64),
     q_range: (f64, f64),
     window_sum_e: f64,
+    window_sum_e2: f64,
+    window_tv: f64,
     window_n: usize,
     e_range: (f64, f64),
     t10: Option<f64>,
@@ -198,6 +212,8 @@ impl Joint {
             q_des_range: (f64::INFINITY, f64::NEG_INFINITY),
             q_range: (f64::INFINITY, f64::NEG_INFINITY),
             window_sum_e: 0.0,
+            window_sum_e2: 0.0,
+            window_tv: 0.0,
             window_n: 0,
             e_range: (f64::INFINITY, f64::NEG_INFINITY),
             t10: None,
@@ -286,6 +302,10 @@ impl MetricsAccumulator {
                 acc.q_des_range = (acc.q_des_range.0.min(dj), acc.q_des_range.1.max(dj));
                 acc.q_range = (acc.q_range.0.min(qj), acc.q_range.1.max(qj));
                 acc.window_sum_e += e;
+                acc.window_sum_e2 += e * e;
+                if acc.window_n > 0 {
+                    acc.window_tv += (tj - acc.tau_prev).abs();
+                }
                 acc.window_n += 1;
                 acc.e_range = (acc.e_range.0.min(e), acc.e_range.1.max(e));
                 acc.window_sum_tau2 += tj * tj;
@@ -392,6 +412,11 @@ impl MetricsAccumulator {
                         _ => None,
                     },
                     rms_error: if a.n == 0 { 0.0 } else { (a.sum_e2 / n).sqrt() },
+                    rms_error_settled: if a.window_n == 0 {
+                        0.0
+                    } else {
+                        (a.window_sum_e2 / a.window_n as f64).sqrt()
+                    },
                     max_abs_error: a.max_abs,
                     iae: trapezoid(a.sum_abs, a.first.0, a.last.0),
                     ise: trapezoid(a.sum_e2, a.first.1, a.last.1),
@@ -418,6 +443,11 @@ impl MetricsAccumulator {
                         0.0
                     } else {
                         a.total_variation / (dt * (n - 1.0))
+                    },
+                    chattering_settled: if a.window_n < 2 {
+                        0.0
+                    } else {
+                        a.window_tv / (dt * (a.window_n as f64 - 1.0))
                     },
                     high_frequency_share: self
                         .torque

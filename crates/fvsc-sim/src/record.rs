@@ -123,7 +123,7 @@ impl Trace {
     ) {
         self.t.push(t);
         self.q.extend_from_slice(&x[..N]);
-        self.qd.extend_from_slice(&x[N..]);
+        self.qd.extend_from_slice(&x[N..2 * N]);
         self.q_des.extend_from_slice(q_des);
         self.error.extend((0..N).map(|j| q_des[j] - x[j]));
         self.tau.extend_from_slice(&terms.torque);

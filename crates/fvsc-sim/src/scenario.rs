@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::disturbance::BandLimitedWhiteNoise;
 use crate::dyn_law::DynLaw;
 use crate::error::{Result, SimError};
+use crate::hardware::HardwareSpec;
 use crate::integrator::Integrator;
 use crate::law::LawSpec;
 use crate::metrics::MetricsOptions;
@@ -24,14 +25,20 @@ pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
 
 /// The paper's cases, in `scenarios/paper.toml`: the Fig. 4 / Fig. 5 sinusoid without noise,
 /// with the "40 % of the amplitude" and the "40 % of the power" noise readings, and the
-/// regulation problem without and with noise.
-pub const PAPER_CASES: [&str; 5] = [
+/// regulation problem without and with noise; then the same sinusoid (without and with the
+/// first noise reading) and regulation through the realistic loop ([`crate::hardware`]).
+pub const PAPER_CASES: [&str; 8] = [
     "paper_fig",
     "paper_fig_noise",
     "paper_fig_noise_power",
     "regulation",
     "regulation_noise",
+    "paper_fig_real",
+    "paper_fig_noise_real",
+    "regulation_real",
 ];
+/// The cases of [`PAPER_CASES`] run through the realistic loop.
+pub const REAL_CASES: [&str; 3] = ["paper_fig_real", "paper_fig_noise_real", "regulation_real"];
 /// The paper's controllers, in `scenarios/paper.toml`, in table order.
 pub const PAPER_CONTROLLERS: [&str; 9] = [
     "pd",
@@ -235,6 +242,11 @@ pub struct DisturbanceSpec {
     /// Noise on the measured state.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measurement_noise: Option<MeasurementNoiseSpec>,
+    /// This case's realistic loop (encoders, velocity estimate, delay, actuators;
+    /// [`crate::hardware`]), replacing the scenario's `hardware` whole; default: the
+    /// scenario's (none: the ideal loop).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<HardwareSpec>,
 }
 
 impl DisturbanceSpec {
@@ -313,6 +325,10 @@ pub struct ScenarioSpec {
     pub model: Option<PlantSpec>,
     /// The reference.
     pub reference: ReferenceSpec,
+    /// The realistic loop of every case that sets none of its own ([`crate::hardware`]);
+    /// default: none, the ideal loop (true `q, q̇`, no delay, torque applied at once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<HardwareSpec>,
     /// Named disturbance cases, in table order (default: one noise-free case, `nominal`).
     #[serde(default)]
     pub cases: IndexMap<String, DisturbanceSpec>,
@@ -493,7 +509,22 @@ impl Scenario {
         .q0(opt(&c.q0, &s.q0, "q0")?)
         .qd0(opt(&c.qd0, &s.qd0, "qd0")?)
         .metrics(s.metrics)
+        .hardware(self.hardware_of(case, &c)?)
         .record(record))
+    }
+
+    /// The realistic loop of `case` (its own `hardware`, else the scenario's), resolved.
+    fn hardware_of(
+        &self,
+        case: &str,
+        c: &DisturbanceSpec,
+    ) -> Result<Option<crate::hardware::Hardware>> {
+        let n = self.plant.nv();
+        match (&c.hardware, &self.spec.hardware) {
+            (Some(h), _) => h.build(n, &format!("cases.{case}.hardware.")).map(Some),
+            (None, Some(h)) => h.build(n, "hardware.").map(Some),
+            (None, None) => Ok(None),
+        }
     }
 
     /// Controller `name`, built for the plant with the nominal model.

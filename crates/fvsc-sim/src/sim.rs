@@ -21,6 +21,7 @@ use puma_dyn::{aba, Data, Model};
 pub use crate::controller::{FnController, NominalModel, SimController, StepError};
 use crate::disturbance::{BandLimitedWhiteNoise, Normal};
 use crate::error::{Result, SimError};
+use crate::hardware::{Hardware, HardwareState};
 use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
 use crate::metrics::{MetricsAccumulator, MetricsOptions};
 pub use crate::record::{Record, SimResult, Trace, TABLES};
@@ -64,6 +65,7 @@ pub struct Simulation<'a> {
     noise: Option<BandLimitedWhiteNoise>,
     load: Option<Load>,
     measurement_noise: Option<MeasurementNoise>,
+    hardware: Option<Hardware>,
     speed_limit: f64,
     record: Record,
     metrics: MetricsOptions,
@@ -73,15 +75,37 @@ pub struct Simulation<'a> {
 pub(crate) struct Plant<'a> {
     pub(crate) model: &'a Model,
     pub(crate) data: Data,
+    /// The joint torque under a torque loop (scratch).
+    tau: Vec<f64>,
 }
 
 impl Plant<'_> {
     /// `ẋ` for `x = (q, q̇)` under torque `tau`.
     pub(crate) fn deriv(&mut self, x: &[f64], tau: &[f64], dx: &mut [f64]) -> Result<()> {
         let n = tau.len();
-        let acc = aba(self.model, &mut self.data, &x[..n], &x[n..], tau)?;
-        dx[..n].copy_from_slice(&x[n..]);
-        dx[n..].copy_from_slice(acc.as_slice());
+        let acc = aba(self.model, &mut self.data, &x[..n], &x[n..2 * n], tau)?;
+        dx[..n].copy_from_slice(&x[n..2 * n]);
+        dx[n..2 * n].copy_from_slice(acc.as_slice());
+        Ok(())
+    }
+    /// `ẋ` for `x = (q, q̇, τ_a)` with a first-order torque loop of bandwidths `w` (rad/s)
+    /// following `command`, and `dist` acting at the joints.
+    fn deriv_lagged(
+        &mut self,
+        x: &[f64],
+        command: &[f64],
+        dist: &[f64],
+        w: &[f64],
+        dx: &mut [f64],
+    ) -> Result<()> {
+        let n = command.len();
+        for j in 0..n {
+            self.tau[j] = x[2 * n + j] + dist[j];
+            dx[2 * n + j] = w[j] * (command[j] - x[2 * n + j]);
+        }
+        let acc = aba(self.model, &mut self.data, &x[..n], &x[n..2 * n], &self.tau)?;
+        dx[..n].copy_from_slice(&x[n..2 * n]);
+        dx[n..2 * n].copy_from_slice(acc.as_slice());
         Ok(())
     }
 }
@@ -102,6 +126,7 @@ impl<'a> Simulation<'a> {
             noise: None,
             load: None,
             measurement_noise: None,
+            hardware: None,
             speed_limit: 1e3,
             record: Record::All,
             metrics: MetricsOptions::default(),
@@ -137,6 +162,16 @@ impl<'a> Simulation<'a> {
     pub fn measurement_noise(mut self, m: Option<MeasurementNoise>) -> Self {
         self.measurement_noise = m;
         self
+    }
+    /// The realistic loop: encoders, velocity estimate, delay, actuators
+    /// ([`crate::hardware`]); `None`: the ideal loop.
+    pub fn hardware(mut self, hardware: Option<Hardware>) -> Self {
+        self.hardware = hardware;
+        self
+    }
+    /// The realistic loop, if any.
+    pub fn hardware_spec(&self) -> Option<&Hardware> {
+        self.hardware.as_ref()
     }
     /// Divergence guard: |q̇| beyond this (rad/s) stops the run.
     pub fn speed_limit(mut self, v: f64) -> Self {
@@ -239,6 +274,13 @@ impl<'a> Simulation<'a> {
             check("measurement_noise.std_q", &m.std_q, true)?;
             check("measurement_noise.std_qd", &m.std_qd, true)?;
         }
+        if let Some(hw) = &self.hardware {
+            let h = match self.integrator {
+                Integrator::Rk4 { substeps } => Some(self.control_dt / substeps.max(1) as f64),
+                Integrator::DormandPrince { .. } => None,
+            };
+            hw.validate(n, h)?;
+        }
         if !(self.speed_limit > 0.0) {
             return Err(SimError::bad(
                 "speed_limit",
@@ -263,16 +305,27 @@ impl<'a> Simulation<'a> {
         let mut plant = Plant {
             model: self.plant,
             data: Data::new(self.plant),
+            tau: vec![0.0; run.n],
         };
         let mut h_dp = self.control_dt / 4.0;
-        let mut stages = Stages::new(2 * run.n);
+        let mut stages = Stages::new(run.x.len());
+        let lag = self.hardware.as_ref().and_then(|h| h.bandwidth.as_deref());
         for k in 0..=run.steps {
             if !run.control(k)? {
                 break;
             }
             let t = k as f64 * self.control_dt;
-            let RunState { x, applied, .. } = &mut run;
-            let mut f = |xs: &[f64], dx: &mut [f64]| plant.deriv(xs, &applied[..], dx);
+            let RunState {
+                x,
+                applied,
+                command,
+                dist,
+                ..
+            } = &mut run;
+            let mut f = |xs: &[f64], dx: &mut [f64]| match lag {
+                None => plant.deriv(xs, &applied[..], dx),
+                Some(w) => plant.deriv_lagged(xs, &command[..], &dist[..], w, dx),
+            };
             match self.integrator {
                 Integrator::Rk4 { substeps } => {
                     let h = self.control_dt / substeps as f64;
@@ -322,10 +375,15 @@ pub(crate) struct RunState<'r, 's, 'c, 'm, const N: usize> {
     pub(crate) n: usize,
     /// Control instants after the one at 0.
     pub(crate) steps: usize,
-    /// The plant state `(q, q̇)`.
+    /// The plant state `(q, q̇)`, and the actuator torques under a torque loop.
     pub(crate) x: Vec<f64>,
-    /// The torque held until the next instant.
+    /// The torque held until the next instant (command plus disturbance).
     pub(crate) applied: [f64; N],
+    /// The actuator command held until the next instant.
+    pub(crate) command: [f64; N],
+    /// The joint-side disturbance held until the next instant.
+    pub(crate) dist: [f64; N],
+    hw: Option<HardwareState<N>>,
     noise: Option<BandLimitedWhiteNoise>,
     meas: Option<(&'r MeasurementNoise, Normal)>,
     acc: MetricsAccumulator,
@@ -355,10 +413,11 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
         let (mut q_des, mut qd_des, mut qdd_des) = ([0.0; N], [0.0; N], [0.0; N]);
         sim.reference
             .eval(0.0, &mut q_des, &mut qd_des, &mut qdd_des);
-        let mut x = vec![0.0; 2 * n];
+        let lag = sim.hardware.as_ref().is_some_and(Hardware::has_torque_loop);
+        let mut x = vec![0.0; if lag { 3 * n } else { 2 * n }];
         x[..n].copy_from_slice(sim.q0.as_deref().unwrap_or(&q_des));
         if let Some(v) = &sim.qd0 {
-            x[n..].copy_from_slice(v);
+            x[n..2 * n].copy_from_slice(v);
         }
         let acc = MetricsAccumulator::new(
             n,
@@ -379,6 +438,12 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
             steps,
             x,
             applied: [0.0; N],
+            command: [0.0; N],
+            dist: [0.0; N],
+            hw: sim
+                .hardware
+                .as_ref()
+                .map(|h| HardwareState::new(h, sim.control_dt)),
             noise: sim.noise.clone(),
             meas: sim
                 .measurement_noise
@@ -428,12 +493,15 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
             qdd_des: self.qdd_des,
         };
         s.q.copy_from_slice(&x[..n]);
-        s.qd.copy_from_slice(&x[n..]);
+        s.qd.copy_from_slice(&x[n..2 * n]);
         if let Some((m, rng)) = self.meas.as_mut() {
             for j in 0..n {
                 s.q[j] += m.std_q[j] * rng.sample();
                 s.qd[j] += m.std_qd[j] * rng.sample();
             }
+        }
+        if let Some(hw) = self.hw.as_mut() {
+            hw.measure(&mut s.q, &mut s.qd);
         }
         let model = &mut self.model;
         let terms =
@@ -480,9 +548,14 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
         if k == self.steps {
             return Ok(false);
         }
+        self.command = match self.hw.as_mut() {
+            Some(hw) => hw.actuate(&terms.torque),
+            None => terms.torque,
+        };
         for j in 0..n {
-            self.applied[j] = terms.torque[j] + dist[j];
+            self.applied[j] = self.command[j] + dist[j];
         }
+        self.dist = dist;
         Ok(true)
     }
 
