@@ -444,7 +444,7 @@ impl ScenarioSpec {
             case_references,
         };
         for case in self.case_names() {
-            s.simulation(&case, Record::MetricsOnly)?.steps()?;
+            s.simulation(&case, Record::MetricsOnly)?.validate(n)?;
         }
         Ok(s)
     }

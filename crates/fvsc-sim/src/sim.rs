@@ -239,7 +239,7 @@ impl<'a> Simulation<'a> {
     }
 
     /// Checks every option against the plant's `n` joints (lengths, finiteness, ranges).
-    fn validate(&self, n: usize) -> Result<usize> {
+    pub(crate) fn validate(&self, n: usize) -> Result<usize> {
         let check = |what: &str, v: &[f64], non_negative: bool| -> Result<()> {
             let rule = if non_negative {
                 Rule::NonNegative
