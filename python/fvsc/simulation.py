@@ -196,6 +196,7 @@ def simulate(
     load: Any = None,
     load_step: Any = None,
     measurement_noise: Any = None,
+    hardware: Optional[Dict[str, Any]] = None,
     speed_limit: float = 1e3,
     record: Union[str, int] = "all",
     transient: float = 0.0,
@@ -212,7 +213,12 @@ def simulate(
     ``substeps`` per control period, or ``"dopri5"`` with ``rtol``/``atol``. ``q0``/``qd0``
     default to the reference at t = 0 and rest; ``load`` is a constant joint torque,
     ``load_step`` a ``(time, torques)`` added from ``time``; ``measurement_noise`` is
-    ``(std_q, std_qd)``. ``seed`` seeds the noise (the measurement noise with ``seed + 1``).
+    ``(std_q, std_qd)`` (rad, rad/s). ``hardware`` is the realistic loop, a dict of
+    ``fvsc_sim::hardware::HardwareSpec`` fields (``encoder_counts`` per joint revolution,
+    ``velocity_cutoff_hz`` of the backward-difference velocity estimate the law then sees
+    instead of ``qd``, ``delay`` in control periods, ``actuator_bandwidth_hz`` of a first-order
+    torque loop, ``torque_limit`` N m, ``torque_rate_limit`` N m/s; each off when absent;
+    Rust checks them). ``seed`` seeds the noise (the measurement noise with ``seed + 1``).
     ``record``: ``"all"`` (every control instant), ``n`` (every n-th) or ``"metrics"`` (no
     trace, constant memory); ``transient`` (s, left out of the tracking overshoot) and
     ``cutoff_hz`` set the metrics. Raises ``SimulationDiverged`` when the state blows up or a
@@ -264,6 +270,10 @@ def simulate(
             raise FvscError("load_step must be (time, torques)")
         dist["load_step"] = {"time": finite_scalar(load_step[0], "load_step time"),
                              "torque": vec(load_step[1], "load_step torques")}
+    if hardware is not None:
+        if not isinstance(hardware, dict):
+            raise FvscError(f"hardware must be a dict of HardwareSpec fields, got {type(hardware).__name__}")
+        dist["hardware"] = dict(hardware)
     if measurement_noise is not None:
         if not isinstance(measurement_noise, (tuple, list)) or len(measurement_noise) != 2:
             raise FvscError("measurement_noise must be (std_q, std_qd)")

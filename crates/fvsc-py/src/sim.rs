@@ -500,13 +500,20 @@ pub fn _simulate(
         Some(m) => from_py(m, "metrics")?,
         None => MetricsOptions::default(),
     };
+    let hardware = case
+        .hardware
+        .as_ref()
+        .map(|h| h.build(n, "hardware."))
+        .transpose()
+        .map_err(errors::sim)?;
     let sim = Simulation::new(model, &reference, duration, control_dt)
         .integrator(integrator)
         .q0(q0)
         .qd0(qd0)
         .speed_limit(speed_limit)
         .record(record)
-        .metrics(metrics);
+        .metrics(metrics)
+        .hardware(hardware);
     let native = controller.cast::<PyController>().ok();
     if let Some(c) = &native {
         let d = c.get().dof();

@@ -72,3 +72,28 @@ pub fn _study_run(
         .map_err(|e| errors::FvscError::new_err(e.to_string()))?
         .unbind())
 }
+
+/// The canonical JSON of a comparison (`fvsc_sim::compare::CompareSpec`): `spec_json` is the
+/// Python dict as JSON (`base`/`scenario` as in a study), every field checked.
+#[pyfunction]
+pub fn _compare_spec(spec_json: &str) -> PyResult<String> {
+    let spec = fvsc_sim::CompareSpec::from_json(spec_json).map_err(errors::sim)?;
+    spec.validate().map_err(errors::sim)?;
+    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+}
+
+/// The canonical JSON of a comparison file (`fvsc compare FILE`'s format; a `base` file is
+/// found beside it), checked like [`_compare_spec`].
+#[pyfunction]
+pub fn _compare_file(path: &str) -> PyResult<String> {
+    let path = std::path::Path::new(path);
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        errors::sim(fvsc_sim::SimError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    })?;
+    let spec = fvsc_sim::CompareSpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
+    spec.validate().map_err(errors::sim)?;
+    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+}

@@ -6,6 +6,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod any_law;
+pub mod compare;
 mod controller;
 pub mod disturbance;
 pub mod dyn_law;
@@ -27,6 +28,7 @@ pub mod spec;
 pub mod study;
 
 pub use any_law::FuzzyPart;
+pub use compare::CompareSpec;
 pub use dyn_law::{DynLaw, MAX_JOINTS};
 pub use error::{BoxError, Result, SimError};
 pub use hardware::{Hardware, HardwareSpec};

@@ -106,10 +106,7 @@ fn lockstep_runs<const N: usize>(
                     .kernel()
                     .is_some_and(|k| k.forward_dynamics_lanes.is_some());
         // A torque loop adds actuator states the lanes do not carry: such runs go alone.
-        let torque_loop = run
-            .sim
-            .hardware_spec()
-            .is_some_and(|h| h.has_torque_loop());
+        let torque_loop = run.sim.hardware_spec().is_some_and(|h| h.has_torque_loop());
         if !lanes || rk4_substeps(run.sim).is_none() || torque_loop {
             let LockstepRun {
                 sim,

@@ -233,7 +233,10 @@ fn saturation_and_rate_limit_follow_simulink() {
         y += (u - y).clamp(-1.0, 1.0);
         applied.push(y);
     }
-    assert_eq!(&applied[..12], &[1.0, 2.0, 3.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 3.0, 2.0]);
+    assert_eq!(
+        &applied[..12],
+        &[1.0, 2.0, 3.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 3.0, 2.0]
+    );
     for (k, (a, b)) in q.iter().zip(double_integrator(&applied)).enumerate() {
         assert!((a - b).abs() < 1e-15, "k {k}: {a} vs {b}");
     }
