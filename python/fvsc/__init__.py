@@ -37,7 +37,7 @@ ArgumentError.__module__ = "fvsc"
 
 __all__ = [
     "Robot", "simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
-    "tune", "TuneResult",
+    "tune", "TuneResult", "compare", "compare_file", "Comparison",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError",
 ]
@@ -46,3 +46,4 @@ from . import control, disturbance, fuzzy, reference, study  # noqa: E402
 from ._fvsc import __version__  # noqa: E402
 from .simulation import Report, SimulationResult, read_result, reproduce, rerun, simulate  # noqa: E402
 from .tune import TuneResult, tune  # noqa: E402
+from .compare import Comparison, compare, compare_file  # noqa: E402

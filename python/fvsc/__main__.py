@@ -1,4 +1,5 @@
-"""``python -m fvsc reproduce [--plot PATH] [--json PATH] [--scenario FILE] [--seeds K] [--stiffness]``.
+"""``python -m fvsc reproduce [--plot PATH] [--json PATH] [--scenario FILE] [--seeds K] [--stiffness]`` and
+``python -m fvsc compare FILE [--out DIR] [--progress]`` (``fvsc.compare_file``, then its report).
 
 Runs the same ``fvsc_sim::reproduce`` as the Rust ``fvsc reproduce`` and prints the same table
 (byte for byte). ``--plot`` draws the analogues of the paper's Fig. 4 (no disturbance) and
@@ -132,7 +133,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     rp.add_argument("--json", help="write the table as JSON here")
     rp.add_argument("--seeds", type=int, default=1, help="also run the noisy cases over K seeds (mean ± std)")
     rp.add_argument("--stiffness", action="store_true", help="print the PD-stiffness sweep instead")
+    cp = sub.add_parser("compare", help="a fair comparison from a comparison file (fvsc_sim::compare::CompareSpec)")
+    cp.add_argument("file", help="comparison TOML")
+    cp.add_argument("--out", default="compare", help="output directory: report.md, figures, summary.csv")
+    cp.add_argument("--progress", action="store_true", help="print one line per trial")
     args = ap.parse_args(argv)
+    if args.command == "compare":
+        return _compare(args.file, args.out, args.progress)
     traces = FIGURE_TRACES if args.plot and not args.stiffness else []
     report = reproduce(args.scenario, seeds=args.seeds, traces=traces, stiffness=args.stiffness)
     print(report)
@@ -145,6 +152,30 @@ def main(argv: Optional[List[str]] = None) -> int:
             report = reproduce(args.scenario, traces=FIGURE_TRACES)
         plot(report, sweep, args.plot)
         print(f"\nwrote {args.plot}")
+    return 0
+
+
+def _compare(path: str, out: str, progress: bool) -> int:
+    """``python -m fvsc compare FILE --out DIR``: the file checked, the output directory made,
+    then the comparison; prints the report's tables."""
+    import os
+
+    from . import FvscError
+    from ._report import _atomic, summary_markdown
+    from .compare import compare_file
+
+    try:
+        if os.path.exists(out) and not os.path.isdir(out):
+            raise FvscError(f"--out: {out} exists and is not a directory")
+        os.makedirs(out, exist_ok=True)
+        c = compare_file(path, progress=progress)
+    except FvscError as e:
+        print(f"python -m fvsc compare: {e}", file=sys.stderr)
+        return 1
+    report = c.report(out)
+    _atomic(os.path.join(out, "summary.csv"), lambda p: c.summary.to_csv(p, index=False))
+    print(summary_markdown(c))
+    print(f"\nwrote {report}")
     return 0
 
 

@@ -97,3 +97,12 @@ pub fn _compare_file(path: &str) -> PyResult<String> {
     spec.validate().map_err(errors::sim)?;
     serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
 }
+
+/// Each joint's inertia `M_jj` where `case` of the scenario (JSON) starts
+/// (`fvsc_sim::compare::joint_inertia`).
+#[pyfunction]
+pub fn _joint_inertia(scenario_json: &str, case: &str) -> PyResult<Vec<f64>> {
+    let spec: fvsc_sim::ScenarioSpec =
+        fvsc_sim::spec::from_json(scenario_json).map_err(errors::sim)?;
+    fvsc_sim::compare::joint_inertia(&spec, case).map_err(errors::sim)
+}

@@ -319,3 +319,20 @@ impl CompareSpec {
 fn names<'a>(it: impl Iterator<Item = &'a String>) -> String {
     it.map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ")
 }
+
+/// Each joint's inertia `M_jj` (kg m², armature included) of the scenario's plant where
+/// `case` starts (its `q0`, else the reference at t = 0): the scale of the PD's
+/// natural-frequency coordinates (`Kp = M_jj ω²`, `Kv = 2 ζ M_jj ω`).
+pub fn joint_inertia(spec: &ScenarioSpec, case: &str) -> Result<Vec<f64>> {
+    let s = spec.build()?;
+    let sim = s.simulation(case, crate::sim::Record::MetricsOnly)?;
+    let n = s.plant.nv();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    s.reference_of(case).eval(0.0, &mut q, &mut qd, &mut qdd);
+    if let Some(q0) = sim.initial_q() {
+        q.copy_from_slice(q0);
+    }
+    let mut data = puma_dyn::Data::new(&s.plant);
+    let m = puma_dyn::crba(&s.plant, &mut data, &q)?;
+    Ok((0..n).map(|j| m[(j, j)]).collect())
+}

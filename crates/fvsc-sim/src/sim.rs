@@ -202,6 +202,10 @@ impl<'a> Simulation<'a> {
     pub fn control_dt(&self) -> f64 {
         self.control_dt
     }
+    /// The initial positions, when given (else the reference at t = 0).
+    pub fn initial_q(&self) -> Option<&[f64]> {
+        self.q0.as_deref()
+    }
     /// The plant integrator.
     pub fn integrator_kind(&self) -> Integrator {
         self.integrator

@@ -48,6 +48,17 @@ enum Command {
         #[arg(long, default_value = "study.csv")]
         out: PathBuf,
     },
+    /// A fair comparison (`fvsc_sim::compare::CompareSpec`): every controller tuned by one
+    /// protocol under one torque-activity budget, then re-run on held-out seeds and across a
+    /// robustness set. The file is checked here; the search runs on Optuna in the Python
+    /// package (`python3 -m fvsc compare`, or `$FVSC_PYTHON`), each trial in Rust.
+    Compare {
+        /// Comparison file (TOML), e.g. crates/fvsc-sim/scenarios/compare.toml.
+        file: PathBuf,
+        /// Output directory: report.md, its figures and summary.csv.
+        #[arg(long, default_value = "compare")]
+        out: PathBuf,
+    },
     /// Generated dynamics (`puma_dyn::codegen`): straight-line Rust for one model's RNEA,
     /// mass matrix and forward dynamics, attached with `Model::with_kernel(&file::KERNEL)`.
     Codegen {
@@ -179,6 +190,34 @@ fn run() -> fvsc_sim::Result<()> {
                 "{runs} runs ({points} points) -> {}; {failed} failed",
                 out.display()
             );
+            Ok(())
+        }
+        Command::Compare { file, out } => {
+            let text = std::fs::read_to_string(&file).map_err(|source| SimError::Io {
+                path: file.display().to_string(),
+                source,
+            })?;
+            fvsc_sim::CompareSpec::from_toml(&text, file.parent())?.validate()?;
+            if out.exists() && !out.is_dir() {
+                return Err(SimError::spec(
+                    "--out",
+                    format!("{} exists and is not a directory", out.display()),
+                ));
+            }
+            let python = std::env::var("FVSC_PYTHON").unwrap_or_else(|_| "python3".into());
+            let status = std::process::Command::new(&python)
+                .args(["-m", "fvsc", "compare"])
+                .arg(&file)
+                .arg("--out")
+                .arg(&out)
+                .status()
+                .map_err(|source| SimError::Io {
+                    path: python.clone(),
+                    source,
+                })?;
+            if !status.success() {
+                std::process::exit(status.code().unwrap_or(1));
+            }
             Ok(())
         }
         Command::Codegen {
