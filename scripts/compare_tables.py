@@ -9,6 +9,7 @@ of PD and the proposed controller (NSGA-II, 200 trials) on both loops.
 
   python3 scripts/compare_tables.py [--out docs/compare] [--trials 400]
   python3 scripts/compare_tables.py --check README.md   # the README's block is what this prints
+  python3 scripts/compare_tables.py --check-committed README.md   # ... is the committed results.md
 
 Writes OUT/results.md (the block the README carries between `<!-- compare:begin -->` and
 `<!-- compare:end -->`), OUT/fronts.png and one report per comparison (OUT/<case>/report.md).
@@ -105,7 +106,17 @@ def main():
     ap.add_argument("--trials", type=int, default=400)
     ap.add_argument("--held-out", type=int, default=8)
     ap.add_argument("--check", help="fail when this file's compare block differs from what this prints")
+    ap.add_argument("--check-committed", metavar="README",
+                    help="fail when README's compare block differs from the committed OUT/results.md (no runs)")
     args = ap.parse_args()
+    if args.check_committed:
+        readme = open(args.check_committed).read()
+        inside = readme.split(BEGIN, 1)[1].split(END, 1)[0].strip() if BEGIN in readme else ""
+        committed = open(os.path.join(args.out, "results.md")).read().strip()
+        if inside != committed:
+            sys.exit(f"{args.check_committed}'s compare block differs from {args.out}/results.md")
+        print(f"{args.check_committed}: the compare block is {args.out}/results.md")
+        return
     if args.check:
         import tempfile
 

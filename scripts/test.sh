@@ -58,6 +58,12 @@ cargo build --release --bin fvsc   # the CLI the run-file tests call (tests/pyth
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 
+echo "== the README's numbers are what the committed scripts give"
+python3 scripts/paper_tables.py --check README.md
+# the fair comparison takes ~13 min at full size: its reduced form runs in tests/python/test_compare.py
+# (Python and the fvsc compare CLI); here the README's block must be the committed script output
+python3 scripts/compare_tables.py --check-committed README.md
+
 echo "== firmware on the emulated Cortex-M4F: size and instructions per step"
 python3 scripts/firmware_report.py
 

@@ -213,9 +213,11 @@ class Comparison:
     - ``summary``: pandas DataFrame, one row per (controller, ``variant`` ``"default"`` or
       ``"tuned"``, 0-based ``joint``): ``<metric>_mean``, ``<metric>_ci_low``, ``<metric>_ci_high``
       (95 % bootstrap over the held-out seeds) for ``rms_error``, ``rms_error_settled``,
-      ``chattering``, ``chattering_settled`` and the overshoot metrics; ``feasible`` (budget and
-      constraints met on the held-out seeds), ``bound_limited``, ``kp``, ``kv`` (that joint's
-      gains) and ``params`` (the law's searched fields, JSON).
+      ``chattering``, ``chattering_settled`` and the overshoot metrics; ``feasible`` (the
+      constraints met on every held-out run, and each joint's mean chattering within the budget
+      controller's on those same seeds, ``budgets["held_out"]``), ``bound_limited``,
+      ``failed_runs``, ``kp``, ``kv`` (that joint's gains) and ``params`` (the law's searched
+      fields, JSON).
     - ``robustness``: the same layout over the robustness set.
     - ``trials``: controller → DataFrame of every trial (coordinates, objective(s), the worst
       constraint values, the budget metric per joint, ``feasible``).
@@ -223,7 +225,8 @@ class Comparison:
     - ``fronts``: controller → DataFrame of the feasible non-dominated trials (several
       objectives only).
     - ``winners``: controller → tuned law dict; ``coordinates``: controller → its
-      :class:`Coordinate` list; ``budget``: per-joint chattering limits (or ``None``).
+      :class:`Coordinate` list; ``budget``: per-joint chattering limits on the tuning seeds (or
+      ``None``); ``budgets``: the same on the held-out seeds and the robustness points.
     """
 
     def __init__(self, **kw: Any) -> None:
@@ -412,10 +415,9 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
         def objective_fn(trial: Any, name: str = name, default: Any = default, space: Any = space,
                          rows: Any = rows) -> Any:
             c = {s.name: trial.suggest_float(s.name, s.low, s.high, log=True) for s in space}
-            law = _law_at(default, c, inertia) if trial.number > 0 or not space else copy.deepcopy(default)
-            if trial.number == 0 and space and not all(
-                    s.default is not None and s.low <= s.default <= s.high for s in space):
-                law = _law_at(default, c, inertia)
+            # Trial 0 is the scenario's own law, exactly, when its coordinates lie in the space.
+            own = trial.number == 0 and all(s.default is not None and s.low <= s.default <= s.high for s in space)
+            law = copy.deepcopy(default) if own else _law_at(default, c, inertia)
             try:
                 m = runner.run(name, law, seeds, seed)
                 values, worst, chat, ok = measure(m)

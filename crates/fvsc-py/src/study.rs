@@ -6,6 +6,18 @@ use pyo3::prelude::*;
 
 use crate::errors;
 
+/// A spec file's text (an I/O error names the path).
+fn read(path: &str) -> PyResult<(String, &std::path::Path)> {
+    let path = std::path::Path::new(path);
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        errors::sim(fvsc_sim::SimError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    })?;
+    Ok((text, path))
+}
+
 fn parse(spec_json: &str) -> PyResult<StudySpec> {
     StudySpec::from_json(spec_json).map_err(errors::sim)
 }
@@ -36,13 +48,7 @@ pub fn _study_spec(study_json: &str, scenario_toml: Option<&str>) -> PyResult<St
 /// beside it), checked like [`_study_spec`].
 #[pyfunction]
 pub fn _study_file(path: &str) -> PyResult<String> {
-    let path = std::path::Path::new(path);
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        errors::sim(fvsc_sim::SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    })?;
+    let (text, path) = read(path)?;
     let spec = StudySpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
     serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
@@ -86,13 +92,7 @@ pub fn _compare_spec(spec_json: &str) -> PyResult<String> {
 /// found beside it), checked like [`_compare_spec`].
 #[pyfunction]
 pub fn _compare_file(path: &str) -> PyResult<String> {
-    let path = std::path::Path::new(path);
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        errors::sim(fvsc_sim::SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    })?;
+    let (text, path) = read(path)?;
     let spec = fvsc_sim::CompareSpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
     serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))

@@ -176,24 +176,7 @@ impl CompareSpec {
         Self::from_parts(file, None)
     }
     fn from_parts(file: CompareFile, dir: Option<&std::path::Path>) -> Result<Self> {
-        let scenario = match (file.base.as_deref(), file.scenario) {
-            (Some("paper"), None) | (None, None) => serde_json::to_value(ScenarioSpec::paper()),
-            (Some(p), None) => {
-                let path = dir.map_or_else(|| p.into(), |d| d.join(p));
-                serde_json::to_value(ScenarioSpec::load(&path)?)
-            }
-            (None, Some(v)) => Ok(v),
-            _ => {
-                return Err(SimError::spec(
-                    "base",
-                    "give at most one of base (\"paper\" or a file) or [scenario]",
-                ))
-            }
-        }
-        .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-        let mut doc = file.rest;
-        doc.insert("scenario".into(), scenario);
-        crate::spec::from_json(&Value::Object(doc).to_string())
+        crate::study::with_base(file.base.as_deref(), file.scenario, file.rest, dir, true)
     }
 
     /// Checks every field against the scenario and the metric names.

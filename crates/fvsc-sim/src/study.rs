@@ -109,6 +109,36 @@ struct StudyFile {
     rest: serde_json::Map<String, Value>,
 }
 
+/// A file's fields `rest` with its scenario inlined: `base` (`"paper"` or a scenario file,
+/// relative to `dir`) or an inline `[scenario]`; with `paper_by_default`, neither means the
+/// paper's scenario.
+pub(crate) fn with_base<T: serde::de::DeserializeOwned>(
+    base: Option<&str>,
+    scenario: Option<Value>,
+    mut rest: serde_json::Map<String, Value>,
+    dir: Option<&std::path::Path>,
+    paper_by_default: bool,
+) -> Result<T> {
+    let scenario = match (base, scenario) {
+        (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
+        (None, None) if paper_by_default => serde_json::to_value(ScenarioSpec::paper()),
+        (Some(p), None) => {
+            let path = dir.map_or_else(|| p.into(), |d| d.join(p));
+            serde_json::to_value(ScenarioSpec::load(&path)?)
+        }
+        (None, Some(v)) => Ok(v),
+        _ => {
+            return Err(SimError::spec(
+                "base",
+                "give exactly one of base (\"paper\" or a file) or [scenario]",
+            ))
+        }
+    }
+    .map_err(|e| SimError::spec("scenario", e.to_string()))?;
+    rest.insert("scenario".into(), scenario);
+    crate::spec::from_json(&Value::Object(rest).to_string())
+}
+
 /// One run's outcome.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Row {
@@ -325,24 +355,7 @@ impl StudySpec {
         Self::from_parts(file, None)
     }
     fn from_parts(file: StudyFile, dir: Option<&std::path::Path>) -> Result<Self> {
-        let scenario = match (file.base.as_deref(), file.scenario) {
-            (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
-            (Some(p), None) => {
-                let path = dir.map_or_else(|| p.into(), |d| d.join(p));
-                serde_json::to_value(ScenarioSpec::load(&path)?)
-            }
-            (None, Some(v)) => Ok(v),
-            _ => {
-                return Err(SimError::spec(
-                    "base",
-                    "give exactly one of base (\"paper\" or a file) or [scenario]",
-                ))
-            }
-        }
-        .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-        let mut doc = file.rest;
-        doc.insert("scenario".into(), scenario);
-        crate::spec::from_json(&Value::Object(doc).to_string())
+        with_base(file.base.as_deref(), file.scenario, file.rest, dir, false)
     }
 
     /// The chosen controllers and cases.
