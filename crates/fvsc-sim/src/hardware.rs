@@ -202,7 +202,7 @@ pub(crate) struct HardwareState<const N: usize> {
 impl<const N: usize> HardwareState<N> {
     pub(crate) fn new(hw: &Hardware, dt: f64) -> Self {
         let mut queue = VecDeque::with_capacity(hw.delay + 1);
-        queue.extend(std::iter::repeat_n([0.0; N], hw.delay));
+        queue.extend((0..hw.delay).map(|_| [0.0; N]));
         Self {
             pole: hw.velocity_cutoff_hz.map_or(0.0, |f| low_pass_pole(f, dt)),
             hw: hw.clone(),
