@@ -113,7 +113,9 @@ class Study:
                 rec[p] = v
             rec["seed_offset"] = r["seed_offset"]
             for j, m in enumerate(r["metrics"], start=1):
-                for k, v in m.items():
+                # fvsc_sim::JointMetrics::values() order (the CLI's columns): the settled-window
+                # metrics, later additions, come last.
+                for k, v in sorted(m.items(), key=lambda kv: kv[0].endswith("_settled")):
                     rec[f"{k}_{j}"] = v
             rec["error"] = r["error"]
             records.append(rec)

@@ -20,7 +20,11 @@ def test_reproduce_writes_the_table_and_the_figure(tmp_path):
     for case in fvsc._fvsc.PAPER_CASES:
         cells = table["scenarios"][case]["cells"]
         assert list(cells) == CONTROLLERS == list(fvsc._fvsc.PAPER_CONTROLLERS)
-        if case.startswith("paper_fig"):
+        if case == "paper_fig_noise_real":
+            # Through the realistic loop the scenario's gains limit-cycle (README, "The realistic
+            # loop"): the paper's "0 % overshoot" does not hold there.
+            assert max(cells["pd_fvsc"]["trough_overshoot_pct"]) > 1.0
+        elif case.startswith("paper_fig"):
             assert max(cells["pd_fvsc"]["crest_overshoot_pct"]) <= 1.0
             assert max(cells["pd_fvsc"]["trough_overshoot_pct"]) <= 1.0
         else:
