@@ -183,7 +183,7 @@ class _Runner:
         rows = study.rows(executor=self.executor)
         names = [k for k, _ in _METRICS]
         n = len(rows[0]["metrics"]) if rows and rows[0]["metrics"] else self.dof
-        out = {k: np.full((len(rows), n), np.nan) for k in names}
+        out: Dict[str, Any] = {k: np.full((len(rows), n), np.nan) for k in names}
         failed = np.zeros(len(rows), dtype=bool)
         for i, r in enumerate(rows):
             if r["error"] is not None or not r["metrics"]:
@@ -228,6 +228,22 @@ class Comparison:
       :class:`Coordinate` list; ``budget``: per-joint chattering limits on the tuning seeds (or
       ``None``); ``budgets``: the same on the held-out seeds and the robustness points.
     """
+
+    spec: Dict[str, Any]
+    summary: Any
+    robustness: Any
+    trials: Dict[str, Any]
+    convergence: Any
+    fronts: Dict[str, Any]
+    winners: Dict[str, Dict[str, Any]]
+    coordinates: Dict[str, List[Coordinate]]
+    budget: Optional[List[float]]
+    budgets: Dict[str, Optional[List[float]]]
+    constraints: Dict[str, float]
+    objectives: List[str]
+    omega_max: float
+    _held: Dict[Tuple[str, str], Dict[str, np.ndarray]]
+    _robust: Dict[Tuple[str, str], Dict[str, np.ndarray]]
 
     def __init__(self, **kw: Any) -> None:
         self.__dict__.update(kw)
@@ -445,7 +461,7 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
             samp = optuna.samplers.NSGAIISampler(seed=seed)
         else:
             samp = optuna.samplers.RandomSampler(seed=seed)
-        directions = ["minimize"] * len(objectives)
+        directions: List[Any] = ["minimize"] * len(objectives)
         st = optuna.create_study(directions=directions, sampler=samp)
         if space:
             st.enqueue_trial({s.name: min(max(s.default, s.low), s.high) for s in space if s.default is not None})
