@@ -19,7 +19,6 @@
 
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
@@ -153,30 +152,15 @@ pub fn default_robustness() -> Vec<Factor> {
     ]
 }
 
-#[derive(Deserialize)]
-struct CompareFile {
-    #[serde(default)]
-    base: Option<String>,
-    #[serde(default)]
-    scenario: Option<Value>,
-    #[serde(flatten)]
-    rest: serde_json::Map<String, Value>,
-}
-
 impl CompareSpec {
     /// Reads the file format: `base = "paper"` (or a scenario file, relative to `dir`) or an
     /// inline `[scenario]`, then the fields.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        let file: CompareFile = crate::spec::from_toml(text)?;
-        Self::from_parts(file, dir)
+        crate::scenario::with_base_toml(text, dir, true)
     }
     /// The same from JSON (Python passes its dict as JSON).
     pub fn from_json(text: &str) -> Result<Self> {
-        let file: CompareFile = crate::spec::from_json(text)?;
-        Self::from_parts(file, None)
-    }
-    fn from_parts(file: CompareFile, dir: Option<&std::path::Path>) -> Result<Self> {
-        crate::study::with_base(file.base.as_deref(), file.scenario, file.rest, dir, true)
+        crate::scenario::with_base_json(text, true)
     }
 
     /// Checks every field against the scenario and the metric names.

@@ -656,3 +656,62 @@ fn disturbed<'a>(
     };
     with_disturbance(sim, case, std.as_deref().map(|s| (s, seed_offset)))
 }
+
+/// A spec file that names its scenario (studies, comparisons): `base` (`"paper"` or a scenario
+/// file, relative to the file's folder) or an inline `[scenario]`, then the spec's own fields.
+#[derive(Deserialize)]
+struct WithBase {
+    #[serde(default)]
+    base: Option<String>,
+    #[serde(default)]
+    scenario: Option<serde_json::Value>,
+    #[serde(flatten)]
+    rest: serde_json::Map<String, serde_json::Value>,
+}
+
+/// `T` from a [`WithBase`] file's TOML text, its scenario inlined; `dir` resolves a `base`
+/// path; with `paper_by_default`, neither `base` nor `[scenario]` means the paper's scenario.
+pub(crate) fn with_base_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    dir: Option<&std::path::Path>,
+    paper_by_default: bool,
+) -> Result<T> {
+    crate::spec::from_toml::<WithBase>(text)?.inline(dir, paper_by_default)
+}
+
+/// [`with_base_toml`] from JSON (Python passes its dict as JSON); no `base` path resolution
+/// folder.
+pub(crate) fn with_base_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    paper_by_default: bool,
+) -> Result<T> {
+    crate::spec::from_json::<WithBase>(text)?.inline(None, paper_by_default)
+}
+
+impl WithBase {
+    fn inline<T: serde::de::DeserializeOwned>(
+        self,
+        dir: Option<&std::path::Path>,
+        paper_by_default: bool,
+    ) -> Result<T> {
+        let scenario = match (self.base.as_deref(), self.scenario) {
+            (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
+            (None, None) if paper_by_default => serde_json::to_value(ScenarioSpec::paper()),
+            (Some(p), None) => {
+                let path = dir.map_or_else(|| p.into(), |d| d.join(p));
+                serde_json::to_value(ScenarioSpec::load(&path)?)
+            }
+            (None, Some(v)) => Ok(v),
+            _ => {
+                return Err(SimError::spec(
+                    "base",
+                    "give exactly one of base (\"paper\" or a file) or [scenario]",
+                ))
+            }
+        }
+        .map_err(|e| SimError::spec("scenario", e.to_string()))?;
+        let mut doc = self.rest;
+        doc.insert("scenario".into(), scenario);
+        crate::spec::from_json(&serde_json::Value::Object(doc).to_string())
+    }
+}

@@ -99,46 +99,6 @@ fn one() -> usize {
 }
 
 /// The study file format: [`StudySpec`] with the base given by name or file.
-#[derive(Deserialize)]
-struct StudyFile {
-    #[serde(default)]
-    base: Option<String>,
-    #[serde(default)]
-    scenario: Option<Value>,
-    #[serde(flatten)]
-    rest: serde_json::Map<String, Value>,
-}
-
-/// A file's fields `rest` with its scenario inlined: `base` (`"paper"` or a scenario file,
-/// relative to `dir`) or an inline `[scenario]`; with `paper_by_default`, neither means the
-/// paper's scenario.
-pub(crate) fn with_base<T: serde::de::DeserializeOwned>(
-    base: Option<&str>,
-    scenario: Option<Value>,
-    mut rest: serde_json::Map<String, Value>,
-    dir: Option<&std::path::Path>,
-    paper_by_default: bool,
-) -> Result<T> {
-    let scenario = match (base, scenario) {
-        (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
-        (None, None) if paper_by_default => serde_json::to_value(ScenarioSpec::paper()),
-        (Some(p), None) => {
-            let path = dir.map_or_else(|| p.into(), |d| d.join(p));
-            serde_json::to_value(ScenarioSpec::load(&path)?)
-        }
-        (None, Some(v)) => Ok(v),
-        _ => {
-            return Err(SimError::spec(
-                "base",
-                "give exactly one of base (\"paper\" or a file) or [scenario]",
-            ))
-        }
-    }
-    .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-    rest.insert("scenario".into(), scenario);
-    crate::spec::from_json(&Value::Object(rest).to_string())
-}
-
 /// One run's outcome.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Row {
@@ -346,16 +306,11 @@ fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Result<()
 impl StudySpec {
     /// Parses a study file's text; `dir` resolves a `base` file path.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        let file: StudyFile = crate::spec::from_toml(text)?;
-        Self::from_parts(file, dir)
+        crate::scenario::with_base_toml(text, dir, false)
     }
     /// From a JSON value of the file format (Python passes its dict as JSON).
     pub fn from_json(text: &str) -> Result<Self> {
-        let file: StudyFile = crate::spec::from_json(text)?;
-        Self::from_parts(file, None)
-    }
-    fn from_parts(file: StudyFile, dir: Option<&std::path::Path>) -> Result<Self> {
-        with_base(file.base.as_deref(), file.scenario, file.rest, dir, false)
+        crate::scenario::with_base_json(text, false)
     }
 
     /// The chosen controllers and cases.
