@@ -50,7 +50,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _fvsc
-from .study import Study, _restore
+from .study import _restore
 
 __all__ = ["compare", "compare_file", "Comparison", "Coordinate", "search_space"]
 
@@ -165,8 +165,8 @@ def _bootstrap(x: np.ndarray, rng: np.random.Generator) -> Tuple[float, float, f
 class _Runner:
     """Runs one controller law over a set of seeds (or robustness points) of the frozen case."""
 
-    def __init__(self, scenario: Dict[str, Any], case: str, executor: Any) -> None:
-        self.scenario, self.case, self.executor = scenario, case, executor
+    def __init__(self, scenario: Dict[str, Any], case: str, executor: Any, dof: int = 0) -> None:
+        self.scenario, self.case, self.executor, self.dof = scenario, case, executor, dof
 
     def run(self, name: str, law: Mapping[str, Any], runs: int, seed: int,
             factors: Sequence[Mapping[str, Any]] = (), sampling: str = "random") -> Dict[str, np.ndarray]:
@@ -195,8 +195,6 @@ class _Runner:
                     out[k][i, j] = math.nan if v is None else float(v)
         out["failed"] = failed
         return out
-
-    dof = 0
 
 
 _METRICS = [(k, None) for k in (
@@ -387,8 +385,7 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
     hw = scenario.get("cases", {}).get(case, {}).get("hardware") or scenario.get("hardware") or {}
     if hw.get("actuator_bandwidth_hz") is not None:
         omega_max = min(omega_max, 2 * math.pi * min(_per_joint(hw["actuator_bandwidth_hz"], n)))
-    runner = _Runner(scenario, case, executor)
-    runner.dof = n
+    runner = _Runner(scenario, case, executor, n)
     seeds = int(spec["seeds"])
 
     limits: Optional[List[float]] = None
