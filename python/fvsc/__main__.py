@@ -121,7 +121,10 @@ def plot(report: Report, sweep: Report, path: str) -> None:
     plt.close(fig)
     buf.seek(0)
     # A palette of 64 colours keeps the committed figure small (the plot has a dozen colours).
-    Image.open(buf).convert("RGB").quantize(colors=64).save(path, optimize=True)
+    from ._util import atomic_write
+
+    image = Image.open(buf).convert("RGB").quantize(colors=64)
+    atomic_write(path, lambda tmp: image.save(tmp, format="png", optimize=True))
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -140,12 +143,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = ap.parse_args(argv)
     if args.command == "compare":
         return _compare(args.file, args.out, args.progress)
+    from ._util import atomic_write, check_output
+
+    if args.json:
+        check_output(args.json, ["json"], "--json")
+    if args.plot:
+        check_output(args.plot, ["png"], "--plot")
     traces = FIGURE_TRACES if args.plot and not args.stiffness else []
     report = reproduce(args.scenario, seeds=args.seeds, traces=traces, stiffness=args.stiffness)
     print(report)
     if args.json:
-        with open(args.json, "w") as f:
-            f.write(report.to_json())
+        text = report.to_json()
+
+        def dump(tmp: str) -> None:
+            with open(tmp, "w") as f:
+                f.write(text)
+
+        atomic_write(args.json, dump)
     if args.plot:
         sweep = report if args.stiffness else reproduce(args.scenario, stiffness=True)
         if args.stiffness:
@@ -161,7 +175,8 @@ def _compare(path: str, out: str, progress: bool) -> int:
     import os
 
     from . import FvscError
-    from ._report import _atomic, summary_markdown
+    from ._report import summary_markdown
+    from ._util import atomic_write as _atomic
     from .compare import compare_file
 
     try:

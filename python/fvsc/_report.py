@@ -2,23 +2,9 @@
 from __future__ import annotations
 
 import os
-import tempfile
-from typing import Any, Callable, List
+from typing import Any, List
 
-
-def _atomic(path: str, write: Callable[[str], None]) -> None:
-    """Runs ``write(tmp)`` on a fresh temporary file beside ``path``, then renames it into place
-    (a killed writer leaves the previous file intact)."""
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.splitext(path)[1])
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+from ._util import atomic_write as _atomic
 
 
 def fmt(x: Any, digits: int = 3) -> str:

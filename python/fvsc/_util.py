@@ -2,10 +2,13 @@
 C-contiguous float64 out, wrong shapes and types as ``ShapeError``."""
 from __future__ import annotations
 
-from typing import Any, List, Optional
+import os
+import tempfile
+from typing import Any, Callable, List, Optional, Sequence
 
 import numpy as np
 
+from . import _fvsc
 from ._fvsc import NonFiniteError, ShapeError
 
 
@@ -56,3 +59,30 @@ def finite_scalar(x: Any, name: str) -> float:
     if not np.isfinite(v):
         raise NonFiniteError(f"{name} is not finite: {v}")
     return v
+
+
+def check_output(path: Any, extensions: Sequence[str], field: str = "path") -> str:
+    """``path`` as a string, checked before any work by Rust (``fvsc_sim::output::check_output``):
+    its extension is one of ``extensions`` (without the dot), its directory exists, it is not a
+    directory. Raises ``FvscError`` naming ``field``."""
+    p = os.fspath(path)
+    if not isinstance(p, str):
+        raise ShapeError(f"{field} must be a path, got {type(path).__name__}")
+    _fvsc._check_output(p, list(extensions), field)
+    return p
+
+
+def atomic_write(path: str, write: Callable[[str], None]) -> None:
+    """Runs ``write(tmp)`` on a fresh temporary file beside ``path`` (created exclusively, so no
+    symlink is followed), then renames it into place: a killed writer leaves the previous file
+    intact, and a failed one removes its temporary file."""
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.splitext(path)[1])
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _fvsc
 from ._fvsc import FvscError, ShapeError
-from ._util import finite_scalar, vector
+from ._util import atomic_write, check_output, finite_scalar, vector
 from .control import Law
 from .disturbance import BandLimitedWhiteNoise
 from .reference import Reference
@@ -68,10 +68,11 @@ class SimulationResult:
         import pyarrow as pa  # type: ignore[import-untyped]
         import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
+        out = check_output(path, ["parquet"])
         cols = self._r._columns()
         table = pa.table({name: pa.array(col, type=pa.float64()) for name, col in cols})
         meta = {"fvsc.result": self._r._summary(), "fvsc.provenance": json.dumps(self._provenance)}
-        pq.write_table(table.replace_schema_metadata(meta), str(path))
+        atomic_write(out, lambda tmp: pq.write_table(table.replace_schema_metadata(meta), tmp))
 
     @property
     def dof(self) -> int:
@@ -137,7 +138,7 @@ class SimulationResult:
 
     def to_csv(self, path: str) -> None:
         """Writes every recorded column as CSV (header ``t, q0.., qd0.., q_des0.., error0.., tau0.., ...``)."""
-        self._r.to_csv(str(path))
+        self._r.to_csv(check_output(path, ["csv"]))
 
     def plot(self, joints: Optional[Sequence[int]] = None, *, torque: bool = True) -> Any:
         """A matplotlib figure: position and reference per joint (and torque); needs

@@ -16,6 +16,7 @@ import json
 from typing import Any, Dict, List, Optional, Sequence
 
 from . import _fvsc
+from ._util import atomic_write, check_output
 
 __all__ = ["Study", "run_chunk"]
 
@@ -138,11 +139,12 @@ class Study:
         import pyarrow as pa  # type: ignore[import-untyped]
         import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
+        out = check_output(path, ["parquet"])  # before the runs, not after
         df = self.run(executor) if frame is None else frame
         table = pa.Table.from_pandas(df, preserve_index=False)
         meta = dict(table.schema.metadata or {})
         meta[b"fvsc.study"] = self._spec.encode()
-        pq.write_table(table.replace_schema_metadata(meta), path)
+        atomic_write(out, lambda tmp: pq.write_table(table.replace_schema_metadata(meta), tmp))
         return df
 
     def plot(self, frame: Any, metric: str = "rms_error_2", factor: Optional[str] = None) -> Any:

@@ -255,15 +255,25 @@ def test_thread_count_is_capped_and_checked():
     assert "FVSC_NUM_THREADS must be a positive integer" in p.stdout, p.stdout + p.stderr
 
 
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 # Rows 8 and 9: Ctrl-C during reproduce panicked, during simulate it waited for the run's end.
+# Issue 24 row 22: launched from a background job of a non-interactive shell, the test process
+# and its children inherit SIGINT as ignored; the child restores Python's handler itself
+# (``inherited="ignored"`` starts it that way).
+@pytest.mark.parametrize("inherited", ["default", "ignored"])
 @pytest.mark.parametrize("code", [
     "fvsc.simulate(r, control.PD(kp=100.0, kv=10.0), reference.Sine(0.1, 0.5), 1e4, 1e-3, record='metrics')",
     "fvsc.reproduce(scenario=path, seeds=50)",
 ])
-def test_ctrl_c_stops_long_runs(code, tmp_path):
+def test_ctrl_c_stops_long_runs(code, inherited, tmp_path):
     path = tmp_path / "long.toml"
     path.write_text(fvsc._fvsc.PAPER_TOML.replace("duration = 10.0", "duration = 200.0"))
     script = f"""
+import signal
+signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever the parent left it as
 import sys, time, fvsc
 from fvsc import control, reference
 r = fvsc.Robot.puma560()
@@ -276,12 +286,18 @@ try:
 except KeyboardInterrupt:
     print("interrupted after", time.perf_counter() - t0, flush=True)
 """
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(1.0)
-    t = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_ignore_sigint if inherited == "ignored" else None)
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(1.0)
+        t = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
     waited = time.perf_counter() - t
     assert "interrupted after" in out, out + err
     assert "Panic" not in err and p.returncode == 0, err

@@ -120,6 +120,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::_compare_file, m)?)?;
     m.add_function(wrap_pyfunction!(study::_joint_inertia, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_check_output, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;

@@ -294,12 +294,15 @@ impl PyRobot {
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path = crate::errors::arg_path(path, "path")?;
-        let model = py.detach(|| puma_dyn::model_from_urdf_file(&path));
-        let model = model.map_err(to_py)?;
-        let origin = match std::fs::read_to_string(&path) {
-            Ok(text) => serde_json::json!({"urdf": text, "path": path.display().to_string()}),
-            Err(_) => serde_json::json!({"path": path.display().to_string()}),
-        };
+        // Read once: the model and the text its provenance embeds are the same bytes.
+        let (text, model) = py
+            .detach(|| {
+                let text = puma_dyn::read_urdf_text(&path)?;
+                let model = puma_dyn::model_from_urdf_str(&text)?;
+                Ok::<_, puma_dyn::Error>((text, model))
+            })
+            .map_err(to_py)?;
+        let origin = serde_json::json!({"urdf": text, "path": path.display().to_string()});
         Ok(Self::made(model, origin))
     }
 
@@ -527,6 +530,9 @@ impl PyRobot {
         let mut de = pythonize::Depythonizer::from_object(state);
         let model: Model = serde::Deserialize::deserialize(&mut de)
             .map_err(|e| FvscError::new_err(format!("not a pickled Robot: {e}")))?;
+        // A state is data from outside (a pickle, a run file's provenance): checked as a tree
+        // of valid joints and bodies by the builder's own checks before any algorithm runs.
+        model.validate().map_err(crate::errors::dynamics)?;
         let origin = match origin {
             Some(o) => {
                 let mut de = pythonize::Depythonizer::from_object(o);

@@ -54,6 +54,14 @@ pub fn _study_file(path: &str) -> PyResult<String> {
     serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
 }
 
+/// Checks an output path before any work (`fvsc_sim::output::check_output`): its extension is
+/// one of `extensions` (without the dot), its directory exists; `field` names it in the error.
+#[pyfunction]
+pub fn _check_output(path: &str, extensions: Vec<String>, field: &str) -> PyResult<()> {
+    let exts: Vec<&str> = extensions.iter().map(String::as_str).collect();
+    fvsc_sim::output::check_output(std::path::Path::new(path), &exts, field).map_err(errors::sim)
+}
+
 /// `(points, runs)` of a canonical study.
 #[pyfunction]
 pub fn _study_size(spec_json: &str) -> PyResult<(usize, usize)> {

@@ -17,6 +17,7 @@ pub mod law;
 pub mod lockstep;
 pub mod metrics;
 mod model_terms;
+pub mod output;
 pub mod plant;
 mod record;
 pub mod reference;

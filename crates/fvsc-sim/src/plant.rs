@@ -35,6 +35,10 @@ pub struct PlantSpec {
     /// A URDF file instead (relative paths from the working directory).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub urdf: Option<String>,
+    /// The text of the `urdf` file, used instead of reading the path: a run file's embedded
+    /// copy, so that a rerun never opens the recorded path. Not part of the file format.
+    #[serde(skip)]
+    pub urdf_text: Option<String>,
     /// Joints held at a position: joint name (or 0-based index) → angle (rad or m).
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub lock: IndexMap<String, f64>,
@@ -90,7 +94,10 @@ impl PlantSpec {
                     got: format!("{r:?}"),
                 })
             }
-            (None, Some(u)) => puma_dyn::model_from_urdf_file(std::path::Path::new(u))?,
+            (None, Some(u)) => match &self.urdf_text {
+                Some(text) => puma_dyn::model_from_urdf_str(text)?,
+                None => puma_dyn::model_from_urdf_file(std::path::Path::new(u))?,
+            },
             _ => {
                 return Err(SimError::spec(
                     path.trim_end_matches('.'),

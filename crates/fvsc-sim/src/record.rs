@@ -212,12 +212,10 @@ impl Trace {
         out
     }
 
-    /// Writes [`Trace::to_csv_string`] to `path`.
+    /// Writes [`Trace::to_csv_string`] to `path`, atomically
+    /// ([`crate::output::write_atomic`]).
     pub fn to_csv(&self, path: &std::path::Path) -> Result<()> {
-        std::fs::write(path, self.to_csv_string()).map_err(|source| SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })
+        crate::output::write_bytes_atomic(path, self.to_csv_string().as_bytes())
     }
 }
 

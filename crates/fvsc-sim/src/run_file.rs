@@ -76,7 +76,75 @@ impl RunSummary {
             message: e.to_string(),
         })
     }
+
+    /// Checks the summary against itself and against a trace of `rows` rows, before anything
+    /// is built from it: joints in `1..=MAX_JOINTS`, one metrics entry (and one step target
+    /// when given) per joint, a finite positive control period, at most [`crate::MAX_STEPS`]
+    /// steps, `rows == steps` for a full record and `rows <= steps` otherwise, valid metric
+    /// options. Errors name the summary's field.
+    pub fn validate(&self, rows: usize) -> Result<()> {
+        let at = |f: &str| format!("{RESULT_KEY}.{f}");
+        if self.dof == 0 || self.dof > crate::MAX_JOINTS {
+            return Err(SimError::bad(
+                at("dof"),
+                "must be in 1..=MAX_JOINTS",
+                self.dof as f64,
+            ));
+        }
+        // Per row, θ is as wide as a trace table (the widest law's θ is a few hundred).
+        if self.n_parameters > MAX_PARAMETERS {
+            return Err(SimError::bad(
+                at("n_parameters"),
+                "must be at most 65536",
+                self.n_parameters as f64,
+            ));
+        }
+        if self.metrics.len() != self.dof {
+            return Err(SimError::SizeMismatch {
+                what: at("metrics (one per joint)"),
+                expected: self.dof,
+                got: self.metrics.len(),
+            });
+        }
+        if let Some(step) = &self.step {
+            if step.len() != self.dof {
+                return Err(SimError::SizeMismatch {
+                    what: at("step (one per joint)"),
+                    expected: self.dof,
+                    got: step.len(),
+                });
+            }
+            crate::spec::Rule::Finite.check(
+                &at("step"),
+                &step.iter().flat_map(|(a, b)| [*a, *b]).collect::<Vec<_>>(),
+            )?;
+        }
+        crate::spec::Rule::Positive.check(&at("control_dt"), &[self.control_dt])?;
+        if self.steps as u64 > crate::MAX_STEPS {
+            return Err(SimError::bad(
+                at("steps"),
+                "must be at most MAX_STEPS",
+                self.steps as f64,
+            ));
+        }
+        if (self.full && rows != self.steps) || rows > self.steps {
+            return Err(SimError::SizeMismatch {
+                what: format!(
+                    "rows of the run file ({} record of {} steps)",
+                    if self.full { "a full" } else { "a partial" },
+                    self.steps
+                ),
+                expected: self.steps,
+                got: rows,
+            });
+        }
+        self.metrics_options
+            .validate(&format!("{RESULT_KEY}.metrics_options."))
+    }
 }
+
+/// The widest θ a run file may declare per row.
+pub const MAX_PARAMETERS: usize = 65_536;
 
 /// The column names of a trace of `dof` joints and `n_parameters` adaptive parameters.
 pub fn column_names(dof: usize, n_parameters: usize) -> Vec<String> {
@@ -104,8 +172,9 @@ pub fn columns(trace: &Trace) -> Vec<(String, Vec<f64>)> {
     column_names(n, p).into_iter().zip(cols).collect()
 }
 
-/// The run a summary and its columns describe; `column(name)` gives a column by name. Missing
-/// columns and columns of the wrong length are errors naming them.
+/// The run a summary and its columns describe; `column(name)` gives a column by name. The
+/// summary is checked first ([`RunSummary::validate`]), then the instants; missing columns and
+/// columns of the wrong length are errors naming them.
 pub fn from_columns(
     summary: RunSummary,
     column: &mut dyn FnMut(&str) -> Option<Vec<f64>>,
@@ -113,6 +182,17 @@ pub fn from_columns(
     let (n, p) = (summary.dof, summary.n_parameters);
     let t = column("t").ok_or_else(|| missing("t"))?;
     let rows = t.len();
+    summary.validate(rows)?;
+    // The instants: finite, from 0, increasing.
+    if let Some(k) = (0..rows)
+        .find(|&k| !t[k].is_finite() || (k == 0 && t[0] != 0.0) || (k > 0 && !(t[k] > t[k - 1])))
+    {
+        return Err(SimError::bad(
+            format!("column t, row {k}"),
+            "must start at 0 and increase",
+            t[k],
+        ));
+    }
     let mut gather = |prefix: &str, width: usize, first: usize| -> Result<Vec<f64>> {
         // Every column first: a summary claiming more joints than the file has columns is an
         // error before anything is allocated for them.
@@ -178,10 +258,7 @@ pub fn scenario_provenance(
     let robot = |p: &PlantSpec| -> Result<Value> {
         Ok(match &p.urdf {
             Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-                    path: path.clone(),
-                    source,
-                })?;
+                let text = puma_dyn::read_urdf_text(path)?;
                 json!({"urdf": text, "path": path})
             }
             None => json!({"built_in": p.robot, "actuators": p.actuators}),
@@ -200,9 +277,9 @@ pub fn scenario_provenance(
     }))
 }
 
-/// Runs what a [`scenario_provenance`] describes, and its summary. A URDF path that no longer
-/// exists is replaced by the text the provenance carries (written to a temporary file).
-/// `cancel` stops the run between control instants.
+/// Runs what a [`scenario_provenance`] describes, and its summary. A URDF robot is rebuilt
+/// from the text the provenance embeds: no file is opened, created or followed. `cancel` stops
+/// the run between control instants.
 pub fn run_scenario(
     provenance: &Value,
     cancel: Option<&std::sync::atomic::AtomicBool>,
@@ -233,43 +310,32 @@ pub fn run_scenario(
             message: e.to_string(),
         })?;
     let seed_offset = field("seed_offset")?.as_u64().unwrap_or(0);
-    let mut temporary = Vec::new();
-    let mut restore = |plant: &mut PlantSpec, key: &str| -> Result<()> {
-        let Some(path) = &plant.urdf else {
-            return Ok(());
-        };
-        if std::path::Path::new(path).exists() {
+    // The run file is data, never a pointer: a URDF robot is rebuilt from the text the file
+    // embeds, and no path it names is opened (an edited, missing or planted file at the
+    // recorded path changes nothing).
+    let embed = |plant: &mut PlantSpec, key: &str| -> Result<()> {
+        if plant.urdf.is_none() {
             return Ok(());
         }
         let text = provenance
             .get(key)
             .and_then(|r| r.get("urdf"))
-            .and_then(Value::as_str);
-        if let Some(text) = text {
-            let file = std::env::temp_dir().join(format!(
-                "fvsc-rerun-{}-{key}-{}.urdf",
-                std::process::id(),
-                temporary.len()
-            ));
-            std::fs::write(&file, text).map_err(|source| SimError::Io {
-                path: file.display().to_string(),
-                source,
+            .and_then(Value::as_str)
+            .ok_or_else(|| SimError::Spec {
+                path: format!("{PROVENANCE_KEY}.{key}.urdf"),
+                message:
+                    "missing: the run file does not embed its URDF text, so it cannot be rerun"
+                        .into(),
             })?;
-            plant.urdf = Some(file.display().to_string());
-            temporary.push(file);
-        }
+        plant.urdf_text = Some(text.to_string());
         Ok(())
     };
-    restore(&mut spec.plant, "robot")?;
+    embed(&mut spec.plant, "robot")?;
     if let Some(m) = spec.model.as_mut() {
-        restore(m, "model")?;
+        embed(m, "model")?;
     }
     let (case, controller) = (parse("case")?, parse("controller")?);
-    let built = spec.build();
-    for f in &temporary {
-        let _ = std::fs::remove_file(f);
-    }
-    let scenario = built?;
+    let scenario = spec.build()?;
     let r = scenario.run(&case, &controller, seed_offset, None, record, cancel)?;
     let full = matches!(record, Record::All | Record::Every(1));
     let step = scenario.reference_of(&case).step_targets();

@@ -24,6 +24,7 @@ use serde_json::Value;
 use crate::dyn_law::simulate_all;
 use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
+use crate::output::csv_field;
 use crate::scenario::ScenarioSpec;
 use crate::sim::{Record, SimResult};
 use puma_dyn::algorithm::rnea_batch::LANES;
@@ -62,6 +63,10 @@ pub struct Factor {
 
 /// Maximum runs in one study.
 pub const MAX_RUNS: usize = 10_000_000;
+/// Maximum segments of a factor's `path` (the deepest field of a scenario is 6 deep).
+pub const MAX_PATH_SEGMENTS: usize = 16;
+/// Maximum length of a factor's `path`, in bytes.
+pub const MAX_PATH_LEN: usize = 1024;
 
 /// A study: see the module docs. In TOML, `base = "paper"` (the built-in scenario) or `base =
 /// "file.toml"` (relative to the study file), or an inline `[scenario]` table.
@@ -199,6 +204,18 @@ impl Factor {
     }
     fn check(&self, k: usize) -> Result<()> {
         let path = format!("factors[{k}]");
+        // Bounded before anything walks it: a path of 10^5 segments would nest the document
+        // 10^5 tables deep (a stack overflow in every recursive walk of it).
+        let segments = self.path.split('.').count();
+        if self.path.len() > MAX_PATH_LEN || segments > MAX_PATH_SEGMENTS {
+            return Err(SimError::spec(
+                format!("{path}.path"),
+                format!(
+                    "has {segments} segments and {} bytes; at most {MAX_PATH_SEGMENTS} segments and {MAX_PATH_LEN} bytes",
+                    self.path.len()
+                ),
+            ));
+        }
         let given = [
             self.values.is_some(),
             self.uniform.is_some(),
@@ -328,18 +345,23 @@ impl StudySpec {
         (ctl, cases)
     }
 
+    /// The grid's size, saturating at `usize::MAX` (a product that wraps would make a 2^64
+    /// grid look like 0 points).
     fn grid_points(&self) -> usize {
         self.factors
             .iter()
             .filter_map(|f| f.values.as_ref().map(|v| v.len()))
-            .product()
+            .try_fold(1usize, |acc, n| acc.checked_mul(n))
+            .unwrap_or(usize::MAX)
     }
 
-    /// Number of points and of runs.
+    /// Number of points and of runs (each saturating at `usize::MAX`, which [`Self::validate`]
+    /// refuses).
     pub fn size(&self) -> (usize, usize) {
         let (ctl, cases) = self.chosen();
         let points = self.grid_points().saturating_mul(self.runs);
-        (points, points.saturating_mul(ctl.len() * cases.len()))
+        let per_point = ctl.len().saturating_mul(cases.len());
+        (points, points.saturating_mul(per_point))
     }
 
     /// Checks everything a run cannot fix: the factors, the names, the size, and that the base
@@ -358,7 +380,11 @@ impl StudySpec {
         if total > MAX_RUNS || points == 0 {
             return Err(SimError::spec(
                 "runs",
-                format!("the study has {total} runs; the cap is {MAX_RUNS} (and at least 1)"),
+                if total == usize::MAX {
+                    format!("the study has 2^64 runs or more; the cap is {MAX_RUNS}")
+                } else {
+                    format!("the study has {total} runs; the cap is {MAX_RUNS} (and at least 1)")
+                },
             ));
         }
         self.scenario.build()?;
@@ -609,7 +635,7 @@ pub fn to_csv(spec: &StudySpec, rows: &[Row]) -> String {
     let mut out = String::from("run,point,case,controller");
     for f in &spec.factors {
         out.push(',');
-        out.push_str(&f.path);
+        out.push_str(&csv_field(&f.path));
     }
     out.push_str(",seed_offset");
     for n in names {
@@ -621,7 +647,10 @@ pub fn to_csv(spec: &StudySpec, rows: &[Row]) -> String {
     for r in rows {
         out.push_str(&format!(
             "{},{},{},{}",
-            r.run, r.point, r.case, r.controller
+            r.run,
+            r.point,
+            csv_field(&r.case),
+            csv_field(&r.controller)
         ));
         for v in &r.values {
             let s = match v {
@@ -645,14 +674,6 @@ pub fn to_csv(spec: &StudySpec, rows: &[Row]) -> String {
         out.push('\n');
     }
     out
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// The rows as a JSON array (each row's metrics per joint, by name).

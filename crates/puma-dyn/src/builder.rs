@@ -49,6 +49,177 @@ pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<
     Ok(())
 }
 
+/// The checks of [`ModelBuilder::add_joint`] for `spec` as joint `n` after the joints `names`;
+/// the unit axis.
+fn check_joint(names: &[String], n: usize, spec: &JointSpec) -> Result<Vector3<f64>> {
+    if names.contains(&spec.name) {
+        return Err(Error::DuplicateJoint {
+            name: spec.name.clone(),
+        });
+    }
+    if let Some(p) = spec.parent {
+        if p >= n {
+            return Err(Error::IndexOutOfRange {
+                what: "parent joint",
+                index: p,
+                len: n,
+            });
+        }
+    }
+    let name = &spec.name;
+    check_se3(|| format!("joint {name:?} placement"), &spec.placement)?;
+    check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
+    let norm = spec.axis.norm();
+    // A huge axis (1e308) overflows its norm: scale it down first, or it would normalise
+    // to a zero direction.
+    let unit = if norm.is_finite() {
+        spec.axis / norm
+    } else {
+        let a = spec.axis / spec.axis.amax();
+        a / a.norm()
+    };
+    if norm < 1e-12 {
+        return Err(Error::ZeroAxis {
+            joint: spec.name.clone(),
+            axis: [spec.axis.x, spec.axis.y, spec.axis.z],
+        });
+    }
+    let inertia = spec.inertia;
+    check_finite(
+        || format!("body {:?} inertia", spec.body_name),
+        &[inertia.mass],
+    )?;
+    check_finite(
+        || format!("body {:?} inertia", spec.body_name),
+        inertia.first_moment.as_slice(),
+    )?;
+    check_finite(
+        || format!("body {:?} inertia", spec.body_name),
+        inertia.rotational.as_slice(),
+    )?;
+    check_body(
+        &spec.body_name,
+        inertia.mass,
+        &inertia.rotational_about_com(),
+    )?;
+    let l = spec.limits;
+    for (field, v) in [
+        ("lower/upper", l.lower),
+        ("lower/upper", l.upper),
+        ("velocity", l.velocity),
+        ("effort", l.effort),
+    ] {
+        if v.is_nan() {
+            return Err(Error::NonFinite {
+                what: format!("joint {name:?} limit {field}"),
+                value: v,
+            });
+        }
+    }
+    if l.lower > l.upper {
+        return Err(Error::BadLimit {
+            joint: spec.name.clone(),
+            field: "lower/upper",
+            value: l.lower,
+        });
+    }
+    if l.velocity < 0.0 {
+        return Err(Error::BadLimit {
+            joint: spec.name.clone(),
+            field: "velocity",
+            value: l.velocity,
+        });
+    }
+    if l.effort < 0.0 {
+        return Err(Error::BadLimit {
+            joint: spec.name.clone(),
+            field: "effort",
+            value: l.effort,
+        });
+    }
+    spec.actuator.validate(&spec.name)?;
+    Ok(unit)
+}
+
+impl Model {
+    /// Checks a model that did not come from a [`ModelBuilder`] (a deserialised one: a pickled
+    /// `Robot`, a run file's provenance) by the builder's own checks: every per-joint table of
+    /// the same length, each joint's parent an earlier joint (so the joints form a tree rooted
+    /// at the base: no self-parent, no cycle, no hole), unit finite axes, valid bodies, limits
+    /// and actuators, frames on existing joints, an end effector that exists and is not on the
+    /// base, finite gravity.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.joint_names.len();
+        for (what, len) in [
+            ("model body_names (one per joint)", self.body_names.len()),
+            ("model parents (one per joint)", self.parents.len()),
+            ("model placements (one per joint)", self.placements.len()),
+            ("model kinds (one per joint)", self.kinds.len()),
+            ("model axes (one per joint)", self.axes.len()),
+            ("model inertias (one per joint)", self.inertias.len()),
+            ("model limits (one per joint)", self.limits.len()),
+            ("model actuators (one per joint)", self.actuators.len()),
+        ] {
+            if len != n {
+                return Err(Error::SizeMismatch {
+                    what,
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        for i in 0..n {
+            let spec = JointSpec {
+                name: self.joint_names[i].clone(),
+                parent: self.parents[i],
+                placement: self.placements[i],
+                kind: self.kinds[i],
+                axis: self.axes[i],
+                inertia: self.inertias[i],
+                body_name: self.body_names[i].clone(),
+                limits: self.limits[i],
+                actuator: self.actuators[i],
+            };
+            let unit = check_joint(&self.joint_names[..i], i, &spec)?;
+            // Stored axes are unit already (the builder normalised them).
+            if (unit - self.axes[i]).amax() > 1e-12 {
+                return Err(Error::NonFinite {
+                    what: format!("joint {:?} axis (not of unit length)", spec.name),
+                    value: self.axes[i].norm(),
+                });
+            }
+        }
+        for f in &self.frames {
+            if let Some(p) = f.parent {
+                if p >= n {
+                    return Err(Error::IndexOutOfRange {
+                        what: "frame parent joint",
+                        index: p,
+                        len: n,
+                    });
+                }
+            }
+            check_se3(|| format!("frame {:?} placement", f.name), &f.placement)?;
+        }
+        match self.frames.get(self.end_effector) {
+            None if n > 0 => {
+                return Err(Error::IndexOutOfRange {
+                    what: "end-effector frame",
+                    index: self.end_effector,
+                    len: self.frames.len(),
+                })
+            }
+            Some(f) if f.parent.is_none() && n > 0 => {
+                return Err(Error::EndEffectorOnBase {
+                    frame: f.name.clone(),
+                })
+            }
+            _ => {}
+        }
+        check_finite(|| "gravity".to_string(), self.gravity.as_slice())
+    }
+}
+
 impl ModelBuilder {
     /// An empty model named `name` with gravity `[0, 0, -9.81]`.
     pub fn new(name: impl Into<String>) -> Self {
@@ -74,99 +245,17 @@ impl ModelBuilder {
 
     /// Adds a joint and its body; returns the joint index.
     pub fn add_joint(&mut self, spec: JointSpec) -> Result<usize> {
+        let n = self.model.joint_names.len();
+        let unit = check_joint(&self.model.joint_names, n, &spec)?;
         let m = &mut self.model;
-        let n = m.joint_names.len();
-        if m.joint_names.contains(&spec.name) {
-            return Err(Error::DuplicateJoint { name: spec.name });
-        }
-        if let Some(p) = spec.parent {
-            if p >= n {
-                return Err(Error::IndexOutOfRange {
-                    what: "parent joint",
-                    index: p,
-                    len: n,
-                });
-            }
-        }
-        let name = &spec.name;
-        check_se3(|| format!("joint {name:?} placement"), &spec.placement)?;
-        check_finite(|| format!("joint {name:?} axis"), spec.axis.as_slice())?;
-        let norm = spec.axis.norm();
-        // A huge axis (1e308) overflows its norm: scale it down first, or it would normalise
-        // to a zero direction.
-        let unit = if norm.is_finite() {
-            spec.axis / norm
-        } else {
-            let a = spec.axis / spec.axis.amax();
-            a / a.norm()
-        };
-        if norm < 1e-12 {
-            return Err(Error::ZeroAxis {
-                joint: spec.name,
-                axis: [spec.axis.x, spec.axis.y, spec.axis.z],
-            });
-        }
-        let inertia = spec.inertia;
-        check_finite(
-            || format!("body {:?} inertia", spec.body_name),
-            &[inertia.mass],
-        )?;
-        check_finite(
-            || format!("body {:?} inertia", spec.body_name),
-            inertia.first_moment.as_slice(),
-        )?;
-        check_finite(
-            || format!("body {:?} inertia", spec.body_name),
-            inertia.rotational.as_slice(),
-        )?;
-        check_body(
-            &spec.body_name,
-            inertia.mass,
-            &inertia.rotational_about_com(),
-        )?;
         let l = spec.limits;
-        for (field, v) in [
-            ("lower/upper", l.lower),
-            ("lower/upper", l.upper),
-            ("velocity", l.velocity),
-            ("effort", l.effort),
-        ] {
-            if v.is_nan() {
-                return Err(Error::NonFinite {
-                    what: format!("joint {name:?} limit {field}"),
-                    value: v,
-                });
-            }
-        }
-        if l.lower > l.upper {
-            return Err(Error::BadLimit {
-                joint: spec.name,
-                field: "lower/upper",
-                value: l.lower,
-            });
-        }
-        if l.velocity < 0.0 {
-            return Err(Error::BadLimit {
-                joint: spec.name,
-                field: "velocity",
-                value: l.velocity,
-            });
-        }
-        if l.effort < 0.0 {
-            return Err(Error::BadLimit {
-                joint: spec.name,
-                field: "effort",
-                value: l.effort,
-            });
-        }
-        spec.actuator.validate(&spec.name)?;
         m.joint_names.push(spec.name);
         m.body_names.push(spec.body_name);
         m.parents.push(spec.parent);
         m.placements.push(spec.placement);
         m.kinds.push(spec.kind);
         m.axes.push(unit);
-        m.inertias.push(inertia);
+        m.inertias.push(spec.inertia);
         m.limits.push(l);
         m.actuators.push(spec.actuator);
         Ok(n)

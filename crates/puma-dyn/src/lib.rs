@@ -35,4 +35,7 @@ pub use model::{
 pub use nalgebra;
 pub use puma560::{puma560, puma560_rigid, puma560_three_dof, PUMA560_MOTORS, PUMA560_URDF};
 pub use spatial::{Force, Inertia, Motion, Se3};
-pub use urdf::{model_from_urdf_file, model_from_urdf_str, WELDED_INERTIA_TOLERANCE};
+pub use urdf::{
+    model_from_urdf_file, model_from_urdf_str, read_urdf_text, MAX_URDF_BYTES,
+    WELDED_INERTIA_TOLERANCE,
+};

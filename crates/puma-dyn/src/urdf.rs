@@ -59,14 +59,44 @@ fn parse(text: &str) -> Result<urdf_rs::Robot> {
     }
 }
 
-/// Loads a model from a URDF file (see [`model_from_urdf_str`]).
-pub fn model_from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Model> {
+/// The largest URDF file read (bytes): far above any real robot's (the PUMA 560's is 6 KiB).
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// The text of the URDF file at `path`: a regular file (a FIFO, a device or a directory is an
+/// error, never opened: a FIFO would block and `/dev/zero` never ends) of at most
+/// [`MAX_URDF_BYTES`].
+pub fn read_urdf_text(path: impl AsRef<std::path::Path>) -> Result<String> {
+    use std::io::Read as _;
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+    let io = |reason: String| Error::Io {
         path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
-    model_from_urdf_str(&text)
+        reason,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(io("not a regular file".into()));
+    }
+    if meta.len() > MAX_URDF_BYTES {
+        return Err(io(format!(
+            "{} bytes; the limit is {MAX_URDF_BYTES}",
+            meta.len()
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut text = String::new();
+    // `take`: a file that grows after the check is still read only up to the limit.
+    file.take(MAX_URDF_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| io(e.to_string()))?;
+    if text.len() as u64 > MAX_URDF_BYTES {
+        return Err(io(format!("more than {MAX_URDF_BYTES} bytes")));
+    }
+    Ok(text)
+}
+
+/// Loads a model from a URDF file (see [`read_urdf_text`] and [`model_from_urdf_str`]).
+pub fn model_from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Model> {
+    model_from_urdf_str(&read_urdf_text(path)?)
 }
 
 fn pose(what: impl Fn() -> String, p: &urdf_rs::Pose) -> Result<Se3> {

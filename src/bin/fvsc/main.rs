@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 
 mod parquet_out;
+use fvsc_sim::output::{check_output, write_bytes_atomic};
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::{reproduce, Record, ScenarioSpec, SimError};
 
@@ -117,6 +118,9 @@ fn run() -> fvsc_sim::Result<()> {
             stiffness,
         } => {
             let spec = spec(&scenario)?;
+            if let Some(path) = &json {
+                check_output(path, &["json"], "--json")?;
+            }
             let spec = if stiffness {
                 fvsc_sim::reproduce::stiffness_sweep(
                     &spec,
@@ -156,7 +160,7 @@ fn run() -> fvsc_sim::Result<()> {
                 }
             }
             if let Some(path) = json {
-                std::fs::write(&path, report.to_json()).map_err(io(&path))?;
+                write_bytes_atomic(&path, report.to_json().as_bytes())?;
             }
             Ok(())
         }
@@ -164,6 +168,8 @@ fn run() -> fvsc_sim::Result<()> {
             let text = std::fs::read_to_string(&file).map_err(io(&file))?;
             let spec = fvsc_sim::StudySpec::from_toml(&text, file.parent())?;
             spec.validate()?;
+            // The output is checked before the first run, not after the last.
+            check_output(&out, &["parquet", "csv", "json"], "--out")?;
             let (points, runs) = spec.size();
             let bar = indicatif::ProgressBar::new(runs as u64);
             let tick = || bar.inc(1);
@@ -171,19 +177,12 @@ fn run() -> fvsc_sim::Result<()> {
             bar.finish_and_clear();
             match out.extension().and_then(|e| e.to_str()) {
                 Some("json") => {
-                    std::fs::write(&out, fvsc_sim::study::to_json(&rows)).map_err(io(&out))?
+                    write_bytes_atomic(&out, fvsc_sim::study::to_json(&rows).as_bytes())?
                 }
                 Some("csv") => {
-                    std::fs::write(&out, fvsc_sim::study::to_csv(&spec, &rows)).map_err(io(&out))?
+                    write_bytes_atomic(&out, fvsc_sim::study::to_csv(&spec, &rows).as_bytes())?
                 }
-                Some("parquet") => parquet_out::write(&out, &spec, &rows)?,
-                _ => {
-                    return Err(SimError::BadChoice {
-                        path: "--out".into(),
-                        allowed: ".parquet, .csv or .json",
-                        got: out.display().to_string(),
-                    })
-                }
+                _ => parquet_out::write(&out, &spec, &rows)?,
             };
             let failed = rows.iter().filter(|r| r.error.is_some()).count();
             println!(
@@ -225,7 +224,7 @@ fn run() -> fvsc_sim::Result<()> {
             built_in,
             out,
         } => {
-            let write = |path: &Path, text: String| std::fs::write(path, text).map_err(io(path));
+            let write = |path: &Path, text: String| write_bytes_atomic(path, text.as_bytes());
             if built_in {
                 let dir = Path::new("crates/puma-dyn/src/generated");
                 for (file, label, model, lanes) in puma_dyn::codegen::built_in_models() {
@@ -245,6 +244,7 @@ fn run() -> fvsc_sim::Result<()> {
                     got: String::new(),
                 });
             };
+            check_output(&out, &["rs"], "--out")?;
             let model = puma_dyn::model_from_urdf_file(&urdf)
                 .map_err(|source| SimError::Dynamics { source })?;
             write(
@@ -262,6 +262,7 @@ fn run() -> fvsc_sim::Result<()> {
             out,
         } => {
             let spec = spec(&scenario)?;
+            check_output(&out, &["parquet", "csv"], "--out")?;
             let r = if out.extension().and_then(|e| e.to_str()) == Some("parquet") {
                 let record = Record::Every(every);
                 let prov =

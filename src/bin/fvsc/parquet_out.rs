@@ -103,7 +103,7 @@ fn columns(spec: &StudySpec, rows: &[Row]) -> Vec<(String, Column)> {
 }
 
 fn write_inner(
-    path: &std::path::Path,
+    file: &mut std::fs::File,
     group_name: &str,
     cols: &[(String, Column)],
     meta: Vec<KeyValue>,
@@ -122,8 +122,6 @@ fn write_inner(
             .set_key_value_metadata(Some(meta))
             .build(),
     );
-    let file = std::fs::File::create(path)
-        .map_err(|e| parquet::errors::ParquetError::External(Box::new(e)))?;
     let mut writer = SerializedFileWriter::new(file, schema, props)?;
     let mut group = writer.next_row_group()?;
     let mut it = cols.iter();
@@ -164,11 +162,14 @@ fn io_error(path: &std::path::Path, e: parquet::errors::ParquetError) -> SimErro
     }
 }
 
-/// Writes `rows` of `spec` to `path`.
+/// Writes `rows` of `spec` to `path`, atomically (`fvsc_sim::output::write_atomic`).
 pub fn write(path: &std::path::Path, spec: &StudySpec, rows: &[Row]) -> fvsc_sim::Result<()> {
     let meta = serde_json::to_string(spec).unwrap_or_default();
     let meta = vec![KeyValue::new("fvsc.study".into(), meta)];
-    write_inner(path, "study", &columns(spec, rows), meta).map_err(|e| io_error(path, e))
+    let cols = columns(spec, rows);
+    fvsc_sim::output::write_atomic(path, |f| {
+        write_inner(f, "study", &cols, meta).map_err(|e| io_error(path, e))
+    })
 }
 
 /// Writes one run to `path` in the run-file layout of `fvsc_sim::run_file` (the columns of
@@ -188,5 +189,7 @@ pub fn write_run(
         KeyValue::new(run_file::RESULT_KEY.into(), summary.to_json()),
         KeyValue::new(run_file::PROVENANCE_KEY.into(), provenance.to_string()),
     ];
-    write_inner(path, "run", &cols, meta).map_err(|e| io_error(path, e))
+    fvsc_sim::output::write_atomic(path, |f| {
+        write_inner(f, "run", &cols, meta).map_err(|e| io_error(path, e))
+    })
 }
