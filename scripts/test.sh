@@ -38,11 +38,15 @@ echo "== fvsc-core builds for a Cortex-M4F with no default features"
 cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 
 echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
-cargo test --workspace
+# One optimised build for everything this command runs (Cargo.toml's [profile.ci]: release
+# optimisation and the test profile's checks, no fat LTO): the tests, the CLI and the wheel share it.
+cargo test --workspace --profile ci
+cargo build --profile ci --bin fvsc   # the CLI the Python tests call (tests/python/conftest.py)
+export FVSC_CLI="$PWD/target/ci/fvsc"
 
 echo "== the Python package: an abi3 wheel and an sdist (maturin), installed, and pytest (live Pinocchio / RTB cross-checks)"
 rm -rf target/wheels
-maturin build --release --quiet --out target/wheels
+maturin build --profile ci --quiet --out target/wheels
 maturin sdist --out target/wheels >/dev/null
 wheel="$(ls target/wheels/fvsc-*-abi3-*.whl)"
 test -s "$(ls target/wheels/fvsc-*.tar.gz)"
@@ -54,7 +58,6 @@ for v in 3.9 3.13; do
   other="$(ls -d "$HOME"/.pyenv/versions/$v.*/bin/python3 2>/dev/null | tail -1 || true)"
   if [ -n "$other" ]; then PYTHON="$other" bash scripts/test_wheel.sh "$wheel"; else echo "(no Python $v here)"; fi
 done
-cargo build --release --bin fvsc   # the CLI the run-file tests call (tests/python/test_provenance.py)
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 

@@ -123,9 +123,11 @@ def plot_surface(engine: Any, x_var: str, y_var: str, output: Optional[str], inp
     if out not in outs:
         raise FuzzyError(f"no output named {out!r} (outputs: {outs})")
     fixed = dict(inputs or {})
-    for n in fixed:
+    for n, v in fixed.items():
         if n not in names or n in (x_var, y_var):
             raise FuzzyError(f"inputs fixes {n!r}, which is not another input of the engine")
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
+            raise FuzzyError(f"inputs[{n!r}] must be a finite number, got {v!r}")
     if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not 2 <= resolution <= 1000:
         raise FuzzyError(f"resolution must be an integer in [2, 1000], got {resolution!r}")
     vx, vy = _variable(engine, x_var), _variable(engine, y_var)

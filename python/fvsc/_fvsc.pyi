@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "NonFiniteError", "PAPER_CASES",
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
     "_check_output", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_reproduce", "_run_scenario", "_simulate", "_study_file", "_study_run", "_study_size", "_study_spec",
@@ -28,6 +28,7 @@ MAX_JOINTS: int
 PAPER_TOML: str
 STIFFNESS_CASES: List[str]
 PAPER_CASES: List[str]
+METRICS: List[str]
 PAPER_CONTROLLERS: List[str]
 PD: str
 PROPOSED: str

@@ -86,3 +86,36 @@ def atomic_write(path: str, write: Callable[[str], None]) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+#: The largest text file (scenario, study, comparison, rule file) read: 16 MiB.
+MAX_TEXT_BYTES = 16 << 20
+
+
+def read_text(path: Any, field: str = "path", error: Any = None) -> str:
+    """The UTF-8 text of the regular file ``path`` (at most :data:`MAX_TEXT_BYTES`; a FIFO, a
+    device or a directory is refused before it is opened). Raises ``error`` (default
+    ``FvscError``) naming ``field`` and the path."""
+    import stat
+
+    err = error or _fvsc.FvscError
+    try:
+        p = os.fspath(path)
+    except TypeError:
+        raise err(f"{field} must be a path, got {type(path).__name__}") from None
+    try:
+        st = os.stat(p)
+        if not stat.S_ISREG(st.st_mode):
+            raise err(f"{field}: {p!r} is not a regular file")
+        if st.st_size > MAX_TEXT_BYTES:
+            raise err(f"{field}: {p!r} has {st.st_size} bytes; the limit is {MAX_TEXT_BYTES}")
+        with open(p, "rb") as f:
+            data = f.read(MAX_TEXT_BYTES + 1)
+    except OSError as e:
+        raise err(f"{field}: cannot read {p!r}: {e.strerror}") from None
+    if len(data) > MAX_TEXT_BYTES:
+        raise err(f"{field}: {p!r} has more than {MAX_TEXT_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise err(f"{field}: {p!r} is not UTF-8 text") from e

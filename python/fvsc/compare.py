@@ -347,8 +347,9 @@ def compare(controllers: Sequence[str], *, case: str = "paper_fig_noise", scenar
     if robustness is not None:
         doc["robustness"] = [dict(f) for f in robustness]
     if scenario is not None:
-        with open(scenario) as f:
-            text = f.read()
+        from ._util import read_text
+
+        text = read_text(scenario, "scenario")
         doc["scenario"] = json.loads(_fvsc._study_spec(json.dumps({"runs": 1}), text))["scenario"]
     else:
         doc["base"] = "paper"

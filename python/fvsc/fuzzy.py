@@ -165,13 +165,9 @@ def _read_text(path_or_text: Union[str, "os.PathLike[str]"], marker: str, what: 
     if not isinstance(text, str):
         raise FuzzyError(f"expected a path or {what} text, got {type(path_or_text).__name__}")
     if "\n" not in text and marker not in text:
-        try:
-            with open(text, encoding="utf-8") as f:
-                return f.read()
-        except OSError as err:
-            raise _fvsc.FisError(f"cannot read {text!r}: {err.strerror}") from None
-        except UnicodeDecodeError as err:
-            raise _fvsc.FisError(f"{text!r} is not a text file (a {what} file is UTF-8 text)") from err
+        from ._util import read_text
+
+        return read_text(text, f"{what} file", _fvsc.FisError)
     return text
 
 

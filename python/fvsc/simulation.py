@@ -319,25 +319,73 @@ def _robot_from(p: Dict[str, Any]) -> Any:
     return Robot._from_state(p["model"], p.get("origin"))
 
 
-def _read_parquet(path: str) -> Tuple[Any, Dict[bytes, bytes]]:
+#: The largest run file read: 4 GiB.
+MAX_RUN_FILE_BYTES = 4 << 30
+
+
+def _read_parquet(path: Any) -> Tuple[Any, Dict[bytes, bytes]]:
+    """The table and metadata of the run file ``path``: a regular file (never a directory read
+    as a dataset, a FIFO or a device), read by pyarrow; every failure a ``FvscError``."""
+    import os
+    import stat
+
+    import pyarrow as pa  # type: ignore[import-untyped]
     import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
-    table = pq.read_table(str(path))
+    try:
+        p = os.fspath(path)
+        st = os.stat(p)
+    except TypeError:
+        raise FvscError(f"path must be a path, got {type(path).__name__}") from None
+    except OSError as e:
+        raise FvscError(f"{path}: cannot read the run file: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FvscError(f"{p}: not a regular file (a run file is one Parquet file)")
+    if st.st_size > MAX_RUN_FILE_BYTES:
+        raise FvscError(f"{p}: {st.st_size} bytes; the limit is {MAX_RUN_FILE_BYTES}")
+    try:
+        table = pq.read_table(pa.OSFile(p, "rb"))
+    except (pa.ArrowException, OSError, ValueError) as e:
+        raise FvscError(f"{p}: not a readable Parquet file: {e}") from e
     meta = table.schema.metadata or {}
     if b"fvsc.result" not in meta:
-        raise FvscError(f"{path}: not an fvsc run file (no fvsc.result metadata)")
+        raise FvscError(f"{p}: not an fvsc run file (no fvsc.result metadata)")
     return table, meta
+
+
+def _provenance_of(meta: Dict[bytes, bytes], path: Any) -> Optional[Dict[str, Any]]:
+    """The ``fvsc.provenance`` metadata as a dict (``None`` when absent); malformed: ``FvscError``."""
+    raw = meta.get(b"fvsc.provenance")
+    if raw is None:
+        return None
+    try:
+        prov = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as e:
+        raise FvscError(f"{path}: the fvsc.provenance metadata is not JSON: {e}") from None
+    if prov is not None and not isinstance(prov, dict):
+        raise FvscError(f"{path}: the fvsc.provenance metadata must be a JSON object, got {type(prov).__name__}")
+    return prov
 
 
 def read_result(path: str) -> SimulationResult:
     """The run a run file holds (``SimulationResult.to_parquet`` or ``fvsc simulate --out
-    run.parquet``), bit for bit: trace, metrics and provenance (pyarrow)."""
+    run.parquet``), bit for bit: trace, metrics and provenance (pyarrow). Everything in the file
+    is checked before use (``fvsc_sim::run_file::RunSummary::validate``: joints, rows, steps,
+    step targets; float64 columns); a malformed file is a ``FvscError``, never a crash."""
+    import pyarrow as pa  # type: ignore[import-untyped]
+
     table, meta = _read_parquet(path)
-    cols = {name: np.ascontiguousarray(table.column(name).to_numpy(), dtype=np.float64)
-            for name in table.column_names}
-    inner = _fvsc._SimResult._from_file(meta[b"fvsc.result"].decode(), cols)
-    prov = meta.get(b"fvsc.provenance")
-    return SimulationResult(inner, None if prov is None else json.loads(prov.decode()))
+    cols = {}
+    for name, field in zip(table.column_names, table.schema):
+        if field.type != pa.float64():
+            raise FvscError(f"{path}: column {name!r} has type {field.type}, a run file's columns are float64")
+        cols[name] = np.ascontiguousarray(table.column(name).to_numpy(), dtype=np.float64)
+    try:
+        summary = meta[b"fvsc.result"].decode("utf-8")
+    except UnicodeDecodeError:
+        raise FvscError(f"{path}: the fvsc.result metadata is not UTF-8 text") from None
+    inner = _fvsc._SimResult._from_file(summary, cols)
+    return SimulationResult(inner, _provenance_of(meta, path))
 
 
 def rerun(source: Union[str, SimulationResult]) -> SimulationResult:
@@ -350,10 +398,19 @@ def rerun(source: Union[str, SimulationResult]) -> SimulationResult:
         prov = source.provenance
     else:
         _, meta = _read_parquet(source)
-        raw = meta.get(b"fvsc.provenance")
-        prov = None if raw is None else json.loads(raw.decode())
+        prov = _provenance_of(meta, source)
     if not prov:
         raise FvscError("the run carries no provenance to rerun")
+    try:
+        return _rerun(prov)
+    except FvscError:
+        raise
+    except (KeyError, IndexError, TypeError, AttributeError, ValueError, OverflowError) as e:
+        # A provenance with a missing or mistyped entry (written by hand, or cut).
+        raise FvscError(f"the run's provenance is malformed: {type(e).__name__}: {e}") from e
+
+
+def _rerun(prov: Dict[str, Any]) -> SimulationResult:
     if prov.get("kind") == "scenario":
         return SimulationResult(_fvsc._run_scenario(json.dumps(prov)), prov)
     if prov.get("kind") != "simulate":
@@ -404,8 +461,9 @@ def reproduce(scenario: Optional[str] = None, *, seeds: int = 1,
     controller at the PD's natural frequency ×1, ×½, ×¼, same damping ratio)."""
     text = None
     if scenario is not None:
-        with open(scenario) as f:
-            text = f.read()
+        from ._util import read_text
+
+        text = read_text(scenario, "scenario")
     if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or not 1 <= seeds <= 10_000:
         raise FvscError(f"seeds must be an integer in [1, 10000], got {seeds!r}")
     if not isinstance(stiffness, (bool, np.bool_)):

@@ -13,6 +13,7 @@ the runs gives the same rows (tested: 1, 2 and 7 threads, and a Dask cluster).
 from __future__ import annotations
 
 import json
+import numbers
 from typing import Any, Dict, List, Optional, Sequence
 
 from . import _fvsc
@@ -26,6 +27,11 @@ CHUNK = 200
 
 def run_chunk(spec_json: str, indices: Sequence[int]) -> List[Dict[str, Any]]:
     """The rows of runs ``indices`` of the canonical study ``spec_json`` (what a Dask task runs)."""
+    if isinstance(indices, (str, bytes)) or not all(
+            isinstance(i, numbers.Integral) and not isinstance(i, bool) and 0 <= i < 2**63 for i in indices):
+        from . import ArgumentError
+
+        raise ArgumentError(f"indices must be run indices (integers >= 0), got {list(indices)[:5]!r}")
     return _fvsc._study_run(spec_json, [int(i) for i in indices])
 
 
@@ -51,8 +57,9 @@ class Study:
         if scenario is None:
             study["base"] = "paper"
         else:
-            with open(scenario) as f:
-                text = f.read()
+            from ._util import read_text
+
+            text = read_text(scenario, "scenario")
         self._spec = _fvsc._study_spec(json.dumps(study), text)
 
     @classmethod

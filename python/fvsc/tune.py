@@ -69,6 +69,7 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     ``"tpe"`` (constrained TPE) or ``"cmaes"`` (constraints as a penalty). ``executor``: a
     ``dask.distributed.Client`` to run each trial's seeds on. The first trial is the scenario's
     own gains when they lie inside the space, so the best is never worse than where it started."""
+    _check_tune_arguments(space, objective, constraints, seeds, trials, sampler)
     import optuna
     import pandas as pd  # type: ignore[import-untyped]
 
@@ -103,6 +104,12 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
 
         if failed or ok.empty:
             return math.inf, {k: math.inf for k in constraints}, False
+        for metric in ([] if callable(objective) else [objective]) + list(constraints):
+            if ok[cols(metric)].isna().to_numpy().all():
+                from . import ArgumentError
+
+                raise ArgumentError(f"metric {metric!r} does not apply to case {case!r} (e.g. a step-only "
+                                    "metric on a sine reference)")
         value = float(objective(ok)) if callable(objective) else float(ok[cols(objective)].to_numpy().mean())
         worst = {k: float(ok[cols(k)].to_numpy().max()) for k in constraints}
         feasible = all(worst[k] <= bound for k, bound in constraints.items())
@@ -168,6 +175,45 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     value, _, ok = evaluate(best_params)
     return TuneResult(law, best_params, value, ok, table, st)
 
+
+def _check_tune_arguments(space: Mapping[str, Any], objective: Any, constraints: Optional[Mapping[str, float]],
+                          seeds: Any, trials: Any, sampler: Any) -> None:
+    """Every argument of :func:`tune` checked before the first run; errors name the argument."""
+    from . import ArgumentError
+
+    def count(x: Any, name: str) -> None:
+        if isinstance(x, bool) or not isinstance(x, int) or not 1 <= x <= 1_000_000:
+            raise ArgumentError(f"{name} must be an integer in [1, 1000000], got {x!r}")
+
+    count(seeds, "seeds")
+    count(trials, "trials")
+    if sampler not in ("tpe", "cmaes"):
+        raise ArgumentError(f"sampler must be 'tpe' or 'cmaes', got {sampler!r}")
+    if sampler == "cmaes":
+        import importlib.util
+
+        if importlib.util.find_spec("cmaes") is None:
+            raise ArgumentError("sampler='cmaes' needs the cmaes package (pip install cmaes, or fvsc[study])")
+    names = _fvsc.METRICS
+    if not callable(objective) and objective not in names:
+        raise ArgumentError(f"objective must be a metric name or a callable, got {objective!r}; "
+                            f"metrics: {', '.join(names)}")
+    for k, v in dict(constraints or {}).items():
+        if k not in names:
+            raise ArgumentError(f"constraints: {k!r} is not a metric; metrics: {', '.join(names)}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ArgumentError(f"constraints[{k!r}] must be a finite number, got {v!r}")
+    if not isinstance(space, Mapping):
+        raise ArgumentError(f"space must be a dict of path -> (low, high[, 'log']), got {type(space).__name__}")
+    for path, b in space.items():
+        if not isinstance(b, (tuple, list)) or len(b) not in (2, 3) or (len(b) == 3 and b[2] != "log"):
+            raise ArgumentError(f"space[{path!r}] must be (low, high) or (low, high, 'log'), got {b!r}")
+        lo, hi = b[0], b[1]
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (lo, hi)) \
+                or not lo < hi:
+            raise ArgumentError(f"space[{path!r}] needs finite low < high, got {b!r}")
+        if len(b) == 3 and lo <= 0:
+            raise ArgumentError(f"space[{path!r}] is log-scaled and needs low > 0, got {b!r}")
 
 
 def _walk(doc: Dict[str, Any], path: str) -> Tuple[Any, Any]:

@@ -132,10 +132,8 @@ def test_bad_comparisons_are_typed_errors_naming_the_field(kw, field):
         fvsc.compare(ctl, **args)
 
 
-def test_the_cli_runs_a_comparison_file(tmp_path):
-    exe = pathlib.Path(os.environ.get("FVSC_CLI", ROOT / "target" / "release" / "fvsc"))
-    if not exe.exists():
-        pytest.skip("the CLI is not built (cargo build --release --bin fvsc)")
+def test_the_cli_runs_a_comparison_file(tmp_path, fvsc_cli):
+    exe = fvsc_cli
     scen = _short(tmp_path)
     f = tmp_path / "cmp.toml"
     f.write_text(f'base = "{scen}"\ncontrollers = ["pd", "pd_fvsc"]\ncase = "regulation_real"\n'

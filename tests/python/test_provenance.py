@@ -126,9 +126,11 @@ def test_not_a_run_file_is_a_clear_error(tmp_path):
 
 
 def cli() -> pathlib.Path:
-    """The command-line binary the test command builds (`cargo build --release --bin fvsc`)."""
-    path = pathlib.Path(os.environ.get("FVSC_CLI", ROOT / "target" / "release" / "fvsc"))
-    assert path.exists(), f"{path}: build it with cargo build --release --bin fvsc (or set FVSC_CLI)"
+    """The command-line binary the test command builds (``conftest.cli_path``)."""
+    from conftest import cli_path
+
+    path = cli_path()
+    assert path.exists(), f"{path}: build it with cargo build --profile ci --bin fvsc (or set FVSC_CLI)"
     return path
 
 

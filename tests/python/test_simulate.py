@@ -107,11 +107,10 @@ def test_a_callables_exception_surfaces_as_itself_with_its_traceback():
                       reference.Sine(0.1, 0.5), 0.1, 1e-3)
 
 
-def test_reproduce_prints_the_rust_table_byte_for_byte(tmp_path):
+def test_reproduce_prints_the_rust_table_byte_for_byte(tmp_path, fvsc_cli):
     import subprocess
 
-    exe = ROOT / "target/release/fvsc"
-    subprocess.run(["cargo", "build", "--release", "--bin", "fvsc"], cwd=ROOT, check=True)  # a no-op when fresh
+    exe = fvsc_cli
     rust = subprocess.run([str(exe), "reproduce"], capture_output=True, check=True, cwd=tmp_path).stdout
     module = subprocess.run([sys.executable, "-m", "fvsc", "reproduce"], capture_output=True, check=True,
                             cwd=tmp_path).stdout

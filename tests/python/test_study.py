@@ -185,11 +185,10 @@ def test_tune_improves_on_the_scenario_gains_under_frozen_noise_and_reports_ever
         fvsc.tune(None, "pd", space, trials=1, sampler="grid")
 
 
-def test_the_cli_writes_the_same_frame_to_parquet(tmp_path):
+def test_the_cli_writes_the_same_frame_to_parquet(tmp_path, fvsc_cli):
     pytest.importorskip("pyarrow")
     import pyarrow.parquet as pq
 
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     short = _short_scenario(tmp_path, 0.5)
     study_file = tmp_path / "study.toml"
     study_file.write_text(f'base = "{os.path.basename(short)}"\ncases = ["paper_fig_noise"]\n'
@@ -197,8 +196,7 @@ def test_the_cli_writes_the_same_frame_to_parquet(tmp_path):
                           '[[factors]]\npath = "plant.payload.mass"\nuniform = [0.0, 5.0]\n'
                           '[[factors]]\npath = "plant.mass_scale"\nvalues = [0.9, [1.0, 1.0, 1.2, 1.0, 1.0, 1.0]]\n')
     out = tmp_path / "cli.parquet"
-    subprocess.run(["cargo", "build", "--release", "--bin", "fvsc"], cwd=root, check=True)
-    subprocess.run([os.path.join(root, "target/release/fvsc"), "study", str(study_file), "--out", str(out)],
+    subprocess.run([str(fvsc_cli), "study", str(study_file), "--out", str(out)],
                    check=True, capture_output=True, timeout=300)
     table = pq.read_table(str(out))
     cli = table.to_pandas()

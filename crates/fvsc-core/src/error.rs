@@ -15,7 +15,8 @@ pub enum Error {
         /// The first offending parameter value.
         value: f64,
     },
-    /// A universe `[min, max]` with `min >= max` or a non-finite bound.
+    /// A universe `[min, max]` with `min >= max`, a non-finite bound or a width `max − min`
+    /// that overflows.
     BadRange {
         /// Lower bound.
         min: f64,

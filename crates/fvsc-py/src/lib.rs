@@ -130,6 +130,13 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
         fvsc_sim::scenario::STIFFNESS_CASES.to_vec(),
     )?;
     m.add("PAPER_CASES", fvsc_sim::scenario::PAPER_CASES.to_vec())?;
+    // Every per-joint metric's name, in the study tables' order.
+    let metrics: Vec<&str> = fvsc_sim::JointMetrics::default()
+        .values()
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
+    m.add("METRICS", metrics)?;
     m.add(
         "PAPER_CONTROLLERS",
         fvsc_sim::scenario::PAPER_CONTROLLERS.to_vec(),

@@ -21,7 +21,7 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::errors::{dynamics as to_py, FvscError, ShapeError};
 use crate::robot_batch::{
-    compute_chunk, thread_cap, threads_for, Inputs, Op, PAR_MIN_ROWS, PIECE_ROWS,
+    compute_chunk, thread_cap, threads_for, Inputs, Op, MAX_DENSE_DOF, PAR_MIN_ROWS, PIECE_ROWS,
 };
 
 /// `x` as a C-contiguous float64 array: in place when it already is one, otherwise through
@@ -149,6 +149,14 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.model.nv();
         let py = xs[0].py();
+        // The dense algorithms are O(n³) per row and cannot be interrupted mid-row: bounded.
+        if op.dense() && n > MAX_DENSE_DOF {
+            return Err(FvscError::new_err(format!(
+                "{op:?} on {n} joints: the dense algorithms (mass matrix, Coriolis, forward \
+                 dynamics through the mass matrix) take at most {MAX_DENSE_DOF} joints; use aba \
+                 (O(n)) for larger chains"
+            )));
+        }
         let mut arrays = Vec::with_capacity(3);
         // The row count of the stack and the argument that set it.
         let mut stack: Option<(usize, &str)> = None;

@@ -15,7 +15,7 @@ pub const PAR_MIN_ROWS: usize = 1024;
 pub(crate) const PIECE_ROWS: usize = 512;
 
 /// What one call computes.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Op {
     Rnea,
     Gravity,
@@ -29,6 +29,10 @@ pub(crate) enum Op {
 }
 
 impl Op {
+    /// Whether the op is O(n³) per row (a dense mass matrix and its factorisation).
+    pub(crate) fn dense(self) -> bool {
+        matches!(self, Op::MassMatrix | Op::Coriolis | Op::ForwardDynamics)
+    }
     /// Shape of one result for `n` DOF, as `(dims, ndim)`.
     pub(crate) fn row_shape(self, n: usize) -> ([usize; 2], usize) {
         match self {
@@ -39,6 +43,9 @@ impl Op {
         }
     }
 }
+
+/// The most joints a dense op ([`Op::dense`]) takes: a 1024-joint row takes about a second.
+pub(crate) const MAX_DENSE_DOF: usize = 1024;
 
 /// `op` for one state: `args` are the op's arguments (each of length `nv`), `out` its result,
 /// row-major.

@@ -386,7 +386,7 @@ impl PySimResult {
             ));
         }
         let tr = &self.r.trace;
-        let m: Vec<_> = (0..tr.dof)
+        let m = (0..tr.dof)
             .map(|j| {
                 fvsc_sim::metrics::joint_metrics(
                     &tr.t,
@@ -394,11 +394,12 @@ impl PySimResult {
                     &tr.column(&tr.q_des, j),
                     &tr.column(&tr.tau, j),
                     self.r.control_dt,
-                    self.step.as_ref().map(|s| s[j]),
+                    self.step.as_ref().and_then(|s| s.get(j).copied()),
                     &o,
                 )
             })
-            .collect();
+            .collect::<fvsc_sim::Result<Vec<_>>>()
+            .map_err(errors::sim)?;
         Ok(metrics_table(&m))
     }
 }

@@ -157,18 +157,24 @@ impl<const N: usize> DynLaw for LawOf<N> {
             .model
             .as_mut()
             .map(|m| m as &mut dyn ModelTerms<f64, N>);
+        // A failed step leaves the law as it was (an adaptation half-done on a non-finite
+        // sample would poison every later step).
+        let before = self.law.clone();
         match self.law.step(&sample, dt, model) {
             Ok(t) => {
                 self.terms = *t;
                 Ok(self.terms.torque.to_vec())
             }
-            Err(source) => match self.model.as_mut().and_then(|m| m.take_error()) {
-                Some(cause) => Err(SimError::Dynamics { source: cause }),
-                None => Err(SimError::Core {
-                    path: "step".into(),
-                    source,
-                }),
-            },
+            Err(source) => {
+                self.law = before;
+                match self.model.as_mut().and_then(|m| m.take_error()) {
+                    Some(cause) => Err(SimError::Dynamics { source: cause }),
+                    None => Err(SimError::Core {
+                        path: "step".into(),
+                        source,
+                    }),
+                }
+            }
         }
     }
     fn terms(&self) -> TermsVec {

@@ -247,6 +247,29 @@ pub struct MetricsAccumulator {
     cutoff_hz: f64,
     joints: Vec<Joint>,
     torque: Option<Vec<Vec<f64>>>,
+    /// The FFT's workspace for the high-frequency share (with the torque columns), allocated
+    /// up front so that a run too long for memory fails before it starts, not at its finish.
+    fft: Option<FftScratch>,
+}
+
+/// Real and imaginary parts and the twiddle factors of one FFT.
+#[derive(Clone, Debug, Default)]
+struct FftScratch {
+    re: Vec<f64>,
+    im: Vec<f64>,
+    twiddles: Vec<(f64, f64)>,
+}
+
+/// A vector of `n` zeros, or an [`crate::SimError::OutOfMemory`] naming `what`.
+fn try_zeros<T: Clone + Default>(n: usize, what: &str) -> crate::Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| crate::SimError::OutOfMemory {
+            what: what.to_string(),
+            bytes: n as f64 * std::mem::size_of::<T>() as f64,
+        })?;
+    v.resize(n, T::default());
+    Ok(v)
 }
 
 impl MetricsAccumulator {
@@ -260,12 +283,63 @@ impl MetricsAccumulator {
         step: Option<Vec<(f64, f64)>>,
         keep_torque: bool,
     ) -> Self {
+        Self::build(dof, samples, dt, options, step, keep_torque, false)
+            .unwrap_or_else(|_| unreachable!("infallible allocation"))
+    }
+
+    /// [`Self::new`] with every buffer whose size `samples` sets (the torque columns and the
+    /// FFT workspace of the high-frequency share) allocated here, fallibly: a run too long for
+    /// memory is [`crate::SimError::OutOfMemory`] before its first instant.
+    pub fn try_new(
+        dof: usize,
+        samples: usize,
+        dt: f64,
+        options: &MetricsOptions,
+        step: Option<Vec<(f64, f64)>>,
+        keep_torque: bool,
+    ) -> crate::Result<Self> {
+        Self::build(dof, samples, dt, options, step, keep_torque, true)
+    }
+
+    fn build(
+        dof: usize,
+        samples: usize,
+        dt: f64,
+        options: &MetricsOptions,
+        step: Option<Vec<(f64, f64)>>,
+        keep_torque: bool,
+        fallible: bool,
+    ) -> crate::Result<Self> {
+        let (torque, fft) = match (keep_torque, fallible) {
+            (false, _) => (None, None),
+            (true, false) => (Some(vec![Vec::with_capacity(samples); dof]), None),
+            (true, true) => {
+                let mut cols = Vec::with_capacity(dof);
+                for _ in 0..dof {
+                    let mut c = Vec::new();
+                    c.try_reserve_exact(samples)
+                        .map_err(|_| crate::SimError::OutOfMemory {
+                            what: "the metrics' torque columns".into(),
+                            bytes: (samples * dof) as f64 * 8.0,
+                        })?;
+                    cols.push(c);
+                }
+                let n = samples.max(4).next_power_of_two();
+                let what = "the high-frequency share's FFT";
+                let fft = FftScratch {
+                    re: try_zeros(n, what)?,
+                    im: try_zeros(n, what)?,
+                    twiddles: try_zeros(n / 2, what)?,
+                };
+                (Some(cols), Some(fft))
+            }
+        };
         let skip = if options.transient > 0.0 {
             (options.transient / dt).round() as usize
         } else {
             0
         };
-        Self {
+        Ok(Self {
             dt,
             // The overshoot is measured over at least the last sample.
             skip: skip.min(samples.saturating_sub(1)),
@@ -273,8 +347,9 @@ impl MetricsAccumulator {
             step,
             cutoff_hz: options.cutoff_hz,
             joints: (0..dof).map(|_| Joint::new()).collect(),
-            torque: keep_torque.then(|| vec![Vec::with_capacity(samples); dof]),
-        }
+            torque,
+            fft,
+        })
     }
 
     /// Instant `k` (0, 1, 2, … in order) at time `t`: positions, desired positions, torques.
@@ -344,9 +419,11 @@ impl MetricsAccumulator {
     }
 
     /// The metrics of every joint.
-    pub fn finish(&self) -> Vec<JointMetrics> {
+    pub fn finish(&mut self) -> Vec<JointMetrics> {
         let dt = self.dt;
-        self.joints
+        let mut fft = self.fft.take();
+        let out = self
+            .joints
             .iter()
             .enumerate()
             .map(|(j, a)| {
@@ -449,19 +526,21 @@ impl MetricsAccumulator {
                     } else {
                         a.window_tv / (dt * (a.window_n as f64 - 1.0))
                     },
-                    high_frequency_share: self
-                        .torque
-                        .as_ref()
-                        .map(|c| high_frequency_share(&c[j], dt, self.cutoff_hz)),
+                    high_frequency_share: self.torque.as_ref().map(|c| match fft.as_mut() {
+                        Some(w) => share_in(&c[j], dt, self.cutoff_hz, w),
+                        None => high_frequency_share(&c[j], dt, self.cutoff_hz),
+                    }),
                 }
             })
-            .collect()
+            .collect();
+        self.fft = fft;
+        out
     }
 }
 
 /// In-place radix-2 FFT of (re, im), length a power of two. The twiddle factors are computed
-/// once per call (`n/2` of them), not once per butterfly.
-fn fft(re: &mut [f64], im: &mut [f64]) {
+/// once per call (`n/2` of them, into `twiddles`), not once per butterfly.
+fn fft(re: &mut [f64], im: &mut [f64], twiddles: &mut [(f64, f64)]) {
     let n = re.len();
     let mut j = 0;
     for i in 1..n {
@@ -478,7 +557,9 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
     }
     // e^{−2πik/n}, k < n/2; a stage of length `len` uses every (n/len)-th.
     let ang = -2.0 * std::f64::consts::PI / n as f64;
-    let twiddles: Vec<(f64, f64)> = (0..n / 2).map(|k| (ang * k as f64).sin_cos()).collect();
+    for (k, w) in twiddles.iter_mut().enumerate().take(n / 2) {
+        *w = (ang * k as f64).sin_cos();
+    }
     let mut len = 2;
     while len <= n {
         let stride = n / len;
@@ -499,17 +580,29 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
 
 /// Share of the signal's power (mean removed, zero-padded periodogram) above `cutoff` Hz.
 pub fn high_frequency_share(x: &[f64], dt: f64, cutoff: f64) -> f64 {
+    let n = x.len().max(4).next_power_of_two();
+    let mut w = FftScratch {
+        re: vec![0.0; n],
+        im: vec![0.0; n],
+        twiddles: vec![(0.0, 0.0); n / 2],
+    };
+    share_in(x, dt, cutoff, &mut w)
+}
+
+/// [`high_frequency_share`] in the workspace `w` (at least the next power of two of `x.len()`).
+fn share_in(x: &[f64], dt: f64, cutoff: f64, w: &mut FftScratch) -> f64 {
     if x.len() < 4 {
         return 0.0;
     }
     let mean = x.iter().sum::<f64>() / x.len() as f64;
     let n = x.len().next_power_of_two();
-    let mut re = vec![0.0; n];
-    let mut im = vec![0.0; n];
+    let (re, im) = (&mut w.re[..n], &mut w.im[..n]);
+    re.fill(0.0);
+    im.fill(0.0);
     for (r, v) in re.iter_mut().zip(x) {
         *r = v - mean;
     }
-    fft(&mut re, &mut im);
+    fft(re, im, &mut w.twiddles[..n / 2]);
     let (mut total, mut high) = (0.0, 0.0);
     for k in 1..=n / 2 {
         let p = re[k] * re[k] + im[k] * im[k];
@@ -527,7 +620,8 @@ pub fn high_frequency_share(x: &[f64], dt: f64, cutoff: f64) -> f64 {
 
 /// All metrics of one joint from its recorded columns at spacing `dt` (times `t`, from
 /// `t[0]`); `step` is `(initial, target)` for a set-point reference. Runs the same
-/// [`MetricsAccumulator`] the simulator runs online, plus the high-frequency share.
+/// [`MetricsAccumulator`] the simulator runs online, plus the high-frequency share; its buffers
+/// are allocated fallibly ([`MetricsAccumulator::try_new`]).
 pub fn joint_metrics(
     t: &[f64],
     q: &[f64],
@@ -536,10 +630,11 @@ pub fn joint_metrics(
     dt: f64,
     step: Option<(f64, f64)>,
     options: &MetricsOptions,
-) -> JointMetrics {
-    let mut acc = MetricsAccumulator::new(1, t.len(), dt, options, step.map(|s| vec![s]), true);
+) -> crate::Result<JointMetrics> {
+    let mut acc =
+        MetricsAccumulator::try_new(1, t.len(), dt, options, step.map(|s| vec![s]), true)?;
     for k in 0..t.len() {
         acc.push(k, t[k], &q[k..=k], &q_des[k..=k], &tau[k..=k]);
     }
-    acc.finish().remove(0)
+    Ok(acc.finish().remove(0))
 }

@@ -423,14 +423,14 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
         if let Some(v) = &sim.qd0 {
             x[n..2 * n].copy_from_slice(v);
         }
-        let acc = MetricsAccumulator::new(
+        let acc = MetricsAccumulator::try_new(
             n,
             steps + 1,
             sim.control_dt,
             &sim.metrics,
             sim.reference.step_targets(),
             sim.record == Record::All,
-        );
+        )?;
         controller.reset();
         let n_parameters = controller.parameters().len();
         let trace = Trace::for_run(n, n_parameters, sim.record, steps + 1)?;
@@ -564,7 +564,7 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
     }
 
     /// The result, after the last instant.
-    pub(crate) fn finish(self) -> Result<SimResult> {
+    pub(crate) fn finish(mut self) -> Result<SimResult> {
         let metrics = self.acc.finish();
         for (j, m) in metrics.iter().enumerate() {
             m.check_finite(j)?;

@@ -179,7 +179,8 @@ fn metrics_on_known_signals() {
     // Tracking overshoot: q = 1.05 q_d overshoots by 5 %.
     let q: Vec<f64> = sine.iter().map(|x| 1.05 * x).collect();
     let opts = MetricsOptions::default();
-    let track = |q: &[f64], d: &[f64], tau: &[f64]| joint_metrics(&t, q, d, tau, dt, None, &opts);
+    let track =
+        |q: &[f64], d: &[f64], tau: &[f64]| joint_metrics(&t, q, d, tau, dt, None, &opts).unwrap();
     let m = track(&q, &sine, &sine);
     assert!((m.overshoot_pct - 5.0).abs() < 1e-6);
     assert!((m.crest_overshoot_pct.unwrap() - 5.0).abs() < 1e-6);
@@ -205,7 +206,7 @@ fn metrics_on_known_signals() {
         })
         .collect();
     let os = 100.0 * (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
-    let step = joint_metrics(&t, &y, &vec![1.0; y.len()], &y, dt, Some((0.0, 1.0)), &opts);
+    let step = joint_metrics(&t, &y, &vec![1.0; y.len()], &y, dt, Some((0.0, 1.0)), &opts).unwrap();
     assert!(
         (step.overshoot_pct - os).abs() < 0.01,
         "{}",
@@ -271,7 +272,8 @@ fn metrics_on_known_signals() {
         dt,
         Some((0.0, 0.0)),
         &opts,
-    );
+    )
+    .unwrap();
     assert!(
         (s.steady_state_error - 0.3).abs() < 1e-12,
         "mean error of the last 10 %: {}",

@@ -178,7 +178,8 @@ fn metrics_only_and_decimated_runs_keep_the_full_trace_metrics() {
                     all.control_dt,
                     s.reference_of(case).step_targets().map(|t| t[j]),
                     &spec.metrics,
-                );
+                )
+                .unwrap();
                 assert_eq!(offline, all.metrics[j], "{case} {name} joint {j}");
                 for other in [&every, &none] {
                     let m = &other.metrics[j];

@@ -329,3 +329,59 @@ impl ModelBuilder {
         self.model.specialised()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 24 row 3: a deserialised model with shortened axes or a parent hole panicked; a
+    /// self-parent, a cycle or a zero axis ran silently. `validate` refuses each.
+    #[test]
+    fn crafted_models_are_refused_by_validate() {
+        let good = crate::puma560();
+        good.validate().unwrap();
+        crate::puma560_rigid().validate().unwrap();
+        let locked = good.locked(&[(3, 0.0), (4, 0.1), (5, 0.0)]).unwrap();
+        locked.validate().unwrap();
+        let loaded = locked
+            .with_payload(2.0, Vector3::new(0.0, 0.0, 0.1), Matrix3::identity() * 0.01)
+            .unwrap();
+        loaded.validate().unwrap();
+        let mut bad: Vec<(&str, Model)> = Vec::new();
+        let mut m = good.clone();
+        m.axes.pop();
+        bad.push(("axes", m));
+        let mut m = good.clone();
+        m.parents[3] = Some(7);
+        bad.push(("parent joint", m));
+        let mut m = good.clone();
+        m.parents[2] = Some(2);
+        bad.push(("parent joint", m));
+        let mut m = good.clone();
+        m.parents[1] = Some(4);
+        m.parents[4] = Some(1);
+        bad.push(("parent joint", m));
+        let mut m = good.clone();
+        m.axes[0] = Vector3::zeros();
+        bad.push(("zero-length axis", m));
+        let mut m = good.clone();
+        m.axes[0] = Vector3::new(0.0, 0.0, 2.0);
+        bad.push(("unit length", m));
+        let mut m = good.clone();
+        m.inertias[1].mass = -1.0;
+        bad.push(("mass", m));
+        let mut m = good.clone();
+        m.end_effector = 99;
+        bad.push(("end-effector", m));
+        let mut m = good.clone();
+        m.gravity.x = f64::NAN;
+        bad.push(("gravity", m));
+        let mut m = good;
+        m.joint_names[1] = m.joint_names[0].clone();
+        bad.push(("twice", m));
+        for (what, m) in bad {
+            let e = m.validate().unwrap_err().to_string();
+            assert!(e.contains(what), "{what}: {e}");
+        }
+    }
+}

@@ -247,10 +247,9 @@ fn run() -> fvsc_sim::Result<()> {
             check_output(&out, &["rs"], "--out")?;
             let model = puma_dyn::model_from_urdf_file(&urdf)
                 .map_err(|source| SimError::Dynamics { source })?;
-            write(
-                &out,
-                puma_dyn::codegen::generate(&model, model.name(), "puma_dyn", true),
-            )?;
+            let text = puma_dyn::codegen::try_generate(&model, model.name(), "puma_dyn", true)
+                .map_err(|source| SimError::Dynamics { source })?;
+            write(&out, text)?;
             println!("{} ({} DOF) -> {}", model.name(), model.nv(), out.display());
             Ok(())
         }

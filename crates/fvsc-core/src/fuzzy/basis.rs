@@ -36,7 +36,7 @@ impl<R: Real, const N: usize, const M: usize> FuzzyBasis<R, N, M> {
     /// `[min, max]`, each reaching zero at its neighbours' peaks, shoulders held to 1
     /// beyond the ends — the usual 7-term NB…PB partition for `M = 7`.
     pub fn triangular_partition(min: R, max: R) -> Result<Self> {
-        if !(min.is_finite() && max.is_finite() && min < max) || M < 2 {
+        if !(min.is_finite() && max.is_finite() && min < max && (max - min).is_finite()) || M < 2 {
             return Err(Error::BadRange {
                 min: min.to_f64_lossless(),
                 max: max.to_f64_lossless(),

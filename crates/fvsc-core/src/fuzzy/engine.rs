@@ -10,8 +10,10 @@ use crate::Real;
 use crate::fuzzy::aggregated::Aggregated;
 pub use crate::fuzzy::aggregated::MAX_BREAKPOINTS;
 
+/// A universe: finite bounds, `min < max`, and a finite width (±9e307 would overflow every
+/// integration step to infinity).
 fn check_range<R: Real>(min: R, max: R) -> Result<()> {
-    if min.is_finite() && max.is_finite() && min < max {
+    if min.is_finite() && max.is_finite() && min < max && (max - min).is_finite() {
         Ok(())
     } else {
         Err(Error::BadRange {

@@ -227,37 +227,37 @@ fn parse_term(line: usize, text: &str) -> Result<Term<f64>> {
 
 /// Strips comments, keeping the state of a `(* … *)` across lines.
 fn uncomment(raw: &str, in_block: &mut bool) -> String {
+    // One pass over the line (a line of 64 000 comments is linear, not quadratic): text
+    // outside `(* … *)` up to the first `//` or `#`.
+    let bytes = raw.as_bytes();
     let mut out = String::new();
-    let mut rest = raw;
-    loop {
+    let (mut i, mut start) = (0, 0);
+    while i < bytes.len() {
         if *in_block {
-            match rest.split_once("*)") {
-                Some((_, after)) => {
-                    rest = after;
-                    *in_block = false;
-                }
-                None => return out,
+            if bytes[i..].starts_with(b"*)") {
+                *in_block = false;
+                i += 2;
+                start = i;
+            } else {
+                i += 1;
             }
+            continue;
         }
-        let block = rest.find("(*");
-        let line = rest.find("//");
-        match (block, line) {
-            (Some(b), l) if l.map_or(true, |l| l > b) => {
-                let (before, after) = rest.split_once("(*").unwrap_or((rest, ""));
-                out.push_str(before);
-                rest = after;
-                *in_block = true;
-            }
-            (_, Some(_)) => {
-                out.push_str(rest.split_once("//").map_or(rest, |(b, _)| b));
-                return out;
-            }
-            _ => {
-                out.push_str(rest);
-                return out;
-            }
+        if bytes[i..].starts_with(b"(*") {
+            out.push_str(&raw[start..i]);
+            *in_block = true;
+            i += 2;
+        } else if bytes[i..].starts_with(b"//") || bytes[i] == b'#' {
+            out.push_str(&raw[start..i]);
+            return out;
+        } else {
+            i += 1;
         }
     }
+    if !*in_block {
+        out.push_str(&raw[start..]);
+    }
+    out
 }
 
 #[derive(Default)]
@@ -308,11 +308,16 @@ impl System {
         for (k, raw) in text.lines().enumerate() {
             let line = k + 1;
             let trimmed = raw.trim();
-            if let Some(ext) = trimmed.strip_prefix("// fvsc:") {
+            // A directive only outside a block comment (inside one it is comment text).
+            if let Some(ext) = trimmed.strip_prefix("// fvsc:").filter(|_| !in_comment) {
                 let w: Vec<&str> = ext.split_whitespace().collect();
                 match w.as_slice() {
                     ["activation", "threshold", t] => {
-                        ops.activation = Activation::Threshold(number(line, t)?)
+                        let t = number(line, t)?;
+                        if !(0.0..=1.0).contains(&t) {
+                            return err(line, "the activation threshold must be in [0, 1]");
+                        }
+                        ops.activation = Activation::Threshold(t)
                     }
                     _ => return err(line, "unknown fvsc comment"),
                 }
@@ -597,6 +602,7 @@ impl System {
     /// format.
     pub fn to_fcl(&self) -> Result<String> {
         self.check_names()?;
+        self.check_fcl_names()?;
         let mut out = String::new();
         let mut put = |s: String| {
             out.push_str(&s);

@@ -248,7 +248,9 @@ impl System {
                 extensions.push((line, ext.trim().to_string()));
                 continue;
             }
-            if l.is_empty() || l.starts_with('%') || l.starts_with('#') {
+            // `%` and `#` start a comment anywhere outside a quoted name.
+            let l = strip_comment(l).trim();
+            if l.is_empty() {
                 continue;
             }
             if l.starts_with('[') {
@@ -412,12 +414,22 @@ impl System {
             };
             match words.as_slice() {
                 ["activation", "threshold", ..] => {
-                    activation = Activation::Threshold(number(words.get(2))?)
+                    let t = number(words.get(2))?;
+                    if !(0.0..=1.0).contains(&t) {
+                        return err(
+                            *line,
+                            "fvsc comment: the activation threshold must be in [0, 1]",
+                        );
+                    }
+                    activation = Activation::Threshold(t)
                 }
                 ["output", k, "no_fire", policy, ..] => {
                     let k: usize = k
                         .parse()
                         .or_else(|_| err(*line, "fvsc comment: bad output"))?;
+                    if k == 0 || k > outputs.len() {
+                        return err(*line, "fvsc comment: no such output (outputs count from 1)");
+                    }
                     let p = match *policy {
                         "default" => NoFire::Default(number(words.get(4))?),
                         "hold" => NoFire::HoldPrevious(number(words.get(4))?),
@@ -477,7 +489,29 @@ impl System {
         }
         let mut parsed = Vec::with_capacity(rules.len());
         for (line, text) in &rules {
-            parsed.push(parse_rule(*line, text, ins.len(), outs.len())?);
+            let rule = parse_rule(*line, text, ins.len(), outs.len())?;
+            // Indices name existing terms, and the rule concludes something: checked here,
+            // with the line, not at the first evaluation.
+            let terms = |v: &SystemVariable| v.terms.len();
+            for (c, v) in rule.antecedent.iter().zip(&ins) {
+                if let Clause::Is(t) | Clause::IsNot(t) = c {
+                    if usize::from(*t) >= terms(v) {
+                        return err(*line, "rule names a term the input does not have");
+                    }
+                }
+            }
+            for (c, o) in rule.consequent.iter().zip(&outs) {
+                if c.is_some_and(|t| usize::from(t) >= terms(&o.variable)) {
+                    return err(*line, "rule names a term the output does not have");
+                }
+            }
+            if rule.consequent.iter().all(Option::is_none) {
+                return err(*line, "rule has no consequent (every output index is 0)");
+            }
+            if !(0.0..=1.0).contains(&rule.weight) {
+                return err(*line, "rule weight must be in [0, 1]");
+            }
+            parsed.push(rule);
         }
         let name = get("Name").map_or("fis", |(_, v)| v).to_string();
         Ok(System {
@@ -626,6 +660,19 @@ impl System {
         }
         Ok(out)
     }
+}
+
+/// `l` up to its first `%` or `#` outside a single-quoted name.
+fn strip_comment(l: &str) -> &str {
+    let mut quoted = false;
+    for (i, c) in l.char_indices() {
+        match c {
+            '\'' => quoted = !quoted,
+            '%' | '#' if !quoted => return &l[..i],
+            _ => {}
+        }
+    }
+    l
 }
 
 fn parse_rule(line: usize, text: &str, ni: usize, no: usize) -> Result<SystemRule> {

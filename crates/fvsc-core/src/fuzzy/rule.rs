@@ -231,6 +231,9 @@ pub(crate) fn parse_into(
             word: i,
             reason: "output index",
         })?;
+        if slot.is_some() {
+            return bad(i, "output appears twice in the consequent");
+        }
         *slot = Some(t);
         match words.next() {
             None => break,

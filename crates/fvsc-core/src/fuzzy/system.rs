@@ -510,3 +510,53 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
         })
     }
 }
+
+/// Whether FCL's block structure reserves `name`: a section keyword, or any `END_…` word
+/// (a variable line `end_effector_error: REAL;` would close its block).
+fn fcl_reserved(name: &str) -> bool {
+    const RESERVED: [&str; 14] = [
+        "FUNCTION_BLOCK",
+        "VAR_INPUT",
+        "VAR_OUTPUT",
+        "FUZZIFY",
+        "DEFUZZIFY",
+        "RULEBLOCK",
+        "TERM",
+        "RANGE",
+        "METHOD",
+        "ACCU",
+        "DEFAULT",
+        "RULE",
+        "ACT",
+        "REAL",
+    ];
+    let upper = name.to_ascii_uppercase();
+    upper.starts_with("END_") || RESERVED.contains(&upper.as_str())
+}
+
+impl System {
+    /// Refuses names FCL cannot hold ([`fcl_reserved`]): written, they would not read back.
+    pub(crate) fn check_fcl_names(&self) -> Result<()> {
+        let bad = |reason: &'static str| Err(Error::NotReady { reason });
+        if fcl_reserved(&self.name) {
+            return bad(
+                "the system name is an FCL keyword or starts with END_ (rename it to export FCL)",
+            );
+        }
+        for v in self
+            .inputs
+            .iter()
+            .chain(self.outputs.iter().map(|o| &o.variable))
+        {
+            if fcl_reserved(&v.name) {
+                return bad("a variable name is an FCL keyword or starts with END_ (rename it to export FCL)");
+            }
+            if v.terms.iter().any(|t| fcl_reserved(&t.name)) {
+                return bad(
+                    "a term name is an FCL keyword or starts with END_ (rename it to export FCL)",
+                );
+            }
+        }
+        Ok(())
+    }
+}

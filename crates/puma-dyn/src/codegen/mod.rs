@@ -209,8 +209,31 @@ fn trace(f: impl FnOnce() -> Traced) -> Traced {
     f()
 }
 
+/// The most joints [`generate`] takes: the straight-line source grows with the square of the
+/// joint count (a 400-link chain took 2.9 GB and 21 s; 800 links ran out of memory), and a
+/// generated kernel pays off only for small arms.
+pub const MAX_CODEGEN_JOINTS: usize = 32;
+
+/// [`generate`], for models of at most [`MAX_CODEGEN_JOINTS`] joints (a larger one is
+/// [`Error::SizeMismatch`]).
+pub fn try_generate(
+    original: &Model,
+    name: &str,
+    crate_path: &str,
+    lanes: bool,
+) -> crate::Result<String> {
+    if original.nv() > MAX_CODEGEN_JOINTS {
+        return Err(crate::Error::SizeMismatch {
+            what: "joints of a model to generate code for (at most MAX_CODEGEN_JOINTS)",
+            expected: MAX_CODEGEN_JOINTS,
+            got: original.nv(),
+        });
+    }
+    Ok(generate(original, name, crate_path, lanes))
+}
+
 /// The generated Rust source for `model`: `rnea`, `crba` and `forward_dynamics` over [`Real`], its
-/// fingerprint and a [`Kernel`] named `KERNEL`. `name` is the label in the header and the
+/// fingerprint and a [`Kernel`] named `KERNEL`. No size check: see [`try_generate`]. `name` is the label in the header and the
 /// kernel; `crate_path` is how the file reaches this crate (`crate` inside puma-dyn,
 /// `puma_dyn` elsewhere). The output is deterministic: the same model gives the same bytes.
 pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> String {
