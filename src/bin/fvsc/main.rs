@@ -73,7 +73,7 @@ enum Command {
         #[arg(long, default_value = "kernel.rs")]
         out: PathBuf,
     },
-    /// One controller in one case, CSV out.
+    /// One controller in one case: its trace as CSV, or a Parquet run file.
     Simulate {
         /// Scenario file (default: the built-in scenarios/paper.toml).
         #[arg(long)]
