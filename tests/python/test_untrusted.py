@@ -260,6 +260,21 @@ def test_comment_scanning_is_linear():
     assert time.perf_counter() - t < 5.0
 
 
+# Row 12: fvsc codegen of a 400-link chain took 2.9 GB, of 800 links it aborted.
+def test_codegen_input_is_bounded(tmp_path, fvsc_cli):
+    n = 800
+    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" '
+                    f'ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(n + 1))
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+                     f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint>' for i in range(n))
+    urdf = tmp_path / "chain.urdf"
+    urdf.write_text(f'<robot name="c">{links}{joints}</robot>')
+    c = subprocess.run([str(fvsc_cli), "codegen", str(urdf), "--out", str(tmp_path / "k.rs")], capture_output=True,
+                       text=True, timeout=60)
+    assert c.returncode == 1 and "MAX_CODEGEN_JOINTS" in c.stderr, c.stderr
+    assert not (tmp_path / "k.rs").exists()
+
+
 # Row 13: tune took a misspelt objective (value nan, feasible), seeds=0 (inf), trials=1.5 (one
 # trial) and a sampler whose package is missing (ModuleNotFoundError).
 @pytest.mark.parametrize("kw,match", [
@@ -360,11 +375,14 @@ def test_other_bad_arguments_are_fvsc_errors(tmp_path):
     spec = Study(None, runs=1)._spec
     with pytest.raises(fvsc.FvscError):
         run_chunk(spec, [-1])
-    e = fuzzy.Engine.from_fis(ROOT / "tests/fixtures/fis/tipper.fis")
-    names = [v.name for v in e.inputs]
-    if len(names) >= 3:
+    e = fuzzy.Engine()
+    for name in ("a", "b", "c"):
+        e.add_input(name, -1, 1, [("N", fuzzy.Triangle(-1, -1, 1)), ("P", fuzzy.Triangle(-1, 1, 1))])
+    e.add_output("u", -1, 1, [("N", fuzzy.Triangle(-1, -1, 1)), ("P", fuzzy.Triangle(-1, 1, 1))])
+    e.add_rule("if a is N then u is P")
+    for bad in ("x", float("nan"), None):
         with pytest.raises(fvsc.FvscError):
-            e.plot_surface(names[0], names[1], inputs={names[2]: "x"})
+            e.plot_surface("a", "b", inputs={"c": bad})
 
 
 # Row 18: the grid's size wrapped (2e20 points accepted as 32; 2^64 as "0 runs").
@@ -446,3 +464,102 @@ def test_dense_dynamics_are_bounded_and_cli_outputs_are_named(tmp_path, fvsc_cli
     c = subprocess.run([str(fvsc_cli), "simulate", "--out", str(tmp_path / "x.txt")], capture_output=True,
                        text=True, timeout=60)
     assert c.returncode == 1 and ".parquet, .csv" in c.stderr, c.stderr
+
+
+# Fuzzers (bounded: a fixed number of examples, no deadline on a loaded machine).
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+JSON_LEAF = st.one_of(st.none(), st.booleans(), st.integers(-2**70, 2**70), st.floats(allow_nan=True),
+                      st.text(max_size=12), st.just([]), st.just({}), st.lists(st.integers(-3, 10), max_size=4))
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+
+
+def _mutate(doc, path, value):
+    """``doc`` with the entry at ``path`` (a list of keys/indices into dicts and lists) replaced
+    by ``value`` (or deleted when ``value`` is the string ``"<del>"``)."""
+    cur = doc
+    for k in path[:-1]:
+        if isinstance(cur, dict) and cur:
+            cur = cur[list(cur)[k % len(cur)]]
+        elif isinstance(cur, list) and cur:
+            cur = cur[k % len(cur)]
+        else:
+            return doc
+    if isinstance(cur, dict) and cur:
+        key = list(cur)[path[-1] % len(cur)]
+        if value == "<del>":
+            del cur[key]
+        else:
+            cur[key] = value
+    elif isinstance(cur, list) and cur:
+        cur[path[-1] % len(cur)] = value
+    return doc
+
+
+@pytest.fixture(scope="module")
+def run_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fuzz")
+    path, _ = _run_file(d)
+    meta = pq.read_table(str(path)).schema.metadata
+    return d, path, json.loads(meta[b"fvsc.result"]), json.loads(meta[b"fvsc.provenance"])
+
+
+@SETTINGS
+@given(which=st.sampled_from(["summary", "provenance"]), path=st.lists(st.integers(0, 50), min_size=1, max_size=5),
+       value=st.one_of(JSON_LEAF, st.just("<del>")))
+def test_fuzz_run_file_metadata(run_files, which, path, value):
+    d, src, summary, prov = run_files
+    summary, prov = json.loads(json.dumps(summary)), json.loads(json.dumps(prov))
+    if which == "summary":
+        summary = _mutate(summary, path, value)
+    else:
+        prov = _mutate(prov, path, value)
+    bad = _rewrite(src, d / "mutated.parquet", summary=summary, provenance=prov)
+    listing = sorted(p.name for p in d.iterdir())
+    for fn in (fvsc.read_result, fvsc.rerun):
+        try:
+            fn(bad)
+        except fvsc.FvscError:
+            pass
+        except MemoryError:
+            pass
+    assert sorted(p.name for p in d.iterdir()) == listing  # nothing written beside it
+
+
+@SETTINGS
+@given(path=st.lists(st.sampled_from(["plant", "cases", "paper_fig", "controllers", "pd", "kp", "kp[0]",
+                                      "kp[99]", "hardware", "delay", "lock", "a", "", "x[", "[1]"]),
+                     min_size=1, max_size=8).map(".".join),
+       values=st.lists(JSON_LEAF, min_size=1, max_size=3), runs=st.integers(-2, 3))
+def test_fuzz_study_specs(path, values, runs):
+    try:
+        fvsc.study.Study(None, [{"path": path, "values": values}], runs=runs)
+    except fvsc.FvscError:
+        pass
+
+
+NAME = st.one_of(st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,12}", fullmatch=True),
+                 st.sampled_from(["END_VAR", "end_x", "Fuzzify", "DEFUZZIFY", "RULEBLOCK", "Term", "range", "if",
+                                  "not", "with", "REAL", "ACT", "Method", "function_block"]))
+
+
+@SETTINGS
+@given(names=st.lists(NAME, min_size=4, max_size=4, unique=True))
+def test_fuzz_exports_always_read_back(names):
+    """``to_fcl``/``to_fis`` of generated names: a typed refusal, or text that reads back with the
+    same names."""
+    x, u, t1, t2 = names
+    try:
+        e = fuzzy.Engine()
+        e.add_input(x, -1, 1, [(t1, fuzzy.Triangle(-1, -1, 0)), (t2, fuzzy.Triangle(0, 1, 1))])
+        e.add_output(u, -1, 1, [(t1, fuzzy.Triangle(-1, -1, 0)), (t2, fuzzy.Triangle(0, 1, 1))])
+        e.add_rule(f"if {x} is {t1} then {u} is {t2}")
+    except fvsc.FvscError:
+        return
+    for export, load in ((e.to_fcl, fuzzy.Engine.from_fcl), (e.to_fis, fuzzy.Engine.from_fis)):
+        try:
+            text = export()
+        except fvsc.FvscError:
+            continue
+        back = load(text)
+        assert [v.name for v in back.inputs] == [x] and [v.name for v in back.outputs] == [u]
