@@ -230,32 +230,32 @@ fn uncomment(raw: &str, in_block: &mut bool) -> String {
     // One pass over the line (a line of 64 000 comments is linear, not quadratic): text
     // outside `(* … *)` up to the first `//` or `#`.
     let bytes = raw.as_bytes();
+    let at = |i: usize| bytes.get(i..).unwrap_or_default();
+    let text = |a: usize, b: usize| raw.get(a..b).unwrap_or_default();
     let mut out = String::new();
     let (mut i, mut start) = (0, 0);
     while i < bytes.len() {
         if *in_block {
-            if bytes[i..].starts_with(b"*)") {
+            if at(i).starts_with(b"*)") {
                 *in_block = false;
                 i += 2;
                 start = i;
             } else {
                 i += 1;
             }
-            continue;
-        }
-        if bytes[i..].starts_with(b"(*") {
-            out.push_str(&raw[start..i]);
+        } else if at(i).starts_with(b"(*") {
+            out.push_str(text(start, i));
             *in_block = true;
             i += 2;
-        } else if bytes[i..].starts_with(b"//") || bytes[i] == b'#' {
-            out.push_str(&raw[start..i]);
+        } else if at(i).starts_with(b"//") || at(i).starts_with(b"#") {
+            out.push_str(text(start, i));
             return out;
         } else {
             i += 1;
         }
     }
     if !*in_block {
-        out.push_str(&raw[start..]);
+        out.push_str(text(start, bytes.len()));
     }
     out
 }
