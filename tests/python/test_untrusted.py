@@ -44,6 +44,15 @@ def _run_file(tmp_path, name="run.parquet"):
     return path, res
 
 
+def _chain_urdf(n):
+    """A chain of ``n`` revolute joints (1 kg links 0.1 m apart) as URDF text."""
+    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" '
+                    f'ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(n + 1))
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+                     f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint>' for i in range(n))
+    return f'<robot name="c">{links}{joints}</robot>'
+
+
 def _rewrite(src, dst, summary=None, provenance=None, table=None):
     """A copy of the run file ``src`` with its metadata or columns replaced."""
     t = pq.read_table(str(src)) if table is None else table
@@ -263,12 +272,8 @@ def test_comment_scanning_is_linear():
 # Row 12: fvsc codegen of a 400-link chain took 2.9 GB, of 800 links it aborted.
 def test_codegen_input_is_bounded(tmp_path, fvsc_cli):
     n = 800
-    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" '
-                    f'ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(n + 1))
-    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
-                     f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint>' for i in range(n))
     urdf = tmp_path / "chain.urdf"
-    urdf.write_text(f'<robot name="c">{links}{joints}</robot>')
+    urdf.write_text(_chain_urdf(n))
     c = subprocess.run([str(fvsc_cli), "codegen", str(urdf), "--out", str(tmp_path / "k.rs")], capture_output=True,
                        text=True, timeout=60)
     assert c.returncode == 1 and "MAX_CODEGEN_JOINTS" in c.stderr, c.stderr
@@ -452,11 +457,7 @@ def test_fis_and_fcl_edge_syntax():
 # silently wrote CSV.
 def test_dense_dynamics_are_bounded_and_cli_outputs_are_named(tmp_path, fvsc_cli):
     n = 1500
-    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" '
-                    f'ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(n + 1))
-    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
-                     f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint>' for i in range(n))
-    r = fvsc.Robot.from_urdf_string(f'<robot name="c">{links}{joints}</robot>')
+    r = fvsc.Robot.from_urdf_string(_chain_urdf(n))
     z = np.zeros(n)
     with pytest.raises(fvsc.FvscError, match="aba"):
         r.forward_dynamics(z, z, z)

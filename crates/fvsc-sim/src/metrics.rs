@@ -274,7 +274,9 @@ fn try_zeros<T: Clone + Default>(n: usize, what: &str) -> crate::Result<Vec<T>> 
 
 impl MetricsAccumulator {
     /// For `dof` joints over `samples` instants at spacing `dt`; `step` gives `(initial,
-    /// target)` per joint for a set-point reference (step metrics), `None` for tracking.
+    /// target)` per joint for a set-point reference (step metrics), `None` for tracking;
+    /// `keep_torque` keeps the torque columns for the high-frequency share. Fails with
+    /// [`crate::SimError::OutOfMemory`] when those buffers cannot be allocated.
     pub fn new(
         dof: usize,
         samples: usize,
@@ -282,57 +284,31 @@ impl MetricsAccumulator {
         options: &MetricsOptions,
         step: Option<Vec<(f64, f64)>>,
         keep_torque: bool,
-    ) -> Self {
-        Self::build(dof, samples, dt, options, step, keep_torque, false)
-            .unwrap_or_else(|_| unreachable!("infallible allocation"))
-    }
-
-    /// [`Self::new`] with every buffer whose size `samples` sets (the torque columns and the
-    /// FFT workspace of the high-frequency share) allocated here, fallibly: a run too long for
-    /// memory is [`crate::SimError::OutOfMemory`] before its first instant.
-    pub fn try_new(
-        dof: usize,
-        samples: usize,
-        dt: f64,
-        options: &MetricsOptions,
-        step: Option<Vec<(f64, f64)>>,
-        keep_torque: bool,
     ) -> crate::Result<Self> {
-        Self::build(dof, samples, dt, options, step, keep_torque, true)
-    }
-
-    fn build(
-        dof: usize,
-        samples: usize,
-        dt: f64,
-        options: &MetricsOptions,
-        step: Option<Vec<(f64, f64)>>,
-        keep_torque: bool,
-        fallible: bool,
-    ) -> crate::Result<Self> {
-        let (torque, fft) = match (keep_torque, fallible) {
-            (false, _) => (None, None),
-            (true, false) => (Some(vec![Vec::with_capacity(samples); dof]), None),
-            (true, true) => {
-                let mut cols = Vec::with_capacity(dof);
-                for _ in 0..dof {
-                    let mut c = Vec::new();
-                    c.try_reserve_exact(samples)
-                        .map_err(|_| crate::SimError::OutOfMemory {
-                            what: "the metrics' torque columns".into(),
-                            bytes: (samples * dof) as f64 * 8.0,
-                        })?;
-                    cols.push(c);
-                }
-                let n = samples.max(4).next_power_of_two();
-                let what = "the high-frequency share's FFT";
-                let fft = FftScratch {
-                    re: try_zeros(n, what)?,
-                    im: try_zeros(n, what)?,
-                    twiddles: try_zeros(n / 2, what)?,
-                };
-                (Some(cols), Some(fft))
+        // Every buffer whose size `samples` sets (the torque columns and the FFT workspace of
+        // the high-frequency share) is allocated here, fallibly: a run too long for memory is
+        // `OutOfMemory` before its first instant, not an abort at its finish.
+        let (torque, fft) = if !keep_torque {
+            (None, None)
+        } else {
+            let mut cols = Vec::with_capacity(dof);
+            for _ in 0..dof {
+                let mut c = Vec::new();
+                c.try_reserve_exact(samples)
+                    .map_err(|_| crate::SimError::OutOfMemory {
+                        what: "the metrics' torque columns".into(),
+                        bytes: samples as f64 * dof as f64 * 8.0,
+                    })?;
+                cols.push(c);
             }
+            let n = samples.max(4).next_power_of_two();
+            let what = "the high-frequency share's FFT";
+            let fft = FftScratch {
+                re: try_zeros(n, what)?,
+                im: try_zeros(n, what)?,
+                twiddles: try_zeros(n / 2, what)?,
+            };
+            (Some(cols), Some(fft))
         };
         let skip = if options.transient > 0.0 {
             (options.transient / dt).round() as usize
@@ -621,7 +597,7 @@ fn share_in(x: &[f64], dt: f64, cutoff: f64, w: &mut FftScratch) -> f64 {
 /// All metrics of one joint from its recorded columns at spacing `dt` (times `t`, from
 /// `t[0]`); `step` is `(initial, target)` for a set-point reference. Runs the same
 /// [`MetricsAccumulator`] the simulator runs online, plus the high-frequency share; its buffers
-/// are allocated fallibly ([`MetricsAccumulator::try_new`]).
+/// are allocated fallibly ([`MetricsAccumulator::new`]).
 pub fn joint_metrics(
     t: &[f64],
     q: &[f64],
@@ -631,8 +607,7 @@ pub fn joint_metrics(
     step: Option<(f64, f64)>,
     options: &MetricsOptions,
 ) -> crate::Result<JointMetrics> {
-    let mut acc =
-        MetricsAccumulator::try_new(1, t.len(), dt, options, step.map(|s| vec![s]), true)?;
+    let mut acc = MetricsAccumulator::new(1, t.len(), dt, options, step.map(|s| vec![s]), true)?;
     for k in 0..t.len() {
         acc.push(k, t[k], &q[k..=k], &q_des[k..=k], &tau[k..=k]);
     }

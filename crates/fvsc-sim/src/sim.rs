@@ -423,7 +423,7 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
         if let Some(v) = &sim.qd0 {
             x[n..2 * n].copy_from_slice(v);
         }
-        let acc = MetricsAccumulator::try_new(
+        let acc = MetricsAccumulator::new(
             n,
             steps + 1,
             sim.control_dt,

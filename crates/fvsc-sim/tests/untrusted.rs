@@ -264,3 +264,21 @@ fn urdf_paths_must_be_regular_files() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Row 4: the metrics' finish allocated the high-frequency share's FFT infallibly, after the
+/// whole run: a run too long for memory aborted at its end. The buffers are now allocated,
+/// fallibly, before the first instant.
+#[test]
+fn metrics_buffers_too_large_are_typed_errors_up_front() {
+    use fvsc_sim::metrics::MetricsAccumulator;
+    let o = fvsc_sim::MetricsOptions::default();
+    for samples in [1usize << 40, usize::MAX / 4] {
+        match MetricsAccumulator::new(6, samples, 1e-3, &o, None, true) {
+            Err(SimError::OutOfMemory { what, .. }) => assert!(what.contains("metrics"), "{what}"),
+            Err(e) => panic!("{e}"),
+            Ok(_) => panic!("{samples} samples allocated"),
+        }
+    }
+    // Without the torque columns nothing is sized by the run's length.
+    assert!(MetricsAccumulator::new(6, usize::MAX / 4, 1e-3, &o, None, false).is_ok());
+}

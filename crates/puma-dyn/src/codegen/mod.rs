@@ -215,7 +215,7 @@ fn trace(f: impl FnOnce() -> Traced) -> Traced {
 pub const MAX_CODEGEN_JOINTS: usize = 32;
 
 /// [`generate`], for models of at most [`MAX_CODEGEN_JOINTS`] joints (a larger one is
-/// [`Error::SizeMismatch`]).
+/// [`crate::Error::SizeMismatch`]).
 pub fn try_generate(
     original: &Model,
     name: &str,
