@@ -1,5 +1,6 @@
 //! MATLAB `.fis` import: five files written from MATLAB's documented format load and evaluate
-//! equal to the same systems built in code; malformed files give line-numbered errors.
+//! equal to the same systems built in code; malformed files give line-numbered errors; corrupted
+//! `.fis` and FCL text with comments and keywords inserted anywhere never panic.
 
 mod common;
 
@@ -408,6 +409,87 @@ mod corrupted {
         #[test]
         fn random_fis_text_never_panics(text in "(\\[System\\]|\\[Input1\\]|\\[Output1\\]|\\[Rules\\]|Name=|NumInputs=2|MF1='a':'trimf',\\[0 1 2\\]|Range=\\[0 1\\]|1 1, 1 \\(1\\) : 1|\n|[ -~]{0,8}){0,40}") {
             exercise(&text);
+        }
+    }
+}
+
+/// FCL text with comments, directives and block keywords inserted anywhere (issue 24): it
+/// loads or it is an error, never a panic; and a block comment put between two lines, or after
+/// a line's text, changes nothing.
+mod fcl_comments {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn tipper_fcl() -> String {
+        let text = std::fs::read_to_string(format!(
+            "{}/tests/fixtures/fis/tipper.fis",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        System::from_fis(&text, Integration::Midpoint(100))
+            .unwrap()
+            .to_fcl()
+            .unwrap()
+    }
+
+    const PIECES: [&str; 14] = [
+        "(*",
+        "*)",
+        "(* x *)",
+        "//",
+        "#",
+        "// fvsc: activation threshold 0.5",
+        "// fvsc: nonsense",
+        "END_VAR",
+        "END_FUZZIFY",
+        "FUZZIFY service",
+        "RULE 9 : if",
+        "then",
+        "\n",
+        ";",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        #[test]
+        fn fcl_with_inserted_comments_and_keywords_never_panics(
+            inserts in proptest::collection::vec((any::<usize>(), 0usize..PIECES.len()), 1..8),
+        ) {
+            let mut text = tipper_fcl();
+            for (at, k) in inserts {
+                let mut i = at % (text.len() + 1);
+                while !text.is_char_boundary(i) {
+                    i -= 1;
+                }
+                text.insert_str(i, PIECES[k]);
+            }
+            if let Ok(s) = System::from_fcl(&text, Integration::Midpoint(100)) {
+                if let Ok(mut e) = s.engine::<f64, 2, 1, 7, 49>() {
+                    let _ = e.process(&[5.0, 5.0]);
+                }
+            }
+        }
+
+        #[test]
+        fn block_comments_between_lines_change_nothing(
+            at in any::<usize>(),
+            body in "[ -)+-~]{0,40}",
+            trailing in any::<bool>(),
+        ) {
+            let text = tipper_fcl();
+            let reference = System::from_fcl(&text, Integration::Midpoint(100)).unwrap();
+            let mut lines: Vec<String> = text.lines().map(String::from).collect();
+            let k = at % lines.len();
+            let comment = format!("(* {} *)", body.replace("*)", ""));
+            if trailing {
+                lines[k].push_str(&format!(" {comment}"));
+            } else {
+                lines.insert(k, comment);
+            }
+            let commented = System::from_fcl(&lines.join("\n"), Integration::Midpoint(100)).unwrap();
+            // Same engine: names, terms, rules and operators (source lines may shift).
+            prop_assert_eq!(commented.to_fcl().unwrap(), reference.to_fcl().unwrap());
         }
     }
 }

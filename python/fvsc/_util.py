@@ -118,4 +118,4 @@ def read_text(path: Any, field: str = "path", error: Any = None) -> str:
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise err(f"{field}: {p!r} is not UTF-8 text") from e
+        raise err(f"{field}: {p!r} is not a text file (not UTF-8)") from e

@@ -360,9 +360,15 @@ def test_overflowing_laws_and_fuzzy_outputs_raise():
     with pytest.raises(fvsc.NonFiniteError):
         control.ComputedTorque(kp=1.0, kv=1.0, model=PUMA3).step(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3),
                                                                  np.full(3, 1e308), 1e-3)
+    # A universe whose width overflows (2e308) is refused where it is declared (issue 24 row 10).
+    with pytest.raises(fvsc.FuzzyError, match="finite width"):
+        wide = fuzzy.Engine()
+        wide.add_input("a", -1e308, 1e308).term("N", fuzzy.Triangle(-1e308, -1e308, 0))
+        wide.add_output("u", -1, 1).term("N", fuzzy.Triangle(-1, -1, 0))
+        wide.add_rule("if a is N then u is N").evaluate([0.0])
     e = fuzzy.Engine()
-    e.add_input("a", -1e308, 1e308).term("N", fuzzy.Triangle(-1e308, -1e308, 0)).term("P", fuzzy.Triangle(0, 1e308, 1e308))
-    e.add_output("u", -1e308, 1e308).term("N", fuzzy.Triangle(-1e308, -1e308, 0)).term("P", fuzzy.Triangle(0, 1e308, 1e308))
+    e.add_input("a", -5e307, 5e307).term("N", fuzzy.Triangle(-5e307, -5e307, 0)).term("P", fuzzy.Triangle(0, 5e307, 5e307))
+    e.add_output("u", -5e307, 5e307).term("N", fuzzy.Triangle(-5e307, -5e307, 0)).term("P", fuzzy.Triangle(0, 5e307, 5e307))
     e.add_rule("if a is N then u is P").add_rule("if a is P then u is N")
     try:
         out = e.evaluate([1e307])

@@ -107,7 +107,10 @@ impl core::fmt::Display for Error {
                 value,
             } => write!(f, "invalid {kind} term: {reason} (value {value})"),
             Error::BadRange { min, max } => {
-                write!(f, "invalid range [{min}, {max}]: need finite min < max")
+                write!(
+                    f,
+                    "invalid range [{min}, {max}]: need finite min < max and a finite width max - min"
+                )
             }
             Error::Capacity { what, capacity } => {
                 write!(f, "cannot add {what}: capacity {capacity} is full")

@@ -165,9 +165,9 @@ pub(crate) fn system(name: &str, s: &Spec) -> PyResult<System> {
                 v.3.len()
             )));
         }
-        if !(v.1.is_finite() && v.2.is_finite() && v.1 < v.2) {
+        if !(v.1.is_finite() && v.2.is_finite() && v.1 < v.2 && (v.2 - v.1).is_finite()) {
             return Err(FuzzyError::new_err(format!(
-                "variable {:?}: invalid range [{}, {}]: need finite min < max",
+                "variable {:?}: invalid range [{}, {}]: need finite min < max and a finite width max - min",
                 v.0, v.1, v.2
             )));
         }
