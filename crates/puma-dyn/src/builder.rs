@@ -142,6 +142,21 @@ fn check_joint(names: &[String], n: usize, spec: &JointSpec) -> Result<Vector3<f
 }
 
 impl Model {
+    /// Joint `i` (`< nv`, and every per-joint table at least that long) as a [`JointSpec`].
+    pub(crate) fn joint_spec(&self, i: usize) -> JointSpec {
+        JointSpec {
+            name: self.joint_names[i].clone(),
+            parent: self.parents[i],
+            placement: self.placements[i],
+            kind: self.kinds[i],
+            axis: self.axes[i],
+            inertia: self.inertias[i],
+            body_name: self.body_names[i].clone(),
+            limits: self.limits[i],
+            actuator: self.actuators[i],
+        }
+    }
+
     /// Checks a model that did not come from a [`ModelBuilder`] (a deserialised one: a pickled
     /// `Robot`, a run file's provenance) by the builder's own checks: every per-joint table of
     /// the same length, each joint's parent an earlier joint (so the joints form a tree rooted
@@ -169,17 +184,7 @@ impl Model {
             }
         }
         for i in 0..n {
-            let spec = JointSpec {
-                name: self.joint_names[i].clone(),
-                parent: self.parents[i],
-                placement: self.placements[i],
-                kind: self.kinds[i],
-                axis: self.axes[i],
-                inertia: self.inertias[i],
-                body_name: self.body_names[i].clone(),
-                limits: self.limits[i],
-                actuator: self.actuators[i],
-            };
+            let spec = self.joint_spec(i);
             let unit = check_joint(&self.joint_names[..i], i, &spec)?;
             // Stored axes are unit already (the builder normalised them).
             if (unit - self.axes[i]).amax() > 1e-12 {

@@ -58,15 +58,9 @@ impl Model {
                 }
                 None => {
                     let idx = out.add_joint(JointSpec {
-                        name: self.joint_names[i].clone(),
                         parent: new_parent,
                         placement,
-                        kind: self.kinds[i],
-                        axis: self.axes[i],
-                        inertia: self.inertias[i],
-                        body_name: self.body_names[i].clone(),
-                        limits: self.limits[i],
-                        actuator: self.actuators[i],
+                        ..self.joint_spec(i)
                     })?;
                     carrier[i] = Some(idx);
                     offset[i] = Se3::identity();
