@@ -487,31 +487,11 @@ impl System {
                 no_fire: policy,
             });
         }
+        let in_terms: Vec<usize> = ins.iter().map(|v| v.terms.len()).collect();
+        let out_terms: Vec<usize> = outs.iter().map(|o| o.variable.terms.len()).collect();
         let mut parsed = Vec::with_capacity(rules.len());
         for (line, text) in &rules {
-            let rule = parse_rule(*line, text, ins.len(), outs.len())?;
-            // Indices name existing terms, and the rule concludes something: checked here,
-            // with the line, not at the first evaluation.
-            let terms = |v: &SystemVariable| v.terms.len();
-            for (c, v) in rule.antecedent.iter().zip(&ins) {
-                if let Clause::Is(t) | Clause::IsNot(t) = c {
-                    if usize::from(*t) >= terms(v) {
-                        return err(*line, "rule names a term the input does not have");
-                    }
-                }
-            }
-            for (c, o) in rule.consequent.iter().zip(&outs) {
-                if c.is_some_and(|t| usize::from(t) >= terms(&o.variable)) {
-                    return err(*line, "rule names a term the output does not have");
-                }
-            }
-            if rule.consequent.iter().all(Option::is_none) {
-                return err(*line, "rule has no consequent (every output index is 0)");
-            }
-            if !(0.0..=1.0).contains(&rule.weight) {
-                return err(*line, "rule weight must be in [0, 1]");
-            }
-            parsed.push(rule);
+            parsed.push(parse_rule(*line, text, &in_terms, &out_terms)?);
         }
         let name = get("Name").map_or("fis", |(_, v)| v).to_string();
         Ok(System {
@@ -675,7 +655,16 @@ fn strip_comment(l: &str) -> &str {
     l
 }
 
-fn parse_rule(line: usize, text: &str, ni: usize, no: usize) -> Result<SystemRule> {
+/// One `[Rules]` line over inputs and outputs of `in_terms` / `out_terms` terms each: every
+/// index names an existing term, some output is concluded and the weight lies in [0, 1],
+/// checked here with the line rather than at the first evaluation.
+fn parse_rule(
+    line: usize,
+    text: &str,
+    in_terms: &[usize],
+    out_terms: &[usize],
+) -> Result<SystemRule> {
+    let (ni, no) = (in_terms.len(), out_terms.len());
     let (body, connective) = text.split_once(':').ok_or(Error::Fis {
         line,
         reason: "rule needs ': connective'",
@@ -695,6 +684,9 @@ fn parse_rule(line: usize, text: &str, ni: usize, no: usize) -> Result<SystemRul
         .trim()
         .parse()
         .or_else(|_| err(line, "rule weight is not a number"))?;
+    if !(0.0..=1.0).contains(&weight) {
+        return err(line, "rule weight must be in [0, 1]");
+    }
     let (ante, cons) = body.split_once(',').ok_or(Error::Fis {
         line,
         reason: "rule needs 'inputs, outputs'",
@@ -722,22 +714,35 @@ fn parse_rule(line: usize, text: &str, ni: usize, no: usize) -> Result<SystemRul
         weight,
         line,
     };
-    let index = |i: i64| {
-        u8::try_from(i.unsigned_abs() - 1).or_else(|_| err(line, "rule index out of range"))
+    // A 1-based index (sign removed) as a term of a variable of `terms` terms.
+    let index = |i: i64, terms: usize, missing: &'static str| {
+        let t = usize::try_from(i.unsigned_abs() - 1).unwrap_or(usize::MAX);
+        if t >= terms {
+            return err(line, missing);
+        }
+        u8::try_from(t).or_else(|_| err(line, "rule index out of range"))
     };
-    for (slot, &i) in rule.antecedent.iter_mut().zip(&ante) {
+    let no_input_term = "rule names a term the input does not have";
+    for ((slot, &i), &terms) in rule.antecedent.iter_mut().zip(&ante).zip(in_terms) {
         *slot = match i {
             0 => Clause::Any,
-            i if i > 0 => Clause::Is(index(i)?),
-            i => Clause::IsNot(index(i)?),
+            i if i > 0 => Clause::Is(index(i, terms, no_input_term)?),
+            i => Clause::IsNot(index(i, terms, no_input_term)?),
         };
     }
-    for (slot, &o) in rule.consequent.iter_mut().zip(&cons) {
+    for ((slot, &o), &terms) in rule.consequent.iter_mut().zip(&cons).zip(out_terms) {
         *slot = match o {
             0 => None,
-            o if o > 0 => Some(index(o)?),
+            o if o > 0 => Some(index(
+                o,
+                terms,
+                "rule names a term the output does not have",
+            )?),
             _ => return err(line, "negated consequents are not supported"),
         };
+    }
+    if rule.consequent.iter().all(Option::is_none) {
+        return err(line, "rule has no consequent (every output index is 0)");
     }
     Ok(rule)
 }
