@@ -92,10 +92,10 @@ def atomic_write(path: str, write: Callable[[str], None]) -> None:
 MAX_TEXT_BYTES = 16 << 20
 
 
-def read_text(path: Any, field: str = "path", error: Any = None) -> str:
-    """The UTF-8 text of the regular file ``path`` (at most :data:`MAX_TEXT_BYTES`; a FIFO, a
-    device or a directory is refused before it is opened). Raises ``error`` (default
-    ``FvscError``) naming ``field`` and the path."""
+def regular_file(path: Any, limit: int, field: str = "path", error: Any = None) -> str:
+    """``path`` as a string, after checking that it is a regular file (a FIFO, a device or a
+    directory is refused before it is opened) of at most ``limit`` bytes. Raises ``error``
+    (default ``FvscError``) naming ``field`` and the path."""
     import stat
 
     err = error or _fvsc.FvscError
@@ -105,10 +105,22 @@ def read_text(path: Any, field: str = "path", error: Any = None) -> str:
         raise err(f"{field} must be a path, got {type(path).__name__}") from None
     try:
         st = os.stat(p)
-        if not stat.S_ISREG(st.st_mode):
-            raise err(f"{field}: {p!r} is not a regular file")
-        if st.st_size > MAX_TEXT_BYTES:
-            raise err(f"{field}: {p!r} has {st.st_size} bytes; the limit is {MAX_TEXT_BYTES}")
+    except OSError as e:
+        raise err(f"{field}: cannot read {p!r}: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise err(f"{field}: {p!r} is not a regular file")
+    if st.st_size > limit:
+        raise err(f"{field}: {p!r} has {st.st_size} bytes; the limit is {limit}")
+    return p
+
+
+def read_text(path: Any, field: str = "path", error: Any = None) -> str:
+    """The UTF-8 text of the regular file ``path`` (:func:`regular_file`, at most
+    :data:`MAX_TEXT_BYTES`). Raises ``error`` (default ``FvscError``) naming ``field`` and the
+    path."""
+    err = error or _fvsc.FvscError
+    p = regular_file(path, MAX_TEXT_BYTES, field, err)
+    try:
         with open(p, "rb") as f:
             data = f.read(MAX_TEXT_BYTES + 1)
     except OSError as e:

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _fvsc
 from ._fvsc import FvscError, ShapeError
-from ._util import atomic_write, check_output, finite_scalar, vector
+from ._util import atomic_write, check_output, finite_scalar, regular_file, vector
 from .control import Law
 from .disturbance import BandLimitedWhiteNoise
 from .reference import Reference
@@ -326,23 +326,10 @@ MAX_RUN_FILE_BYTES = 4 << 30
 def _read_parquet(path: Any) -> Tuple[Any, Dict[bytes, bytes]]:
     """The table and metadata of the run file ``path``: a regular file (never a directory read
     as a dataset, a FIFO or a device), read by pyarrow; every failure a ``FvscError``."""
-    import os
-    import stat
-
     import pyarrow as pa  # type: ignore[import-untyped]
     import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
-    try:
-        p = os.fspath(path)
-        st = os.stat(p)
-    except TypeError:
-        raise FvscError(f"path must be a path, got {type(path).__name__}") from None
-    except OSError as e:
-        raise FvscError(f"{path}: cannot read the run file: {e.strerror}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise FvscError(f"{p}: not a regular file (a run file is one Parquet file)")
-    if st.st_size > MAX_RUN_FILE_BYTES:
-        raise FvscError(f"{p}: {st.st_size} bytes; the limit is {MAX_RUN_FILE_BYTES}")
+    p = regular_file(path, MAX_RUN_FILE_BYTES, "run file")
     try:
         table = pq.read_table(pa.OSFile(p, "rb"))
     except (pa.ArrowException, OSError, ValueError) as e:
