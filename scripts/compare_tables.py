@@ -27,12 +27,12 @@ CASES = [("paper_fig_noise", "ideal loop"), ("paper_fig_noise_real", "realistic 
 BEGIN, END = "<!-- compare:begin -->", "<!-- compare:end -->"
 
 
-def block(results, fronts, trials, held_out, runs):
+def block(results, fronts, trials, held_out, runs, seeds):
     lines = []
     for (case, loop), c in results.items():
         budget = " / ".join(f"{b:.0f}" for b in c.budget)
         lines += [f"**{loop}** (`{case}`; budget: chattering ≤ {budget} N m/s per joint, the proposed "
-                  f"controller's scenario gains on the tuning seed; ω_max = {c.omega_max:.0f} rad/s). "
+                  f"controller's scenario gains, mean over the {seeds} tuning seeds; ω_max = {c.omega_max:.0f} rad/s). "
                   f"RMS error (rad, whole run) and chattering (N m/s, whole run), mean [95 % bootstrap CI] "
                   f"over {held_out} held-out seeds, per joint 0 / 1 / 2:", "",
                   "| controller | gains | RMS error j0 | RMS error j1 | RMS error j2 | chattering j0 / j1 / j2 | "
@@ -73,7 +73,8 @@ def block(results, fronts, trials, held_out, runs):
             r = s[(s["controller"] == name) & (s["variant"] == "tuned")]
             lines.append(f"| {loop} | {name} | {n_pts} | {fmt(float(r['rms_error_mean'].mean()))} |")
     lines.append("")
-    lines.append(f"(`python3 scripts/compare_tables.py`, {trials} trials per controller.)")
+    lines.append(f"(`python3 scripts/compare_tables.py`: {trials} trials per controller, each over {seeds} "
+                 f"tuning seeds.)")
     return "\n".join(lines)
 
 
@@ -105,6 +106,7 @@ def main():
     ap.add_argument("--out", default="docs/compare")
     ap.add_argument("--trials", type=int, default=400)
     ap.add_argument("--held-out", type=int, default=8)
+    ap.add_argument("--seeds", type=int, default=2, help="tuning seeds (noise realisations) per trial")
     ap.add_argument("--check", help="fail when this file's compare block differs from what this prints")
     ap.add_argument("--check-committed", metavar="README",
                     help="fail when README's compare block differs from the committed OUT/results.md (no runs)")
@@ -124,17 +126,17 @@ def main():
     t0 = time.time()
     results, fronts = {}, {}
     for case, loop in CASES:
-        c = fvsc.compare(CONTROLLERS, case=case, budget="pd_fvsc", trials=args.trials, seeds=1,
+        c = fvsc.compare(CONTROLLERS, case=case, budget="pd_fvsc", trials=args.trials, seeds=args.seeds,
                          held_out=args.held_out, robustness_runs=16, seed=0)
         results[(case, loop)] = c
         os.makedirs(os.path.join(args.out, case), exist_ok=True)
         c.report(os.path.join(args.out, case))
         fronts[(case, loop)] = fvsc.compare(["pd", "pd_fvsc"], case=case, budget="pd_fvsc",
                                             objective=["rms_error", "chattering"], sampler="nsga2",
-                                            trials=args.trials // 2, seeds=1, held_out=args.held_out,
+                                            trials=args.trials // 2, seeds=args.seeds, held_out=args.held_out,
                                             robustness=[], seed=0)
         print(f"{case}: {time.time() - t0:.0f} s", file=sys.stderr)
-    text = block(results, fronts, args.trials, args.held_out, 16)
+    text = block(results, fronts, args.trials, args.held_out, 16, args.seeds)
     print(text)
     if args.check:
         readme = open(args.check).read()

@@ -24,6 +24,13 @@ The protocol (the same for every controller):
 - **Trial 0 is the scenario's own gains**; the other trials come from the sampler (Optuna TPE,
   NSGA-II or random), with the same seed, the same number of trials and the same noise seeds
   for every controller. A trial's value is the objective's mean over joints and seeds.
+- **Per-joint recombination**: every ``RECOMBINE_EVERY`` (10) trials, one trial is built joint
+  by joint: each joint's own coordinates (``omega[j]``, ``zeta[j]``) from the trial in which that
+  joint had its lowest objective while meeting its own budget and constraints, the shared
+  coordinates from the best feasible trial. The joints couple only through the plant, so this
+  lets the sampler search a PD part as pairs; the trial counts in the budget, and the rule is
+  the same for every controller. Rows of ``Comparison.trials`` say which trials were built so
+  (``recombined``) and carry each joint's objective and feasibility.
 - **Torque-activity budget** (``budget``): each joint's mean ``chattering`` over the tuning
   seeds at most the budget controller's (its scenario gains, same case and seeds), or given
   numbers. **Constraints** (``constraints``): each metric's worst value over joints and seeds at
@@ -60,6 +67,8 @@ BOOTSTRAP = 2000
 HELD_OUT_SEED = 1_000_003
 #: Penalty value of an infeasible or failed trial.
 PENALTY = 1e9
+#: Every this many trials, one trial recombines each joint's best coordinates (:func:`_recombiner`).
+RECOMBINE_EVERY = 10
 
 
 class Coordinate:
@@ -148,6 +157,45 @@ def _law_at(default: Mapping[str, Any], coords: Mapping[str, float], inertia: Se
     if "phi_over_lambda" in coords and lam:
         law["phi"] = coords["phi_over_lambda"] * lam
     return law
+
+
+def _recombiner(space: Sequence[Coordinate], rows: List[Dict[str, Any]], n: int) -> Any:
+    """An Optuna callback that, after every :data:`RECOMBINE_EVERY` trials, enqueues one trial
+    built joint by joint: each joint's own coordinates (``omega[j]``, ``zeta[j]``) from the trial
+    with that joint's lowest objective among the trials in which that joint met its constraints
+    and its budget, the shared coordinates from the best feasible trial so far. A law whose
+    joints are tuned by separate gains is nearly separable in them (the joints couple only
+    through the plant), and this lets the search use that: the recombined trial is a trial like
+    any other, counted in the budget and run in full."""
+    joint_of: Dict[str, int] = {}
+    for s in space:
+        if s.name.endswith("]") and "[" in s.name:
+            joint_of[s.name] = int(s.name[s.name.index("[") + 1:-1])
+    if not joint_of:
+        return None
+    seen: set = set()
+
+    def callback(study: Any, trial: Any) -> None:
+        if (trial.number + 1) % RECOMBINE_EVERY or not rows:
+            return
+        feasible = [r for r in rows if r["feasible"]]
+        base = min(feasible or rows, key=lambda r: r["objective"])
+        params = {s.name: float(base[s.name]) for s in space}
+        for j in range(n):
+            ok = [r for r in rows if r[f"feasible_{j}"]]
+            if not ok:
+                continue
+            best = min(ok, key=lambda r: r[f"objective_{j}"])
+            for name, k in joint_of.items():
+                if k == j:
+                    params[name] = float(best[name])
+        key = tuple(sorted(params.items()))
+        if key in seen or any(all(r[s.name] == params[s.name] for s in space) for r in rows):
+            return
+        seen.add(key)
+        study.enqueue_trial(params, user_attrs={"recombined": True})
+
+    return callback
 
 
 def _bootstrap(x: np.ndarray, rng: np.random.Generator) -> Tuple[float, float, float]:
@@ -413,6 +461,22 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
             ok = ok and all(chat[j] <= limits[j] for j in range(n))
         return values, worst, chat, ok and all(math.isfinite(v) for v in values)
 
+    def per_joint(m: Dict[str, np.ndarray]) -> Tuple[List[float], List[bool]]:
+        """Each joint's objective (mean over seeds) and whether that joint alone meets the
+        constraints and its budget: what the recombination step ranks trials by."""
+        if m["failed"].any():
+            return [math.inf] * n, [False] * n
+        obj = [float(np.nanmean(m[objectives[0]][:, j])) for j in range(n)]
+        ok = []
+        for j in range(n):
+            good = math.isfinite(obj[j]) and all(
+                not np.isfinite(m[k][:, j]).any() or float(np.nanmax(m[k][:, j])) <= v
+                for k, v in constraints.items())
+            if limits is not None:
+                good = good and float(np.mean(m["chattering"][:, j])) <= limits[j]
+            ok.append(good)
+        return obj, ok
+
     trials_tables: Dict[str, Any] = {}
     winners: Dict[str, Dict[str, Any]] = {}
     coords_of: Dict[str, List[Coordinate]] = {}
@@ -435,9 +499,11 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
             try:
                 m = runner.run(name, law, seeds, seed)
                 values, worst, chat, ok = measure(m)
+                joint_obj, joint_ok = per_joint(m)
             except ValueError:
                 values, worst, chat, ok = [PENALTY] * len(objectives), {k: math.inf for k in constraints}, \
                     [math.inf] * n, False
+                joint_obj, joint_ok = [math.inf] * n, [False] * n
             viol = [worst[k] - v for k, v in constraints.items()]
             if limits is not None and len(objectives) == 1:
                 viol += [chat[j] - limits[j] for j in range(n)]
@@ -446,7 +512,10 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
             row = {"number": trial.number, **c, **{f"objective_{o}" if len(objectives) > 1 else "objective": v
                                                     for o, v in zip(objectives, values)},
                    **{f"worst_{k}": v for k, v in worst.items()},
-                   **{f"chattering_{j}": chat[j] for j in range(n)}, "feasible": ok, "law": json.dumps(law)}
+                   **{f"chattering_{j}": chat[j] for j in range(n)},
+                   **{f"objective_{j}": joint_obj[j] for j in range(n)},
+                   **{f"feasible_{j}": joint_ok[j] for j in range(n)}, "feasible": ok,
+                   "recombined": trial.user_attrs.get("recombined", False), "law": json.dumps(law)}
             rows.append(row)
             if progress:
                 print(f"compare {name}: trial {trial.number + 1}/{spec['trials']}", flush=True)
@@ -463,7 +532,9 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
         st = optuna.create_study(directions=directions, sampler=samp)
         if space:
             st.enqueue_trial({s.name: min(max(s.default, s.low), s.high) for s in space if s.default is not None})
-        st.optimize(objective_fn, n_trials=int(spec["trials"]) if space else 1)
+        recombine = _recombiner(space, rows, n) if len(objectives) == 1 else None
+        st.optimize(objective_fn, n_trials=int(spec["trials"]) if space else 1,
+                    callbacks=[recombine] if recombine and space else [])
         table = pd.DataFrame(rows)
         trials_tables[name] = table.drop(columns=["law"])
         key = "objective" if len(objectives) == 1 else f"objective_{objectives[0]}"

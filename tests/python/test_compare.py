@@ -4,6 +4,7 @@ through fvsc.simulate; typed errors for bad comparisons."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import pathlib
 import pickle
@@ -93,6 +94,36 @@ def test_pareto_fronts_are_non_dominated(tmp_path):
     pts = c.fronts["pd"][["objective_rms_error", "objective_chattering"]].to_numpy()
     for i in range(len(pts)):
         assert not any(np.all(pts[k] <= pts[i]) and np.any(pts[k] < pts[i]) for k in range(len(pts)))
+
+
+def _grid_check():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("pd_grid_check", ROOT / "scripts" / "pd_grid_check.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_search_finds_a_pd_as_good_as_a_grid_does():
+    # The acceptance run (ideal loop, the proposed controller's budget, 400 trials, one tuning
+    # seed): no joint of the winner can be improved by a grid over that joint's ω, ζ with the
+    # other joints at the winner's gains, and the winner does not sit on a bound.
+    g = _grid_check()
+    scen, inertia, runner, budget = g.setting()
+    c = fvsc.compare(["pd"], case="paper_fig_noise", budget="pd_fvsc", trials=400, seeds=1, held_out=1,
+                     robustness=[], seed=0)
+    assert c.budget == pytest.approx(budget)
+    t = c.trials["pd"]
+    win = t[t["feasible"]].sort_values("objective").iloc[0]
+    assert json.loads(json.dumps(c.winners["pd"])) == c.winners["pd"]
+    assert not c.summary[c.summary["variant"] == "tuned"]["bound_limited"].any()
+    assert t["recombined"].sum() >= 1
+    omegas, zetas = tuple(np.geomspace(70.0, 180.0, 6)), (0.3, 0.4, 0.5, 0.6)
+    for j in range(3):
+        best = g.grid(runner, c.winners["pd"], inertia, budget, j, omegas, zetas)
+        assert math.isfinite(best[0])
+        assert win[f"objective_{j}"] <= best[0] * 1.01, (j, win[f"objective_{j}"], best)
 
 
 def test_search_space_is_scale_free_and_round_trips():
