@@ -76,19 +76,25 @@ pub enum Theta0 {
 
 impl Theta0 {
     fn table<const N: usize, const M: usize>(&self, path: &str) -> Result<[[f64; M]; N]> {
+        let rows = self.rows(N, M, path)?;
+        Ok(std::array::from_fn(|j| std::array::from_fn(|k| rows[j][k])))
+    }
+
+    /// θ(0) as `n` rows of `m` terms (`path` names the field in errors).
+    pub fn rows(&self, n: usize, m: usize, path: &str) -> Result<Vec<Vec<f64>>> {
         let flat: Vec<f64> = match self {
             Theta0::Rows(r) => {
-                if r.len() != N {
+                if r.len() != n {
                     return Err(SimError::SizeMismatch {
                         what: format!("{path} (rows, one per joint)"),
-                        expected: N,
+                        expected: n,
                         got: r.len(),
                     });
                 }
-                if let Some((j, row)) = r.iter().enumerate().find(|(_, row)| row.len() != M) {
+                if let Some((j, row)) = r.iter().enumerate().find(|(_, row)| row.len() != m) {
                     return Err(SimError::SizeMismatch {
                         what: format!("{path}[{j}] (one value per term)"),
-                        expected: M,
+                        expected: m,
                         got: row.len(),
                     });
                 }
@@ -98,14 +104,12 @@ impl Theta0 {
         };
         Rule::Finite.check(path, &flat)?;
         match flat.len() {
-            1 => Ok([[flat[0]; M]; N]),
-            l if l == M => Ok([std::array::from_fn(|k| flat[k]); N]),
-            l if l == N * M => Ok(std::array::from_fn(|j| {
-                std::array::from_fn(|k| flat[j * M + k])
-            })),
+            1 => Ok(vec![vec![flat[0]; m]; n]),
+            l if l == m => Ok(vec![flat.clone(); n]),
+            l if l == n * m => Ok(flat.chunks(m).map(<[f64]>::to_vec).collect()),
             l => Err(SimError::SizeMismatch {
-                what: format!("{path} (1, n_terms = {M} or dof × n_terms = {})", N * M),
-                expected: N * M,
+                what: format!("{path} (1, n_terms = {m} or dof × n_terms = {})", n * m),
+                expected: n * m,
                 got: l,
             }),
         }

@@ -1,5 +1,6 @@
-//! `fvsc reproduce` (the paper's comparison) and `fvsc simulate` (one controller, one case):
-//! thin callers of `fvsc_sim`.
+//! `fvsc reproduce` (the paper's comparison), `fvsc simulate` (one controller, one case),
+//! studies, comparisons, code generation and `fvsc pil` (processor in the loop): thin callers
+//! of `fvsc_sim` and `fvsc_pil`.
 
 use std::path::{Path, PathBuf};
 
@@ -73,6 +74,43 @@ enum Command {
         #[arg(long, default_value = "kernel.rs")]
         out: PathBuf,
     },
+    /// Processor in the loop: one controller in one case with the controller on the emulated
+    /// Cortex-M4F (QEMU mps2-an386, the firmware in firmware/) and the plant on the host.
+    Pil {
+        /// Scenario file (default: the built-in scenarios/paper.toml).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Controller name in the scenario (pd_fvsc or a model-free fuzzy_sliding_mode).
+        #[arg(long, default_value = fvsc_sim::scenario::PROPOSED)]
+        controller: String,
+        /// Case name in the scenario.
+        #[arg(long, default_value = "paper_fig")]
+        case: String,
+        /// Run length (s; default: the scenario's).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Firmware image (default: $FVSC_FIRMWARE, else
+        /// firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
+        /// QEMU executable.
+        #[arg(long, default_value = "qemu-system-arm")]
+        qemu: String,
+        /// Longest wait for one reply of the board (s).
+        #[arg(long, default_value_t = 10.0)]
+        timeout: f64,
+        /// Also run the same f32 law on the host and the f64 law: exit 1 unless the board's
+        /// loop equals the host f32 loop bit for bit; print the distance to the f64 loop.
+        #[arg(long)]
+        check: bool,
+        /// Write QEMU's single-step execution trace here (for counting instructions per step;
+        /// slow, and about 70 bytes per executed instruction).
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Write the board's trace as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// One controller in one case: its trace as CSV, or a Parquet run file.
     Simulate {
         /// Scenario file (default: the built-in scenarios/paper.toml).
@@ -108,8 +146,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SimError + '_ {
     }
 }
 
-fn run() -> fvsc_sim::Result<()> {
-    match Cli::parse().command {
+fn run(command: Command) -> fvsc_sim::Result<()> {
+    match command {
+        // `main` runs it (its errors are fvsc_pil's).
+        Command::Pil { .. } => Err(SimError::spec("pil", "run by main")),
         Command::Reproduce {
             scenario,
             json,
@@ -293,9 +333,130 @@ fn run() -> fvsc_sim::Result<()> {
     }
 }
 
+/// `fvsc pil`: the run on the board, and with `check` the host f32 and f64 runs beside it.
+#[allow(clippy::too_many_arguments)]
+fn pil(
+    scenario: &Option<PathBuf>,
+    controller: &str,
+    case: &str,
+    duration: Option<f64>,
+    firmware: Option<PathBuf>,
+    qemu: String,
+    timeout: f64,
+    check: bool,
+    trace: Option<PathBuf>,
+    out: Option<PathBuf>,
+) -> Result<bool, Box<dyn std::error::Error>> {
+    let mut spec = spec(scenario)?;
+    if let Some(d) = duration {
+        spec.duration = d;
+    }
+    if let Some(path) = &out {
+        check_output(path, &["csv"], "--out")?;
+    }
+    if !(timeout.is_finite() && timeout > 0.0 && timeout <= 3600.0) {
+        return Err(SimError::bad("--timeout", "must be in (0, 3600] s", timeout).into());
+    }
+    let s = spec.build()?;
+    let firmware = firmware
+        .or_else(|| std::env::var_os("FVSC_FIRMWARE").map(PathBuf::from))
+        .unwrap_or_else(|| {
+            PathBuf::from("firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware")
+        });
+    let mut opts = fvsc_pil::PilOptions::new(firmware);
+    opts.qemu = qemu;
+    opts.timeout = std::time::Duration::from_secs_f64(timeout);
+    opts.trace = trace;
+    let board = fvsc_pil::run_case(
+        &s,
+        case,
+        controller,
+        &fvsc_pil::Target::Board(opts),
+        Record::All,
+        None,
+    )?;
+    let r = &board.result;
+    let col = |f: fn(&fvsc_sim::JointMetrics) -> f64| {
+        r.metrics
+            .iter()
+            .map(|m| format!("{:.6}", f(m)))
+            .collect::<Vec<_>>()
+            .join(" / ")
+    };
+    let state = board.ready.map_or(0, |b| b.state_bytes);
+    println!(
+        "{controller} in {case} on the board (QEMU mps2-an386, Cortex-M4F, f32): {} steps, \
+         controller state {state} bytes, RMS error {} rad",
+        r.trace.t.len(),
+        col(|m| m.rms_error)
+    );
+    if let Some(path) = &out {
+        r.trace.to_csv(path)?;
+    }
+    if !check {
+        return Ok(true);
+    }
+    let host = fvsc_pil::run_case(
+        &s,
+        case,
+        controller,
+        &fvsc_pil::Target::HostF32,
+        Record::All,
+        None,
+    )?;
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (a, b) = (&r.trace, &host.result.trace);
+    let same =
+        bits(&a.q) == bits(&b.q) && bits(&a.qd) == bits(&b.qd) && bits(&a.tau) == bits(&b.tau);
+    let f64run = s.run(case, controller, 0, None, Record::All, None)?;
+    let worst = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    };
+    println!(
+        "host f32 loop: {}; f64 loop: max |q - q_f64| = {:.3e} rad, max |tau - tau_f64| = {:.3e} N m",
+        if same { "bit-identical (q, qd, tau at every step)" } else { "DIFFERENT" },
+        worst(&a.q, &f64run.trace.q),
+        worst(&a.tau, &f64run.trace.tau)
+    );
+    Ok(same)
+}
+
 fn main() {
-    if let Err(e) = run() {
-        eprintln!("fvsc: {e}");
-        std::process::exit(1);
+    let result: Result<bool, Box<dyn std::error::Error>> = match Cli::parse().command {
+        Command::Pil {
+            scenario,
+            controller,
+            case,
+            duration,
+            firmware,
+            qemu,
+            timeout,
+            check,
+            trace,
+            out,
+        } => pil(
+            &scenario,
+            &controller,
+            &case,
+            duration,
+            firmware,
+            qemu,
+            timeout,
+            check,
+            trace,
+            out,
+        ),
+        other => run(other).map(|()| true).map_err(Into::into),
+    };
+    match result {
+        Ok(true) => {}
+        Ok(false) => std::process::exit(1),
+        Err(e) => {
+            eprintln!("fvsc: {e}");
+            std::process::exit(1);
+        }
     }
 }
