@@ -20,12 +20,15 @@ python3 -m pip install --quiet --disable-pip-version-check "dask[distributed]==2
 # the examples' extra (examples/python): MuJoCo
 python3 -m pip install --quiet --disable-pip-version-check mujoco==4.1.0
 
-echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws"
+echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws, the experiment layer never QEMU"
 if cargo tree -p fvsc-py -e normal --prefix none | grep -E "^(clap|indicatif|fvsc) "; then
   echo "fvsc-py depends on the CLI's crates" >&2; exit 1
 fi
 if cargo tree -p puma-dyn -e normal --prefix none | grep -E "^fvsc"; then
   echo "puma-dyn depends on an fvsc crate" >&2; exit 1
+fi
+if cargo tree -p fvsc-sim -e normal --prefix none | grep -E "^fvsc-(pil|link) "; then
+  echo "fvsc-sim depends on the processor-in-the-loop crates (it stays free of QEMU)" >&2; exit 1
 fi
 
 echo "== format and lints"
@@ -67,8 +70,11 @@ python3 scripts/paper_tables.py --check README.md
 # (Python and the fvsc compare CLI); here the README's block must be the committed script output
 python3 scripts/compare_tables.py --check-committed README.md
 
-echo "== firmware on the emulated Cortex-M4F: size and instructions per step"
-python3 scripts/firmware_report.py
+echo "== processor in the loop: the 10 s paper_fig case with the controller on the emulated Cortex-M4F, bit for bit"
+(cd firmware && env -u CARGO_TARGET_DIR cargo build --release --quiet)
+"$FVSC_CLI" pil --check --firmware firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware
+echo "== firmware: flash, state and cost per control step against the budgets (and the README's block)"
+python3 scripts/firmware_report.py --check README.md
 
 echo "== the committed fixtures are what the peers compute today"
 python3 scripts/gen_dynamics_fixtures.py --check

@@ -22,6 +22,7 @@ from ._fvsc import (
     FuzzyError,
     FvscError,
     NonFiniteError,
+    PilError,
     Robot,
     ShapeError,
     SimulationDiverged,
@@ -36,14 +37,14 @@ class ArgumentError(FvscError, TypeError):
 ArgumentError.__module__ = "fvsc"
 
 __all__ = [
-    "Robot", "simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
+    "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
     "tune", "TuneResult", "compare", "compare_file", "Comparison",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
-    "FuzzyError", "FisError", "ControlError",
+    "FuzzyError", "FisError", "ControlError", "PilError",
 ]
 
 from . import control, disturbance, fuzzy, reference, study  # noqa: E402
 from ._fvsc import __version__  # noqa: E402
-from .simulation import Report, SimulationResult, read_result, reproduce, rerun, simulate  # noqa: E402
+from .simulation import Report, SimulationResult, pil, read_result, reproduce, rerun, simulate  # noqa: E402
 from .tune import TuneResult, tune  # noqa: E402
 from .compare import Comparison, compare, compare_file  # noqa: E402

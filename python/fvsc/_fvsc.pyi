@@ -6,10 +6,10 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES",
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES", "PilError",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
-    "_check_output", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_reproduce", "_run_scenario", "_simulate", "_study_file", "_study_run", "_study_size", "_study_spec",
+    "_check_output", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_file", "_study_run", "_study_size", "_study_spec",
     "_term_membership", "__version__",
 ]
 
@@ -22,6 +22,7 @@ class SimulationDiverged(FvscError): ...
 class FuzzyError(FvscError): ...
 class FisError(FuzzyError): ...
 class ControlError(FvscError): ...
+class PilError(FvscError): ...
 
 __version__: str
 MAX_JOINTS: int
@@ -189,6 +190,16 @@ def _simulate(
     metrics: Optional[_Spec] = None,
 ) -> _SimResult: ...
 def _run_scenario(provenance: str) -> _SimResult: ...
+def _pil(
+    scenario: Optional[str],
+    case: str,
+    controller: str,
+    on: str,
+    firmware: Optional[str],
+    qemu: str,
+    timeout: float,
+    duration: Optional[float],
+) -> _SimResult: ...
 def _reference_dof(spec: _Spec) -> Optional[int]: ...
 def _reference_eval(spec: _Spec, n: int, t: _F64) -> Tuple[_F64, _F64, _F64]: ...
 def _noise_spec(spec: _Spec) -> Optional[int]: ...

@@ -9,12 +9,12 @@ import numpy as np
 
 from . import _fvsc
 from ._fvsc import FvscError, ShapeError
-from ._util import atomic_write, check_output, finite_scalar, regular_file, vector
+from ._util import atomic_write, check_output, finite_scalar, read_text, regular_file, vector
 from .control import Law
 from .disturbance import BandLimitedWhiteNoise
 from .reference import Reference
 
-__all__ = ["simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report"]
+__all__ = ["simulate", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "pil"]
 
 ControllerArg = Union[Law, Callable[..., Any]]
 
@@ -413,6 +413,33 @@ def _rerun(prov: Dict[str, Any]) -> SimulationResult:
     ctl = law._bind(int(dof), robot)
     ctl._set_state([float(v) for v in state])
     return SimulationResult(_run(plant, ctl, prov["args"]), prov)
+
+
+def pil(case: str = "paper_fig", controller: str = "pd_fvsc", *, scenario: Optional[str] = None,
+        duration: Optional[float] = None, on: str = "board", firmware: Optional[str] = None,
+        qemu: str = "qemu-system-arm", timeout: float = 10.0) -> SimulationResult:
+    """Processor in the loop: ``controller`` of ``scenario`` (a scenario file; ``None``: the
+    paper's) in ``case`` with the controller on the emulated Cortex-M4F and the plant here.
+
+    ``on="board"`` runs the firmware image ``firmware`` (default ``$FVSC_FIRMWARE``; build it
+    with ``cd firmware && cargo build --release``, ``--features fuzzy_smc`` for the fuzzy SMC)
+    under QEMU (``qemu``, mps2-an386), one frame each way per control instant over its UART, at
+    most ``timeout`` s per reply; ``on="host_f32"`` runs the same f32 law here, the reference a
+    board run equals bit for bit. ``duration`` (s) shortens the scenario's run. The law must be
+    model-free (``pd_fvsc`` with 7 terms, ``fuzzy_sliding_mode``, ``equivalent = false``).
+    Raises ``fvsc.PilError`` (a lost or corrupted frame, a silent board: the message names the
+    step; QEMU or the firmware missing; a law the board cannot run). Ctrl-C stops the run and
+    QEMU. Every control instant is recorded; ``provenance`` is ``None``."""
+    import os
+
+    text = None if scenario is None else read_text(scenario, "scenario")
+    if firmware is None:
+        firmware = os.environ.get("FVSC_FIRMWARE")
+    if duration is not None:
+        duration = finite_scalar(duration, "duration")
+    return SimulationResult(_fvsc._pil(text, str(case), str(controller), str(on),
+                                       None if firmware is None else os.fspath(firmware), str(qemu),
+                                       finite_scalar(timeout, "timeout"), duration))
 
 
 class Report:

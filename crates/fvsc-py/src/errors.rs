@@ -60,6 +60,21 @@ create_exception!(
     "An invalid control-law parameter, or a law used without what it needs."
 );
 
+create_exception!(
+    fvsc,
+    PilError,
+    FvscError,
+    "A processor-in-the-loop run that failed: QEMU missing or silent, a lost or corrupted frame (the message names the step), a law the board cannot run."
+);
+
+/// A PIL failure as a Python exception (`PilError`, or the mapping of a simulation error).
+pub fn pil(e: fvsc_pil::PilError) -> PyErr {
+    match e {
+        fvsc_pil::PilError::Sim(s) => sim(s),
+        other => PilError::new_err(other.to_string()),
+    }
+}
+
 /// Adds every exception class to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -72,6 +87,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FuzzyError", py.get_type::<FuzzyError>())?;
     m.add("FisError", py.get_type::<FisError>())?;
     m.add("ControlError", py.get_type::<ControlError>())?;
+    m.add("PilError", py.get_type::<PilError>())?;
     Ok(())
 }
 

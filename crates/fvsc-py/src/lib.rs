@@ -6,6 +6,7 @@ mod errors;
 mod fuzzy;
 mod fuzzy_recipe;
 mod interrupt;
+mod pil;
 mod robot;
 mod robot_batch;
 mod sim;
@@ -110,6 +111,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(pil::_pil, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_reference_eval, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_reference_dof, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_noise_sample, m)?)?;
