@@ -28,16 +28,8 @@ pub const LAW_PD_FVSC: u8 = 0;
 /// Law byte of the 49-rule fuzzy sliding-mode controller.
 pub const LAW_FUZZY_SMC: u8 = 1;
 
-/// The operator sets of the fuzzy SMC, by their byte on the link.
-pub const OPERATOR_SETS: [OperatorSet; 7] = [
-    OperatorSet::MaxMin,
-    OperatorSet::SumMin,
-    OperatorSet::MaxBoundedProduct,
-    OperatorSet::MaxDrasticProduct,
-    OperatorSet::MaxBoundedSum,
-    OperatorSet::MaxAlgebraicSum,
-    OperatorSet::MinMax,
-];
+/// The operator sets of the fuzzy SMC, by their byte on the link (fvsc-core's order).
+pub const OPERATOR_SETS: [OperatorSet; 7] = OperatorSet::ALL;
 const SWITCHINGS: [Switching; 3] = [Switching::Sign, Switching::Saturation, Switching::Tanh];
 const STRUCTURES: [Structure; 2] = [Structure::Additive, Structure::Serial];
 

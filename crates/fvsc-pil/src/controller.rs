@@ -34,6 +34,17 @@ fn terms<const N: usize>(tau: &[f32; MAX_JOINTS]) -> Terms<f64, N> {
     t
 }
 
+/// The terms of one step's torques `tau`, the step counter `*step` advanced (an error leaves
+/// it, and ends the run).
+fn advance<const N: usize>(
+    tau: Result<[f32; MAX_JOINTS], PilError>,
+    step: &mut u32,
+) -> Result<Terms<f64, N>, StepError> {
+    let tau = tau.map_err(|e| StepError::Callback(Box::new(e)))?;
+    *step = step.wrapping_add(1);
+    Ok(terms(&tau))
+}
+
 /// The controller on the board: each step is one frame to QEMU and one back. The torques are
 /// the board's (recorded as the `switching` part too: the board reports only the sum);
 /// `parameters()` is empty (θ lives on the board). Dropping it stops QEMU.
@@ -92,11 +103,8 @@ impl<const N: usize> SimController<N> for PilController<N> {
         _model: Option<&mut dyn ModelTerms<f64, N>>,
     ) -> Result<Terms<f64, N>, StepError> {
         let s = sample_in(sample, self.step);
-        let tau = self
-            .exchange(&s)
-            .map_err(|e| StepError::Callback(Box::new(e)))?;
-        self.step = self.step.wrapping_add(1);
-        Ok(terms(&tau))
+        let tau = self.exchange(&s);
+        advance(tau, &mut self.step)
     }
 
     fn reset(&mut self) {
@@ -141,14 +149,14 @@ impl<const N: usize> SimController<N> for HostF32<N> {
         _model: Option<&mut dyn ModelTerms<f64, N>>,
     ) -> Result<Terms<f64, N>, StepError> {
         let s = sample_in(sample, self.step);
-        let tau = self.law.step(&s, self.config.dt).map_err(|code| {
-            StepError::Callback(Box::new(PilError::Board {
-                step: u64::from(self.step),
+        let tau = self
+            .law
+            .step(&s, self.config.dt)
+            .map_err(|code| PilError::Board {
+                step: u64::from(s.step),
                 code,
-            }))
-        })?;
-        self.step = self.step.wrapping_add(1);
-        Ok(terms(&tau))
+            });
+        advance(tau, &mut self.step)
     }
 
     fn reset(&mut self) {

@@ -77,27 +77,16 @@ fn board(fw: &PathBuf) -> PilOptions {
     PilOptions::new(fw)
 }
 
+/// `controller` in `paper_fig` of `s` on `target`, every instant recorded.
+fn run(s: &Scenario, controller: &str, target: Target) -> Result<fvsc_pil::PilRun, PilError> {
+    run_case(s, "paper_fig", controller, &target, Record::All, None)
+}
+
 #[test]
 fn the_loop_through_the_board_equals_the_host_f32_loop_bit_for_bit_and_stays_near_f64() {
     let s = scenario(1.0);
-    let pil = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::Board(board(small())),
-        Record::All,
-        None,
-    )
-    .unwrap();
-    let host = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::HostF32,
-        Record::All,
-        None,
-    )
-    .unwrap();
+    let pil = run(&s, "pd_fvsc", Target::Board(board(small()))).unwrap();
+    let host = run(&s, "pd_fvsc", Target::HostF32).unwrap();
     let (a, b) = (&pil.result.trace, &host.result.trace);
     assert_eq!(a.q.len(), 3 * 1001);
     for (name, x, y) in [
@@ -135,24 +124,8 @@ fn a_torque_fault_on_the_board_changes_the_loop_from_its_step_on() {
         joint: 1,
         delta: 5.0,
     });
-    let faulty = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::Board(opts),
-        Record::All,
-        None,
-    )
-    .unwrap();
-    let host = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::HostF32,
-        Record::All,
-        None,
-    )
-    .unwrap();
+    let faulty = run(&s, "pd_fvsc", Target::Board(opts)).unwrap();
+    let host = run(&s, "pd_fvsc", Target::HostF32).unwrap();
     let (a, b) = (&faulty.result.trace, &host.result.trace);
     // Rows up to the fault's step are identical (row k holds the state before torque k acts
     // on it, plus torque k); from there the applied torque and then the motion differ.
@@ -181,15 +154,7 @@ fn lost_and_corrupted_frames_are_typed_errors_naming_the_step() {
     ] {
         let mut opts = board(small());
         opts.link_fault = Some(fault);
-        let err = run_case(
-            &s,
-            "paper_fig",
-            "pd_fvsc",
-            &Target::Board(opts),
-            Record::MetricsOnly,
-            None,
-        )
-        .unwrap_err();
+        let err = run(&s, "pd_fvsc", Target::Board(opts)).unwrap_err();
         match &err {
             PilError::Board { step: at, code: c } => assert_eq!((*at, *c), (step, code), "{err}"),
             other => panic!("{fault:?}: {other}"),
@@ -205,49 +170,17 @@ fn lost_and_corrupted_frames_are_typed_errors_naming_the_step() {
 #[test]
 fn the_fuzzy_smc_runs_on_the_full_firmware_and_the_small_one_refuses_it() {
     let s = scenario(0.5);
-    let pil = run_case(
-        &s,
-        "paper_fig",
-        "fsmc",
-        &Target::Board(board(full())),
-        Record::All,
-        None,
-    )
-    .unwrap();
-    let host = run_case(&s, "paper_fig", "fsmc", &Target::HostF32, Record::All, None).unwrap();
+    let pil = run(&s, "fsmc", Target::Board(board(full()))).unwrap();
+    let host = run(&s, "fsmc", Target::HostF32).unwrap();
     assert!(
         pil.result.trace.q == host.result.trace.q && pil.result.trace.tau == host.result.trace.tau
     );
     assert_eq!(pil.ready.unwrap().law, fvsc_link::board::LAW_FUZZY_SMC);
     // The proposed controller on the full firmware too: both laws are selectable over the link.
-    let pd = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::Board(board(full())),
-        Record::All,
-        None,
-    )
-    .unwrap();
-    let pd_host = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::HostF32,
-        Record::All,
-        None,
-    )
-    .unwrap();
+    let pd = run(&s, "pd_fvsc", Target::Board(board(full()))).unwrap();
+    let pd_host = run(&s, "pd_fvsc", Target::HostF32).unwrap();
     assert!(pd.result.trace.q == pd_host.result.trace.q);
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "fsmc",
-        &Target::Board(board(small())),
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "fsmc", Target::Board(board(small()))).unwrap_err();
     assert!(
         matches!(
             err,
@@ -263,74 +196,31 @@ fn the_fuzzy_smc_runs_on_the_full_firmware_and_the_small_one_refuses_it() {
 #[test]
 fn laws_the_board_cannot_run_and_missing_tools_are_typed_errors() {
     let s = scenario(0.1);
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "pd_gravity",
-        &Target::HostF32,
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "pd_gravity", Target::HostF32).unwrap_err();
     assert!(
         matches!(&err, PilError::Law { field, .. } if field == "controllers.pd_gravity.law"),
         "{err}"
     );
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc_serial",
-        &Target::HostF32,
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "pd_fvsc_serial", Target::HostF32).unwrap_err();
     assert!(
         matches!(&err, PilError::Law { field, .. } if field == "controllers.pd_fvsc_serial.equivalent"),
         "{err}"
     );
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "nope",
-        &Target::HostF32,
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "nope", Target::HostF32).unwrap_err();
     assert!(err.to_string().contains("nope"), "{err}");
-    let err = run_case(
+    let err = run(
         &s,
-        "paper_fig",
         "pd_fvsc",
-        &Target::Board(board(&PathBuf::from("/nonexistent.elf"))),
-        Record::MetricsOnly,
-        None,
+        Target::Board(board(&PathBuf::from("/nonexistent.elf"))),
     )
     .unwrap_err();
     assert!(matches!(err, PilError::NoFirmware { .. }), "{err}");
     let mut opts = board(small());
     opts.qemu = "true".into(); // exits at once, never connects
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::Board(opts),
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "pd_fvsc", Target::Board(opts)).unwrap_err();
     assert!(matches!(err, PilError::NoConnection { .. }), "{err}");
     let mut opts = board(small());
     opts.qemu = "/nonexistent/qemu".into();
-    let err = run_case(
-        &s,
-        "paper_fig",
-        "pd_fvsc",
-        &Target::Board(opts),
-        Record::MetricsOnly,
-        None,
-    )
-    .unwrap_err();
+    let err = run(&s, "pd_fvsc", Target::Board(opts)).unwrap_err();
     assert!(matches!(err, PilError::Spawn { .. }), "{err}");
 }

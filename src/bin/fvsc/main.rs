@@ -21,6 +21,20 @@ struct Cli {
     command: Command,
 }
 
+/// One controller in one case of a scenario (`simulate`, `pil`).
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scenario file (default: the built-in scenarios/paper.toml).
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Controller name in the scenario (`pil`: pd_fvsc or a model-free fuzzy_sliding_mode).
+    #[arg(long, default_value = fvsc_sim::scenario::PROPOSED)]
+    controller: String,
+    /// Case name in the scenario.
+    #[arg(long, default_value = "paper_fig")]
+    case: String,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// The paper's comparison: every controller in every case of the scenario.
@@ -77,15 +91,8 @@ enum Command {
     /// Processor in the loop: one controller in one case with the controller on the emulated
     /// Cortex-M4F (QEMU mps2-an386, the firmware in firmware/) and the plant on the host.
     Pil {
-        /// Scenario file (default: the built-in scenarios/paper.toml).
-        #[arg(long)]
-        scenario: Option<PathBuf>,
-        /// Controller name in the scenario (pd_fvsc or a model-free fuzzy_sliding_mode).
-        #[arg(long, default_value = fvsc_sim::scenario::PROPOSED)]
-        controller: String,
-        /// Case name in the scenario.
-        #[arg(long, default_value = "paper_fig")]
-        case: String,
+        #[command(flatten)]
+        run: RunArgs,
         /// Run length (s; default: the scenario's).
         #[arg(long)]
         duration: Option<f64>,
@@ -113,15 +120,8 @@ enum Command {
     },
     /// One controller in one case: its trace as CSV, or a Parquet run file.
     Simulate {
-        /// Scenario file (default: the built-in scenarios/paper.toml).
-        #[arg(long)]
-        scenario: Option<PathBuf>,
-        /// Controller name in the scenario.
-        #[arg(long, default_value = fvsc_sim::scenario::PROPOSED)]
-        controller: String,
-        /// Case name in the scenario.
-        #[arg(long, default_value = "paper_fig")]
-        case: String,
+        #[command(flatten)]
+        run: RunArgs,
         /// Keep every n-th control instant in the CSV.
         #[arg(long, default_value_t = 1)]
         every: usize,
@@ -294,9 +294,12 @@ fn run(command: Command) -> fvsc_sim::Result<()> {
             Ok(())
         }
         Command::Simulate {
-            scenario,
-            controller,
-            case,
+            run:
+                RunArgs {
+                    scenario,
+                    controller,
+                    case,
+                },
             every,
             out,
         } => {
@@ -427,9 +430,12 @@ fn pil(
 fn main() {
     let result: Result<bool, Box<dyn std::error::Error>> = match Cli::parse().command {
         Command::Pil {
-            scenario,
-            controller,
-            case,
+            run:
+                RunArgs {
+                    scenario,
+                    controller,
+                    case,
+                },
             duration,
             firmware,
             qemu,
