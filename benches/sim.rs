@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use fvsc_sim::lockstep::{run_lockstep_on, LockstepRun};
 use fvsc_sim::{Integrator, Record, Simulation};
-use puma_dyn::algorithm::rnea_batch::Isa;
+use puma_dyn::Isa;
 use std::hint::black_box;
 
 fn sim(c: &mut Criterion) {

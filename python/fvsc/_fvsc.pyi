@@ -6,10 +6,10 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES", "PilError",
-    "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "UrdfError",
+    "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES", "PilError",
+    "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "TABLES", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
-    "_check_output", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_file", "_study_run", "_study_size", "_study_spec",
+    "_check_output", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_columns", "_study_file", "_study_run", "_study_size", "_study_spec",
     "_term_membership", "__version__",
 ]
 
@@ -26,6 +26,8 @@ class PilError(FvscError): ...
 
 __version__: str
 MAX_JOINTS: int
+TABLES: List[str]
+LAW_NAMES: List[str]
 PAPER_TOML: str
 STIFFNESS_CASES: List[str]
 PAPER_CASES: List[str]
@@ -209,6 +211,7 @@ def _study_file(path: str) -> str: ...
 def _compare_spec(spec_json: str) -> str: ...
 def _compare_file(path: str) -> str: ...
 def _joint_inertia(scenario_json: str, case: str) -> List[float]: ...
+def _study_columns(spec_json: str, dof: int) -> List[str]: ...
 def _study_size(spec_json: str) -> Tuple[int, int]: ...
 def _check_output(path: str, extensions: List[str], field: str) -> None: ...
 def _study_run(spec_json: str, indices: Optional[Sequence[int]] = None) -> List[Dict[str, Any]]: ...

@@ -100,8 +100,8 @@ class SimulationResult:
         c = None if cutoff_hz is None else finite_scalar(cutoff_hz, "cutoff_hz")
         return {k: np.array(v, dtype=np.float64) for k, v in self._r.metrics(t, c) if all(x is not None for x in v)}
 
-    #: The per-joint tables of a trace, in column order.
-    TABLES = ("q", "qd", "q_des", "error", "tau", "disturbance", "tau_pd", "tau_model", "tau_switching")
+    #: The per-joint tables of a trace, in column order (``fvsc_sim::sim::TABLES``).
+    TABLES = tuple(_fvsc.TABLES)
 
     def to_pandas(self, layout: str = "wide") -> Any:
         """The recorded trace as a pandas DataFrame (``pip install .[study]``).

@@ -121,23 +121,23 @@ class Study:
                 rec[p] = v
             rec["seed_offset"] = r["seed_offset"]
             for j, m in enumerate(r["metrics"], start=1):
-                # fvsc_sim::JointMetrics::values() order (the CLI's columns): the settled-window
-                # metrics, later additions, come last.
-                for k, v in sorted(m.items(), key=lambda kv: kv[0].endswith("_settled")):
+                for k, v in m.items():
                     rec[f"{k}_{j}"] = v
             rec["error"] = r["error"]
             records.append(rec)
         df = pd.DataFrame.from_records(records)
-        # The Rust writers' column order: metric-major, joint-minor (``rms_error_1, rms_error_2, …``).
-        head = ["run", "point", "case", "controller", *paths, "seed_offset"]
-        metrics = [c for c in df.columns if c not in head and c != "error"]
-        joints = sorted({int(c.rsplit("_", 1)[1]) for c in metrics})
-        names = list(dict.fromkeys(c.rsplit("_", 1)[0] for c in metrics))
-        ordered = [f"{n}_{j}" for n in names for j in joints if f"{n}_{j}" in df.columns]
         if not records:
             return df
-        df = df[head + ordered + ["error"]].copy()
-        df[ordered] = df[ordered].astype(float)  # a metric that does not apply is NaN
+        # The Rust writers' columns (fvsc_sim::study::column_names), for the widest row.
+        dof = max(len(r["metrics"]) for r in rows)
+        cols = _fvsc._study_columns(json.dumps(self.spec), dof)
+        for c in cols:
+            if c not in df.columns:
+                df[c] = None
+        df = df[cols].copy()
+        head = 5 + len(paths)
+        metrics = cols[head:-1]
+        df[metrics] = df[metrics].astype(float)  # a metric that does not apply is NaN
         return df
 
     def to_parquet(self, path: str, frame: Any = None, executor: Any = None) -> Any:

@@ -1,12 +1,25 @@
-//! Helpers shared by the integration tests: fixture loading and comparisons.
-#![allow(dead_code)]
+//! Helpers shared by the integration tests of every crate (each includes this file with
+//! `#[path]`): fixture loading and comparisons.
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use std::path::PathBuf;
 
 use serde_json::Value;
 
+/// The workspace root (where `tests/fixtures` lives), from the package that includes this
+/// file (the root package, or a crate under `crates/`).
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.ancestors()
+        .find(|d| d.join("tests/fixtures").is_dir())
+        .map(PathBuf::from)
+        .unwrap_or(here)
 }
 
 pub fn load_json(rel: &str) -> Value {
@@ -68,28 +81,4 @@ pub fn lcg(seed: &mut u64) -> f64 {
         .wrapping_mul(6364136223846793005)
         .wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-}
-
-/// The arms the dynamics tests run on: the PUMA 560 with and without actuators, UR5 and the
-/// Panda (9 DOF with its prismatic fingers, a tree).
-pub fn arms() -> Vec<(&'static str, puma_dyn::Model)> {
-    let urdf = |name: &str| {
-        puma_dyn::model_from_urdf_file(root().join("tests/fixtures/urdf").join(name)).unwrap()
-    };
-    vec![
-        ("puma560", puma_dyn::puma560()),
-        ("puma560_rigid", puma_dyn::puma560_rigid()),
-        ("ur5", urdf("ur5.urdf")),
-        ("panda", urdf("panda.urdf")),
-    ]
-}
-
-/// [`arms`] and a 4-DOF arm with what the URDF fixtures lack (`odd_arm.urdf`): axes off the
-/// coordinate axes, a negative axis, a prismatic joint off-axis, a branch (joint 3 hangs off
-/// joint 1), and actuators.
-pub fn arms_and_odd() -> Vec<(&'static str, puma_dyn::Model)> {
-    let mut arms = arms();
-    let odd = puma_dyn::model_from_urdf_file(root().join("tests/fixtures/urdf/odd_arm.urdf"));
-    arms.push(("odd", odd.unwrap()));
-    arms
 }

@@ -122,10 +122,14 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::_compare_file, m)?)?;
     m.add_function(wrap_pyfunction!(study::_joint_inertia, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_columns, m)?)?;
     m.add_function(wrap_pyfunction!(study::_check_output, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;
+    // The layouts Rust owns, for Python to read instead of copying them.
+    m.add("TABLES", fvsc_sim::sim::TABLES.to_vec())?;
+    m.add("LAW_NAMES", fvsc_sim::law::LAW_NAMES.to_vec())?;
     m.add("PAPER_TOML", fvsc_sim::PAPER_TOML)?;
     m.add(
         "STIFFNESS_CASES",

@@ -68,6 +68,12 @@ pub fn _study_size(spec_json: &str) -> PyResult<(usize, usize)> {
     Ok(parse(spec_json)?.size())
 }
 
+/// The study table's column names for `dof` joints (`fvsc_sim::study::column_names`).
+#[pyfunction]
+pub fn _study_columns(spec_json: &str, dof: usize) -> PyResult<Vec<String>> {
+    Ok(fvsc_sim::study::column_names(&parse(spec_json)?, dof))
+}
+
 /// The rows (dicts) of runs `indices` (all when `None`), in the order asked, on Rust threads
 /// without the GIL; Ctrl-C stops them.
 #[pyfunction]

@@ -4,37 +4,14 @@
 use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
 use puma_dyn::Model;
 
-use crate::error::{Result, SimError};
+use crate::error::{law_failure, Result, SimError};
 use crate::law::{AnyLaw, LawSpec};
 use crate::lockstep::{run_lockstep, run_lockstep_on, LockstepRun};
 use crate::model_terms::ControllerModel;
 use crate::sim::{NominalModel, SimResult, Simulation};
+use crate::with_joints;
 
-/// Most joints a [`DynLaw`] (and so the Python layer) supports.
-pub const MAX_JOINTS: usize = 9;
-
-/// `with_const!(v, N, [1 2 3] => body, otherwise)`: runs `body` with `const N: usize = v` for
-/// each listed value, `otherwise` for any other (run-time sizes onto const generics).
-#[macro_export]
-macro_rules! with_const {
-    ($v:expr, $n:ident, [$($k:literal)*] => $body:expr, $else:expr) => {
-        match $v {
-            $( $k => {
-                const $n: usize = $k;
-                $body
-            } )*
-            _ => $else,
-        }
-    };
-}
-
-/// `with_joints!(dof, N => body, otherwise)` for `dof` in `1..=MAX_JOINTS`.
-#[macro_export]
-macro_rules! with_joints {
-    ($v:expr, $n:ident => $body:expr, $else:expr) => {
-        $crate::with_const!($v, $n, [1 2 3 4 5 6 7 8 9] => $body, $else)
-    };
-}
+pub use crate::joints::MAX_JOINTS;
 
 /// The last step's terms, per joint.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -94,11 +71,11 @@ pub fn simulate_all(jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)]) -> Vec<Resul
 /// ([`crate::lockstep::run_lockstep_on`]; for tests and comparisons).
 pub fn simulate_all_on(
     jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)],
-    isa: Option<puma_dyn::algorithm::rnea_batch::Isa>,
+    isa: Option<puma_dyn::Isa>,
 ) -> Vec<Result<SimResult>> {
     fn typed<const N: usize>(
         jobs: &mut [(Simulation<'_>, Box<dyn DynLaw>)],
-        isa: Option<puma_dyn::algorithm::rnea_batch::Isa>,
+        isa: Option<puma_dyn::Isa>,
     ) -> Option<Vec<Result<SimResult>>> {
         if !jobs
             .iter_mut()
@@ -167,13 +144,11 @@ impl<const N: usize> DynLaw for LawOf<N> {
             }
             Err(source) => {
                 self.law = before;
-                match self.model.as_mut().and_then(|m| m.take_error()) {
-                    Some(cause) => Err(SimError::Dynamics { source: cause }),
-                    None => Err(SimError::Core {
-                        path: "step".into(),
-                        source,
-                    }),
-                }
+                let cause = self.model.as_mut().and_then(|m| m.take_error());
+                Err(law_failure(cause, || SimError::Core {
+                    path: "step".into(),
+                    source,
+                }))
             }
         }
     }

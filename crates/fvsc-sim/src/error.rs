@@ -191,5 +191,17 @@ impl SimError {
     }
 }
 
+/// Why a law's step failed, as the error to report: the nominal model's dynamics error when
+/// the law failed because its model did (`model_error`), else `otherwise` (the law's own).
+pub(crate) fn law_failure(
+    model_error: Option<puma_dyn::Error>,
+    otherwise: impl FnOnce() -> SimError,
+) -> SimError {
+    match model_error {
+        Some(source) => SimError::Dynamics { source },
+        None => otherwise(),
+    }
+}
+
 /// `Result` with [`SimError`].
 pub type Result<T> = std::result::Result<T, SimError>;

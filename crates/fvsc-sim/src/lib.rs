@@ -13,6 +13,7 @@ pub mod dyn_law;
 mod error;
 pub mod hardware;
 pub mod integrator;
+mod joints;
 pub mod law;
 pub mod lockstep;
 pub mod metrics;

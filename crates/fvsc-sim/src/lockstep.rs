@@ -35,8 +35,8 @@
 //! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
 //! ```
 
-use puma_dyn::algorithm::rnea_batch::{Isa, LANES};
 use puma_dyn::{aba, aba_batch, AbaBatchData, Data, Model};
+use puma_dyn::{Isa, LANES};
 
 use crate::error::{Result, SimError};
 use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
@@ -155,7 +155,7 @@ impl<const N: usize> Lane<'_, '_, '_, '_, N> {
 
 /// The lane buffers of one group's plant: inputs and outputs of [`aba_batch`] for up to
 /// eight rows, and a one-state workspace to find a failing row.
-struct Plant<'a> {
+struct LanePlant<'a> {
     model: &'a Model,
     batch: AbaBatchData,
     one: Data,
@@ -169,7 +169,7 @@ struct Plant<'a> {
     lanes: bool,
 }
 
-impl<'a> Plant<'a> {
+impl<'a> LanePlant<'a> {
     fn new(model: &'a Model, isa: Isa) -> Self {
         let n = model.nv();
         let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
@@ -299,7 +299,7 @@ fn lock_step<const N: usize>(
     let substeps = rk4_substeps(sim0).unwrap_or(1);
     let h = sim0.control_dt() / substeps as f64;
     let n = sim0.plant().nv();
-    let mut plant = Plant::new(sim0.plant(), isa);
+    let mut plant = LanePlant::new(sim0.plant(), isa);
     let mut lanes: Vec<Lane<'_, '_, '_, '_, N>> = runs
         .into_iter()
         .map(|r| {

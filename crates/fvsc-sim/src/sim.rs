@@ -20,7 +20,7 @@ use puma_dyn::{aba, Data, Model};
 
 pub use crate::controller::{FnController, NominalModel, SimController, StepError};
 use crate::disturbance::{BandLimitedWhiteNoise, Normal};
-use crate::error::{Result, SimError};
+use crate::error::{law_failure, Result, SimError};
 use crate::hardware::{Hardware, HardwareState};
 use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
 use crate::metrics::{MetricsAccumulator, MetricsOptions};
@@ -518,10 +518,12 @@ impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
                     return Err(SimError::Callback { step: k, t, source })
                 }
                 Err(StepError::Core(source)) => {
-                    if let Some(cause) = model.as_mut().and_then(|m| m.take_error()) {
-                        return Err(SimError::Dynamics { source: cause });
-                    }
-                    return Err(SimError::Controller { step: k, t, source });
+                    let cause = model.as_mut().and_then(|m| m.take_error());
+                    return Err(law_failure(cause, || SimError::Controller {
+                        step: k,
+                        t,
+                        source,
+                    }));
                 }
             };
         let mut dist = [0.0; N];

@@ -331,10 +331,7 @@ fn the_realistic_cases_run_and_lanes_give_the_one_run_bits() {
                     .unwrap(),
             );
         }
-        let all = fvsc_sim::dyn_law::simulate_all_on(
-            &mut jobs,
-            Some(puma_dyn::algorithm::rnea_batch::Isa::Portable),
-        );
+        let all = fvsc_sim::dyn_law::simulate_all_on(&mut jobs, Some(puma_dyn::Isa::Portable));
         for (a, b) in all.into_iter().zip(alone) {
             assert_eq!(a.unwrap().metrics, b.metrics, "{case}");
         }
@@ -355,10 +352,7 @@ fn the_realistic_cases_run_and_lanes_give_the_one_run_bits() {
                 .unwrap()
         })
         .collect();
-    let all = fvsc_sim::dyn_law::simulate_all_on(
-        &mut jobs,
-        Some(puma_dyn::algorithm::rnea_batch::Isa::Portable),
-    );
+    let all = fvsc_sim::dyn_law::simulate_all_on(&mut jobs, Some(puma_dyn::Isa::Portable));
     for (ctl, a) in ["pd", "pd_fvsc", "pd_fvsc_serial"].iter().zip(all) {
         let b = scenario
             .run("paper_fig_real", ctl, 0, None, Record::All, None)

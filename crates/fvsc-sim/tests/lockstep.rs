@@ -11,7 +11,7 @@ use fvsc_sim::scenario::PAPER_CONTROLLERS;
 use fvsc_sim::{
     FnController, Integrator, Record, Reference, ScenarioSpec, SimError, SimResult, Simulation,
 };
-use puma_dyn::algorithm::rnea_batch::Isa;
+use puma_dyn::Isa;
 
 fn max_diff(a: &SimResult, b: &SimResult) -> f64 {
     a.trace

@@ -10,6 +10,8 @@ pub mod codegen;
 mod data;
 mod error;
 pub mod generated;
+mod joint;
+mod kernel;
 mod lanes;
 mod model;
 mod puma560;
@@ -29,6 +31,7 @@ pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
 pub use algorithm::rnea_batch::{rnea_batch, BatchData};
 pub use data::Data;
 pub use error::{Error, Result};
+pub use lanes::{Isa, LANES};
 pub use model::{
     Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder,
 };

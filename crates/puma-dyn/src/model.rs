@@ -1,24 +1,15 @@
 //! The immutable description of an arm: joints, bodies, frames, actuators, gravity.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{SymmetricEigen, Vector3};
 
 pub use crate::actuator::Actuator;
 pub use crate::builder::ModelBuilder;
 pub(crate) use crate::builder::{check_body, check_finite};
-use crate::codegen::Kernel;
 use crate::error::{Error, Result};
-use crate::spatial::{rotation_axis_angle, Inertia, Se3};
-
-/// How a one-degree-of-freedom joint moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum JointKind {
-    /// Rotation about the joint axis (URDF `revolute` and `continuous`).
-    Revolute,
-    /// Translation along the joint axis (URDF `prismatic`).
-    Prismatic,
-}
+pub use crate::joint::JointKind;
+pub(crate) use crate::joint::{joint_transform, placed_joint_transform};
+use crate::kernel::{fingerprint, Kernel};
+use crate::spatial::{Inertia, Se3};
 
 /// Position, velocity and effort limits of a joint; `±inf` where there is none.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,50 +115,6 @@ impl PartialEq for KernelSlot {
     fn eq(&self, _: &Self) -> bool {
         true
     }
-}
-
-/// The transform of a joint at position `q`: rotation about, or translation along, `axis`.
-#[inline]
-pub(crate) fn joint_transform(kind: JointKind, axis: &Vector3<f64>, q: f64) -> Se3 {
-    match kind {
-        JointKind::Revolute => Se3::new(rotation_axis_angle(axis, q), Vector3::zeros()),
-        JointKind::Prismatic => Se3::new(Matrix3::identity(), axis * q),
-    }
-}
-
-/// `placement * joint_transform(kind, axis, q)`, with the common case of a revolute joint about
-/// a coordinate axis done on two columns only (12 multiplications instead of 27 plus Rodrigues).
-#[inline]
-pub(crate) fn placed_joint_transform(
-    placement: &Se3,
-    kind: JointKind,
-    axis: &Vector3<f64>,
-    q: f64,
-) -> Se3 {
-    if kind == JointKind::Revolute {
-        // Axis exactly ±e_k (the normalised axis of URDF's "0 0 1" is exact): columns (i, j)
-        // of the rotation turn in their plane.
-        let (k, i, j) = if axis.z.abs() == 1.0 {
-            (2, 0, 1)
-        } else if axis.x.abs() == 1.0 {
-            (0, 1, 2)
-        } else if axis.y.abs() == 1.0 {
-            (1, 2, 0)
-        } else {
-            return placement.compose(&joint_transform(kind, axis, q));
-        };
-        let (s, c) = (q * axis[k]).sin_cos();
-        let r = placement.rotation.as_slice();
-        let mut rot = placement.rotation;
-        let out = rot.as_mut_slice();
-        for row in 0..3 {
-            let (ri, rj) = (r[3 * i + row], r[3 * j + row]);
-            out[3 * i + row] = ri * c + rj * s;
-            out[3 * j + row] = rj * c - ri * s;
-        }
-        return Se3::new(rot, placement.translation);
-    }
-    placement.compose(&joint_transform(kind, axis, q))
 }
 
 impl Model {
@@ -294,7 +241,7 @@ impl Model {
     }
     /// [`Model::specialised`] in place.
     fn attach_kernel(&mut self) {
-        let fp = crate::codegen::fingerprint(self);
+        let fp = fingerprint(self);
         self.kernel = KernelSlot(
             crate::generated::BUILT_IN
                 .iter()
@@ -305,7 +252,7 @@ impl Model {
     /// The same model with `kernel` (a generated file's `KERNEL`) attached. Fails with
     /// [`Error::KernelMismatch`] unless it was generated from exactly these parameters.
     pub fn with_kernel(&self, kernel: &'static Kernel) -> Result<Model> {
-        if kernel.fingerprint != crate::codegen::fingerprint(self).as_slice() {
+        if kernel.fingerprint != fingerprint(self).as_slice() {
             return Err(Error::KernelMismatch {
                 kernel: kernel.name.to_string(),
                 model: self.name.clone(),

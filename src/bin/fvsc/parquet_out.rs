@@ -6,8 +6,8 @@
 use std::sync::Arc;
 
 use fvsc_sim::run_file::{self, RunSummary};
-use fvsc_sim::study::{Row, StudySpec};
-use fvsc_sim::{JointMetrics, SimError};
+use fvsc_sim::study::{columns, Column, Row, StudySpec};
+use fvsc_sim::SimError;
 use parquet::basic::{IntType, LogicalType, Repetition, Type as Physical};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::metadata::KeyValue;
@@ -15,14 +15,6 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 use serde_json::Value;
-
-enum Column {
-    Int(Vec<i64>),
-    /// Unsigned 64-bit integers (their bits in the INT64 column, annotated unsigned).
-    Unsigned(Vec<i64>),
-    Text(Vec<Option<String>>),
-    Real(Vec<Option<f64>>),
-}
 
 fn field(name: &str, col: &Column) -> parquet::errors::Result<Arc<Type>> {
     let (phys, rep, logical) = match col {
@@ -41,6 +33,11 @@ fn field(name: &str, col: &Column) -> parquet::errors::Result<Arc<Type>> {
             Some(LogicalType::String),
         ),
         Column::Real(_) => (Physical::DOUBLE, Repetition::OPTIONAL, None),
+        _ => {
+            return Err(parquet::errors::ParquetError::General(
+                "an unknown column type".into(),
+            ))
+        }
     };
     Ok(Arc::new(
         Type::primitive_type_builder(name, phys)
@@ -48,58 +45,6 @@ fn field(name: &str, col: &Column) -> parquet::errors::Result<Arc<Type>> {
             .with_logical_type(logical)
             .build()?,
     ))
-}
-
-fn columns(spec: &StudySpec, rows: &[Row]) -> Vec<(String, Column)> {
-    let mut out = vec![
-        (
-            "run".to_string(),
-            Column::Int(rows.iter().map(|r| r.run as i64).collect()),
-        ),
-        (
-            "point".to_string(),
-            Column::Int(rows.iter().map(|r| r.point as i64).collect()),
-        ),
-        (
-            "case".to_string(),
-            Column::Text(rows.iter().map(|r| Some(r.case.clone())).collect()),
-        ),
-        (
-            "controller".to_string(),
-            Column::Text(rows.iter().map(|r| Some(r.controller.clone())).collect()),
-        ),
-    ];
-    for (k, f) in spec.factors.iter().enumerate() {
-        let vals: Vec<&Value> = rows.iter().filter_map(|r| r.values.get(k)).collect();
-        let col = if vals.iter().all(|v| v.is_number()) {
-            Column::Real(vals.iter().map(|v| v.as_f64()).collect())
-        } else {
-            Column::Text(vals.iter().map(|v| Some(v.to_string())).collect())
-        };
-        out.push((f.path.clone(), col));
-    }
-    out.push((
-        "seed_offset".to_string(),
-        Column::Unsigned(rows.iter().map(|r| r.seed_offset as i64).collect()),
-    ));
-    let dof = rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0);
-    for (m, (name, _)) in JointMetrics::default().values().iter().enumerate() {
-        for j in 0..dof {
-            out.push((
-                format!("{name}_{}", j + 1),
-                Column::Real(
-                    rows.iter()
-                        .map(|r| r.metrics.get(j).and_then(|x| x.values()[m].1))
-                        .collect(),
-                ),
-            ));
-        }
-    }
-    out.push((
-        "error".to_string(),
-        Column::Text(rows.iter().map(|r| r.error.clone()).collect()),
-    ));
-    out
 }
 
 fn write_inner(
@@ -128,8 +73,13 @@ fn write_inner(
     while let Some(mut col) = group.next_column()? {
         let Some((_, data)) = it.next() else { break };
         match data {
-            Column::Int(v) | Column::Unsigned(v) => {
+            Column::Int(v) => {
                 col.typed::<Int64Type>().write_batch(v, None, None)?;
+            }
+            Column::Unsigned(v) => {
+                // The bits of each u64 in the INT64 column (annotated unsigned).
+                let bits: Vec<i64> = v.iter().map(|x| *x as i64).collect();
+                col.typed::<Int64Type>().write_batch(&bits, None, None)?;
             }
             Column::Text(v) => {
                 let def: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
@@ -146,6 +96,11 @@ fn write_inner(
                 let vals: Vec<f64> = v.iter().flatten().copied().collect();
                 col.typed::<DoubleType>()
                     .write_batch(&vals, Some(&def), None)?;
+            }
+            _ => {
+                return Err(parquet::errors::ParquetError::General(
+                    "an unknown column type".into(),
+                ))
             }
         }
         col.close()?;

@@ -36,8 +36,8 @@
 use crate::control::adaptive::AdaptiveFuzzy;
 use crate::control::sliding::Switching;
 use crate::control::{
-    check_dt, check_gains, check_limits, check_positive, inverse_dynamics, surface_acceleration,
-    Controller, ModelTerms, Sample, Terms,
+    check_gains, check_limits, check_positive, surface_and_equivalent, Controller, ModelTerms,
+    Sample, Terms,
 };
 use crate::error::Result;
 use crate::Real;
@@ -135,24 +135,23 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
         dt: R,
         model: Option<&mut dyn ModelTerms<R, N>>,
     ) -> Result<&Terms<R, N>> {
-        check_dt(dt)?;
-        let (e, ed) = sample.errors()?;
+        // S = ė + λe (eq. 55) and the model part, as every sliding law starts.
+        let (e, ed) = surface_and_equivalent(
+            sample,
+            dt,
+            &self.lambda,
+            &mut self.s,
+            self.equivalent,
+            model,
+            &mut self.terms.model,
+        )?;
         let mut u_pd = [R::zero(); N];
-        for ((((u, s), kp), kv), ((e, ed), l)) in u_pd
+        for ((u, (kp, kv)), (e, ed)) in u_pd
             .iter_mut()
-            .zip(self.s.iter_mut())
-            .zip(&self.kp)
-            .zip(&self.kv)
-            .zip(e.iter().zip(&ed).zip(&self.lambda))
+            .zip(self.kp.iter().zip(&self.kv))
+            .zip(e.iter().zip(&ed))
         {
             *u = *kp * *e + *kv * *ed;
-            *s = *ed + *l * *e; // eq. 55
-        }
-        self.terms.model = [R::zero(); N];
-        if self.equivalent {
-            let m = super::require_model(model)?;
-            let qdd_r = surface_acceleration(sample, &ed, &self.lambda);
-            inverse_dynamics(m, sample, &qdd_r, &mut self.terms.model)?;
         }
         let (scale, f) = match self.structure {
             Structure::Additive => {

@@ -13,7 +13,7 @@
 //! the single-state speed won.)
 
 use crate::error::{Error, Result};
-pub use crate::lanes::{sin_cos, LANES};
+pub use crate::lanes::{sin_cos, Isa, LANES};
 use crate::lanes::{Lanes, Real};
 use crate::model::{JointKind, Model};
 
@@ -420,47 +420,6 @@ pub fn rnea_batch(
 
 /// Whether every input and every result was finite.
 type AllFinite = bool;
-
-/// Which instructions [`rnea_batch`] runs on. Every choice computes the same bits (the same
-/// operations, no fused multiply-adds); they differ in speed only.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Isa {
-    /// x86-64 AVX-512F/DQ: one 512-bit register per lane group.
-    Avx512,
-    /// x86-64 AVX2 + FMA: two 256-bit registers per lane group.
-    Avx2,
-    /// Whatever the build's target allows (SSE2 on a default x86-64 build).
-    Portable,
-}
-
-impl Isa {
-    /// The fastest one this CPU has.
-    pub fn best() -> Isa {
-        [Isa::Avx512, Isa::Avx2]
-            .into_iter()
-            .find(|isa| isa.available())
-            .unwrap_or(Isa::Portable)
-    }
-
-    /// Whether this CPU has it.
-    pub fn available(self) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        {
-            match self {
-                Isa::Avx512 => {
-                    is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq")
-                }
-                Isa::Avx2 => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
-                Isa::Portable => true,
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            self == Isa::Portable
-        }
-    }
-}
 
 /// [`groups`] compiled for `data.isa`.
 fn dispatch(

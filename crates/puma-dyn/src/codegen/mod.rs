@@ -23,45 +23,17 @@
 
 use std::fmt::Write;
 
-mod kernel;
 mod passes;
 mod sym;
 
 use crate::algorithm::aba_batch::AbaWork;
 use crate::algorithm::rnea_batch::Work;
+pub use crate::kernel::{fingerprint, fixed, fixed_mut, Eight, Kernel, One};
 pub use crate::lanes::{Lanes, Real, LANES};
-use crate::model::{JointKind, Model};
-pub use kernel::{fixed, fixed_mut, Eight, Kernel, One};
+use crate::model::Model;
 pub(crate) use passes::{crba_passes, ldl_forward_dynamics, CrbaWork};
 pub use sym::Sym;
 use sym::{Node, Tape, TAPE};
-/// The model's parameters that a generated kernel folds in, as bits: per joint the parent,
-/// kind, axis, placement, inertia and armature; then gravity. (Friction is applied outside
-/// the kernel, from the model, so it is not part of it.)
-pub fn fingerprint(model: &Model) -> Vec<u64> {
-    let mut out = Vec::new();
-    let mut put = |x: f64| out.push(x.to_bits());
-    put(model.nv() as f64);
-    for i in 0..model.nv() {
-        put(model.parents[i].map_or(-1.0, |p| p as f64));
-        put(match model.kinds[i] {
-            JointKind::Revolute => 0.0,
-            JointKind::Prismatic => 1.0,
-        });
-        model.axes[i].iter().for_each(|&x| put(x));
-        let p = &model.placements[i];
-        p.rotation.iter().for_each(|&x| put(x));
-        p.translation.iter().for_each(|&x| put(x));
-        let inertia = &model.inertias[i];
-        put(inertia.mass);
-        inertia.first_moment.iter().for_each(|&x| put(x));
-        inertia.rotational.iter().for_each(|&x| put(x));
-        put(model.actuators[i].armature);
-    }
-    model.gravity.iter().for_each(|&x| put(x));
-    out
-}
-
 /// Below this (relative) size a parameter is taken for a rounding residue and folded to zero
 /// (or a rotation entry to ±1).
 pub const SNAP: f64 = 1e-15;

@@ -1,5 +1,5 @@
 //! The generated kernels of the built-in models (`fvsc codegen --built-in` writes them from
-//! [`crate::codegen::built_in_models`]; `tests/codegen.rs` fails while one is stale).
+//! [`crate::codegen::built_in_models`]; `crates/puma-dyn/tests/codegen.rs` fails while one is stale).
 
 use crate::codegen::Kernel;
 

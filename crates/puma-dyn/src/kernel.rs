@@ -1,6 +1,9 @@
-//! A generated file's functions as a [`Kernel`], built by [`crate::kernel!`].
+//! A generated file's functions as a [`Kernel`], built by [`crate::kernel!`], and the
+//! [`fingerprint`] that ties a kernel to the model parameters it folds in. The runtime half of
+//! code generation: [`crate::Model`] holds a kernel; the generator (`codegen`) writes them.
 
 use crate::lanes::Lanes;
+use crate::model::{JointKind, Model};
 
 /// `x` as an array; its length must be `K`.
 ///
@@ -105,4 +108,31 @@ macro_rules! kernel {
             forward_dynamics::<L>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
         }
     };
+}
+
+/// The model's parameters that a generated kernel folds in, as bits: per joint the parent,
+/// kind, axis, placement, inertia and armature; then gravity. (Friction is applied outside
+/// the kernel, from the model, so it is not part of it.)
+pub fn fingerprint(model: &Model) -> Vec<u64> {
+    let mut out = Vec::new();
+    let mut put = |x: f64| out.push(x.to_bits());
+    put(model.nv() as f64);
+    for i in 0..model.nv() {
+        put(model.parents[i].map_or(-1.0, |p| p as f64));
+        put(match model.kinds[i] {
+            JointKind::Revolute => 0.0,
+            JointKind::Prismatic => 1.0,
+        });
+        model.axes[i].iter().for_each(|&x| put(x));
+        let p = &model.placements[i];
+        p.rotation.iter().for_each(|&x| put(x));
+        p.translation.iter().for_each(|&x| put(x));
+        let inertia = &model.inertias[i];
+        put(inertia.mass);
+        inertia.first_moment.iter().for_each(|&x| put(x));
+        inertia.rotational.iter().for_each(|&x| put(x));
+        put(model.actuators[i].armature);
+    }
+    model.gravity.iter().for_each(|&x| put(x));
+    out
 }

@@ -3,10 +3,11 @@
 //! random states, and a model carries a kernel exactly when one was generated from its
 //! parameters.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 #[rustfmt::skip]
-#[path = "fixtures/codegen/odd_arm_kernel.rs"]
+#[path = "../../../tests/fixtures/codegen/odd_arm_kernel.rs"]
 mod odd_arm_kernel;
 
 use common::lcg;

@@ -1,4 +1,10 @@
 //! Control laws against values worked out by hand (each term's contribution and saturation).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use fvsc_core::control::pd::{ComputedTorque, Pd};
 use fvsc_core::control::sliding::{SlidingMode, Surface, Switching};

@@ -1,33 +1,12 @@
-//! Studies: parameter sweeps and Monte Carlo robustness over a base [`ScenarioSpec`].
-//!
-//! A [`StudySpec`] is a base scenario plus factors, each a list of values (a grid) or a
-//! distribution (uniform, normal, log-uniform) over any field path of the scenario
-//! (`plant.payload.mass`, `plant.mass_scale`, `controllers.pd.kp`, `cases.x.noise.relative`,
-//! `control_dt`, …). The grid's points (first factor slowest) times `runs` samples of the
-//! distributions (independent draws, or a Latin hypercube) are the study's *points*; every
-//! point runs every chosen (case, controller) pair, and those are its numbered *runs*:
-//! run `i = (point · cases + case) · controllers + controller`.
-//!
-//! **Determinism.** A point's sampled values and its noise seed (the case's seed plus
-//! [`point_seed`]`(seed, point)`) are functions of the root seed and the point's index only;
-//! controllers in a point face the same noise (paired comparisons). So any split of the runs
-//! over threads, processes or machines ([`run_study`] with a subset of indices) gives
-//! bit-identical rows. A run that fails (diverged, a sampled value out of its domain, …) is
-//! a row with its error, never the end of the study.
+//! The study format ([`StudySpec`], [`Factor`], [`Row`]), its checks and the field paths.
 
-use std::sync::atomic::AtomicBool;
-
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::dyn_law::simulate_all;
+use super::sample::*;
 use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
-use crate::output::csv_field;
 use crate::scenario::ScenarioSpec;
-use crate::sim::{Record, SimResult};
-use puma_dyn::algorithm::rnea_batch::LANES;
 
 /// How the distributions are sampled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,76 +107,6 @@ pub struct Row {
     pub trace: Option<crate::sim::Trace>,
 }
 
-/// SplitMix64: the counter-based mixer behind every draw.
-fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-fn draw(seed: u64, a: u64, b: u64, c: u64) -> u64 {
-    mix(mix(mix(seed ^ 0x5EED).wrapping_add(a)).wrapping_add(b)
-        ^ c.wrapping_mul(0xA24B_AED4_963E_E407))
-}
-
-/// A uniform in (0, 1) from a 64-bit draw.
-fn unit(x: u64) -> f64 {
-    ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-}
-
-/// The noise seed offset of `point` (added to each case's own seed).
-pub fn point_seed(seed: u64, point: usize) -> u64 {
-    draw(seed, 1, point as u64, 0)
-}
-
-/// Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
-fn normal_quantile(p: f64) -> f64 {
-    const A: [f64; 6] = [
-        -3.969683028665376e1,
-        2.209460984245205e2,
-        -2.759285104469687e2,
-        1.383_577_518_672_69e2,
-        -3.066479806614716e1,
-        2.506628277459239,
-    ];
-    const B: [f64; 5] = [
-        -5.447609879822406e1,
-        1.615858368580409e2,
-        -1.556989798598866e2,
-        6.680131188771972e1,
-        -1.328068155288572e1,
-    ];
-    const C: [f64; 6] = [
-        -7.784894002430293e-3,
-        -3.223964580411365e-1,
-        -2.400758277161838,
-        -2.549732539343734,
-        4.374664141464968,
-        2.938163982698783,
-    ];
-    const D: [f64; 4] = [
-        7.784695709041462e-3,
-        3.224671290700398e-1,
-        2.445134137142996,
-        3.754408661907416,
-    ];
-    let tail = |q: f64| {
-        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
-            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
-    if p < 0.02425 {
-        tail((-2.0 * p.ln()).sqrt())
-    } else if p > 1.0 - 0.02425 {
-        -tail((-2.0 * (1.0 - p).ln()).sqrt())
-    } else {
-        let q = p - 0.5;
-        let r = q * q;
-        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
-            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
-    }
-}
-
 impl Factor {
     fn is_grid(&self) -> bool {
         self.values.is_some()
@@ -272,7 +181,7 @@ impl Factor {
 }
 
 /// Sets `value` at the dotted `path` (`a.b[2].c`) of `doc`, creating missing tables.
-fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Result<(), String> {
+pub fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Result<(), String> {
     let mut cur = doc;
     let parts: Vec<&str> = path.split('.').collect();
     for (n, part) in parts.iter().enumerate() {
@@ -331,7 +240,7 @@ impl StudySpec {
     }
 
     /// The chosen controllers and cases.
-    fn chosen(&self) -> (Vec<String>, Vec<String>) {
+    pub(super) fn chosen(&self) -> (Vec<String>, Vec<String>) {
         let ctl = if self.controllers.is_empty() {
             self.scenario.controllers.keys().cloned().collect()
         } else {
@@ -415,13 +324,13 @@ impl StudySpec {
     }
 
     /// The base scenario as a JSON document (the factors are set into copies of it).
-    fn base_doc(&self) -> Result<Value> {
+    pub(super) fn base_doc(&self) -> Result<Value> {
         serde_json::to_value(&self.scenario).map_err(|e| SimError::spec("scenario", e.to_string()))
     }
 
     /// Per sampled factor, the Latin hypercube's stratum of every sample: a seeded Fisher–Yates
     /// permutation, the same whoever computes it (empty for grids and for random sampling).
-    fn lhs_strata(&self) -> Vec<Vec<usize>> {
+    pub(super) fn lhs_strata(&self) -> Vec<Vec<usize>> {
         let n = self.runs.max(1);
         self.factors
             .iter()
@@ -441,7 +350,7 @@ impl StudySpec {
     }
 
     /// The factors' values at `point` (`strata` from [`Self::lhs_strata`]).
-    fn point_values(&self, point: usize, strata: &[Vec<usize>]) -> Vec<Value> {
+    pub(super) fn point_values(&self, point: usize, strata: &[Vec<usize>]) -> Vec<Value> {
         let runs = self.runs.max(1);
         let (mut grid, sample) = (point / runs, point % runs);
         let mut values = vec![Value::Null; self.factors.len()];
@@ -467,7 +376,7 @@ impl StudySpec {
     }
 
     /// The scenario `values` make from the base document `doc`.
-    fn spec_at(&self, doc: &Value, values: &[Value]) -> Result<ScenarioSpec> {
+    pub(super) fn spec_at(&self, doc: &Value, values: &[Value]) -> Result<ScenarioSpec> {
         let mut doc = doc.clone();
         for (f, v) in self.factors.iter().zip(values) {
             set_path(&mut doc, &f.path, v.clone())
@@ -475,208 +384,4 @@ impl StudySpec {
         }
         crate::spec::from_json(&doc.to_string())
     }
-}
-
-/// `spec` with only the controllers and cases a study runs (and the controllers its noise
-/// calibrates on), so that building a point checks nothing it will not use. Runs are unchanged:
-/// each uses only its own controller and case.
-fn trimmed(mut spec: ScenarioSpec, ctl: &[String], cases: &[String]) -> ScenarioSpec {
-    if !spec.cases.is_empty() {
-        spec.cases.retain(|name, _| cases.contains(name));
-    }
-    let calibrators = spec.calibrators();
-    spec.controllers
-        .retain(|name, _| ctl.contains(name) || calibrators.contains(name));
-    spec
-}
-
-/// Runs the study's runs `indices` (all when `None`), points in parallel on rayon; rows come
-/// back in the order asked. `progress` is called once per finished run.
-pub fn run_study(
-    spec: &StudySpec,
-    indices: Option<&[usize]>,
-    progress: Option<&(dyn Fn() + Sync)>,
-    cancel: Option<&AtomicBool>,
-) -> Result<Vec<Row>> {
-    spec.validate()?;
-    let (ctl, cases) = spec.chosen();
-    let per_point = ctl.len() * cases.len();
-    let (_, total) = spec.size();
-    let wanted: Vec<usize> = match indices {
-        Some(i) => {
-            if let Some(bad) = i.iter().find(|i| **i >= total) {
-                return Err(SimError::spec(
-                    "runs",
-                    format!("run index {bad} is out of range (0..{total})"),
-                ));
-            }
-            i.to_vec()
-        }
-        None => (0..total).collect(),
-    };
-    // The runs of each point, in the order asked.
-    let mut by_point: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
-    for i in &wanted {
-        by_point.entry(i / per_point).or_default().push(*i);
-    }
-    let by_point: Vec<(usize, Vec<usize>)> = by_point.into_iter().collect();
-    let (strata, doc) = (spec.lhs_strata(), spec.base_doc()?);
-    let record = spec.trace_every.map_or(Record::MetricsOnly, Record::Every);
-    let cancelled = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
-    // Points in chunks of eight: a chunk's runs are prepared together and run through
-    // `simulate_all`, so runs on equal plants share SIMD lanes across points too (the results
-    // do not depend on the grouping: the lanes compute the one-run simulator's bits).
-    let rows: Vec<Vec<Row>> = by_point
-        .par_chunks(LANES)
-        .map(|chunk| -> Result<Vec<Row>> {
-            let built: Vec<_> = chunk
-                .iter()
-                .map(|(p, _)| {
-                    let values = spec.point_values(*p, &strata);
-                    let scenario = spec
-                        .spec_at(&doc, &values)
-                        .and_then(|s| trimmed(s, &ctl, &cases).build());
-                    (point_seed(spec.seed, *p), values, scenario)
-                })
-                .collect();
-            // Each run: its index, its point's place in the chunk, and where its result comes
-            // from (a job, or the error that stopped it before).
-            let mut runs: Vec<(usize, usize, std::result::Result<usize, String>)> = Vec::new();
-            let mut jobs = Vec::new();
-            for (b, ((_, mine), (seed_offset, _, scenario))) in chunk.iter().zip(&built).enumerate()
-            {
-                let scenario = match scenario {
-                    Ok(s) => s,
-                    Err(e) => {
-                        runs.extend(mine.iter().map(|&i| (i, b, Err(e.to_string()))));
-                        continue;
-                    }
-                };
-                let mut calibrations: Vec<Option<Option<Vec<f64>>>> = vec![None; cases.len()];
-                for &i in mine {
-                    if cancelled() {
-                        return Err(SimError::Cancelled { t: 0.0 });
-                    }
-                    let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                    let (case, controller) = (&cases[c], &ctl[k]);
-                    let job = (|| -> Result<_> {
-                        let case_spec = scenario.case(case)?;
-                        let by = case_spec
-                            .noise
-                            .as_ref()
-                            .and_then(|n| n.calibrate_with.as_ref());
-                        let std = match by {
-                            Some(by) => {
-                                if calibrations[c].is_none() {
-                                    calibrations[c] = Some(scenario.noise_std(case, by, cancel)?);
-                                }
-                                calibrations[c].clone().flatten()
-                            }
-                            None => None,
-                        };
-                        let std = std.as_deref();
-                        scenario.prepared(case, controller, *seed_offset, std, record, cancel)
-                    })();
-                    let slot = match job {
-                        Ok(job) => {
-                            jobs.push(job);
-                            Ok(jobs.len() - 1)
-                        }
-                        Err(e @ SimError::Cancelled { .. }) => return Err(e),
-                        Err(e) => Err(e.to_string()),
-                    };
-                    runs.push((i, b, slot));
-                }
-            }
-            let mut results: Vec<Option<Result<SimResult>>> =
-                simulate_all(&mut jobs).into_iter().map(Some).collect();
-            let mut out = Vec::with_capacity(runs.len());
-            for (i, b, slot) in runs {
-                let (c, k) = ((i % per_point) / ctl.len(), i % ctl.len());
-                let (p, (seed_offset, values, _)) = (chunk[b].0, &built[b]);
-                // `simulate_all` gives one result per job, each taken once.
-                let result = slot.map(|j| results[j].take());
-                let (metrics, error, trace) = match result {
-                    Ok(Some(Ok(r))) => (r.metrics, None, spec.trace_every.map(|_| r.trace)),
-                    Ok(Some(Err(e @ SimError::Cancelled { .. }))) => return Err(e),
-                    Ok(Some(Err(e))) => (Vec::new(), Some(e.to_string()), None),
-                    Ok(None) => (Vec::new(), Some("no result (internal error)".into()), None),
-                    Err(e) => (Vec::new(), Some(e), None),
-                };
-                out.push(Row {
-                    run: i,
-                    point: p,
-                    case: cases[c].clone(),
-                    controller: ctl[k].clone(),
-                    values: values.clone(),
-                    seed_offset: *seed_offset,
-                    metrics,
-                    error,
-                    trace,
-                });
-                if let Some(f) = progress {
-                    f();
-                }
-            }
-            Ok(out)
-        })
-        .collect::<Result<_>>()?;
-    let mut by_run: std::collections::HashMap<usize, Row> =
-        rows.into_iter().flatten().map(|r| (r.run, r)).collect();
-    Ok(wanted.iter().filter_map(|i| by_run.remove(i)).collect())
-}
-
-/// The rows as CSV: `run, point, case, controller`, each factor's path, `seed_offset`,
-/// `<metric>_<joint>` for every metric and joint (1-based; empty where it does not apply or the
-/// run failed), and `error`.
-pub fn to_csv(spec: &StudySpec, rows: &[Row]) -> String {
-    let dof = rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0);
-    let names = JointMetrics::default().values().map(|(n, _)| n);
-    let mut out = String::from("run,point,case,controller");
-    for f in &spec.factors {
-        out.push(',');
-        out.push_str(&csv_field(&f.path));
-    }
-    out.push_str(",seed_offset");
-    for n in names {
-        for j in 1..=dof {
-            out.push_str(&format!(",{n}_{j}"));
-        }
-    }
-    out.push_str(",error\n");
-    for r in rows {
-        out.push_str(&format!(
-            "{},{},{},{}",
-            r.run,
-            r.point,
-            csv_field(&r.case),
-            csv_field(&r.controller)
-        ));
-        for v in &r.values {
-            let s = match v {
-                Value::String(s) => s.clone(),
-                other => other.to_string(),
-            };
-            out.push(',');
-            out.push_str(&csv_field(&s));
-        }
-        out.push_str(&format!(",{}", r.seed_offset));
-        for k in 0..names.len() {
-            for j in 0..dof {
-                out.push(',');
-                if let Some(Some(x)) = r.metrics.get(j).map(|m| m.values()[k].1) {
-                    out.push_str(&format!("{x:e}"));
-                }
-            }
-        }
-        out.push(',');
-        out.push_str(&csv_field(r.error.as_deref().unwrap_or("")));
-        out.push('\n');
-    }
-    out
-}
-
-/// The rows as a JSON array (each row's metrics per joint, by name).
-pub fn to_json(rows: &[Row]) -> String {
-    serde_json::to_string(rows).unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()))
 }

@@ -1,4 +1,10 @@
 //! Text rules parse to the same rules as term indices; bad text names the offending word.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use fvsc_core::fuzzy::library::{fsmc_consequent, LABELS};
 use fvsc_core::fuzzy::*;

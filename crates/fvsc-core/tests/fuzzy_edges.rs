@@ -1,5 +1,11 @@
 //! Edge cases of the fuzzy engine: nothing fires, one rule fires, negative universes,
 //! degenerate terms, non-finite inputs, capacities, readiness, f32.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use fvsc_core::fuzzy::*;
 use fvsc_core::Error;

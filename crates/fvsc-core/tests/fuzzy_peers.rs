@@ -1,6 +1,13 @@
 //! The fvsc-core fuzzy engine against pyfuzzylite and scikit-fuzzy on the same systems.
 //! Fixtures: `scripts/gen_fuzzy_fixtures.py`.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 use common::*;

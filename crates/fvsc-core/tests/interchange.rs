@@ -3,12 +3,21 @@
 //! the 49-rule table under the paper's seven operator sets; malformed FCL gives line-numbered
 //! errors and corrupted FCL never panics. (The fuzzylite 6 command-line tool and pyfuzzylite
 //! cross-checks are in `tests/python/test_interchange.py`.)
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
+
+#[path = "../../../tests/common/mod.rs"]
+mod common;
 
 use fvsc_core::fuzzy::*;
 use fvsc_core::Error;
 
 fn read(name: &str) -> String {
-    std::fs::read_to_string(format!("tests/fixtures/fis/{name}")).unwrap()
+    std::fs::read_to_string(common::root().join("tests/fixtures/fis").join(name)).unwrap()
 }
 
 /// A system with its line numbers and source format forgotten, for comparing content.

@@ -1,6 +1,7 @@
 //! puma-dyn against Pinocchio (every algorithm, three arms) and the Robotics Toolbox (PUMA 560,
 //! rigid and with actuators). Fixtures: `scripts/gen_dynamics_fixtures.py`.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 use common::*;

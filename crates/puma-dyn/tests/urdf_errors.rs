@@ -1,5 +1,6 @@
 //! Every malformed URDF gives its own error variant; no input makes the loader panic.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 use common::*;

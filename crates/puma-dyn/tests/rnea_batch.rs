@@ -2,14 +2,16 @@
 //! joint kind and axis, and a state's torques do not depend on where it sits in the batch; its
 //! polynomial `sin_cos` is within an ulp of libm's; bad input is an error naming the row.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
+mod arms;
 
 use common::lcg;
 use puma_dyn::algorithm::rnea_batch::{sin_cos, LANES};
 use puma_dyn::*;
 
 fn models() -> Vec<(&'static str, Model)> {
-    common::arms_and_odd()
+    arms::arms_and_odd()
 }
 
 #[test]
@@ -173,7 +175,7 @@ fn bad_batches_are_errors_naming_the_row() {
 
 #[test]
 fn every_instruction_set_computes_the_same_bits() {
-    use puma_dyn::algorithm::rnea_batch::Isa;
+    use puma_dyn::Isa;
     let mut seed = 13;
     for (name, model) in models() {
         let n = model.nv();

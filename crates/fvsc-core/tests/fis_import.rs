@@ -1,7 +1,14 @@
 //! MATLAB `.fis` import: five files written from MATLAB's documented format load and evaluate
 //! equal to the same systems built in code; malformed files give line-numbered errors; corrupted
 //! `.fis` and FCL text with comments and keywords inserted anywhere never panic.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 use fvsc_core::fuzzy::*;
@@ -360,11 +367,7 @@ mod corrupted {
     use proptest::prelude::*;
 
     fn read(name: &str) -> String {
-        std::fs::read_to_string(format!(
-            "{}/tests/fixtures/fis/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .unwrap()
+        std::fs::read_to_string(common::root().join("tests/fixtures/fis").join(name)).unwrap()
     }
 
     fn exercise(text: &str) {
@@ -421,11 +424,8 @@ mod fcl_comments {
     use proptest::prelude::*;
 
     fn tipper_fcl() -> String {
-        let text = std::fs::read_to_string(format!(
-            "{}/tests/fixtures/fis/tipper.fis",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .unwrap();
+        let text =
+            std::fs::read_to_string(common::root().join("tests/fixtures/fis/tipper.fis")).unwrap();
         System::from_fis(&text, Integration::Midpoint(100))
             .unwrap()
             .to_fcl()

@@ -1,5 +1,11 @@
 //! The adaptive fuzzy estimator and the PD + fuzzy VSC compensator: hand-worked steps and
 //! closed loops on small plants written here.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
 use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};

@@ -4,11 +4,13 @@
 //! dynamics; a state's accelerations do not depend on where it sits in the batch or on the
 //! instruction set; bad input is an error.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
+mod arms;
 
 use common::lcg;
-use puma_dyn::algorithm::rnea_batch::{Isa, LANES};
 use puma_dyn::*;
+use puma_dyn::{Isa, LANES};
 
 fn random(seed: &mut u64, len: usize, scale: f64) -> Vec<f64> {
     (0..len).map(|_| lcg(seed) * scale).collect()
@@ -17,7 +19,7 @@ fn random(seed: &mut u64, len: usize, scale: f64) -> Vec<f64> {
 /// Every test arm, each both with its generated kernel (where one is built in) and without.
 fn models() -> Vec<(String, Model)> {
     let mut out = Vec::new();
-    for (name, model) in common::arms_and_odd() {
+    for (name, model) in arms::arms_and_odd() {
         if model.kernel().is_some() {
             out.push((format!("{name} (generic)"), model.generic()));
         }

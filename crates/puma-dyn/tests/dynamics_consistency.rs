@@ -1,6 +1,8 @@
 //! The algorithms checked against each other (no peer needed).
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
+mod arms;
 
 use common::lcg;
 use nalgebra::{DMatrix, Matrix3, Vector3};
@@ -11,7 +13,7 @@ fn random_vec(seed: &mut u64, n: usize, scale: f64) -> Vec<f64> {
 }
 
 fn models() -> Vec<(&'static str, Model)> {
-    let mut arms = common::arms();
+    let mut arms = arms::arms();
     arms.push((
         "puma560_3dof",
         puma560_three_dof([0.1, -0.2, 0.3], true).unwrap(),
@@ -242,13 +244,12 @@ fn physical_consistency_reports_puma_links_1_and_3() {
         (issues[1].principal_moments[0] - 0.0125).abs() < 1e-12
             && (issues[1].principal_moments[2] - 0.086).abs() < 1e-12
     );
-    assert!(model_from_urdf_file(format!(
-        "{}/tests/fixtures/urdf/ur5.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap()
-    .physical_consistency()
-    .is_empty());
+    assert!(
+        model_from_urdf_file(common::root().join("tests/fixtures/urdf/ur5.urdf"))
+            .unwrap()
+            .physical_consistency()
+            .is_empty()
+    );
 }
 
 #[test]

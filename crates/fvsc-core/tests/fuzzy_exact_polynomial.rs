@@ -3,6 +3,12 @@
 //! in closed form (Bernstein form), splits by exact bisection of its cumulative polynomial and
 //! maximises at cell ends (log-concavity). Checked by refinement: the midpoint rule at growing
 //! resolution must converge to the exact answer, at its own order.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use fvsc_core::fuzzy::*;
 
