@@ -304,3 +304,14 @@ def test_a_result_as_a_wide_and_a_tidy_data_frame():
     np.testing.assert_array_equal(pivot.to_numpy(), res.q)
     with pytest.raises(fvsc.ArgumentError, match="layout"):
         res.to_pandas("long")
+
+
+def test_python_reads_the_layouts_rust_owns():
+    # One law-name table (fvsc_sim::law::LAW_NAMES) and one trace layout (fvsc_sim::sim::TABLES).
+    from fvsc.control import _CLASSES
+
+    assert sorted(_CLASSES) == sorted(fvsc._fvsc.LAW_NAMES)
+    assert fvsc.SimulationResult.TABLES == tuple(fvsc._fvsc.TABLES)
+    res = fvsc.simulate(PUMA3, control.PD(kp=100.0, kv=10.0), reference.Sine(0.1, 0.5), 0.01, 1e-3)
+    for name in fvsc.SimulationResult.TABLES:
+        assert getattr(res, name).shape == (11, 3)

@@ -7,7 +7,7 @@ use fvsc_sim::{Record, ScenarioSpec, SimError};
 use pyo3::prelude::*;
 
 use crate::errors;
-use crate::sim::PySimResult;
+use crate::simulation::PySimResult;
 
 /// Runs `controller` in `case` of `scenario` (TOML text; `None`: the paper's) for `duration`
 /// s (`None`: the scenario's), on the board (`on = "board"`: QEMU `qemu` on `firmware`, at

@@ -43,7 +43,7 @@ pub struct Kernel {
     pub name: &'static str,
     /// Degrees of freedom.
     pub nv: usize,
-    /// The parameters it was generated for ([`super::fingerprint`]).
+    /// The parameters it was generated for ([`fingerprint`]).
     pub fingerprint: &'static [u64],
     /// `rnea(q, v, a, tau, _)`, friction excluded.
     pub rnea: One,

@@ -4,9 +4,9 @@
 //! dynamics; a state's accelerations do not depend on where it sits in the batch or on the
 //! instruction set; bad input is an error.
 
+mod arms;
 #[path = "../../../tests/common/mod.rs"]
 mod common;
-mod arms;
 
 use common::lcg;
 use puma_dyn::*;

@@ -1,8 +1,8 @@
 //! The algorithms checked against each other (no peer needed).
 
+mod arms;
 #[path = "../../../tests/common/mod.rs"]
 mod common;
-mod arms;
 
 use common::lcg;
 use nalgebra::{DMatrix, Matrix3, Vector3};

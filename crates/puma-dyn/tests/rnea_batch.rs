@@ -2,9 +2,9 @@
 //! joint kind and axis, and a state's torques do not depend on where it sits in the batch; its
 //! polynomial `sin_cos` is within an ulp of libm's; bad input is an error naming the row.
 
+mod arms;
 #[path = "../../../tests/common/mod.rs"]
 mod common;
-mod arms;
 
 use common::lcg;
 use puma_dyn::algorithm::rnea_batch::{sin_cos, LANES};

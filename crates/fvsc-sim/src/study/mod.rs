@@ -1,4 +1,4 @@
-//! Studies: parameter sweeps and Monte Carlo robustness over a base [`ScenarioSpec`].
+//! Studies: parameter sweeps and Monte Carlo robustness over a base [`ScenarioSpec`](crate::ScenarioSpec).
 //!
 //! A [`StudySpec`] is a base scenario plus factors, each a list of values (a grid) or a
 //! distribution (uniform, normal, log-uniform) over any field path of the scenario

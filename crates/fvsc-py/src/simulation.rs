@@ -1,124 +1,28 @@
-//! `fvsc.simulate`, the references, the noise block and `fvsc.reproduce`: the Python dicts are
-//! fvsc-sim specifications (`ReferenceSpec`, `DisturbanceSpec`, `Integrator`,
-//! `MetricsOptions`), checked in Rust.
+//! `fvsc.simulate`, `fvsc.SimulationResult` and `fvsc.rerun`'s Rust side: the Python dicts are
+//! fvsc-sim specifications (`DisturbanceSpec`, `Integrator`, `MetricsOptions`, a law's
+//! `LawSpec`), checked in Rust.
 
 use fvsc_core::control::Sample;
-use fvsc_sim::disturbance::BandLimitedWhiteNoise;
 use fvsc_sim::metrics::MetricsOptions;
 use fvsc_sim::run_file::{self, RunSummary};
 use fvsc_sim::scenario::{run_disturbed, DisturbanceSpec};
 use fvsc_sim::sim::TABLES;
-use fvsc_sim::{
-    BoxError, FnController, Integrator, Record, Reference, ReferenceSpec, SimResult, Simulation,
-};
+use fvsc_sim::{BoxError, FnController, Integrator, Record, Reference, SimResult, Simulation};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::control::PyController;
 use crate::errors::{self, FvscError, ShapeError};
+use crate::reference::reference;
 
 /// Any spec type from a Python dict; errors name the field path under `path`.
-fn from_py<T: serde::de::DeserializeOwned>(d: &Bound<'_, PyAny>, path: &str) -> PyResult<T> {
+pub(crate) fn from_py<T: serde::de::DeserializeOwned>(
+    d: &Bound<'_, PyAny>,
+    path: &str,
+) -> PyResult<T> {
     let mut de = pythonize::Depythonizer::from_object(d);
     fvsc_sim::spec::from_deserializer(&mut de).map_err(|e| errors::sim(e.within(path)))
-}
-
-/// A reference spec dict built for `n` joints.
-fn reference(spec: &Bound<'_, PyAny>, n: usize) -> PyResult<Reference> {
-    let s: ReferenceSpec = from_py(spec, "reference")?;
-    s.build(n).map_err(errors::sim)
-}
-
-/// `dof` implied by a reference spec dict (`None`: every value is one number).
-#[pyfunction]
-pub fn _reference_dof(spec: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
-    let s: ReferenceSpec = from_py(spec, "reference")?;
-    s.dof().map_err(errors::sim)
-}
-
-type Arrays3<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-);
-
-/// `(q_des, qd_des, qdd_des)` of a reference at each time, each flattened `(len(t), n)`.
-#[pyfunction]
-pub fn _reference_eval<'py>(
-    py: Python<'py>,
-    spec: &Bound<'py, PyAny>,
-    n: usize,
-    t: PyReadonlyArray1<'py, f64>,
-) -> PyResult<Arrays3<'py>> {
-    let r = reference(spec, n)?;
-    let t = t.as_array();
-    if let Some(x) = t.iter().find(|x| !x.is_finite()) {
-        return Err(errors::NonFiniteError::new_err(format!("t contains {x}")));
-    }
-    let len = t.len().saturating_mul(n);
-    let zeros = |what| -> PyResult<Vec<f64>> {
-        let mut v = errors::try_vec(len, what)?;
-        v.resize(len, 0.0);
-        Ok(v)
-    };
-    let (mut q, mut qd, mut qdd) = (zeros("q_des")?, zeros("qd_des")?, zeros("qdd_des")?);
-    for (k, ti) in t.iter().enumerate() {
-        let s = k * n..(k + 1) * n;
-        let (a, b, c) = (&mut q[s.clone()], &mut qd[s.clone()], &mut qdd[s]);
-        r.eval(*ti, a, b, c);
-        for (what, v) in [("q_des", &*a), ("qd_des", &*b), ("qdd_des", &*c)] {
-            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-                return Err(errors::NonFiniteError::new_err(format!(
-                    "the reference's {what} at t = {ti} is {x} (its parameters overflow)"
-                )));
-            }
-        }
-    }
-    Ok((
-        PyArray1::from_vec(py, q),
-        PyArray1::from_vec(py, qd),
-        PyArray1::from_vec(py, qdd),
-    ))
-}
-
-/// Checks a `NoiseSpec` dict; returns the joint count its values imply.
-#[pyfunction]
-pub fn _noise_spec(spec: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
-    let s: fvsc_sim::scenario::NoiseSpec = from_py(spec, "noise")?;
-    let v = [&s.std, &s.power, &s.relative];
-    let dof = v.iter().flat_map(|x| x.as_ref()).find_map(|x| x.dof());
-    s.level(dof.unwrap_or(1), "noise.").map_err(errors::sim)?;
-    Ok(dof)
-}
-
-/// Band-limited white noise (a `NoiseSpec` dict with `std` or `power`) for `n` channels,
-/// sampled at each time (any order): `(len(t) × n)` flattened.
-#[pyfunction]
-pub fn _noise_sample<'py>(
-    py: Python<'py>,
-    spec: &Bound<'py, PyAny>,
-    n: usize,
-    t: PyReadonlyArray1<'py, f64>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let s: fvsc_sim::scenario::NoiseSpec = from_py(spec, "noise")?;
-    let std = s
-        .level(n, "noise.")
-        .map_err(errors::sim)?
-        .std(s.sample_time)
-        .ok_or_else(|| {
-            FvscError::new_err("relative noise is sized by a run; sample a std or power block")
-        })?;
-    let mut b: BandLimitedWhiteNoise = s.block(&std, s.seed).map_err(errors::sim)?;
-    let t = t.as_array();
-    if let Some(x) = t.iter().find(|x| !x.is_finite()) {
-        return Err(errors::NonFiniteError::new_err(format!("t contains {x}")));
-    }
-    let mut out = errors::try_vec(t.len().saturating_mul(n), "the noise samples")?;
-    for ti in t.iter() {
-        out.extend_from_slice(b.value(*ti));
-    }
-    Ok(PyArray1::from_vec(py, out))
 }
 
 /// A finished run; see the Python `fvsc.SimulationResult`.
