@@ -173,7 +173,6 @@ def _recombiner(space: Sequence[Coordinate], rows: List[Dict[str, Any]], n: int)
             joint_of[s.name] = int(s.name[s.name.index("[") + 1:-1])
     if not joint_of:
         return None
-    seen: set = set()
 
     def callback(study: Any, trial: Any) -> None:
         if (trial.number + 1) % RECOMBINE_EVERY or not rows:
@@ -189,10 +188,9 @@ def _recombiner(space: Sequence[Coordinate], rows: List[Dict[str, Any]], n: int)
             for name, k in joint_of.items():
                 if k == j:
                     params[name] = float(best[name])
-        key = tuple(sorted(params.items()))
-        if key in seen or any(all(r[s.name] == params[s.name] for s in space) for r in rows):
+        # An enqueued trial runs next, so its row is there by the next call: no other record.
+        if any(all(r[s.name] == params[s.name] for s in space) for r in rows):
             return
-        seen.add(key)
         study.enqueue_trial(params, user_attrs={"recombined": True})
 
     return callback

@@ -1,8 +1,9 @@
-"""Shared fixtures: the command-line binary the test command builds."""
+"""Shared fixtures: the command-line binary the test command builds, and the PIL firmware."""
 from __future__ import annotations
 
 import os
 import pathlib
+import subprocess
 
 import pytest
 
@@ -28,3 +29,13 @@ def fvsc_cli() -> pathlib.Path:
     path = cli_path()
     assert path.exists(), f"{path}: build it with cargo build --profile ci --bin fvsc (or set FVSC_CLI)"
     return path
+
+
+def build_firmware() -> str:
+    """Builds the processor-in-the-loop firmware (``cd firmware && cargo build --release``; a
+    no-op when it is current) and returns its ELF's path."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("CARGO_TARGET_DIR", "RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS", "CARGO_BUILD_TARGET")}
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT / "firmware", check=True, env=env,
+                   timeout=1200)
+    return str(ROOT / "firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware")

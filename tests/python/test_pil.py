@@ -5,7 +5,6 @@ needs qemu-system-arm (the test command installs both); fails, never skips, with
 from __future__ import annotations
 
 import os
-import pathlib
 import pickle
 import subprocess
 
@@ -14,16 +13,11 @@ import pytest
 
 import fvsc
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
+from conftest import build_firmware
 
 @pytest.fixture(scope="module")
 def firmware():
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("CARGO_TARGET_DIR", "RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS", "CARGO_BUILD_TARGET")}
-    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT / "firmware", check=True, env=env,
-                   timeout=1200)
-    return str(ROOT / "firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware")
+    return build_firmware()
 
 
 def test_the_board_closes_the_loop_bit_for_bit_with_the_host_f32_law(firmware):

@@ -3,8 +3,6 @@ trace, a Python callable equals the same law in Rust, exact-model computed torqu
 exactly, noise statistics, metrics/CSV/plot, and bad input raising a ValueError subclass."""
 import json
 import math
-import os
-import subprocess
 import sys
 
 import numpy as np
@@ -281,10 +279,9 @@ def test_readme_example_runs(tmp_path, monkeypatch):
         if "fvsc.study" in block:
             pytest.importorskip("optuna")
         if "fvsc.pil(" in block:  # the PIL example reads $FVSC_FIRMWARE, as the README says
-            env = {k: v for k, v in os.environ.items() if k not in ("CARGO_TARGET_DIR", "RUSTFLAGS")}
-            subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT / "firmware", check=True, env=env,
-                           timeout=1200)
-            monkeypatch.setenv("FVSC_FIRMWARE", str(ROOT / "firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware"))
+            from conftest import build_firmware
+
+            monkeypatch.setenv("FVSC_FIRMWARE", build_firmware())
         exec(compile(block, "README.md", "exec"), {})
     assert (tmp_path / "run.csv").stat().st_size > 0
     assert (tmp_path / "study.parquet").stat().st_size > 0

@@ -84,7 +84,10 @@ pub struct Board {
     config: Config,
     timeout: Duration,
     link_fault: Option<LinkFault>,
+    /// The frame being sent.
     buf: Box<[u8; MAX_FRAME]>,
+    /// The reply being read.
+    rx: Box<[u8; MAX_FRAME]>,
     /// What the board reported for the configuration.
     pub ready: Ready,
 }
@@ -154,6 +157,7 @@ impl Board {
             timeout: opts.timeout,
             link_fault: opts.link_fault,
             buf: Box::new([0; MAX_FRAME]),
+            rx: Box::new([0; MAX_FRAME]),
             ready: Ready {
                 n: config.n,
                 law: 0,
@@ -174,8 +178,9 @@ impl Board {
             reason: "does not fit one frame".into(),
         })?;
         self.send(len, 0)?;
-        let (kind, payload) = self.receive(0)?;
-        let mut r = Reader::new(&payload);
+        let (kind, len) = self.receive(0)?;
+        let payload = &self.rx[HEADER..HEADER + len];
+        let mut r = Reader::new(payload);
         match kind {
             Kind::Ready => {
                 let (n, law, state_bytes) = (r.u8(), r.u8(), r.u32());
@@ -194,7 +199,7 @@ impl Board {
                     }),
                 }
             }
-            Kind::Error => Err(board_error(&payload, 0)),
+            Kind::Error => Err(board_error(payload, 0)),
             _ => Err(PilError::Corrupted {
                 step: 0,
                 what: "an unexpected frame kind",
@@ -219,10 +224,11 @@ impl Board {
             self.buf[HEADER + 4] ^= 0x10;
         }
         self.send(len, step)?;
-        let (kind, payload) = self.receive(step)?;
+        let (kind, len) = self.receive(step)?;
+        let payload = &self.rx[HEADER..HEADER + len];
         match kind {
             Kind::Torque => {
-                let mut r = Reader::new(&payload);
+                let mut r = Reader::new(payload);
                 let got = r.u32().ok_or(PilError::Corrupted {
                     step,
                     what: "a torque frame without its step",
@@ -243,7 +249,7 @@ impl Board {
                 }
                 Ok(tau)
             }
-            Kind::Error => Err(board_error(&payload, step)),
+            Kind::Error => Err(board_error(payload, step)),
             _ => Err(PilError::Corrupted {
                 step,
                 what: "an unexpected frame kind",
@@ -272,38 +278,35 @@ impl Board {
             .map_err(|source| self.io_error(step, source))
     }
 
-    fn receive(&mut self, step: u64) -> Result<(Kind, Vec<u8>), PilError> {
-        let mut head = [0u8; HEADER];
+    /// Reads one reply into `rx`: its kind and payload length (the payload is
+    /// `rx[HEADER..HEADER + len]`). No allocation: this runs every control step.
+    fn receive(&mut self, step: u64) -> Result<(Kind, usize), PilError> {
         self.stream
-            .read_exact(&mut head)
+            .read_exact(&mut self.rx[..HEADER])
             .map_err(|source| self.io_error(step, source))?;
-        let len = usize::from(u16::from_le_bytes([head[2], head[3]]));
-        if head[0] != SYNC || len > MAX_PAYLOAD {
+        let len = usize::from(u16::from_le_bytes([self.rx[2], self.rx[3]]));
+        if self.rx[0] != SYNC || len > MAX_PAYLOAD {
             return Err(PilError::Corrupted {
                 step,
                 what: "a reply header without sync or with an oversized length",
             });
         }
-        let mut rest = vec![0u8; len + TRAILER];
+        let end = HEADER + len;
         self.stream
-            .read_exact(&mut rest)
+            .read_exact(&mut self.rx[HEADER..end + TRAILER])
             .map_err(|source| self.io_error(step, source))?;
-        let (payload, crc) = rest.split_at(len);
-        let mut body = Vec::with_capacity(3 + len);
-        body.extend_from_slice(&head[1..]);
-        body.extend_from_slice(payload);
-        let crc = u32::from_le_bytes([crc[0], crc[1], crc[2], crc[3]]);
-        if crc32(&body) != crc {
+        let crc = &self.rx[end..end + TRAILER];
+        if crc32(&self.rx[1..end]) != u32::from_le_bytes([crc[0], crc[1], crc[2], crc[3]]) {
             return Err(PilError::Corrupted {
                 step,
                 what: "CRC mismatch",
             });
         }
-        let kind = Kind::from_u8(head[1]).ok_or(PilError::Corrupted {
+        let kind = Kind::from_u8(self.rx[1]).ok_or(PilError::Corrupted {
             step,
             what: "an unknown frame kind",
         })?;
-        Ok((kind, payload.to_vec()))
+        Ok((kind, len))
     }
 
     fn io_error(&mut self, step: u64, source: std::io::Error) -> PilError {

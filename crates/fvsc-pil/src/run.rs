@@ -101,7 +101,15 @@ pub fn run_case(
         4 => on!(4),
         5 => on!(5),
         6 => on!(6),
-        _ => unreachable!("board_config checks 1..=6 joints"),
+        _ => {
+            return Err(PilError::Law {
+                field: "plant".into(),
+                reason: format!(
+                    "the board runs 1 to {} joints, not {n}",
+                    fvsc_link::MAX_JOINTS
+                ),
+            })
+        }
     })
 }
 
