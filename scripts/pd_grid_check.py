@@ -10,7 +10,6 @@ on the same seed against the grid's best.
 
   python3 scripts/pd_grid_check.py            # prints the Markdown table the README quotes
 """
-import json
 import math
 import sys
 
@@ -28,9 +27,9 @@ ZETAS = (0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7)
 def setting():
     """The frozen scenario, the joints' inertias, a runner and the budget (the proposed
     controller's chattering on the tuning seed), exactly as `fvsc.compare` builds them."""
-    spec = json.loads(fvsc._fvsc._compare_spec(json.dumps({"base": "paper", "controllers": ["pd"]})))
+    spec = fvsc._fvsc._compare_spec({"base": "paper", "controllers": ["pd"]})
     scen = fc._frozen(spec["scenario"], CASE, None)
-    inertia = fvsc._fvsc._joint_inertia(json.dumps(scen), CASE)
+    inertia = fvsc._fvsc._joint_inertia(scen, CASE)
     runner = fc._Runner(scen, CASE, None, len(inertia))
     m = runner.run("pd_fvsc", scen["controllers"]["pd_fvsc"], 1, 0)
     budget = [float(np.mean(m["chattering"][:, j])) for j in range(len(inertia))]

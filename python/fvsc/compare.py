@@ -225,7 +225,7 @@ class _Runner:
                 del scen["cases"][c]
         spec = {"scenario": scen, "runs": int(runs), "seed": int(seed), "cases": [self.case],
                 "controllers": [name], "factors": list(factors), "sampling": sampling}
-        study = _restore(_fvsc._study_spec(json.dumps(spec)))
+        study = _restore(_fvsc._study_spec(spec))
         rows = study.rows(executor=self.executor)
         names = [k for k, _ in _METRICS]
         n = len(rows[0]["metrics"]) if rows and rows[0]["metrics"] else self.dof
@@ -396,22 +396,15 @@ def compare(controllers: Sequence[str], *, case: str = "paper_fig_noise", scenar
         from ._util import read_text
 
         text = read_text(scenario, "scenario")
-        doc["scenario"] = json.loads(_fvsc._study_spec(json.dumps({"runs": 1}), text))["scenario"]
     else:
-        doc["base"] = "paper"
-    try:
-        spec_json = _fvsc._compare_spec(json.dumps(doc))
-    except TypeError as e:
-        from . import ArgumentError
-
-        raise ArgumentError(f"compare: {e}") from e
-    return _run(json.loads(spec_json), executor, progress)
+        text = None
+    return _run(_fvsc._compare_spec(doc, text), executor, progress)
 
 
 def compare_file(path: str, executor: Any = None, progress: bool = False) -> Comparison:
     """Runs the comparison file ``path`` (``fvsc compare FILE``'s format, read by the same Rust
     code: ``base`` or ``[scenario]``, then :func:`compare`'s keywords)."""
-    return _run(json.loads(_fvsc._compare_file(str(path))), executor, progress)
+    return _run(_fvsc._compare_file(str(path)), executor, progress)
 
 
 def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
@@ -425,7 +418,7 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
     constraints = spec.get("constraints")
     if constraints is None:
         constraints = {"overshoot_pct": 1.0} if step else {"crest_overshoot_pct": 1.0, "trough_overshoot_pct": 1.0}
-    inertia = _fvsc._joint_inertia(json.dumps(scenario), case)
+    inertia = _fvsc._joint_inertia(scenario, case)
     n = len(inertia)
     dt = float(scenario["control_dt"])
     omega_max = math.pi / (10.0 * dt)

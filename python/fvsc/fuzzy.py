@@ -51,8 +51,8 @@ class Term:
         out = _fvsc._term_membership(self.kind, list(self.parameters), a.reshape(-1))
         return out.reshape(a.shape)
 
-    def _spec(self) -> Tuple[str, List[float]]:
-        return self.kind, list(self.parameters)
+    def _spec(self) -> Dict[str, Any]:
+        return {"kind": self.kind, "parameters": list(self.parameters)}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}{self.parameters}"
@@ -201,8 +201,9 @@ class _Variable:
             self._owner._changed()
         return self
 
-    def _spec(self) -> Tuple[str, float, float, List[Tuple[str, str, List[float]]]]:
-        return self.name, self.minimum, self.maximum, [(n, *t._spec()) for n, t in self.terms]
+    def _spec(self) -> Dict[str, Any]:
+        return {"name": self.name, "minimum": self.minimum, "maximum": self.maximum,
+                "terms": [{"name": n, **t._spec()} for n, t in self.terms]}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, {self.minimum}, {self.maximum}, terms={[n for n, _ in self.terms]})"
@@ -238,8 +239,9 @@ class OutputVariable(_Variable):
         self.no_fire = no_fire
         self.default_value = finite_scalar(default_value, "default_value")
 
-    def _out_spec(self) -> Any:
-        return (self._spec(), self.aggregation, self.defuzzifier, self.no_fire, self.default_value)
+    def _out_spec(self) -> Dict[str, Any]:
+        return {**self._spec(), "aggregation": self.aggregation, "defuzzifier": self.defuzzifier,
+                "no_fire": self.no_fire, "default_value": self.default_value}
 
 
 class Engine:
@@ -309,27 +311,32 @@ class Engine:
     @classmethod
     def _from_text(cls, text: str, fmt: str, integration: str, resolution: int) -> "Engine":
         probe = cls(integration=integration, resolution=resolution)  # checks both first
-        name, kind, conj, disj, imp, act, inputs, outputs, rules = _fvsc._Engine._recipe(
-            text, fmt, integration, probe.resolution)
+        spec = _fvsc._Engine._recipe(text, fmt, integration, probe.resolution)
 
-        def terms(spec: Any) -> List[Tuple[str, Term]]:
-            return [(n, _TERMS[k](*p)) for n, k, p in spec[3]]
+        def terms(v: Dict[str, Any]) -> List[Tuple[str, Term]]:
+            return [(t["name"], _TERMS[t["kind"]](*t["parameters"])) for t in v["terms"]]
 
-        engine = cls(kind, conjunction=conj, disjunction=disj, implication=imp,
-                     activation="general" if act is None else act, integration=integration,
-                     resolution=probe.resolution,
-                     inputs=[InputVariable(v[0], v[1], v[2], terms(v)) for v in inputs],
-                     outputs=[OutputVariable(v[0], v[1], v[2], terms(v), aggregation=agg, defuzzifier=d,
-                                             no_fire=nf, default_value=dv) for v, agg, d, nf, dv in outputs],
-                     rules=rules)
-        engine.name = name
+        act = spec["activation"]
+        engine = cls(spec["kind"], conjunction=spec["conjunction"], disjunction=spec["disjunction"],
+                     implication=spec["implication"], activation="general" if act is None else act,
+                     integration=integration, resolution=probe.resolution,
+                     inputs=[InputVariable(v["name"], v["minimum"], v["maximum"], terms(v)) for v in spec["inputs"]],
+                     outputs=[OutputVariable(v["name"], v["minimum"], v["maximum"], terms(v),
+                                             aggregation=v["aggregation"], defuzzifier=v["defuzzifier"],
+                                             no_fire=v["no_fire"], default_value=v["default_value"])
+                              for v in spec["outputs"]],
+                     rules=spec["rules"])
+        engine.name = spec["name"]
         return engine
 
-    def _recipe_args(self) -> Tuple[Any, ...]:
+    def _recipe(self) -> Dict[str, Any]:
+        """The engine's description, the dict Rust builds it from (``EngineSpec``)."""
         act = None if self.activation == "general" else float(self.activation)
-        return (self.kind, self.conjunction, self.disjunction, self.implication, act, self.integration,
-                self.resolution, [v._spec() for v in self.inputs], [o._out_spec() for o in self.outputs],
-                list(self.rules))
+        return {"name": self.name, "kind": self.kind, "conjunction": self.conjunction,
+                "disjunction": self.disjunction, "implication": self.implication, "activation": act,
+                "integration": self.integration, "resolution": self.resolution,
+                "inputs": [v._spec() for v in self.inputs], "outputs": [o._out_spec() for o in self.outputs],
+                "rules": list(self.rules)}
 
     def to_fis(self) -> str:
         """The engine as MATLAB ``.fis`` text: names kept, numbers exact, so ``from_fis`` of it
@@ -337,12 +344,12 @@ class Engine:
         Beyond MATLAB: fuzzylite's norm names, and ``% fvsc:`` comments for an activation
         threshold and the no-fire policies. Raises ``FuzzyError`` for what ``.fis`` cannot
         hold (outputs with different aggregations or defuzzifiers)."""
-        return _fvsc._Engine._export("fis", self.name, self._recipe_args())
+        return _fvsc._Engine._export("fis", self._recipe())
 
     def to_fcl(self) -> str:
         """The engine as an FCL function block in fuzzylite's dialect (names kept, numbers
         exact); ``from_fcl`` of it evaluates identically."""
-        return _fvsc._Engine._export("fcl", self.name, self._recipe_args())
+        return _fvsc._Engine._export("fcl", self._recipe())
 
     def __getstate__(self) -> Dict[str, Any]:
         """Pickling: the recipe (variables, terms, rules, operators); the compiled engine is
@@ -398,7 +405,7 @@ class Engine:
 
     def _engine(self) -> "_fvsc._Engine":
         if self._compiled is None:
-            self._compiled = _fvsc._Engine.build(self._recipe_args())
+            self._compiled = _fvsc._Engine.build(self._recipe())
         return self._compiled
 
     def is_ready(self) -> bool:

@@ -399,7 +399,7 @@ def rerun(source: Union[str, SimulationResult]) -> SimulationResult:
 
 def _rerun(prov: Dict[str, Any]) -> SimulationResult:
     if prov.get("kind") == "scenario":
-        return SimulationResult(_fvsc._run_scenario(json.dumps(prov)), prov)
+        return SimulationResult(_fvsc._run_scenario(prov), prov)
     if prov.get("kind") != "simulate":
         raise FvscError(f"provenance kind must be 'simulate' or 'scenario', got {prov.get('kind')!r}")
     if prov["controller"] is None:

@@ -12,9 +12,9 @@ the runs gives the same rows (tested: 1, 2 and 7 threads, and a Dask cluster).
 """
 from __future__ import annotations
 
-import json
+import copy
 import numbers
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from . import _fvsc
 from ._util import atomic_write, check_output
@@ -25,14 +25,15 @@ __all__ = ["Study", "run_chunk"]
 CHUNK = 200
 
 
-def run_chunk(spec_json: str, indices: Sequence[int]) -> List[Dict[str, Any]]:
-    """The rows of runs ``indices`` of the canonical study ``spec_json`` (what a Dask task runs)."""
+def run_chunk(spec: Dict[str, Any], indices: Sequence[int]) -> List[Dict[str, Any]]:
+    """The rows of runs ``indices`` of the canonical study ``spec`` (``Study.spec``; what a Dask
+    task runs)."""
     if isinstance(indices, (str, bytes)) or not all(
             isinstance(i, numbers.Integral) and not isinstance(i, bool) and 0 <= i < 2**63 for i in indices):
         from . import ArgumentError
 
         raise ArgumentError(f"indices must be run indices (integers >= 0), got {list(indices)[:5]!r}")
-    return _fvsc._study_run(spec_json, [int(i) for i in indices])
+    return _fvsc._study_run(spec, [int(i) for i in indices])
 
 
 class Study:
@@ -60,7 +61,8 @@ class Study:
             from ._util import read_text
 
             text = read_text(scenario, "scenario")
-        self._spec = _fvsc._study_spec(json.dumps(study), text)
+        self._spec = _fvsc._study_spec(study, text)
+        self._size: Optional[Tuple[int, int]] = None
 
     @classmethod
     def from_file(cls, path: str) -> "Study":
@@ -69,13 +71,15 @@ class Study:
 
     @property
     def spec(self) -> Dict[str, Any]:
-        """The canonical specification (base scenario inlined)."""
-        return json.loads(self._spec)
+        """The canonical specification (base scenario inlined; a copy)."""
+        return copy.deepcopy(self._spec)
 
     @property
     def size(self) -> "tuple[int, int]":
         """``(points, runs)``."""
-        return tuple(_fvsc._study_size(self._spec))  # type: ignore[return-value]
+        if self._size is None:
+            self._size = tuple(_fvsc._study_size(self._spec))  # type: ignore[assignment]
+        return self._size  # type: ignore[return-value]
 
     def __reduce__(self) -> Any:
         return (_restore, (self._spec,))
@@ -130,7 +134,7 @@ class Study:
             return df
         # The Rust writers' columns (fvsc_sim::study::column_names), for the widest row.
         dof = max(len(r["metrics"]) for r in rows)
-        cols = _fvsc._study_columns(json.dumps(self.spec), dof)
+        cols = _fvsc._study_columns(self._spec, dof)
         for c in cols:
             if c not in df.columns:
                 df[c] = None
@@ -150,7 +154,7 @@ class Study:
         df = self.run(executor) if frame is None else frame
         table = pa.Table.from_pandas(df, preserve_index=False)
         meta = dict(table.schema.metadata or {})
-        meta[b"fvsc.study"] = self._spec.encode()
+        meta[b"fvsc.study"] = _fvsc._study_json(self._spec).encode()
         atomic_write(out, lambda tmp: pq.write_table(table.replace_schema_metadata(meta), tmp))
         return df
 
@@ -180,7 +184,8 @@ class Study:
         return fig
 
 
-def _restore(spec: str) -> Study:
+def _restore(spec: Dict[str, Any]) -> Study:
     s = Study.__new__(Study)
     s._spec = spec
+    s._size = None
     return s

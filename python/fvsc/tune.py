@@ -15,7 +15,6 @@ does not change the noise it faces.
 """
 from __future__ import annotations
 
-import json
 import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -148,8 +147,9 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     st = optuna.create_study(direction="minimize", sampler=samp)
     # Trial 0 is the scenario's own gains (where inside the space): the result is never worse.
     start = {}
+    prefix = f"controllers.{controller}."
     for path in names:
-        v = _get(base["controllers"][controller], path[len(f"controllers.{controller}."):])
+        v = _fvsc._get_path(base["controllers"][controller], path[len(prefix):])
         b = space[path]
         if isinstance(v, (int, float)) and float(b[0]) <= v <= float(b[1]):
             start[path] = float(v)
@@ -167,10 +167,8 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     pick = feasible if not feasible.empty else table
     best_row = pick.loc[pick["objective"].idxmin()]
     best_params = {p: float(best_row[p]) for p in names}
-    law = json.loads(json.dumps(base["controllers"][controller]))
-    prefix = f"controllers.{controller}."
-    for path, v in best_params.items():
-        _set(law, path[len(prefix):], v)
+    # The studies' own path walker (fvsc_sim::study::set_path), on a copy of the law.
+    law = _fvsc._set_paths(base["controllers"][controller], {p[len(prefix):]: v for p, v in best_params.items()})
     _fvsc._law_spec(law)  # checked by Rust
     value, _, ok = evaluate(best_params)
     return TuneResult(law, best_params, value, ok, table, st)
@@ -214,29 +212,3 @@ def _check_tune_arguments(space: Mapping[str, Any], objective: Any, constraints:
             raise ArgumentError(f"space[{path!r}] needs finite low < high, got {b!r}")
         if len(b) == 3 and lo <= 0:
             raise ArgumentError(f"space[{path!r}] is log-scaled and needs low > 0, got {b!r}")
-
-
-def _walk(doc: Dict[str, Any], path: str) -> Tuple[Any, Any]:
-    """The container and key (or index) that ``path`` (``kp[1]``, ``a.b``) names in ``doc``."""
-    *heads, last = path.split(".")
-    for h in heads:
-        doc = doc[h]
-    if last.endswith("]") and "[" in last:
-        key, idx = last[:-1].split("[")
-        return doc[key], int(idx)
-    return doc, last
-
-
-def _set(doc: Dict[str, Any], path: str, value: float) -> None:
-    """Sets ``value`` at ``path`` of ``doc`` (an indexed per-joint field must be a list)."""
-    container, key = _walk(doc, path)
-    container[key] = value
-
-
-def _get(doc: Dict[str, Any], path: str) -> Any:
-    """The value at ``path`` of ``doc`` (``None`` when absent)."""
-    try:
-        container, key = _walk(doc, path)
-        return container[key]
-    except (KeyError, IndexError, TypeError, ValueError):
-        return None

@@ -127,8 +127,8 @@ def test_the_search_finds_a_pd_as_good_as_a_grid_does():
 
 
 def test_search_space_is_scale_free_and_round_trips():
-    scen = json.loads(fvsc._fvsc._study_spec(json.dumps({"base": "paper"})))["scenario"]
-    m = fvsc._fvsc._joint_inertia(json.dumps(scen), "paper_fig")
+    scen = fvsc._fvsc._study_spec({"base": "paper"})["scenario"]
+    m = fvsc._fvsc._joint_inertia(scen, "paper_fig")
     law = scen["controllers"]["pd_fvsc"]
     space = search_space(law, m, 314.159)
     names = [s.name for s in space]

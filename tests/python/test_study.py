@@ -2,6 +2,7 @@
 workers started here with the ``dask`` CLIs on 127.0.0.1, bounded in time, always torn down."""
 import hashlib
 import os
+import json
 import pickle
 import signal
 import socket
@@ -150,7 +151,7 @@ def test_a_study_pickles_and_writes_parquet_with_its_spec(tmp_path):
     df = study.to_parquet(str(tmp_path / "s.parquet"))
     back = pq.read_table(str(tmp_path / "s.parquet"))
     pd.testing.assert_frame_equal(back.to_pandas(), df)
-    assert back.schema.metadata[b"fvsc.study"].decode() == study._spec
+    assert json.loads(back.schema.metadata[b"fvsc.study"].decode()) == study.spec
     import matplotlib
 
     matplotlib.use("Agg")
@@ -208,4 +209,4 @@ def test_the_cli_writes_the_same_frame_to_parquet(tmp_path, fvsc_cli):
 
     py["plant.mass_scale"] = py["plant.mass_scale"].map(lambda v: json.dumps(v, separators=(",", ":")))
     pd.testing.assert_frame_equal(cli, py, check_dtype=False)
-    assert table.schema.metadata[b"fvsc.study"].decode() == study._spec
+    assert json.loads(table.schema.metadata[b"fvsc.study"].decode()) == study.spec

@@ -377,3 +377,29 @@ fn corrupted_fcl_never_panics() {
         }
     }
 }
+
+#[test]
+fn every_operator_name_reads_back_to_itself_in_every_vocabulary() {
+    use fvsc_core::fuzzy::names::{self, Vocabulary};
+    use fvsc_core::fuzzy::Integration;
+    for v in [Vocabulary::Fvsc, Vocabulary::Fis, Vocabulary::Fcl] {
+        for (t, _) in names::TNORMS {
+            assert_eq!(names::tnorm(v, names::tnorm_name(v, t)), Some(t), "{v:?} {t:?}");
+        }
+        for (s, _) in names::SNORMS {
+            assert_eq!(names::snorm(v, names::snorm_name(v, s)), Some(s), "{v:?} {s:?}");
+        }
+        for (make, _) in names::DEFUZZIFIERS {
+            let d = make(Integration::Grid(101));
+            let name = names::defuzzifier_name(v, d);
+            assert_eq!(names::defuzzifier(v, name, Integration::Grid(101)), Some(d), "{v:?} {name}");
+        }
+    }
+    // FCL reads any case and fuzzylite's long names; .fis and fvsc names are exact.
+    assert_eq!(
+        names::tnorm(Vocabulary::Fcl, "algebraicproduct"),
+        names::tnorm(Vocabulary::Fis, "prod")
+    );
+    assert_eq!(names::tnorm(Vocabulary::Fis, "PROD"), None);
+    assert_eq!(names::snorm(Vocabulary::Fvsc, "probor"), None);
+}

@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use crate::errors::{self, FvscError};
-use crate::simulation::from_py;
+use crate::pyserde::from_py;
 
 /// Checks a `NoiseSpec` dict; returns the joint count its values imply.
 #[pyfunction]

@@ -10,7 +10,8 @@ use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::errors::{core, try_vec, FuzzyError, ShapeError};
-use crate::fuzzy_recipe::{integration, recipe, spec, system, term, BuilderArgs, Recipe};
+use crate::fuzzy_recipe::{integration, recipe, system, term, EngineSpec};
+use crate::pyserde::to_py;
 use fvsc_sim::with_const;
 
 /// Inputs an engine may have.
@@ -208,17 +209,25 @@ impl PyEngine {
     }
 }
 
+/// The builder description from its dict (a malformed one is a `FuzzyError` naming the field).
+fn engine_spec(spec: &Bound<'_, PyAny>) -> PyResult<EngineSpec> {
+    let mut de = pythonize::Depythonizer::from_object(spec);
+    fvsc_sim::spec::from_deserializer(&mut de)
+        .map_err(|e| FuzzyError::new_err(e.within("engine").to_string()))
+}
+
 #[pymethods]
 impl PyEngine {
     /// The builder description of a `.fis` (`format="fis"`) or FCL (`"fcl"`) text, names
     /// included; integral defuzzifiers use `integration` / `resolution`.
     #[staticmethod]
     fn _recipe(
+        py: Python<'_>,
         text: &str,
         format: &str,
         integration_name: &str,
         resolution: u32,
-    ) -> PyResult<Recipe> {
+    ) -> PyResult<Py<PyAny>> {
         let i = integration(integration_name, resolution)?;
         let system = match text_format(format)? {
             Format::Fis => System::from_fis(text, i),
@@ -227,13 +236,13 @@ impl PyEngine {
         .map_err(fuzzy_err)?;
         // The file must also make an engine (capacities, operators, rules).
         engine_of(&system)?;
-        Ok(recipe(&system))
+        to_py(py, &recipe(&system, integration_name, resolution))
     }
 
-    /// The builder description as `.fis` (`format="fis"`) or FCL (`"fcl"`) text.
+    /// The builder description (a dict) as `.fis` (`format="fis"`) or FCL (`"fcl"`) text.
     #[staticmethod]
-    fn _export(format: &str, name: &str, builder: BuilderArgs) -> PyResult<String> {
-        let system = system(name, &spec(builder)?)?;
+    fn _export(format: &str, spec: &Bound<'_, PyAny>) -> PyResult<String> {
+        let system = system(&engine_spec(spec)?)?;
         engine_of(&system)?;
         match text_format(format)? {
             Format::Fis => system.to_fis(),
@@ -242,10 +251,10 @@ impl PyEngine {
         .map_err(fuzzy_err)
     }
 
-    /// Builds an engine from the Python builder's description.
+    /// Builds an engine from the Python builder's description (a dict).
     #[staticmethod]
-    fn build(builder: BuilderArgs) -> PyResult<Self> {
-        Ok(Self::wrap(engine_of(&system("fvsc", &spec(builder)?)?)?))
+    fn build(spec: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self::wrap(engine_of(&system(&engine_spec(spec)?)?)?))
     }
 
     /// `(degrees, fired, [(universe, membership, pieces or None, consequents)], value or None)`

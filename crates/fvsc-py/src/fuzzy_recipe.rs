@@ -1,12 +1,15 @@
-//! The Python builder's vocabulary: the names of terms, norms and defuzzifiers (one table
-//! each, read both ways), the builder description a Python `fvsc.fuzzy.Engine` passes, and its
-//! translation to and from fvsc-core's named [`System`].
+//! The Python builder's description of an engine — a dict (`EngineSpec`) deserialised
+//! straight from `fvsc.fuzzy.Engine`'s attributes — and its translation to and from fvsc-core's
+//! named [`System`]. Operator names are fvsc-core's vocabulary table
+//! ([`fvsc_core::fuzzy::names`], [`Vocabulary::Fvsc`]); term kinds are the Python classes'.
 
+use fvsc_core::fuzzy::names::{self, Vocabulary};
 use fvsc_core::fuzzy::{
     Activation, Aggregation, Defuzzifier, EngineKind, Implication, Integration, NoFire, Operators,
     SNorm, System, SystemOutput, SystemTerm, SystemVariable, TNorm, Term,
 };
 use pyo3::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::errors::{core, FuzzyError};
 use crate::fuzzy::{fuzzy_err, MAX_RULES, MAX_TERMS};
@@ -47,84 +50,29 @@ pub fn term(kind: &str, p: &[f64]) -> PyResult<Term<f64>> {
     Ok(t)
 }
 
-/// The t-norms by fvsc.fuzzy name (one table, read both ways).
-const TNORMS: [(&str, TNorm); 6] = [
-    ("minimum", TNorm::Minimum),
-    ("algebraic_product", TNorm::AlgebraicProduct),
-    ("bounded_difference", TNorm::BoundedDifference),
-    ("drastic_product", TNorm::DrasticProduct),
-    ("einstein_product", TNorm::EinsteinProduct),
-    ("hamacher_product", TNorm::HamacherProduct),
-];
-
-/// The s-norms by fvsc.fuzzy name.
-const SNORMS: [(&str, SNorm); 6] = [
-    ("maximum", SNorm::Maximum),
-    ("algebraic_sum", SNorm::AlgebraicSum),
-    ("bounded_sum", SNorm::BoundedSum),
-    ("drastic_sum", SNorm::DrasticSum),
-    ("einstein_sum", SNorm::EinsteinSum),
-    ("unbounded_sum", SNorm::UnboundedSum),
-];
-
-/// The defuzzifiers by fvsc.fuzzy name (integral ones with integration `Exact` as a stand-in).
-const DEFUZZIFIERS: [(&str, Defuzzifier); 7] = [
-    ("centroid", Defuzzifier::Centroid(Integration::Exact)),
-    ("bisector", Defuzzifier::Bisector(Integration::Exact)),
-    (
-        "mean_of_maximum",
-        Defuzzifier::MeanOfMaximum(Integration::Exact),
-    ),
-    (
-        "smallest_of_maximum",
-        Defuzzifier::SmallestOfMaximum(Integration::Exact),
-    ),
-    (
-        "largest_of_maximum",
-        Defuzzifier::LargestOfMaximum(Integration::Exact),
-    ),
-    ("weighted_average", Defuzzifier::WeightedAverage),
-    ("weighted_sum", Defuzzifier::WeightedSum),
-];
-
-fn by_name<T: Copy>(table: &[(&str, T)], name: &str, what: &str) -> PyResult<T> {
-    table
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, v)| *v)
-        .ok_or_else(|| FuzzyError::new_err(format!("unknown {what} {name:?}")))
-}
-
-fn name_of<T: PartialEq>(table: &[(&'static str, T)], v: &T) -> &'static str {
-    table.iter().find(|(_, x)| x == v).map_or("?", |(n, _)| n)
+/// A name of `table` in fvsc's vocabulary, or an error listing them.
+fn unknown(what: &str, name: &str, valid: String) -> PyErr {
+    FuzzyError::new_err(format!("unknown {what} {name:?} (one of {valid})"))
 }
 
 pub(crate) fn tnorm(name: &str) -> PyResult<TNorm> {
-    by_name(&TNORMS, name, "t-norm")
+    names::tnorm(Vocabulary::Fvsc, name)
+        .ok_or_else(|| unknown("t-norm", name, names::listed(&names::TNORMS, Vocabulary::Fvsc)))
 }
 
 pub(crate) fn snorm(name: &str) -> PyResult<SNorm> {
-    by_name(&SNORMS, name, "s-norm")
+    names::snorm(Vocabulary::Fvsc, name)
+        .ok_or_else(|| unknown("s-norm", name, names::listed(&names::SNORMS, Vocabulary::Fvsc)))
 }
 
 fn defuzzifier(name: &str, i: Integration) -> PyResult<Defuzzifier> {
-    Ok(match by_name(&DEFUZZIFIERS, name, "defuzzifier")? {
-        Defuzzifier::Centroid(_) => Defuzzifier::Centroid(i),
-        Defuzzifier::Bisector(_) => Defuzzifier::Bisector(i),
-        Defuzzifier::MeanOfMaximum(_) => Defuzzifier::MeanOfMaximum(i),
-        Defuzzifier::SmallestOfMaximum(_) => Defuzzifier::SmallestOfMaximum(i),
-        Defuzzifier::LargestOfMaximum(_) => Defuzzifier::LargestOfMaximum(i),
-        other => other,
+    names::defuzzifier(Vocabulary::Fvsc, name, i).ok_or_else(|| {
+        unknown(
+            "defuzzifier",
+            name,
+            names::listed(&names::DEFUZZIFIERS, Vocabulary::Fvsc),
+        )
     })
-}
-
-/// The name of a defuzzifier, whatever its integration.
-fn defuzzifier_name(d: Defuzzifier) -> &'static str {
-    let kind = std::mem::discriminant(&d);
-    DEFUZZIFIERS
-        .iter()
-        .find(|(_, x)| std::mem::discriminant(x) == kind)
-        .map_or("?", |(n, _)| n)
 }
 
 pub(crate) fn integration(name: &str, resolution: u32) -> PyResult<Integration> {
@@ -140,69 +88,125 @@ pub(crate) fn integration(name: &str, resolution: u32) -> PyResult<Integration> 
     })
 }
 
-/// `(name, min, max, [(term name, kind, parameters)])`.
-pub(crate) type VariableSpec = (String, f64, f64, Vec<(String, String, Vec<f64>)>);
-/// `(variable, aggregation, defuzzifier, no-fire policy, no-fire value)`.
-pub(crate) type OutputSpec = (VariableSpec, String, String, String, f64);
+/// A named term: the Python class's kind (`triangle`, ...) and constructor parameters.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TermSpec {
+    name: String,
+    kind: String,
+    parameters: Vec<f64>,
+}
 
-/// Everything an engine is built from.
-pub(crate) struct Spec {
-    kind: EngineKind,
-    ops: Operators<f64>,
-    integration: Integration,
+/// An input variable: name, universe `[minimum, maximum]`, terms.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct VariableSpec {
+    name: String,
+    minimum: f64,
+    maximum: f64,
+    terms: Vec<TermSpec>,
+}
+
+/// An output variable: an input's fields, then aggregation, defuzzifier and no-fire policy.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OutputSpec {
+    name: String,
+    minimum: f64,
+    maximum: f64,
+    terms: Vec<TermSpec>,
+    aggregation: String,
+    defuzzifier: String,
+    no_fire: String,
+    default_value: f64,
+}
+
+/// Everything an engine is built from: `fvsc.fuzzy.Engine`'s attributes.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EngineSpec {
+    name: String,
+    kind: String,
+    conjunction: String,
+    disjunction: String,
+    implication: String,
+    /// `None`: general activation; a number: the threshold.
+    activation: Option<f64>,
+    integration: String,
+    resolution: u32,
     inputs: Vec<VariableSpec>,
     outputs: Vec<OutputSpec>,
     rules: Vec<String>,
 }
 
-/// The named system a builder description gives (`name`: the system's name).
-pub(crate) fn system(name: &str, s: &Spec) -> PyResult<System> {
-    let variable = |v: &VariableSpec| -> PyResult<SystemVariable> {
-        if v.3.len() > MAX_TERMS {
-            return Err(FuzzyError::new_err(format!(
-                "variable {:?} has {} terms, at most {MAX_TERMS} are supported",
-                v.0,
-                v.3.len()
-            )));
-        }
-        if !(v.1.is_finite() && v.2.is_finite() && v.1 < v.2 && (v.2 - v.1).is_finite()) {
-            return Err(FuzzyError::new_err(format!(
-                "variable {:?}: invalid range [{}, {}]: need finite min < max and a finite width max - min",
-                v.0, v.1, v.2
-            )));
-        }
-        let mut terms = Vec::with_capacity(v.3.len());
-        for (name, kind, p) in &v.3 {
-            let t = term(kind, p).map_err(|e| {
-                FuzzyError::new_err(format!("variable {:?}, term {name:?}: {e}", v.0))
-            })?;
-            terms.push(SystemTerm {
-                name: name.clone(),
-                term: t,
-                line: 0,
-            });
-        }
-        Ok(SystemVariable {
-            name: v.0.clone(),
-            min: v.1,
-            max: v.2,
-            terms,
+/// A checked variable (`terms` is the variable's; `name`, `min`, `max` its universe).
+fn variable(name: &str, min: f64, max: f64, terms: &[TermSpec]) -> PyResult<SystemVariable> {
+    if terms.len() > MAX_TERMS {
+        return Err(FuzzyError::new_err(format!(
+            "variable {name:?} has {} terms, at most {MAX_TERMS} are supported",
+            terms.len()
+        )));
+    }
+    if !(min.is_finite() && max.is_finite() && min < max && (max - min).is_finite()) {
+        return Err(FuzzyError::new_err(format!(
+            "variable {name:?}: invalid range [{min}, {max}]: need finite min < max and a finite width max - min"
+        )));
+    }
+    let mut out = Vec::with_capacity(terms.len());
+    for t in terms {
+        let term = term(&t.kind, &t.parameters).map_err(|e| {
+            FuzzyError::new_err(format!("variable {name:?}, term {:?}: {e}", t.name))
+        })?;
+        out.push(SystemTerm {
+            name: t.name.clone(),
+            term,
             line: 0,
-        })
+        });
+    }
+    Ok(SystemVariable {
+        name: name.to_string(),
+        min,
+        max,
+        terms: out,
+        line: 0,
+    })
+}
+
+/// The named system a builder description gives.
+pub(crate) fn system(s: &EngineSpec) -> PyResult<System> {
+    let kind = match s.kind.as_str() {
+        "mamdani" => EngineKind::Mamdani,
+        "sugeno" | "takagi_sugeno" => EngineKind::Sugeno,
+        other => {
+            return Err(FuzzyError::new_err(format!(
+                "unknown engine kind {other:?} (mamdani or sugeno)"
+            )))
+        }
     };
+    let implication = match s.implication.as_str() {
+        "maximum" => Implication::Maximum,
+        other => Implication::TNorm(tnorm(other)?),
+    };
+    let operators = Operators {
+        conjunction: tnorm(&s.conjunction)?,
+        disjunction: snorm(&s.disjunction)?,
+        implication,
+        activation: s.activation.map_or(Activation::General, Activation::Threshold),
+    };
+    let integ = integration(&s.integration, s.resolution)?;
     let mut inputs = Vec::with_capacity(s.inputs.len());
     for v in &s.inputs {
-        inputs.push(variable(v)?);
+        inputs.push(variable(&v.name, v.minimum, v.maximum, &v.terms)?);
     }
     let mut outputs = Vec::with_capacity(s.outputs.len());
-    for (v, agg, defuzz, no_fire, value) in &s.outputs {
-        let aggregation = match agg.as_str() {
+    for o in &s.outputs {
+        let aggregation = match o.aggregation.as_str() {
             "minimum" => Aggregation::Minimum,
             other => Aggregation::SNorm(snorm(other)?),
         };
-        let no_fire = match no_fire.as_str() {
-            "default" => NoFire::Default(*value),
-            "hold" => NoFire::HoldPrevious(*value),
+        let no_fire = match o.no_fire.as_str() {
+            "default" => NoFire::Default(o.default_value),
+            "hold" => NoFire::HoldPrevious(o.default_value),
             "report" => NoFire::Report,
             other => {
                 return Err(FuzzyError::new_err(format!(
@@ -211,9 +215,9 @@ pub(crate) fn system(name: &str, s: &Spec) -> PyResult<System> {
             }
         };
         outputs.push(SystemOutput {
-            variable: variable(v)?,
+            variable: variable(&o.name, o.minimum, o.maximum, &o.terms)?,
             aggregation,
-            defuzzifier: defuzzifier(defuzz, s.integration)?,
+            defuzzifier: defuzzifier(&o.defuzzifier, integ)?,
             no_fire,
         });
     }
@@ -224,9 +228,9 @@ pub(crate) fn system(name: &str, s: &Spec) -> PyResult<System> {
         )));
     }
     let mut sys = System {
-        name: name.to_string(),
-        kind: s.kind,
-        operators: s.ops,
+        name: s.name.clone(),
+        kind,
+        operators,
         inputs,
         outputs,
         rules: Vec::with_capacity(s.rules.len()),
@@ -240,77 +244,6 @@ pub(crate) fn system(name: &str, s: &Spec) -> PyResult<System> {
     }
     Ok(sys)
 }
-
-/// The Python builder's description: `(kind, conjunction, disjunction, implication,
-/// activation, integration, resolution, inputs, outputs, rules)`.
-pub(crate) type BuilderArgs = (
-    String,
-    String,
-    String,
-    String,
-    Option<f64>,
-    String,
-    u32,
-    Vec<VariableSpec>,
-    Vec<OutputSpec>,
-    Vec<String>,
-);
-
-/// A builder description checked into a [`Spec`].
-pub(crate) fn spec(builder: BuilderArgs) -> PyResult<Spec> {
-    let (
-        kind,
-        conjunction,
-        disjunction,
-        implication,
-        activation,
-        integ,
-        resolution,
-        inputs,
-        outputs,
-        rules,
-    ) = builder;
-    let kind = match kind.as_str() {
-        "mamdani" => EngineKind::Mamdani,
-        "sugeno" | "takagi_sugeno" => EngineKind::Sugeno,
-        _ => {
-            return Err(FuzzyError::new_err(format!(
-                "unknown engine kind {kind:?} (mamdani or sugeno)"
-            )))
-        }
-    };
-    let implication = match implication.as_str() {
-        "maximum" => Implication::Maximum,
-        other => Implication::TNorm(tnorm(other)?),
-    };
-    let ops = Operators {
-        conjunction: tnorm(&conjunction)?,
-        disjunction: snorm(&disjunction)?,
-        implication,
-        activation: activation.map_or(Activation::General, Activation::Threshold),
-    };
-    Ok(Spec {
-        kind,
-        ops,
-        integration: integration(&integ, resolution)?,
-        inputs,
-        outputs,
-        rules,
-    })
-}
-
-/// `(name, kind, conjunction, disjunction, implication, activation, inputs, outputs, rules)`.
-pub(crate) type Recipe = (
-    String,
-    String,
-    String,
-    String,
-    String,
-    Option<f64>,
-    Vec<VariableSpec>,
-    Vec<OutputSpec>,
-    Vec<String>,
-);
 
 /// A term as the Python classes take it: kind and constructor parameters.
 fn term_spec(t: &Term<f64>) -> (String, Vec<f64>) {
@@ -345,76 +278,93 @@ fn term_spec(t: &Term<f64>) -> (String, Vec<f64>) {
     (k.to_string(), p)
 }
 
-/// The builder description of a system. Names with white space (MATLAB allows them) get
-/// underscores instead, since rules are text.
-pub(crate) fn recipe(s: &System) -> Recipe {
+/// The builder description of a system (integral defuzzifiers by `integration`,
+/// `resolution`). Names with white space (MATLAB allows them) get underscores instead, since
+/// rules are text.
+pub(crate) fn recipe(s: &System, integration: &str, resolution: u32) -> EngineSpec {
     let word = |n: &str| n.split_whitespace().collect::<Vec<_>>().join("_");
-    let mut s = s.clone();
-    for v in s
+    let mut renamed = s.clone();
+    for v in renamed
         .inputs
         .iter_mut()
-        .chain(s.outputs.iter_mut().map(|o| &mut o.variable))
+        .chain(renamed.outputs.iter_mut().map(|o| &mut o.variable))
     {
         v.name = word(&v.name);
         for t in &mut v.terms {
             t.name = word(&t.name);
         }
     }
-    let s = &s;
-    let variable = |v: &SystemVariable| -> VariableSpec {
-        let terms = v
-            .terms
+    let s = &renamed;
+    let terms = |v: &SystemVariable| -> Vec<TermSpec> {
+        v.terms
             .iter()
             .map(|t| {
-                let (k, p) = term_spec(&t.term);
-                (t.name.clone(), k, p)
+                let (kind, parameters) = term_spec(&t.term);
+                TermSpec {
+                    name: t.name.clone(),
+                    kind,
+                    parameters,
+                }
             })
-            .collect();
-        (v.name.clone(), v.min, v.max, terms)
+            .collect()
     };
+    let inputs = s
+        .inputs
+        .iter()
+        .map(|v| VariableSpec {
+            name: v.name.clone(),
+            minimum: v.min,
+            maximum: v.max,
+            terms: terms(v),
+        })
+        .collect();
     let outputs = s
         .outputs
         .iter()
         .map(|o| {
-            let agg = match o.aggregation {
-                Aggregation::SNorm(n) => name_of(&SNORMS, &n),
-                _ => "minimum",
-            };
-            let defuzz = defuzzifier_name(o.defuzzifier);
-            let (policy, value) = match o.no_fire {
+            let (no_fire, default_value) = match o.no_fire {
                 NoFire::Default(v) => ("default", v),
                 NoFire::HoldPrevious(v) => ("hold", v),
                 _ => ("report", 0.0),
             };
-            (
-                variable(&o.variable),
-                agg.to_string(),
-                defuzz.to_string(),
-                policy.to_string(),
-                value,
-            )
+            OutputSpec {
+                name: o.variable.name.clone(),
+                minimum: o.variable.min,
+                maximum: o.variable.max,
+                terms: terms(&o.variable),
+                aggregation: match o.aggregation {
+                    Aggregation::SNorm(n) => names::snorm_name(Vocabulary::Fvsc, n),
+                    _ => "minimum",
+                }
+                .into(),
+                defuzzifier: names::defuzzifier_name(Vocabulary::Fvsc, o.defuzzifier).into(),
+                no_fire: no_fire.into(),
+                default_value,
+            }
         })
         .collect();
-    let imp = match s.operators.implication {
-        Implication::TNorm(t) => name_of(&TNORMS, &t),
-        _ => "maximum",
-    };
-    let act = match s.operators.activation {
-        Activation::Threshold(t) => Some(t),
-        _ => None,
-    };
-    (
-        s.name.clone(),
-        match s.kind {
-            EngineKind::Mamdani => "mamdani".into(),
-            EngineKind::Sugeno => "sugeno".into(),
+    EngineSpec {
+        name: s.name.clone(),
+        kind: match s.kind {
+            EngineKind::Mamdani => "mamdani",
+            EngineKind::Sugeno => "sugeno",
+        }
+        .into(),
+        conjunction: names::tnorm_name(Vocabulary::Fvsc, s.operators.conjunction).into(),
+        disjunction: names::snorm_name(Vocabulary::Fvsc, s.operators.disjunction).into(),
+        implication: match s.operators.implication {
+            Implication::TNorm(t) => names::tnorm_name(Vocabulary::Fvsc, t),
+            _ => "maximum",
+        }
+        .into(),
+        activation: match s.operators.activation {
+            Activation::Threshold(t) => Some(t),
+            _ => None,
         },
-        name_of(&TNORMS, &s.operators.conjunction).into(),
-        name_of(&SNORMS, &s.operators.disjunction).into(),
-        imp.into(),
-        act,
-        s.inputs.iter().map(variable).collect(),
+        integration: integration.into(),
+        resolution,
+        inputs,
         outputs,
-        s.rules.iter().map(|r| s.rule_text(r)).collect(),
-    )
+        rules: s.rules.iter().map(|r| s.rule_text(r)).collect(),
+    }
 }

@@ -8,6 +8,7 @@ mod fuzzy;
 mod fuzzy_recipe;
 mod interrupt;
 mod pil;
+mod pyserde;
 mod reference;
 mod reproduce;
 mod robot;
@@ -46,6 +47,9 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::_study_columns, m)?)?;
     m.add_function(wrap_pyfunction!(study::_check_output, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_json, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_set_paths, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_get_path, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_JOINTS", fvsc_sim::MAX_JOINTS)?;
     // The layouts Rust owns, for Python to read instead of copying them.

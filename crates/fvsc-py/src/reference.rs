@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use crate::errors;
-use crate::simulation::from_py;
+use crate::pyserde::from_py;
 
 /// A reference spec dict built for `n` joints.
 pub(crate) fn reference(spec: &Bound<'_, PyAny>, n: usize) -> PyResult<Reference> {

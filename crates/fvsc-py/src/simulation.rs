@@ -14,16 +14,9 @@ use pyo3::types::PyDict;
 
 use crate::control::PyController;
 use crate::errors::{self, FvscError, ShapeError};
+use crate::pyserde::from_py;
 use crate::reference::reference;
 
-/// Any spec type from a Python dict; errors name the field path under `path`.
-pub(crate) fn from_py<T: serde::de::DeserializeOwned>(
-    d: &Bound<'_, PyAny>,
-    path: &str,
-) -> PyResult<T> {
-    let mut de = pythonize::Depythonizer::from_object(d);
-    fvsc_sim::spec::from_deserializer(&mut de).map_err(|e| errors::sim(e.within(path)))
-}
 
 /// A finished run; see the Python `fvsc.SimulationResult`.
 #[pyclass(name = "_SimResult", module = "fvsc._fvsc", frozen)]
@@ -449,11 +442,10 @@ pub fn _simulate(
     Ok(PySimResult::new(r, record, metrics, Some(&reference)))
 }
 
-/// Runs the scenario run a run file's provenance (JSON) describes, as `fvsc simulate` did.
+/// Runs the scenario run a run file's provenance (a dict) describes, as `fvsc simulate` did.
 #[pyfunction]
-pub fn _run_scenario(py: Python<'_>, provenance: &str) -> PyResult<PySimResult> {
-    let prov: serde_json::Value = serde_json::from_str(provenance)
-        .map_err(|e| FvscError::new_err(format!("{}: {e}", run_file::PROVENANCE_KEY)))?;
+pub fn _run_scenario(py: Python<'_>, provenance: &Bound<'_, PyAny>) -> PyResult<PySimResult> {
+    let prov: serde_json::Value = from_py(provenance, run_file::PROVENANCE_KEY)?;
     let (r, s) =
         crate::interrupt::interruptible(py, |cancel| run_file::run_scenario(&prov, Some(cancel)))?
             .map_err(errors::sim)?;

@@ -1,10 +1,14 @@
-//! `fvsc.study`'s Rust side: a study's canonical specification, its size, and the runs of a
-//! subset of its indices (the unit of work a Dask task executes), without the GIL.
+//! `fvsc.study`, `fvsc.compare` and `fvsc.tune`'s Rust side: a study's or comparison's
+//! canonical specification (a Python dict in, the checked spec out as a dict), its size and
+//! columns, the runs of a subset of its indices (the unit of work a Dask task executes) without
+//! the GIL, and the field-path walker `tune` edits laws with.
 
-use fvsc_sim::StudySpec;
+use fvsc_sim::{CompareSpec, ScenarioSpec, StudySpec};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors;
+use crate::pyserde::{from_py, spec_to_py, to_py};
 
 /// A spec file's text (an I/O error names the path).
 fn read(path: &str) -> PyResult<(String, &std::path::Path)> {
@@ -18,40 +22,62 @@ fn read(path: &str) -> PyResult<(String, &std::path::Path)> {
     Ok((text, path))
 }
 
-fn parse(spec_json: &str) -> PyResult<StudySpec> {
-    StudySpec::from_json(spec_json).map_err(errors::sim)
+
+/// A checked study.
+fn study(spec: &Bound<'_, PyAny>) -> PyResult<StudySpec> {
+    from_py(spec, "")
 }
 
-/// The canonical JSON of a study (base scenario inlined, every field checked, the first point
-/// built): `study_json` is the study dict as JSON, `scenario_toml` a scenario file's text that
+/// `spec` with its scenario replaced by the scenario file text `scenario_toml` (when given).
+fn with_scenario<'py>(
+    spec: &Bound<'py, PyAny>,
+    scenario_toml: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Some(text) = scenario_toml else {
+        return Ok(spec.clone());
+    };
+    let scenario = ScenarioSpec::from_toml(text).map_err(errors::sim)?;
+    let copy = spec
+        .cast::<PyDict>()
+        .map_err(|_| errors::FvscError::new_err("a spec is a dict"))?
+        .copy()?;
+    // `base` is an alias of `scenario`: one of them, the file's.
+    if copy.contains("base")? {
+        copy.del_item("base")?;
+    }
+    copy.set_item("scenario", to_py(spec.py(), &scenario)?)?;
+    Ok(copy.into_any())
+}
+
+/// The canonical study (base scenario inlined, every field checked, the first point built):
+/// `spec` is the study dict (the file format), `scenario_toml` a scenario file's text that
 /// replaces its `base`.
 #[pyfunction]
-#[pyo3(signature = (study_json, scenario_toml = None))]
-pub fn _study_spec(study_json: &str, scenario_toml: Option<&str>) -> PyResult<String> {
-    let mut doc: serde_json::Value = serde_json::from_str(study_json)
-        .map_err(|e| errors::FvscError::new_err(format!("study: {e}")))?;
-    if let (Some(text), Some(map)) = (scenario_toml, doc.as_object_mut()) {
-        let scenario = fvsc_sim::ScenarioSpec::from_toml(text).map_err(errors::sim)?;
-        map.remove("base");
-        map.insert(
-            "scenario".into(),
-            serde_json::to_value(scenario)
-                .map_err(|e| errors::FvscError::new_err(format!("scenario: {e}")))?,
-        );
-    }
-    let spec = parse(&doc.to_string())?;
+#[pyo3(signature = (spec, scenario_toml = None))]
+pub fn _study_spec(
+    py: Python<'_>,
+    spec: &Bound<'_, PyAny>,
+    scenario_toml: Option<&str>,
+) -> PyResult<Py<PyAny>> {
+    let spec = study(&with_scenario(spec, scenario_toml)?)?;
     spec.validate().map_err(errors::sim)?;
-    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+    spec_to_py(py, &spec)
 }
 
-/// The canonical JSON of a study file (`fvsc study FILE`'s format; a `base` file is found
+/// The canonical study of a study file (`fvsc study FILE`'s format; a `base` file is found
 /// beside it), checked like [`_study_spec`].
 #[pyfunction]
-pub fn _study_file(path: &str) -> PyResult<String> {
+pub fn _study_file(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
     let (text, path) = read(path)?;
     let spec = StudySpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
-    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+    spec_to_py(py, &spec)
+}
+
+/// A canonical study as the JSON text the Parquet writers store (`fvsc.study` metadata).
+#[pyfunction]
+pub fn _study_json(spec: &Bound<'_, PyAny>) -> PyResult<String> {
+    serde_json::to_string(&study(spec)?).map_err(|e| errors::FvscError::new_err(e.to_string()))
 }
 
 /// Checks an output path before any work (`fvsc_sim::output::check_output`): its extension is
@@ -64,59 +90,90 @@ pub fn _check_output(path: &str, extensions: Vec<String>, field: &str) -> PyResu
 
 /// `(points, runs)` of a canonical study.
 #[pyfunction]
-pub fn _study_size(spec_json: &str) -> PyResult<(usize, usize)> {
-    Ok(parse(spec_json)?.size())
+pub fn _study_size(spec: &Bound<'_, PyAny>) -> PyResult<(usize, usize)> {
+    Ok(study(spec)?.size())
 }
 
 /// The study table's column names for `dof` joints (`fvsc_sim::study::column_names`).
 #[pyfunction]
-pub fn _study_columns(spec_json: &str, dof: usize) -> PyResult<Vec<String>> {
-    Ok(fvsc_sim::study::column_names(&parse(spec_json)?, dof))
+pub fn _study_columns(spec: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<String>> {
+    Ok(fvsc_sim::study::column_names(&study(spec)?, dof))
 }
 
 /// The rows (dicts) of runs `indices` (all when `None`), in the order asked, on Rust threads
 /// without the GIL; Ctrl-C stops them.
 #[pyfunction]
-#[pyo3(signature = (spec_json, indices = None))]
+#[pyo3(signature = (spec, indices = None))]
 pub fn _study_run(
     py: Python<'_>,
-    spec_json: &str,
+    spec: &Bound<'_, PyAny>,
     indices: Option<Vec<usize>>,
 ) -> PyResult<Py<PyAny>> {
-    let spec = parse(spec_json)?;
+    let spec = study(spec)?;
     let rows = crate::interrupt::interruptible(py, |cancel| {
         fvsc_sim::run_study(&spec, indices.as_deref(), None, Some(cancel))
     })?
     .map_err(errors::sim)?;
-    Ok(pythonize::pythonize(py, &rows)
-        .map_err(|e| errors::FvscError::new_err(e.to_string()))?
-        .unbind())
+    to_py(py, &rows)
 }
 
-/// The canonical JSON of a comparison (`fvsc_sim::compare::CompareSpec`): `spec_json` is the
-/// Python dict as JSON (`base`/`scenario` as in a study), every field checked.
+/// The canonical comparison (`fvsc_sim::compare::CompareSpec`): `spec` is the Python dict
+/// (`base`/`scenario` as in a study, the paper's scenario by default), every field checked.
 #[pyfunction]
-pub fn _compare_spec(spec_json: &str) -> PyResult<String> {
-    let spec = fvsc_sim::CompareSpec::from_json(spec_json).map_err(errors::sim)?;
+#[pyo3(signature = (spec, scenario_toml = None))]
+pub fn _compare_spec(
+    py: Python<'_>,
+    spec: &Bound<'_, PyAny>,
+    scenario_toml: Option<&str>,
+) -> PyResult<Py<PyAny>> {
+    let spec: CompareSpec = from_py(&with_scenario(spec, scenario_toml)?, "")?;
     spec.validate().map_err(errors::sim)?;
-    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+    spec_to_py(py, &spec)
 }
 
-/// The canonical JSON of a comparison file (`fvsc compare FILE`'s format; a `base` file is
-/// found beside it), checked like [`_compare_spec`].
+/// The canonical comparison of a comparison file (`fvsc compare FILE`'s format; a `base` file
+/// is found beside it), checked like [`_compare_spec`].
 #[pyfunction]
-pub fn _compare_file(path: &str) -> PyResult<String> {
+pub fn _compare_file(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
     let (text, path) = read(path)?;
-    let spec = fvsc_sim::CompareSpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
+    let spec = CompareSpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
-    serde_json::to_string(&spec).map_err(|e| errors::FvscError::new_err(e.to_string()))
+    spec_to_py(py, &spec)
 }
 
-/// Each joint's inertia `M_jj` where `case` of the scenario (JSON) starts
+/// Each joint's inertia `M_jj` where `case` of the scenario (a dict) starts
 /// (`fvsc_sim::compare::joint_inertia`).
 #[pyfunction]
-pub fn _joint_inertia(scenario_json: &str, case: &str) -> PyResult<Vec<f64>> {
-    let spec: fvsc_sim::ScenarioSpec =
-        fvsc_sim::spec::from_json(scenario_json).map_err(errors::sim)?;
+pub fn _joint_inertia(scenario: &Bound<'_, PyAny>, case: &str) -> PyResult<Vec<f64>> {
+    let spec: ScenarioSpec = from_py(scenario, "scenario")?;
     fvsc_sim::compare::joint_inertia(&spec, case).map_err(errors::sim)
+}
+
+/// A copy of `doc` (a spec dict, e.g. a law) with `values` (field path → value) set, by
+/// `fvsc_sim::study::set_path`: the walker the studies' factors use.
+#[pyfunction]
+pub fn _set_paths(
+    py: Python<'_>,
+    doc: &Bound<'_, PyAny>,
+    values: &Bound<'_, PyDict>,
+) -> PyResult<Py<PyAny>> {
+    let mut doc: serde_json::Value = from_py(doc, "")?;
+    for (path, v) in values.iter() {
+        let (path, v): (String, f64) = (path.extract()?, v.extract()?);
+        let value = serde_json::Number::from_f64(v)
+            .map(serde_json::Value::Number)
+            .ok_or_else(|| errors::FvscError::new_err(format!("{path}: must be finite, got {v}")))?;
+        fvsc_sim::study::set_path(&mut doc, &path, value)
+            .map_err(|e| errors::FvscError::new_err(format!("{path}: {e}")))?;
+    }
+    spec_to_py(py, &doc)
+}
+
+/// The value at field path `path` of `doc` (`None` when absent; `fvsc_sim::study::get_path`).
+#[pyfunction]
+pub fn _get_path(py: Python<'_>, doc: &Bound<'_, PyAny>, path: &str) -> PyResult<Py<PyAny>> {
+    let doc: serde_json::Value = from_py(doc, "")?;
+    let v = fvsc_sim::study::get_path(&doc, path)
+        .map_err(|e| errors::FvscError::new_err(format!("{path}: {e}")))?;
+    spec_to_py(py, &v)
 }

@@ -79,7 +79,13 @@ pub enum Sampler {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CompareSpec {
-    /// The scenario the controllers come from.
+    /// The scenario the controllers come from: a `[scenario]` table, or `base = "paper"` (the
+    /// default) / a scenario file's path.
+    #[serde(
+        alias = "base",
+        default = "ScenarioSpec::paper",
+        deserialize_with = "crate::scenario::scenario_or_base"
+    )]
     pub scenario: ScenarioSpec,
     /// The controllers compared (names in the scenario), at least one.
     pub controllers: Vec<String>,
@@ -156,11 +162,11 @@ impl CompareSpec {
     /// Reads the file format: `base = "paper"` (or a scenario file, relative to `dir`) or an
     /// inline `[scenario]`, then the fields.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        crate::scenario::with_base_toml(text, dir, true)
+        crate::scenario::with_base_toml(text, dir)
     }
-    /// The same from JSON (Python passes its dict as JSON).
+    /// The same from JSON text (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {
-        crate::scenario::with_base_json(text, true)
+        crate::spec::from_json(text)
     }
 
     /// Checks every field against the scenario and the metric names.

@@ -657,61 +657,60 @@ fn disturbed<'a>(
     with_disturbance(sim, case, std.as_deref().map(|s| (s, seed_offset)))
 }
 
-/// A spec file that names its scenario (studies, comparisons): `base` (`"paper"` or a scenario
-/// file, relative to the file's folder) or an inline `[scenario]`, then the spec's own fields.
-#[derive(Deserialize)]
-struct WithBase {
-    #[serde(default)]
-    base: Option<String>,
-    #[serde(default)]
-    scenario: Option<serde_json::Value>,
-    #[serde(flatten)]
-    rest: serde_json::Map<String, serde_json::Value>,
+std::thread_local! {
+    /// The folder a spec file's `base` path is relative to, while [`with_base_toml`] reads it.
+    static BASE_DIR: std::cell::RefCell<Option<std::path::PathBuf>> =
+        const { std::cell::RefCell::new(None) };
 }
 
-/// `T` from a [`WithBase`] file's TOML text, its scenario inlined; `dir` resolves a `base`
-/// path; with `paper_by_default`, neither `base` nor `[scenario]` means the paper's scenario.
+/// `deserialize_with` of the `scenario` field of a spec file that names its scenario (studies,
+/// comparisons; the field's alias is `base`): a scenario table, `"paper"` (the built-in
+/// scenario) or a scenario file's path (relative to the spec file's folder when read by
+/// [`with_base_toml`], else to the working directory). Typed all the way, so field paths,
+/// NaN and infinities survive from every format (no detour through a JSON value).
+pub(crate) fn scenario_or_base<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<ScenarioSpec, D::Error> {
+    struct Source;
+    impl<'de> serde::de::Visitor<'de> for Source {
+        type Value = ScenarioSpec;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a [scenario] table, or base = \"paper\" or a scenario file's path")
+        }
+        fn visit_str<E: serde::de::Error>(self, name: &str) -> std::result::Result<ScenarioSpec, E> {
+            if name == "paper" {
+                return Ok(ScenarioSpec::paper());
+            }
+            let path = BASE_DIR.with(|d| {
+                d.borrow()
+                    .as_ref()
+                    .map_or_else(|| name.into(), |dir| dir.join(name))
+            });
+            ScenarioSpec::load(&path).map_err(E::custom)
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            map: A,
+        ) -> std::result::Result<ScenarioSpec, A::Error> {
+            ScenarioSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_any(Source)
+}
+
+/// `T` (a spec whose `scenario` field reads through [`scenario_or_base`]) from a spec file's
+/// TOML text; `dir` resolves a `base` path.
 pub(crate) fn with_base_toml<T: serde::de::DeserializeOwned>(
     text: &str,
     dir: Option<&std::path::Path>,
-    paper_by_default: bool,
 ) -> Result<T> {
-    crate::spec::from_toml::<WithBase>(text)?.inline(dir, paper_by_default)
-}
-
-/// [`with_base_toml`] from JSON (Python passes its dict as JSON); no `base` path resolution
-/// folder.
-pub(crate) fn with_base_json<T: serde::de::DeserializeOwned>(
-    text: &str,
-    paper_by_default: bool,
-) -> Result<T> {
-    crate::spec::from_json::<WithBase>(text)?.inline(None, paper_by_default)
-}
-
-impl WithBase {
-    fn inline<T: serde::de::DeserializeOwned>(
-        self,
-        dir: Option<&std::path::Path>,
-        paper_by_default: bool,
-    ) -> Result<T> {
-        let scenario = match (self.base.as_deref(), self.scenario) {
-            (Some("paper"), None) => serde_json::to_value(ScenarioSpec::paper()),
-            (None, None) if paper_by_default => serde_json::to_value(ScenarioSpec::paper()),
-            (Some(p), None) => {
-                let path = dir.map_or_else(|| p.into(), |d| d.join(p));
-                serde_json::to_value(ScenarioSpec::load(&path)?)
-            }
-            (None, Some(v)) => Ok(v),
-            _ => {
-                return Err(SimError::spec(
-                    "base",
-                    "give exactly one of base (\"paper\" or a file) or [scenario]",
-                ))
-            }
+    struct Reset(Option<std::path::PathBuf>);
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            let old = self.0.take();
+            BASE_DIR.with(|d| *d.borrow_mut() = old);
         }
-        .map_err(|e| SimError::spec("scenario", e.to_string()))?;
-        let mut doc = self.rest;
-        doc.insert("scenario".into(), scenario);
-        crate::spec::from_json(&serde_json::Value::Object(doc).to_string())
     }
+    let _reset = Reset(BASE_DIR.with(|d| d.replace(dir.map(std::path::Path::to_path_buf))));
+    crate::spec::from_toml(text)
 }

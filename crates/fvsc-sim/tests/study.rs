@@ -140,3 +140,33 @@ fn a_study_can_keep_decimated_traces_with_the_same_metrics() {
         .to_string()
         .starts_with("trace_every"));
 }
+
+#[test]
+fn a_study_reads_its_base_typed_from_every_format() {
+    // `base` names the built-in scenario or a file beside the study file.
+    let dir = std::env::temp_dir().join(format!("fvsc-base-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let paper = StudySpec::from_toml("base = \"paper\"\n", None).unwrap();
+    std::fs::write(dir.join("mine.toml"), fvsc_sim::scenario::PAPER_TOML).unwrap();
+    let beside = StudySpec::from_toml("base = \"mine.toml\"\n", Some(&dir)).unwrap();
+    assert_eq!(beside.scenario, paper.scenario);
+    // ... and a missing one is an error naming the file.
+    let missing = StudySpec::from_toml("base = \"nope.toml\"\n", Some(&dir)).unwrap_err();
+    assert!(missing.to_string().contains("nope.toml"), "{missing}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    // A base and a [scenario] table at once is an error.
+    let both = StudySpec::from_json(r#"{"base": "paper", "scenario": {}}"#).unwrap_err();
+    assert!(both.to_string().contains("scenario"), "{both}");
+    // A field inside the inline scenario keeps its path.
+    let mut doc = serde_json::to_value(&paper).unwrap();
+    doc["scenario"]["duration"] = serde_json::json!("long");
+    let e = StudySpec::from_json(&doc.to_string()).unwrap_err();
+    assert!(e.to_string().starts_with("scenario.duration"), "{e}");
+    // Grid values must be finite (TOML has nan and inf literals).
+    let e = StudySpec::from_toml(
+        "base = \"paper\"\n[[factors]]\npath = \"plant.mass_scale\"\nvalues = [1.0, nan]\n",
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("factors[0].values[1]: must be finite"), "{e}");
+}

@@ -8,14 +8,10 @@ pub mod defuzzifier;
 pub mod engine;
 mod explain;
 #[cfg(feature = "std")]
-pub mod fcl;
-#[cfg(feature = "std")]
-pub mod fis;
+pub mod imex;
 pub mod library;
 pub mod norm;
 pub mod rule;
-#[cfg(feature = "std")]
-pub mod system;
 pub mod term;
 
 pub use basis::FuzzyBasis;
@@ -23,6 +19,8 @@ pub use defuzzifier::{Defuzzifier, Integration};
 pub use engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
 pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
 pub use rule::{Activation, Clause, Connective, Names, Rule};
+#[cfg(feature = "std")]
+pub use imex::{fcl, fis, names, system};
 #[cfg(feature = "std")]
 pub use system::{System, SystemOutput, SystemRule, SystemTerm, SystemVariable};
 pub use term::Term;

@@ -27,6 +27,6 @@ mod table;
 pub use run::run_study;
 pub use sample::point_seed;
 pub use spec::{
-    set_path, Factor, Row, Sampling, StudySpec, MAX_PATH_LEN, MAX_PATH_SEGMENTS, MAX_RUNS,
+    get_path, set_path, Factor, Row, Sampling, StudySpec, MAX_PATH_LEN, MAX_PATH_SEGMENTS, MAX_RUNS,
 };
 pub use table::{column_names, columns, to_csv, to_json, Column};

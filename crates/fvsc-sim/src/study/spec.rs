@@ -26,8 +26,12 @@ pub enum Sampling {
 pub struct Factor {
     /// Dotted path into the scenario (`[i]` indexes a list): `plant.payload.mass`.
     pub path: String,
-    /// Grid values (numbers, lists, strings: whatever the field takes).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Grid values (numbers, lists, strings: whatever the field takes; numbers finite).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "finite_values"
+    )]
     pub values: Option<Vec<Value>>,
     /// Uniform on `[lo, hi]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -52,7 +56,11 @@ pub const MAX_PATH_LEN: usize = 1024;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
-    /// The base scenario.
+    /// The base scenario: a `[scenario]` table, or `base = "paper"` / a scenario file's path.
+    #[serde(
+        alias = "base",
+        deserialize_with = "crate::scenario::scenario_or_base"
+    )]
     pub scenario: ScenarioSpec,
     /// Controllers to run (default: all, in the scenario's order).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -80,6 +88,75 @@ pub struct StudySpec {
 
 fn one() -> usize {
     1
+}
+
+/// Grid values read as JSON values, refusing NaN and infinities (a JSON value would turn them
+/// into `null` silently).
+fn finite_values<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<Vec<Value>>, D::Error> {
+    let v: Option<Vec<Finite>> = Option::deserialize(d)?;
+    Ok(v.map(|v| v.into_iter().map(|f| f.0).collect()))
+}
+
+/// A JSON value whose numbers are finite.
+struct Finite(Value);
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::{Error, MapAccess, SeqAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Finite;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a value with finite numbers")
+            }
+            fn visit_bool<E: Error>(self, b: bool) -> std::result::Result<Finite, E> {
+                Ok(Finite(Value::Bool(b)))
+            }
+            fn visit_i64<E: Error>(self, i: i64) -> std::result::Result<Finite, E> {
+                Ok(Finite(i.into()))
+            }
+            fn visit_u64<E: Error>(self, u: u64) -> std::result::Result<Finite, E> {
+                Ok(Finite(u.into()))
+            }
+            fn visit_f64<E: Error>(self, x: f64) -> std::result::Result<Finite, E> {
+                serde_json::Number::from_f64(x)
+                    .map(|n| Finite(Value::Number(n)))
+                    .ok_or_else(|| E::custom(format!("must be finite, got {x}")))
+            }
+            fn visit_str<E: Error>(self, s: &str) -> std::result::Result<Finite, E> {
+                Ok(Finite(Value::String(s.into())))
+            }
+            fn visit_none<E: Error>(self) -> std::result::Result<Finite, E> {
+                Ok(Finite(Value::Null))
+            }
+            fn visit_unit<E: Error>(self) -> std::result::Result<Finite, E> {
+                Ok(Finite(Value::Null))
+            }
+            fn visit_some<D2: serde::Deserializer<'de>>(
+                self,
+                d: D2,
+            ) -> std::result::Result<Finite, D2::Error> {
+                Finite::deserialize(d)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> std::result::Result<Finite, A::Error> {
+                let mut out = Vec::new();
+                while let Some(Finite(v)) = a.next_element()? {
+                    out.push(v);
+                }
+                Ok(Finite(Value::Array(out)))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> std::result::Result<Finite, A::Error> {
+                let mut out = serde_json::Map::new();
+                while let Some((k, Finite(v))) = a.next_entry::<String, Finite>()? {
+                    out.insert(k, v);
+                }
+                Ok(Finite(Value::Object(out)))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// The study file format: [`StudySpec`] with the base given by name or file.
@@ -180,23 +257,49 @@ impl Factor {
     }
 }
 
+/// One segment of a field path: `key` or `key[i]`.
+fn segment(part: &str) -> std::result::Result<(&str, Option<usize>), String> {
+    let (key, index) = match part.find('[') {
+        Some(b) if part.ends_with(']') => {
+            let i: usize = part[b + 1..part.len() - 1]
+                .parse()
+                .map_err(|_| format!("bad index in {part:?}"))?;
+            (&part[..b], Some(i))
+        }
+        _ => (part, None),
+    };
+    if key.is_empty() {
+        return Err(format!("empty segment in {part:?}"));
+    }
+    Ok((key, index))
+}
+
+/// The value at the dotted `path` (`a.b[2].c`) of `doc`, `None` when a segment is absent;
+/// a malformed path is an error.
+pub fn get_path<'v>(doc: &'v Value, path: &str) -> std::result::Result<Option<&'v Value>, String> {
+    let mut cur = doc;
+    for part in path.split('.') {
+        let (key, index) = segment(part)?;
+        let Some(next) = cur.get(key) else {
+            return Ok(None);
+        };
+        cur = match index {
+            Some(i) => match next.get(i) {
+                Some(v) => v,
+                None => return Ok(None),
+            },
+            None => next,
+        };
+    }
+    Ok(Some(cur))
+}
+
 /// Sets `value` at the dotted `path` (`a.b[2].c`) of `doc`, creating missing tables.
 pub fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Result<(), String> {
     let mut cur = doc;
     let parts: Vec<&str> = path.split('.').collect();
     for (n, part) in parts.iter().enumerate() {
-        let (key, index) = match part.find('[') {
-            Some(b) if part.ends_with(']') => {
-                let i: usize = part[b + 1..part.len() - 1]
-                    .parse()
-                    .map_err(|_| format!("bad index in {part:?}"))?;
-                (&part[..b], Some(i))
-            }
-            _ => (*part, None),
-        };
-        if key.is_empty() {
-            return Err(format!("empty segment in {path:?}"));
-        }
+        let (key, index) = segment(part)?;
         let map = cur
             .as_object_mut()
             .ok_or_else(|| format!("{key:?} is not inside a table"))?;
@@ -232,11 +335,11 @@ pub fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Resul
 impl StudySpec {
     /// Parses a study file's text; `dir` resolves a `base` file path.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        crate::scenario::with_base_toml(text, dir, false)
+        crate::scenario::with_base_toml(text, dir)
     }
-    /// From a JSON value of the file format (Python passes its dict as JSON).
+    /// From JSON text of the file format (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {
-        crate::scenario::with_base_json(text, false)
+        crate::spec::from_json(text)
     }
 
     /// The chosen controllers and cases.

@@ -21,7 +21,7 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use crate::error::{Error, Result};
-use crate::fuzzy::defuzzifier::{Defuzzifier, Integration};
+use crate::fuzzy::defuzzifier::Integration;
 use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
 use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
 use crate::fuzzy::rule::{Activation, Clause, Connective};
@@ -29,6 +29,7 @@ use crate::fuzzy::system::{
     shared, Format, System, SystemOutput, SystemRule, SystemTerm, SystemVariable,
 };
 use crate::fuzzy::term::Term;
+use super::names::{self, Vocabulary};
 use crate::Real;
 
 fn err<T>(line: usize, reason: &'static str) -> Result<T> {
@@ -142,49 +143,19 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
 }
 
 fn tnorm_fis(name: &str) -> Option<TNorm> {
-    Some(match name {
-        "min" => TNorm::Minimum,
-        "prod" => TNorm::AlgebraicProduct,
-        "bounded_difference" => TNorm::BoundedDifference,
-        "drastic_product" => TNorm::DrasticProduct,
-        "einstein_product" => TNorm::EinsteinProduct,
-        "hamacher_product" => TNorm::HamacherProduct,
-        _ => return None,
-    })
+    names::tnorm(Vocabulary::Fis, name)
 }
 
 fn snorm_fis(name: &str) -> Option<SNorm> {
-    Some(match name {
-        "max" => SNorm::Maximum,
-        "probor" => SNorm::AlgebraicSum,
-        "bounded_sum" => SNorm::BoundedSum,
-        "drastic_sum" => SNorm::DrasticSum,
-        "einstein_sum" => SNorm::EinsteinSum,
-        "sum" => SNorm::UnboundedSum,
-        _ => return None,
-    })
+    names::snorm(Vocabulary::Fis, name)
 }
 
 fn tnorm_name(t: TNorm) -> &'static str {
-    match t {
-        TNorm::Minimum => "min",
-        TNorm::AlgebraicProduct => "prod",
-        TNorm::BoundedDifference => "bounded_difference",
-        TNorm::DrasticProduct => "drastic_product",
-        TNorm::EinsteinProduct => "einstein_product",
-        TNorm::HamacherProduct => "hamacher_product",
-    }
+    names::tnorm_name(Vocabulary::Fis, t)
 }
 
 fn snorm_name(s: SNorm) -> &'static str {
-    match s {
-        SNorm::Maximum => "max",
-        SNorm::AlgebraicSum => "probor",
-        SNorm::BoundedSum => "bounded_sum",
-        SNorm::DrasticSum => "drastic_sum",
-        SNorm::EinsteinSum => "einstein_sum",
-        SNorm::UnboundedSum => "sum",
-    }
+    names::snorm_name(Vocabulary::Fis, s)
 }
 
 /// A number as MATLAB reads it back exactly (`Inf`, `-Inf`; the shortest exact decimal).
@@ -392,15 +363,9 @@ impl System {
                 "centroid"
             },
         );
-        let defuzzifier = match v {
-            "centroid" => Defuzzifier::Centroid(integration),
-            "bisector" => Defuzzifier::Bisector(integration),
-            "mom" => Defuzzifier::MeanOfMaximum(integration),
-            "som" => Defuzzifier::SmallestOfMaximum(integration),
-            "lom" => Defuzzifier::LargestOfMaximum(integration),
-            "wtaver" => Defuzzifier::WeightedAverage,
-            "wtsum" => Defuzzifier::WeightedSum,
-            _ => return err(l, "unknown DefuzzMethod"),
+        let defuzzifier = match names::defuzzifier(Vocabulary::Fis, v, integration) {
+            Some(d) => d,
+            None => return err(l, "unknown DefuzzMethod"),
         };
         let mut activation = Activation::General;
         let mut no_fire: Vec<(usize, NoFire<f64>)> = Vec::new();
@@ -569,15 +534,7 @@ impl System {
         ));
         put(format!(
             "DefuzzMethod='{}'",
-            match defuzz {
-                Some(Defuzzifier::Bisector(_)) => "bisector",
-                Some(Defuzzifier::MeanOfMaximum(_)) => "mom",
-                Some(Defuzzifier::SmallestOfMaximum(_)) => "som",
-                Some(Defuzzifier::LargestOfMaximum(_)) => "lom",
-                Some(Defuzzifier::WeightedAverage) => "wtaver",
-                Some(Defuzzifier::WeightedSum) => "wtsum",
-                _ => "centroid",
-            }
+            defuzz.map_or("centroid", |d| names::defuzzifier_name(Vocabulary::Fis, d))
         ));
         if let Activation::Threshold(t) = self.operators.activation {
             put(format!("% fvsc: activation threshold {t:?}"));

@@ -23,12 +23,13 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use crate::error::{Error, Result};
-use crate::fuzzy::defuzzifier::{Defuzzifier, Integration};
+use crate::fuzzy::defuzzifier::Integration;
 use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
 use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
 use crate::fuzzy::rule::Activation;
 use crate::fuzzy::system::{Format, System, SystemOutput, SystemTerm, SystemVariable};
 use crate::fuzzy::term::Term;
+use super::names::{self, Vocabulary};
 use crate::Real;
 
 fn err<T>(line: usize, reason: &'static str) -> Result<T> {
@@ -36,49 +37,19 @@ fn err<T>(line: usize, reason: &'static str) -> Result<T> {
 }
 
 fn tnorm(word: &str) -> Option<TNorm> {
-    Some(match word.to_ascii_uppercase().as_str() {
-        "MIN" | "MINIMUM" => TNorm::Minimum,
-        "PROD" | "ALGEBRAICPRODUCT" => TNorm::AlgebraicProduct,
-        "BDIF" | "BOUNDEDDIFFERENCE" => TNorm::BoundedDifference,
-        "DPROD" | "DRASTICPRODUCT" => TNorm::DrasticProduct,
-        "EPROD" | "EINSTEINPRODUCT" => TNorm::EinsteinProduct,
-        "HPROD" | "HAMACHERPRODUCT" => TNorm::HamacherProduct,
-        _ => return None,
-    })
+    names::tnorm(Vocabulary::Fcl, word)
 }
 
 fn snorm(word: &str) -> Option<SNorm> {
-    Some(match word.to_ascii_uppercase().as_str() {
-        "MAX" | "MAXIMUM" => SNorm::Maximum,
-        "ASUM" | "ALGEBRAICSUM" => SNorm::AlgebraicSum,
-        "BSUM" | "BOUNDEDSUM" => SNorm::BoundedSum,
-        "DSUM" | "DRASTICSUM" => SNorm::DrasticSum,
-        "ESUM" | "EINSTEINSUM" => SNorm::EinsteinSum,
-        "UNBOUNDEDSUM" => SNorm::UnboundedSum,
-        _ => return None,
-    })
+    names::snorm(Vocabulary::Fcl, word)
 }
 
 fn tnorm_name(t: TNorm) -> &'static str {
-    match t {
-        TNorm::Minimum => "MIN",
-        TNorm::AlgebraicProduct => "PROD",
-        TNorm::BoundedDifference => "BDIF",
-        TNorm::DrasticProduct => "DPROD",
-        TNorm::EinsteinProduct => "EPROD",
-        TNorm::HamacherProduct => "HPROD",
-    }
+    names::tnorm_name(Vocabulary::Fcl, t)
 }
 
 fn snorm_name(s: SNorm) -> &'static str {
-    match s {
-        SNorm::Maximum => "MAX",
-        SNorm::AlgebraicSum => "ASUM",
-        SNorm::BoundedSum => "BSUM",
-        SNorm::DrasticSum => "DSUM",
-        SNorm::EinsteinSum => "ESUM",
-        SNorm::UnboundedSum => "UnboundedSum",
-    }
+    names::snorm_name(Vocabulary::Fcl, s)
 }
 
 /// A number as fuzzylite reads it back exactly.
@@ -513,15 +484,9 @@ impl System {
                 continue;
             }
             let (l, m) = out.method.clone().unwrap_or((v.line, "COG".into()));
-            let defuzzifier = match m.to_ascii_uppercase().as_str() {
-                "COG" => Defuzzifier::Centroid(integration),
-                "COA" | "BIS" => Defuzzifier::Bisector(integration),
-                "MM" | "MOM" => Defuzzifier::MeanOfMaximum(integration),
-                "LM" | "SOM" => Defuzzifier::SmallestOfMaximum(integration),
-                "RM" | "LOM" => Defuzzifier::LargestOfMaximum(integration),
-                "COGS" => Defuzzifier::WeightedAverage,
-                "COGSS" => Defuzzifier::WeightedSum,
-                _ => return err(l, "METHOD: unknown defuzzifier"),
+            let defuzzifier = match names::defuzzifier(Vocabulary::Fcl, &m, integration) {
+                Some(d) => d,
+                None => return err(l, "METHOD: unknown defuzzifier"),
             };
             if defuzzifier.integration().is_none() {
                 kind = EngineKind::Sugeno;
@@ -640,15 +605,7 @@ impl System {
             variable("FUZZIFY", v, Vec::new());
         }
         for o in &self.outputs {
-            let method = match o.defuzzifier {
-                Defuzzifier::Centroid(_) => "COG",
-                Defuzzifier::Bisector(_) => "COA",
-                Defuzzifier::MeanOfMaximum(_) => "MM",
-                Defuzzifier::SmallestOfMaximum(_) => "LM",
-                Defuzzifier::LargestOfMaximum(_) => "RM",
-                Defuzzifier::WeightedAverage => "COGS",
-                _ => "COGSS",
-            };
+            let method = names::defuzzifier_name(Vocabulary::Fcl, o.defuzzifier);
             let accu = match o.aggregation {
                 Aggregation::Minimum => "MIN",
                 Aggregation::SNorm(s) => snorm_name(s),
