@@ -227,7 +227,7 @@ class _Runner:
                 "controllers": [name], "factors": list(factors), "sampling": sampling}
         study = _restore(_fvsc._study_spec(spec))
         rows = study.rows(executor=self.executor)
-        names = [k for k, _ in _METRICS]
+        names = list(_fvsc.METRICS)  # every metric Rust computes, by name
         n = len(rows[0]["metrics"]) if rows and rows[0]["metrics"] else self.dof
         out: Dict[str, Any] = {k: np.full((len(rows), n), np.nan) for k in names}
         failed = np.zeros(len(rows), dtype=bool)
@@ -243,11 +243,6 @@ class _Runner:
         return out
 
 
-_METRICS = [(k, None) for k in (
-    "rms_error", "rms_error_settled", "chattering", "chattering_settled", "crest_overshoot_pct",
-    "trough_overshoot_pct", "overshoot_pct", "max_abs_error", "rms_torque", "peak_torque",
-    "settled_peak_torque", "settled_rms_torque", "bias", "steady_state_error", "rise_time", "settling_time",
-    "peak_to_peak_error", "iae", "ise", "itae")]
 
 
 class Comparison:

@@ -237,8 +237,6 @@ def simulate(
         raise FvscError(f"disturbance must be a BandLimitedWhiteNoise, got {type(disturbance).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise FvscError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
-        raise FvscError(f"substeps must be an integer, got {substeps!r}")
     n = plant.dof
     if robot.dof != n:
         raise ShapeError(f"robot has {robot.dof} joints, plant {n}")
@@ -255,12 +253,12 @@ def simulate(
     def opt(x: Any, name: str) -> Optional[List[float]]:
         return None if x is None else vec(x, name)
 
-    if integrator == "rk4":
-        integ: Dict[str, Any] = {"kind": "rk4", "substeps": int(substeps)}
-    elif integrator == "dopri5":
-        integ = {"kind": "dopri5", "rtol": float(rtol), "atol": float(atol)}
+    # The integrator's spec (fvsc_sim::Integrator): Rust checks the kind and every field.
+    integ: Dict[str, Any] = {"kind": integrator}
+    if integrator == "dopri5":
+        integ.update(rtol=float(rtol), atol=float(atol))
     else:
-        raise FvscError(f"integrator must be 'rk4' or 'dopri5', got {integrator!r}")
+        integ["substeps"] = int(substeps) if isinstance(substeps, np.integer) else substeps
     dist: Dict[str, Any] = {}
     if disturbance is not None:
         dist["noise"] = disturbance.spec(int(seed))
@@ -302,9 +300,7 @@ def simulate(
 
 def _run(plant: Any, ctl: Any, a: Dict[str, Any]) -> "_fvsc._SimResult":
     """One ``_fvsc._simulate`` call from the arguments a provenance records."""
-    return _fvsc._simulate(plant, ctl, a["reference"], a["duration"], a["control_dt"], a["integrator"], q0=a["q0"],
-                           qd0=a["qd0"], disturbance=a["disturbance"], speed_limit=a["speed_limit"],
-                           record=a["record"], metrics=a["metrics"])
+    return _fvsc._simulate(plant, ctl, a)
 
 
 def _robot_provenance(robot: Any) -> Dict[str, Any]:

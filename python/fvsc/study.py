@@ -116,31 +116,22 @@ class Study:
         """``rows`` as the DataFrame of :meth:`run`."""
         import pandas as pd  # type: ignore[import-untyped]
 
-        paths = [f["path"] for f in self.spec.get("factors", [])]
-        records = []
-        for r in rows:
-            rec: Dict[str, Any] = {"run": r["run"], "point": r["point"], "case": r["case"],
-                                   "controller": r["controller"]}
-            for p, v in zip(paths, r["values"]):
-                rec[p] = v
-            rec["seed_offset"] = r["seed_offset"]
-            for j, m in enumerate(r["metrics"], start=1):
-                for k, v in m.items():
-                    rec[f"{k}_{j}"] = v
-            rec["error"] = r["error"]
-            records.append(rec)
-        df = pd.DataFrame.from_records(records)
-        if not records:
-            return df
-        # The Rust writers' columns (fvsc_sim::study::column_names), for the widest row.
+        if not rows:
+            return pd.DataFrame()
+        # The Rust table's layout (fvsc_sim::study::layout), for the widest row: each column's
+        # name and where a row holds its value.
         dof = max(len(r["metrics"]) for r in rows)
-        cols = _fvsc._study_columns(self._spec, dof)
-        for c in cols:
-            if c not in df.columns:
-                df[c] = None
-        df = df[cols].copy()
-        head = 5 + len(paths)
-        metrics = cols[head:-1]
+        data: Dict[str, List[Any]] = {}
+        metrics = []
+        for name, kind, key, index in _fvsc._study_layout(self._spec, dof):
+            if kind == "factor":
+                data[name] = [r["values"][index] for r in rows]
+            elif kind == "metric":
+                data[name] = [r["metrics"][index].get(key) if index < len(r["metrics"]) else None for r in rows]
+                metrics.append(name)
+            else:
+                data[name] = [r[key] for r in rows]
+        df = pd.DataFrame(data)
         df[metrics] = df[metrics].astype(float)  # a metric that does not apply is NaN
         return df
 

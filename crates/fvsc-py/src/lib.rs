@@ -44,7 +44,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::_compare_file, m)?)?;
     m.add_function(wrap_pyfunction!(study::_joint_inertia, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_size, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_layout, m)?)?;
     m.add_function(wrap_pyfunction!(study::_check_output, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_run, m)?)?;
     m.add_function(wrap_pyfunction!(study::_study_json, m)?)?;

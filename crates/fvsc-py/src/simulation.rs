@@ -15,7 +15,6 @@ use pyo3::types::PyDict;
 use crate::control::PyController;
 use crate::errors::{self, FvscError, ShapeError};
 use crate::pyserde::from_py;
-use crate::reference::reference;
 
 
 /// A finished run; see the Python `fvsc.SimulationResult`.
@@ -363,41 +362,60 @@ fn run_callable<const N: usize>(
     sim.run::<N>(&mut c, None)
 }
 
-/// Runs one closed-loop simulation; see the Python `fvsc.simulate`.
+/// One run's arguments: the `args` record of a `simulate` provenance, a Python dict
+/// deserialised whole (every default and check here).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunArgs {
+    reference: fvsc_sim::ReferenceSpec,
+    duration: f64,
+    control_dt: f64,
+    integrator: Integrator,
+    #[serde(default)]
+    q0: Option<Vec<f64>>,
+    #[serde(default)]
+    qd0: Option<Vec<f64>>,
+    #[serde(default)]
+    disturbance: DisturbanceSpec,
+    #[serde(default = "default_speed_limit")]
+    speed_limit: f64,
+    #[serde(default = "default_record")]
+    record: Record,
+    #[serde(default)]
+    metrics: MetricsOptions,
+}
+
+fn default_speed_limit() -> f64 {
+    1e3
+}
+fn default_record() -> Record {
+    Record::All
+}
+
+/// Runs one closed-loop simulation of `plant` under `controller` (an `fvsc._Controller` or a
+/// callable) with `args` (a [`RunArgs`] dict); see the Python `fvsc.simulate`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (plant, controller, reference, duration, control_dt, integrator, q0 = None, qd0 = None, disturbance = None, speed_limit = 1e3, record = None, metrics = None))]
 pub fn _simulate(
     py: Python<'_>,
     plant: PyRef<'_, crate::PyRobot>,
     controller: &Bound<'_, PyAny>,
-    reference: &Bound<'_, PyAny>,
-    duration: f64,
-    control_dt: f64,
-    integrator: &Bound<'_, PyAny>,
-    q0: Option<Vec<f64>>,
-    qd0: Option<Vec<f64>>,
-    disturbance: Option<&Bound<'_, PyAny>>,
-    speed_limit: f64,
-    record: Option<&Bound<'_, PyAny>>,
-    metrics: Option<&Bound<'_, PyAny>>,
+    args: &Bound<'_, PyAny>,
 ) -> PyResult<PySimResult> {
     let model = &plant.model;
     let n = model.nv();
-    let reference = self::reference(reference, n)?;
-    let integrator: Integrator = from_py(integrator, "integrator")?;
-    let case: DisturbanceSpec = match disturbance {
-        Some(d) => from_py(d, "disturbance")?,
-        None => DisturbanceSpec::default(),
-    };
-    let record: Record = match record {
-        Some(r) => from_py(r, "record")?,
-        None => Record::All,
-    };
-    let metrics: MetricsOptions = match metrics {
-        Some(m) => from_py(m, "metrics")?,
-        None => MetricsOptions::default(),
-    };
+    let RunArgs {
+        reference,
+        duration,
+        control_dt,
+        integrator,
+        q0,
+        qd0,
+        disturbance: case,
+        speed_limit,
+        record,
+        metrics,
+    } = from_py(args, "")?;
+    let reference = reference.build(n).map_err(errors::sim)?;
     let hardware = case
         .hardware
         .as_ref()

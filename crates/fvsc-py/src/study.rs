@@ -94,10 +94,24 @@ pub fn _study_size(spec: &Bound<'_, PyAny>) -> PyResult<(usize, usize)> {
     Ok(study(spec)?.size())
 }
 
-/// The study table's column names for `dof` joints (`fvsc_sim::study::column_names`).
+/// The study table's layout for `dof` joints (`fvsc_sim::study::layout`): per column, its name
+/// and where a row holds its value — `("field", key, 0)`, `("factor", "", k)` (`values[k]`) or
+/// `("metric", name, j)` (`metrics[j][name]`).
 #[pyfunction]
-pub fn _study_columns(spec: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<String>> {
-    Ok(fvsc_sim::study::column_names(&study(spec)?, dof))
+pub fn _study_layout(
+    spec: &Bound<'_, PyAny>,
+    dof: usize,
+) -> PyResult<Vec<(String, &'static str, &'static str, usize)>> {
+    use fvsc_sim::study::Source;
+    Ok(fvsc_sim::study::layout(&study(spec)?, dof)
+        .into_iter()
+        .map(|(name, src)| match src {
+            Source::Field(f) => (name, "field", f, 0),
+            Source::Factor(k) => (name, "factor", "", k),
+            Source::Metric(m, j) => (name, "metric", m, j),
+            _ => (name, "field", "", 0),
+        })
+        .collect())
 }
 
 /// The rows (dicts) of runs `indices` (all when `None`), in the order asked, on Rust threads

@@ -29,4 +29,4 @@ pub use sample::point_seed;
 pub use spec::{
     get_path, set_path, Factor, Row, Sampling, StudySpec, MAX_PATH_LEN, MAX_PATH_SEGMENTS, MAX_RUNS,
 };
-pub use table::{column_names, columns, to_csv, to_json, Column};
+pub use table::{column_names, columns, layout, to_csv, to_json, Column, Source};

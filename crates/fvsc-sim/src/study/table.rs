@@ -55,21 +55,43 @@ fn dof_of(rows: &[Row]) -> usize {
     rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0)
 }
 
-/// The study table's columns, in order: `run, point, case, controller`, one per factor path,
-/// `seed_offset`, then `<metric>_<joint>` for every metric of [`JointMetrics::values`] and
-/// every joint (metric-major, joints numbered from 1), then `error`. The CSV, the CLI's
-/// Parquet file and Python's `Study.frame` all have exactly these columns.
-pub fn column_names(spec: &StudySpec, dof: usize) -> Vec<String> {
-    let mut out: Vec<String> = ["run", "point", "case", "controller"]
-        .map(String::from)
+/// Where a study-table column's values come from, in a [`Row`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Source {
+    /// A field of the row (`run`, `point`, `case`, `controller`, `seed_offset`, `error`).
+    Field(&'static str),
+    /// The `k`-th factor's value (`values[k]`).
+    Factor(usize),
+    /// Metric `name` of joint `j` (0-based index into `metrics`).
+    Metric(&'static str, usize),
+}
+
+/// The study table's layout: each column's name and [`Source`], in order: `run, point, case,
+/// controller`, one per factor path, `seed_offset`, then `<metric>_<joint>` for every metric of
+/// [`JointMetrics::values`] and every joint (metric-major, joints numbered from 1 in the
+/// names), then `error`. The CSV, the CLI's Parquet file and Python's `Study.frame` all read it.
+pub fn layout(spec: &StudySpec, dof: usize) -> Vec<(String, Source)> {
+    let mut out: Vec<(String, Source)> = ["run", "point", "case", "controller"]
+        .map(|f| (f.to_string(), Source::Field(f)))
         .to_vec();
-    out.extend(spec.factors.iter().map(|f| f.path.clone()));
-    out.push("seed_offset".into());
+    out.extend(
+        spec.factors
+            .iter()
+            .enumerate()
+            .map(|(k, f)| (f.path.clone(), Source::Factor(k))),
+    );
+    out.push(("seed_offset".into(), Source::Field("seed_offset")));
     for (name, _) in JointMetrics::default().values() {
-        out.extend((1..=dof).map(|j| format!("{name}_{j}")));
+        out.extend((0..dof).map(|j| (format!("{name}_{}", j + 1), Source::Metric(name, j))));
     }
-    out.push("error".into());
+    out.push(("error".into(), Source::Field("error")));
     out
+}
+
+/// The study table's column names, in [`layout`]'s order.
+pub fn column_names(spec: &StudySpec, dof: usize) -> Vec<String> {
+    layout(spec, dof).into_iter().map(|(n, _)| n).collect()
 }
 
 /// One typed column of the study table.
