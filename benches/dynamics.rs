@@ -75,7 +75,7 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
     let flat = |x: &[Vec<f64>]| x.concat();
     let (qf, vf, af) = (flat(&q), flat(&v), flat(&a));
     let mut tau = vec![0.0; STATES * n];
-    let mut batch = puma_dyn::BatchData::new(model);
+    let mut batch = puma_dyn::RneaBatchData::new(model);
     group.bench_function(BenchmarkId::new("rnea_batch_256", n), |b| {
         b.iter(|| {
             black_box(puma_dyn::rnea_batch(model, &mut batch, &qf, &vf, &af, &mut tau).is_ok())

@@ -13,7 +13,7 @@ import argparse
 
 import fvsc
 from fvsc.study import Study
-from fvsc.tune import frozen_noise
+from fvsc.tuning import frozen_noise
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--trials", type=int, default=80)

@@ -46,5 +46,5 @@ __all__ = [
 from . import control, disturbance, fuzzy, reference, study  # noqa: E402
 from ._fvsc import __version__  # noqa: E402
 from .simulation import Report, SimulationResult, pil, read_result, reproduce, rerun, simulate  # noqa: E402
-from .tune import TuneResult, tune  # noqa: E402
+from .tuning import TuneResult, tune  # noqa: E402
 from .compare import Comparison, compare, compare_file  # noqa: E402

@@ -111,8 +111,10 @@ class Robot:
     @property
     def origin(self) -> Any:
         """How the robot was made: built-in name and options or URDF text, then its derivations."""
-    def forward_kinematics(self, q: _ArrayLike) -> _F64:
+    def end_effector_placement(self, q: _ArrayLike) -> _F64:
         """The 4×4 end-effector pose in the world."""
+    def forward_kinematics(self, q: _ArrayLike) -> _F64:
+        """Deprecated name of ``end_effector_placement`` (a ``DeprecationWarning``)."""
     def jacobian(self, q: _ArrayLike) -> _F64:
         """The 6×n end-effector Jacobian, rows [linear; angular], world axes."""
 

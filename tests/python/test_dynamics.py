@@ -47,7 +47,7 @@ def test_equals_pinocchio(name):
     C = robot.coriolis_matrix(q_ours, v_ours)
     ddq = robot.aba(q_ours, v_ours, t_ours)
     ddq_chol = robot.forward_dynamics(q_ours, v_ours, t_ours)
-    fk = robot.forward_kinematics(q_ours)
+    fk = robot.end_effector_placement(q_ours)
     J = robot.jacobian(q_ours)
     fid = model.getFrameId(ee)
     for k in range(len(Q)):
@@ -83,7 +83,7 @@ def test_puma_equals_the_robotics_toolbox_with_actuators():
         rel(robot.coriolis_matrix(q, v), p.coriolis(q, v))
         rel(robot.aba(q, v, tau), p.accel(q, v, tau))
         rel(robot.forward_dynamics(q, v, tau), p.accel(q, v, tau))
-        np.testing.assert_allclose(robot.forward_kinematics(q), p.fkine(q).A, atol=1e-12)
+        np.testing.assert_allclose(robot.end_effector_placement(q), p.fkine(q).A, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(q), p.jacob0(q), atol=1e-12)
 
 
@@ -118,7 +118,7 @@ def test_batches_equal_rows_and_any_layout_is_accepted():
 
 
 
-METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("aba", 3), ("forward_dynamics", 3), ("forward_kinematics", 1), ("jacobian", 1)]
+METHODS = [("rnea", 3), ("gravity", 1), ("nonlinear_effects", 2), ("mass_matrix", 1), ("coriolis_matrix", 2), ("aba", 3), ("forward_dynamics", 3), ("end_effector_placement", 1), ("jacobian", 1)]
 METHODS_OF_STATE = dict(METHODS)
 
 
@@ -209,3 +209,11 @@ def test_any_input_gives_a_result_or_a_value_error(method, args):
         return
     assert isinstance(out, np.ndarray) and out.dtype == np.float64
     assert np.all(np.isfinite(out))
+
+
+def test_forward_kinematics_is_the_deprecated_name_of_end_effector_placement():
+    robot = fvsc.Robot.puma560()
+    q = np.linspace(-0.5, 0.5, robot.dof)
+    with pytest.warns(DeprecationWarning, match="end_effector_placement"):
+        old = robot.forward_kinematics(q)
+    np.testing.assert_array_equal(old, robot.end_effector_placement(q))

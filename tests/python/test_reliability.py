@@ -80,11 +80,11 @@ def test_zero_dof_robot_gives_empty_results():
     assert r.forward_dynamics(z, z, z).shape == (0,)
     assert r.aba(z, z, z).shape == (0,)
     assert r.jacobian(z).shape == (6, 0)
-    assert r.forward_kinematics(z).shape == (4, 4)
+    assert r.end_effector_placement(z).shape == (4, 4)
     zs = np.zeros((3000, 0))
     assert r.rnea(zs, zs, zs).shape == (3000, 0)
     assert r.mass_matrix(zs).shape == (3000, 0, 0)
-    assert r.forward_kinematics(zs).shape == (3000, 4, 4)
+    assert r.end_effector_placement(zs).shape == (3000, 4, 4)
 
 
 # Row 3: the noise block stepped through every hold interval (hung, ignored Ctrl-C).
@@ -337,7 +337,7 @@ def test_overflowing_models_raise_non_finite_errors():
             call(huge)
     with pytest.raises((fvsc.NonFiniteError, fvsc.DynamicsError)):
         huge.aba(q, q, q)
-    for call in (lambda r: r.jacobian(q), lambda r: r.forward_kinematics(q)):  # finite here, or an error
+    for call in (lambda r: r.jacobian(q), lambda r: r.end_effector_placement(q)):  # finite here, or an error
         try:
             assert np.all(np.isfinite(call(huge)))
         except fvsc.NonFiniteError:

@@ -507,12 +507,28 @@ impl PyRobot {
         self.eval(Op::ForwardDynamics, &[q, qd, tau], &["q", "qd", "tau"])
     }
 
-    /// The 4×4 end-effector pose in the world.
-    fn forward_kinematics<'py>(
+    /// The 4×4 end-effector pose in the world (`puma_dyn::end_effector_placement`).
+    fn end_effector_placement<'py>(
         &self,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.eval(Op::ForwardKinematics, &[q], &["q"])
+    }
+
+    /// Deprecated name of [`Self::end_effector_placement`] (a `DeprecationWarning`): in Rust
+    /// and Pinocchio, forward kinematics places every frame, not only the end effector.
+    fn forward_kinematics<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let py = q.py();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+            c"Robot.forward_kinematics is renamed Robot.end_effector_placement (the name Rust uses; forward kinematics places every frame)",
+            1,
+        )?;
+        self.end_effector_placement(q)
     }
 
     /// The 6×n end-effector Jacobian, rows [linear; angular], world axes.

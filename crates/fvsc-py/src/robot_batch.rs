@@ -3,7 +3,7 @@
 
 use std::sync::OnceLock;
 
-use puma_dyn::{BatchData, Data, Model};
+use puma_dyn::{RneaBatchData, Data, Model};
 use pyo3::prelude::*;
 
 use crate::errors::FvscError;
@@ -117,7 +117,7 @@ impl<'a> Inputs<'a> {
 /// message.
 pub(crate) fn compute_chunk(
     model: &Model,
-    (data, batch): (&mut Data, &mut Option<BatchData>),
+    (data, batch): (&mut Data, &mut Option<RneaBatchData>),
     op: Op,
     inputs: Inputs<'_>,
     first: usize,
@@ -129,7 +129,7 @@ pub(crate) fn compute_chunk(
     if op == Op::Rnea && inputs.stride == [n; 3] {
         let span = first * n..(first + rows) * n;
         let [q, v, a] = inputs.data.map(|d| d.get(span.clone()).unwrap_or(&[]));
-        let batch = batch.get_or_insert_with(|| BatchData::new(model));
+        let batch = batch.get_or_insert_with(|| RneaBatchData::new(model));
         if puma_dyn::rnea_batch(model, batch, q, v, a, out).is_ok() {
             return Ok(());
         }

@@ -1,10 +1,9 @@
 //! What the simulator steps: [`SimController`] (an fvsc-core law, or a fallible closure,
-//! [`FnController`]) and the nominal model it hands over ([`NominalModel`]).
+//! [`FnController`]) and the nominal model it hands over ([`crate::NominalModel`]).
 
 use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
 
 use crate::error::BoxError;
-use crate::model_terms::ControllerModel;
 
 /// A control law as the simulator runs it: an fvsc-core [`Controller`] or a fallible closure
 /// ([`FnController`]).
@@ -94,23 +93,5 @@ where
     fn reset(&mut self) {}
     fn parameters(&self) -> &[f64] {
         &[]
-    }
-}
-
-/// A nominal model the simulator hands to the law, able to give back the dynamics error behind
-/// a failed model term.
-pub trait NominalModel<const N: usize> {
-    /// The model terms.
-    fn terms(&mut self) -> &mut dyn ModelTerms<f64, N>;
-    /// The dynamics error behind the last failure (see [`ControllerModel::take_error`]).
-    fn take_error(&mut self) -> Option<puma_dyn::Error>;
-}
-
-impl<const N: usize> NominalModel<N> for ControllerModel<N> {
-    fn terms(&mut self) -> &mut dyn ModelTerms<f64, N> {
-        self
-    }
-    fn take_error(&mut self) -> Option<puma_dyn::Error> {
-        ControllerModel::take_error(self)
     }
 }

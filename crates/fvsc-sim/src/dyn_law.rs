@@ -7,8 +7,8 @@ use puma_dyn::Model;
 use crate::error::{law_failure, Result, SimError};
 use crate::law::{AnyLaw, LawSpec};
 use crate::lockstep::{run_lockstep, run_lockstep_on, LockstepRun};
-use crate::model_terms::ControllerModel;
-use crate::sim::{NominalModel, SimResult, Simulation};
+use crate::model_terms::NominalModel;
+use crate::sim::{SimResult, Simulation};
 use crate::with_joints;
 
 pub use crate::joints::MAX_JOINTS;
@@ -89,7 +89,7 @@ pub fn simulate_all_on(
             runs.push(LockstepRun {
                 sim: &*sim,
                 controller: law,
-                model: model.as_mut().map(|m| m as &mut dyn NominalModel<N>),
+                model: model.as_mut(),
             });
         }
         Some(match isa {
@@ -110,7 +110,7 @@ pub fn simulate_all_on(
 struct LawOf<const N: usize> {
     spec: LawSpec,
     law: AnyLaw<N>,
-    model: Option<ControllerModel<N>>,
+    model: Option<NominalModel<N>>,
     terms: Terms<f64, N>,
 }
 
@@ -173,10 +173,7 @@ impl<const N: usize> DynLaw for LawOf<N> {
     }
     fn simulate(&mut self, sim: &Simulation<'_>) -> Result<SimResult> {
         let LawOf { law, model, .. } = self;
-        let model: Option<&mut dyn NominalModel<N>> = match model.as_mut() {
-            Some(m) => Some(m),
-            None => None,
-        };
+        let model: Option<&mut NominalModel<N>> = model.as_mut();
         sim.run::<N>(law, model)
     }
     fn clone_box(&self) -> Box<dyn DynLaw> {
@@ -243,7 +240,7 @@ impl LawSpec {
             let spec = spec.normalised(path)?;
             let law = spec.build::<N>(path)?;
             let model = model
-                .map(|m| ControllerModel::<N>::new(m.clone()))
+                .map(|m| NominalModel::<N>::new(m.clone()))
                 .transpose()?;
             Ok(Box::new(LawOf {
                 spec,

@@ -37,7 +37,7 @@ pub use hardware::{Hardware, HardwareSpec};
 pub use integrator::Integrator;
 pub use law::{AnyLaw, LawKind, LawSpec};
 pub use metrics::{JointMetrics, MetricsOptions};
-pub use model_terms::ControllerModel;
+pub use model_terms::NominalModel;
 pub use reference::{Reference, ReferenceSpec};
 pub use reproduce::{reproduce, Report};
 pub use scenario::{ScenarioSpec, PAPER_TOML};

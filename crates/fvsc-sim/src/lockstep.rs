@@ -49,7 +49,7 @@ pub struct LockstepRun<'r, 's, const N: usize> {
     /// Its controller (reset at the start, as [`Simulation::run`] does).
     pub controller: &'r mut dyn SimController<N>,
     /// Its nominal model, if the controller uses one.
-    pub model: Option<&'r mut dyn NominalModel<N>>,
+    pub model: Option<&'r mut NominalModel<N>>,
 }
 
 /// Whether two runs can share lanes: the same plant parameters, control period and RK4
@@ -140,13 +140,13 @@ fn lockstep_runs<const N: usize>(
 }
 
 /// A lane: its run (while it goes on), its RK4 stages, and its result once it ends.
-struct Lane<'r, 's, 'c, 'm, const N: usize> {
-    state: Option<RunState<'r, 's, 'c, 'm, N>>,
+struct Lane<'r, 's, 'c, const N: usize> {
+    state: Option<RunState<'r, 's, 'c, N>>,
     stages: Stages,
     result: Option<Result<SimResult>>,
 }
 
-impl<const N: usize> Lane<'_, '_, '_, '_, N> {
+impl<const N: usize> Lane<'_, '_, '_, N> {
     fn fail(&mut self, e: SimError) {
         self.state = None;
         self.result = Some(Err(e));
@@ -192,7 +192,7 @@ impl<'a> LanePlant<'a> {
 
     /// RK4 stage `s` of the lanes still running: `k[s] = f(x)` for `s = 0`, else `f(tmp)`.
     /// Lanes whose dynamics fail drop out.
-    fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, '_, N>], s: usize) {
+    fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], s: usize) {
         let n = self.model.nv();
         self.rows.clear();
         for (l, lane) in lanes.iter().enumerate() {
@@ -255,7 +255,7 @@ impl<'a> LanePlant<'a> {
 
     /// One RK4 step of size `h` for the lanes still running, the one-run
     /// [`crate::integrator`] arithmetic lane by lane.
-    fn rk4<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, '_, N>], h: f64) {
+    fn rk4<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], h: f64) {
         self.stage(lanes, 0);
         for s in 1..4 {
             for lane in lanes.iter_mut() {
@@ -300,7 +300,7 @@ fn lock_step<const N: usize>(
     let h = sim0.control_dt() / substeps as f64;
     let n = sim0.plant().nv();
     let mut plant = LanePlant::new(sim0.plant(), isa);
-    let mut lanes: Vec<Lane<'_, '_, '_, '_, N>> = runs
+    let mut lanes: Vec<Lane<'_, '_, '_, N>> = runs
         .into_iter()
         .map(|r| {
             let (state, result) = match RunState::new(r.sim, r.controller, r.model) {

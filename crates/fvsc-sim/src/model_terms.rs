@@ -7,21 +7,21 @@ use puma_dyn::{crba, gravity, nonlinear_effects, Data, Model};
 use crate::error::{Result, SimError};
 
 /// A [`Model`] and its [`Data`] seen as `M̂(q)`, `N̂(q, q̇)` and `ĝ(q)` for an `N`-joint
-/// controller (`N` must equal `model.nv()`, checked by [`ControllerModel::new`]). Actuator
+/// controller (`N` must equal `model.nv()`, checked by [`NominalModel::new`]). Actuator
 /// terms follow the algorithms' table: `M̂` includes armature, `N̂` friction, `ĝ` neither;
 /// `F̂(q̇)` is the actuators' friction alone.
 ///
 /// fvsc-core's `ModelTerms` returns fvsc-core's small `no_std` error; the dynamics error that
-/// caused it is kept here and handed back by [`ControllerModel::take_error`], so the
+/// caused it is kept here and handed back by [`NominalModel::take_error`], so the
 /// simulator reports the cause, not a summary.
 #[derive(Clone, Debug)]
-pub struct ControllerModel<const N: usize> {
+pub struct NominalModel<const N: usize> {
     model: Model,
     data: Data,
     last_error: Option<puma_dyn::Error>,
 }
 
-impl<const N: usize> ControllerModel<N> {
+impl<const N: usize> NominalModel<N> {
     /// Wraps `model`; fails unless it has `N` degrees of freedom.
     pub fn new(model: Model) -> Result<Self> {
         if model.nv() != N {
@@ -41,6 +41,10 @@ impl<const N: usize> ControllerModel<N> {
     /// The wrapped model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+    /// The model terms, as a law takes them.
+    pub fn terms(&mut self) -> &mut dyn ModelTerms<f64, N> {
+        self
     }
     /// The dynamics error behind the last failed call, if any (cleared by this call).
     pub fn take_error(&mut self) -> Option<puma_dyn::Error> {
@@ -62,7 +66,7 @@ impl<const N: usize> ControllerModel<N> {
     }
 }
 
-impl<const N: usize> ModelTerms<f64, N> for ControllerModel<N> {
+impl<const N: usize> ModelTerms<f64, N> for NominalModel<N> {
     fn mass_matrix(&mut self, q: &[f64; N], out: &mut [[f64; N]; N]) -> fvsc_core::Result<()> {
         match crba(&self.model, &mut self.data, q) {
             Ok(m) => {

@@ -18,7 +18,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use fvsc_core::control::Sample;
 use puma_dyn::{aba, Data, Model};
 
-pub use crate::controller::{FnController, NominalModel, SimController, StepError};
+pub use crate::controller::{FnController, SimController, StepError};
+pub use crate::model_terms::NominalModel;
 use crate::disturbance::{BandLimitedWhiteNoise, Normal};
 use crate::error::{law_failure, Result, SimError};
 use crate::hardware::{Hardware, HardwareState};
@@ -303,7 +304,7 @@ impl<'a> Simulation<'a> {
     pub fn run<const N: usize>(
         &self,
         controller: &mut dyn SimController<N>,
-        model: Option<&mut dyn NominalModel<N>>,
+        model: Option<&mut NominalModel<N>>,
     ) -> Result<SimResult> {
         let mut run = RunState::new(self, controller, model)?;
         let mut plant = Plant {
@@ -372,10 +373,10 @@ impl<'a> Simulation<'a> {
 /// one-run loop ([`Simulation::run`]) and the lock-step loop ([`crate::lockstep`]) do their
 /// own way. `control(k)` reads the state `x` at instant `k`, steps the controller, records,
 /// and leaves the torque to hold (control plus disturbance) in `applied`.
-pub(crate) struct RunState<'r, 's, 'c, 'm, const N: usize> {
+pub(crate) struct RunState<'r, 's, 'c, const N: usize> {
     pub(crate) sim: &'r Simulation<'s>,
     controller: &'r mut (dyn SimController<N> + 'c),
-    model: Option<&'r mut (dyn NominalModel<N> + 'm)>,
+    model: Option<&'r mut NominalModel<N>>,
     pub(crate) n: usize,
     /// Control instants after the one at 0.
     pub(crate) steps: usize,
@@ -397,13 +398,13 @@ pub(crate) struct RunState<'r, 's, 'c, 'm, const N: usize> {
     qdd_des: [f64; N],
 }
 
-impl<'r, 's, 'c, 'm, const N: usize> RunState<'r, 's, 'c, 'm, N> {
+impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// Checks the options and the joint count, and starts the run (initial state, noise
     /// streams, recorder, controller reset).
     pub(crate) fn new(
         sim: &'r Simulation<'s>,
         controller: &'r mut (dyn SimController<N> + 'c),
-        model: Option<&'r mut (dyn NominalModel<N> + 'm)>,
+        model: Option<&'r mut NominalModel<N>>,
     ) -> Result<Self> {
         let n = sim.plant.nv();
         if n != N {

@@ -5,7 +5,7 @@ use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
 use fvsc_core::control::adaptive_sliding::{AdaptiveFuzzySlidingMode, EquivalentForm};
 use fvsc_core::control::pd::Pd;
 use fvsc_core::control::{Controller, Sample};
-use fvsc_sim::ControllerModel;
+use fvsc_sim::NominalModel;
 use puma_dyn::{coriolis_matrix, crba, gravity, Data};
 
 fn arm() -> puma_dyn::Model {
@@ -28,7 +28,7 @@ fn sample() -> Sample<f64, 3> {
 fn eq41_compensates_gravity_and_friction() {
     let model = arm();
     let s = sample();
-    let mut terms = ControllerModel::<3>::new(model.clone()).unwrap();
+    let mut terms = NominalModel::<3>::new(model.clone()).unwrap();
     let mut pd = Pd::new([0.0; 3], [0.0; 3], [f64::INFINITY; 3])
         .unwrap()
         .with_gravity_compensation();
@@ -41,7 +41,7 @@ fn eq41_compensates_gravity_and_friction() {
         assert!((t.model[j] - (g[j] + f)).abs() < 1e-12, "joint {j}");
     }
     // A rigid model has none: eq. 41 is then gravity alone.
-    let mut rigid = ControllerModel::<3>::new(model.rigid()).unwrap();
+    let mut rigid = NominalModel::<3>::new(model.rigid()).unwrap();
     let t = *pd.step(&s, 1e-3, Some(&mut rigid)).unwrap();
     for j in 0..3 {
         assert!((t.model[j] - g[j]).abs() < 1e-12);
@@ -64,7 +64,7 @@ fn eq60_model_part_is_m_qdd_r_plus_coriolis_times_qd_r_plus_g_plus_lambda_s() {
         let mut law = AdaptiveFuzzySlidingMode::new(lambda, [f64::INFINITY; 3], est, true)
             .unwrap()
             .with_form(EquivalentForm::Eq60);
-        let mut terms = ControllerModel::<3>::new(m.clone()).unwrap();
+        let mut terms = NominalModel::<3>::new(m.clone()).unwrap();
         let t = *law.step(&s, 1e-3, Some(&mut terms)).unwrap();
         let mut data = Data::new(&m);
         let mass = crba(&m, &mut data, &s.q).unwrap().clone();

@@ -7,7 +7,7 @@ use fvsc_sim::law::LawKind;
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::scenario::{PAPER_CASES, PAPER_CONTROLLERS};
 use fvsc_sim::{
-    reproduce, ControllerModel, LawSpec, PerJoint, Record, ScenarioSpec, SimError, PAPER_TOML,
+    reproduce, NominalModel, LawSpec, PerJoint, Record, ScenarioSpec, SimError, PAPER_TOML,
 };
 
 fn lcg(state: &mut u64) -> f64 {
@@ -32,7 +32,7 @@ fn every_law_built_from_toml_and_from_json_steps_bit_identically() {
         )
         .unwrap();
         let mut laws = [from_toml, &from_json, &normalised].map(|s| s.build::<3>("").unwrap());
-        let mut terms = [0, 1, 2].map(|_| ControllerModel::<3>::new(model.clone()).unwrap());
+        let mut terms = [0, 1, 2].map(|_| NominalModel::<3>::new(model.clone()).unwrap());
         let mut seed = 11u64;
         for k in 0..1000 {
             let mut v = || std::array::from_fn::<f64, 3, _>(|_| lcg(&mut seed));
@@ -242,8 +242,8 @@ fn controller_model_serves_the_control_laws_and_keeps_the_dynamics_error() {
     use fvsc_core::control::pd::ComputedTorque;
     use fvsc_core::control::ModelTerms;
     let model = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
-    assert!(ControllerModel::<6>::new(model.clone()).is_err());
-    let mut terms = ControllerModel::<3>::new(model.clone()).unwrap();
+    assert!(NominalModel::<6>::new(model.clone()).is_err());
+    let mut terms = NominalModel::<3>::new(model.clone()).unwrap();
     let mut ct = ComputedTorque::new([0.0; 3], [0.0; 3], [f64::INFINITY; 3]).unwrap();
     let s = Sample {
         q: [0.1, -0.5, 0.3],

@@ -30,7 +30,7 @@ pub struct Data {
     /// Nonlinear effects from [`crate::nonlinear_effects`].
     pub nle: DVector<f64>,
     /// Joint accelerations from [`crate::aba`] or [`crate::forward_dynamics`].
-    pub ddq: DVector<f64>,
+    pub qdd: DVector<f64>,
     /// Joint-space mass matrix from [`crate::crba`] (full, symmetric).
     pub m: DMatrix<f64>,
     /// Coriolis matrix from [`crate::coriolis_matrix`].
@@ -69,7 +69,7 @@ impl Data {
             tau: DVector::zeros(n),
             g: DVector::zeros(n),
             nle: DVector::zeros(n),
-            ddq: DVector::zeros(n),
+            qdd: DVector::zeros(n),
             m: DMatrix::zeros(n, n),
             c: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),

@@ -28,7 +28,7 @@ pub use algorithm::crba::crba;
 pub use algorithm::jacobian::{frame_jacobian, jacobian};
 pub use algorithm::kinematics::{end_effector_placement, forward_kinematics};
 pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
-pub use algorithm::rnea_batch::{rnea_batch, BatchData};
+pub use algorithm::rnea_batch::{rnea_batch, RneaBatchData};
 pub use data::Data;
 pub use error::{Error, Result};
 pub use lanes::{Isa, LANES};

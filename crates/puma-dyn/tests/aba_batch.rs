@@ -165,7 +165,7 @@ fn bad_batches_are_errors() {
     let mut v = z.clone();
     v[13] = f64::INFINITY;
     match aba_batch(&model, &mut batch, &z, &v, &z, &mut qdd) {
-        Err(Error::NonFinite { what, .. }) => assert_eq!(what, "v[2, 1]"),
+        Err(Error::NonFinite { what, .. }) => assert_eq!(what, "qd[2, 1]"),
         other => panic!("{other:?}"),
     }
     let huge = vec![1e200; 18];

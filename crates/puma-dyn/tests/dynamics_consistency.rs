@@ -329,10 +329,10 @@ fn overflowing_arguments_are_errors_not_infinities() {
         coriolis_matrix(&m, &mut d, &q, &[1e308; 6]).map(|_| ()),
         "coriolis matrix[",
     );
-    overflow(aba(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "ddq[");
+    overflow(aba(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "qdd[");
     overflow(
         forward_dynamics(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()),
-        "ddq[",
+        "qdd[",
     );
     // Large but representable results are still results.
     assert!(rnea(&m, &mut d, &q, &[1e100; 6], &[1e100; 6]).is_ok());

@@ -20,7 +20,7 @@ fn batches_equal_rows_to_a_few_ulps_and_do_not_depend_on_position() {
     for (name, model) in models() {
         let n = model.nv();
         let mut data = Data::new(&model);
-        let mut batch = BatchData::new(&model);
+        let mut batch = RneaBatchData::new(&model);
         let mut worst = 0.0f64;
         for rows in [0, 1, LANES - 1, LANES, LANES + 1, 3 * LANES + 5] {
             let mut gen = |scale: f64| -> Vec<f64> {
@@ -143,7 +143,7 @@ fn sin_cos_is_within_an_ulp_of_libm() {
 #[test]
 fn bad_batches_are_errors_naming_the_row() {
     let model = puma560();
-    let mut batch = BatchData::new(&model);
+    let mut batch = RneaBatchData::new(&model);
     let z = vec![0.0; 18];
     let mut tau = vec![0.0; 18];
     assert!(matches!(
@@ -165,7 +165,7 @@ fn bad_batches_are_errors_naming_the_row() {
         Err(Error::NonFinite { what, .. }) => assert!(what.contains("overflow"), "{what}"),
         other => panic!("{other:?}"),
     }
-    let other = BatchData::new(&puma560_three_dof([0.0; 3], true).unwrap());
+    let other = RneaBatchData::new(&puma560_three_dof([0.0; 3], true).unwrap());
     let mut other = other;
     assert!(matches!(
         rnea_batch(&model, &mut other, &z, &z, &z, &mut tau),
@@ -184,7 +184,7 @@ fn every_instruction_set_computes_the_same_bits() {
             |scale: f64| -> Vec<f64> { (0..rows * n).map(|_| lcg(&mut seed) * scale).collect() };
         let (q, v, a) = (gen(4.0), gen(3.0), gen(10.0));
         let run = |isa: Isa| {
-            let mut data = BatchData::with_isa(&model, isa)?;
+            let mut data = RneaBatchData::with_isa(&model, isa)?;
             assert_eq!(data.isa(), isa);
             let mut tau = vec![0.0; rows * n];
             rnea_batch(&model, &mut data, &q, &v, &a, &mut tau).unwrap();
@@ -198,7 +198,7 @@ fn every_instruction_set_computes_the_same_bits() {
                 ran.push(label);
             }
         }
-        assert_eq!(BatchData::new(&model).isa(), Isa::best());
+        assert_eq!(RneaBatchData::new(&model).isa(), Isa::best());
         println!("{name}: {ran:?} agree");
     }
 }

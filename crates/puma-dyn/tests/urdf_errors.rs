@@ -91,7 +91,7 @@ fn sizes_and_non_finite_inputs_are_rejected() {
     v[3] = f64::NAN;
     let e = puma_dyn::nonlinear_effects(&model, &mut data, &z, &v).unwrap_err();
     assert!(
-        matches!(e, Error::NonFinite { ref what, .. } if what == "v[3]"),
+        matches!(e, Error::NonFinite { ref what, .. } if what == "qd[3]"),
         "{e:?}"
     );
     let other = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();

@@ -38,10 +38,10 @@ fn force_from6(v: &Vector6<f64>) -> Force {
 
 /// Forward dynamics by the Articulated Body Algorithm: `q̈ = M⁻¹(τ − N(q, q̇))`.
 ///
-/// Arguments: `q`, `v` (= q̇), `tau`, each of length `model.nv()` and finite. Includes the
+/// Arguments: `q`, `qd` (= q̇), `tau`, each of length `model.nv()` and finite. Includes the
 /// actuator terms (armature adds to each joint's articulated inertia, friction is subtracted
-/// from `tau`), consistent with [`crate::rnea`]: `aba(q, v, rnea(q, v, a)) == a`. Result in
-/// `data.ddq`. Fails with [`Error::SingularMassMatrix`] when a joint's articulated inertia is
+/// from `tau`), consistent with [`crate::rnea`]: `aba(q, qd, rnea(q, qd, qdd)) == qdd`. Result in
+/// `data.qdd`. Fails with [`Error::SingularMassMatrix`] when a joint's articulated inertia is
 /// not positive.
 ///
 /// Runs the model's generated kernel when it has one ([`Model::kernel`]): then its bits equal
@@ -52,31 +52,31 @@ pub fn aba<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    v: &[f64],
+    qd: &[f64],
     tau: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_args(model, data, &[("q", q), ("v", v), ("tau", tau)])?;
+    check_args(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
     if let Some(k) = model.kernel() {
         let n = model.nv();
-        subtract_friction(model, v, tau, &mut data.scratch_a);
+        subtract_friction(model, qd, tau, &mut data.scratch_a);
         (k.forward_dynamics)(
             q,
-            v,
+            qd,
             &data.scratch_a,
-            data.ddq.as_mut_slice(),
+            data.qdd.as_mut_slice(),
             &mut data.scratch_b,
         );
         if let Some((pivot, value)) = bad_pivot(&data.scratch_b) {
             return Err(Error::SingularMassMatrix { pivot, value });
         }
-        check_result("ddq", data.ddq.as_slice(), n)?;
-        return Ok(&data.ddq);
+        check_result("qdd", data.qdd.as_slice(), n)?;
+        return Ok(&data.qdd);
     }
     joint_placements(model, data, q);
     let n = model.nv();
     for i in 0..n {
         let li = &data.li_m_i[i];
-        let sv = motion_subspace(model, i, v[i]);
+        let sv = motion_subspace(model, i, qd[i]);
         let vi = match model.parents[i] {
             Some(p) => li.act_inv_motion(&data.v[p]) + sv,
             None => sv,
@@ -95,7 +95,7 @@ pub fn aba<'a>(
             return Err(Error::SingularMassMatrix { pivot: i, value: d });
         }
         let d_inv = 1.0 / d;
-        let u = tau[i] - model.actuators[i].friction(v[i]) - s.dot(&data.pa[i]);
+        let u = tau[i] - model.actuators[i].friction(qd[i]) - s.dot(&data.pa[i]);
         data.u_vec[i] = u_vec;
         data.d_inv[i] = d_inv;
         data.u_scalar[i] = u;
@@ -119,9 +119,9 @@ pub fn aba<'a>(
             None => li.act_inv_motion(&a0),
         } + data.c_bias[i];
         let qdd = (data.u_scalar[i] - data.u_vec[i].dot(&ap.to_vector())) * data.d_inv[i];
-        data.ddq[i] = qdd;
+        data.qdd[i] = qdd;
         data.a[i] = ap + motion_subspace(model, i, qdd);
     }
-    check_result("ddq", data.ddq.as_slice(), model.nv())?;
-    Ok(&data.ddq)
+    check_result("qdd", data.qdd.as_slice(), model.nv())?;
+    Ok(&data.qdd)
 }

@@ -407,7 +407,7 @@ impl AbaBatchData {
 /// Forward dynamics of `m` stacked states, eight at a time: [`crate::aba`] row by row
 /// (actuator terms included) to a few ulps.
 ///
-/// Arguments: `q`, `v` (= q̇), `tau` and `qdd` are row-major `m × nv` (each of length `m · nv`,
+/// Arguments: `q`, `qd` (= q̇), `tau` and `qdd` are row-major `m × nv` (each of length `m · nv`,
 /// the same `m`); the inputs must be finite. Writes the accelerations into `qdd`. Errors name
 /// the row and joint (`q[row, joint]`); a non-positive articulated pivot is
 /// [`Error::SingularMassMatrix`], and overflowing results are errors too.
@@ -415,7 +415,7 @@ pub fn aba_batch(
     model: &Model,
     data: &mut AbaBatchData,
     q: &[f64],
-    v: &[f64],
+    qd: &[f64],
     tau: &[f64],
     qdd: &mut [f64],
 ) -> Result<()> {
@@ -428,7 +428,7 @@ pub fn aba_batch(
         });
     }
     let rows = qdd.len().checked_div(n).unwrap_or(0);
-    for (what, x) in [("q", q), ("v", v), ("tau", tau), ("qdd", &*qdd)] {
+    for (what, x) in [("q", q), ("qd", qd), ("tau", tau), ("qdd", &*qdd)] {
         if x.len() != rows * n || (n == 0 && !x.is_empty()) {
             return Err(Error::SizeMismatch {
                 what,
@@ -452,22 +452,22 @@ pub fn aba_batch(
         0
     };
     let m = (rows - tail) * n;
-    let (q1, v1, t1) = (&q[..m], &v[..m], &tau[..m]);
+    let (q1, qd1, t1) = (&q[..m], &qd[..m], &tau[..m]);
     let ok = match data.isa {
         _ if m == 0 => Ok(()),
         // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { avx512(model, data, q1, v1, t1, &mut qdd[..m]) },
+        Isa::Avx512 => unsafe { avx512(model, data, q1, qd1, t1, &mut qdd[..m]) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { avx2(model, data, q1, v1, t1, &mut qdd[..m]) },
-        _ => groups(model, data, q1, v1, t1, &mut qdd[..m]),
+        Isa::Avx2 => unsafe { avx2(model, data, q1, qd1, t1, &mut qdd[..m]) },
+        _ => groups(model, data, q1, qd1, t1, &mut qdd[..m]),
     }
-    .and_then(|()| one_by_one(model, data, q, v, tau, qdd, rows - tail..rows));
+    .and_then(|()| one_by_one(model, data, q, qd, tau, qdd, rows - tail..rows));
     let Err(pivot) = ok else {
         return Ok(());
     };
-    for (what, x) in [("q", q), ("v", v), ("tau", tau)] {
+    for (what, x) in [("q", q), ("qd", qd), ("tau", tau)] {
         if let Some(k) = x.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 what: format!("{what}[{}, {}]", k / n, k % n),

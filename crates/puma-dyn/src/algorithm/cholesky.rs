@@ -58,27 +58,27 @@ pub(crate) fn cholesky_solve(l: &DMatrix<f64>, x: &mut DVector<f64>) {
 }
 
 /// Forward dynamics `q̈ = M⁻¹(τ − N)` (eq. 3) with `M` from CRBA, `N` from RNEA and a
-/// Cholesky solve. Arguments: `q`, `v`, `tau` of length `model.nv()`. Includes the actuator
+/// Cholesky solve. Arguments: `q`, `qd`, `tau` of length `model.nv()`. Includes the actuator
 /// terms exactly as [`crate::aba`] does, and agrees with it to rounding. Also leaves `M` in
-/// `data.m`, `N` in `data.nle` and the factor in `data.chol`. Result in `data.ddq`.
+/// `data.m`, `N` in `data.nle` and the factor in `data.chol`. Result in `data.qdd`.
 pub fn forward_dynamics<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    v: &[f64],
+    qd: &[f64],
     tau: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_args(model, data, &[("q", q), ("v", v), ("tau", tau)])?;
+    check_args(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
     joint_placements(model, data, q);
-    rnea_passes(model, data, Some(v), None, true);
+    rnea_passes(model, data, Some(qd), None, true);
     crba_passes(model, data);
     for i in 0..model.nv() {
-        let nle = data.tau[i] + model.actuators[i].friction(v[i]);
+        let nle = data.tau[i] + model.actuators[i].friction(qd[i]);
         data.nle[i] = nle;
-        data.ddq[i] = tau[i] - nle;
+        data.qdd[i] = tau[i] - nle;
     }
     cholesky_in_place(&data.m, &mut data.chol)?;
-    cholesky_solve(&data.chol, &mut data.ddq);
-    check_result("ddq", data.ddq.as_slice(), model.nv())?;
-    Ok(&data.ddq)
+    cholesky_solve(&data.chol, &mut data.qdd);
+    check_result("qdd", data.qdd.as_slice(), model.nv())?;
+    Ok(&data.qdd)
 }

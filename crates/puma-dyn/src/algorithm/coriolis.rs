@@ -21,20 +21,20 @@ use crate::model::Model;
 /// huge `q̇` from a nearly equal one (which lost every digit at |q̇| ≈ 1e15).
 /// Rigid body only (the Robotics Toolbox's `coriolis` sees no friction either).
 ///
-/// Arguments: `q`, `v` of length `model.nv()`. Result in `data.c`.
+/// Arguments: `q`, `qd` of length `model.nv()`. Result in `data.c`.
 pub fn coriolis_matrix<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    v: &[f64],
+    qd: &[f64],
 ) -> Result<&'a DMatrix<f64>> {
-    check_args(model, data, &[("q", q), ("v", v)])?;
+    check_args(model, data, &[("q", q), ("qd", qd)])?;
     let n = model.nv();
     joint_placements(model, data, q);
     let mut h_v = core::mem::take(&mut data.scratch_a);
     let mut x = core::mem::take(&mut data.scratch_b);
     let mut h_e = core::mem::take(&mut data.scratch_c);
-    let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let big = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     // 2^k ≥ max |q̇| (exact scaling); 1 when q̇ is already small.
     let scale = if big > 1.0 {
         2f64.powi(big.log2().ceil() as i32)
@@ -42,18 +42,18 @@ pub fn coriolis_matrix<'a>(
         1.0
     };
     let mut w = core::mem::take(&mut data.scratch_d);
-    for (wi, vi) in w.iter_mut().zip(v) {
+    for (wi, vi) in w.iter_mut().zip(qd) {
         *wi = vi / scale;
     }
-    let v = &w[..];
-    rnea_passes(model, data, Some(v), None, false);
+    let scaled = &w[..];
+    rnea_passes(model, data, Some(scaled), None, false);
     h_v.copy_from_slice(data.tau.as_slice());
     for j in 0..n {
         x.fill(0.0);
         x[j] = 1.0;
         rnea_passes(model, data, Some(&x), None, false);
         h_e.copy_from_slice(data.tau.as_slice());
-        x.copy_from_slice(v);
+        x.copy_from_slice(scaled);
         x[j] += 1.0;
         rnea_passes(model, data, Some(&x), None, false);
         for i in 0..n {

@@ -10,13 +10,13 @@ use crate::model::Model;
 use crate::spatial::Motion;
 
 /// The rigid-body RNEA passes over the kinematics already in `data.li_m_i`, writing the joint
-/// torques into `data.tau`. `v` and `a` of `None` are zero; `with_gravity` adds `-g` as the
+/// torques into `data.tau`. `qd` and `qdd` of `None` are zero; `with_gravity` adds `-g` as the
 /// base acceleration.
 pub(crate) fn rnea_passes(
     model: &Model,
     data: &mut Data,
-    v: Option<&[f64]>,
-    a: Option<&[f64]>,
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
     with_gravity: bool,
 ) {
     let n = model.nv();
@@ -34,19 +34,19 @@ pub(crate) fn rnea_passes(
             Some(p) => (li.act_inv_motion(&data.v[p]), li.act_inv_motion(&data.a[p])),
             None => (Motion::zero(), li.act_inv_motion(&a0)),
         };
-        let (vi, ai) = match v {
-            Some(v) => {
-                let sv = motion_subspace(model, i, v[i]);
+        let (vi, ai) = match qd {
+            Some(qd) => {
+                let sv = motion_subspace(model, i, qd[i]);
                 let vi = vp + sv;
                 let mut ai = ap + vi.cross_motion(&sv);
-                if let Some(a) = a {
-                    ai = ai + motion_subspace(model, i, a[i]);
+                if let Some(qdd) = qdd {
+                    ai = ai + motion_subspace(model, i, qdd[i]);
                 }
                 (vi, ai)
             }
             None => {
-                let ai = match a {
-                    Some(a) => ap + motion_subspace(model, i, a[i]),
+                let ai = match qdd {
+                    Some(qdd) => ap + motion_subspace(model, i, qdd[i]),
                     None => ap,
                 };
                 (vp, ai)
@@ -54,7 +54,7 @@ pub(crate) fn rnea_passes(
         };
         let inertia = &model.inertias[i];
         let mut f = inertia.mul_motion(&ai);
-        if v.is_some() {
+        if qd.is_some() {
             f += vi.cross_force(&inertia.mul_motion(&vi));
         }
         data.v[i] = vi;
@@ -72,7 +72,7 @@ pub(crate) fn rnea_passes(
 
 /// Inverse dynamics `τ = M(q)q̈ + C(q,q̇)q̇ + g(q) + τ_act(q̇, q̈)`.
 ///
-/// Arguments: `q`, `v` (= q̇), `a` (= q̈), each of length `model.nv()` and finite.
+/// Arguments: `q`, `qd` (= q̇), `qdd` (= q̈), each of length `model.nv()` and finite.
 /// Includes the actuator terms (armature·q̈ + viscous·q̇ + Coulomb(q̇)); use
 /// [`Model::rigid`] for the rigid body alone. Result in `data.tau`. For many states at once,
 /// [`crate::rnea_batch`] is about four times faster per state.
@@ -80,21 +80,21 @@ pub fn rnea<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_args(model, data, &[("q", q), ("v", v), ("a", a)])?;
+    check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     if let Some(k) = model.kernel() {
         // Armature inside the kernel, friction here (it branches on q̇).
-        (k.rnea)(q, v, a, data.tau.as_mut_slice(), &mut []);
+        (k.rnea)(q, qd, qdd, data.tau.as_mut_slice(), &mut []);
         for (i, act) in model.actuators.iter().enumerate() {
-            data.tau[i] += act.friction(v[i]);
+            data.tau[i] += act.friction(qd[i]);
         }
     } else {
         joint_placements(model, data, q);
-        rnea_passes(model, data, Some(v), Some(a), true);
+        rnea_passes(model, data, Some(qd), Some(qdd), true);
         for (i, act) in model.actuators.iter().enumerate() {
-            data.tau[i] += act.armature * a[i] + act.friction(v[i]);
+            data.tau[i] += act.armature * qdd[i] + act.friction(qd[i]);
         }
     }
     check_result("tau", data.tau.as_slice(), model.nv())?;
@@ -126,22 +126,22 @@ pub fn nonlinear_effects<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    v: &[f64],
+    qd: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_args(model, data, &[("q", q), ("v", v)])?;
+    check_args(model, data, &[("q", q), ("qd", qd)])?;
     if let Some(k) = model.kernel() {
         data.scratch_c.fill(0.0);
-        (k.rnea)(q, v, &data.scratch_c, data.nle.as_mut_slice(), &mut []);
+        (k.rnea)(q, qd, &data.scratch_c, data.nle.as_mut_slice(), &mut []);
         for (i, act) in model.actuators.iter().enumerate() {
-            data.nle[i] += act.friction(v[i]);
+            data.nle[i] += act.friction(qd[i]);
         }
         check_result("nonlinear effects", data.nle.as_slice(), model.nv())?;
         return Ok(&data.nle);
     }
     joint_placements(model, data, q);
-    rnea_passes(model, data, Some(v), None, true);
+    rnea_passes(model, data, Some(qd), None, true);
     for (i, act) in model.actuators.iter().enumerate() {
-        data.tau[i] += act.friction(v[i]);
+        data.tau[i] += act.friction(qd[i]);
     }
     data.nle.copy_from(&data.tau);
     check_result("nonlinear effects", data.nle.as_slice(), model.nv())?;

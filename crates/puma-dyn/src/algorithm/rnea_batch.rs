@@ -322,7 +322,7 @@ pub(crate) fn add_actuators(model: &Model, v: &[Lanes], a: &[Lanes], tau: &mut [
 
 /// The workspace of [`rnea_batch`], made once per model (and per thread).
 #[derive(Clone, Debug)]
-pub struct BatchData {
+pub struct RneaBatchData {
     isa: Isa,
     work: Work<Lanes>,
     q: Vec<Lanes>,
@@ -331,7 +331,7 @@ pub struct BatchData {
     tau: Vec<Lanes>,
 }
 
-impl BatchData {
+impl RneaBatchData {
     /// A workspace for `model`, running on [`Isa::best`].
     pub fn new(model: &Model) -> Self {
         Self::build(model, Isa::best())
@@ -364,15 +364,15 @@ impl BatchData {
 /// Inverse dynamics of `m` stacked states, eight at a time: [`crate::rnea`] row by row
 /// (actuator terms included) to a few ulps, about four times faster per state.
 ///
-/// Arguments: `q`, `v`, `a` and `tau` are row-major `m × nv` (each of length `m · nv`, the
+/// Arguments: `q`, `qd`, `qdd` and `tau` are row-major `m × nv` (each of length `m · nv`, the
 /// same `m`); the inputs must be finite. Writes the torques into `tau`. Errors name the row
 /// and joint (`q[row, joint]`), and overflowing results are errors too.
 pub fn rnea_batch(
     model: &Model,
-    data: &mut BatchData,
+    data: &mut RneaBatchData,
     q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
     tau: &mut [f64],
 ) -> Result<()> {
     let n = model.nv();
@@ -384,7 +384,7 @@ pub fn rnea_batch(
         });
     }
     let rows = tau.len().checked_div(n).unwrap_or(0);
-    for (what, x) in [("q", q), ("v", v), ("a", a), ("tau", &*tau)] {
+    for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd), ("tau", &*tau)] {
         if x.len() != rows * n || (n == 0 && !x.is_empty()) {
             return Err(Error::SizeMismatch {
                 what,
@@ -393,11 +393,11 @@ pub fn rnea_batch(
             });
         }
     }
-    if dispatch(model, data, q, v, a, tau) {
+    if dispatch(model, data, q, qd, qdd, tau) {
         return Ok(());
     }
     // Something was not finite (checked on the way, in one pass over the memory): find it.
-    for (what, x) in [("q", q), ("v", v), ("a", a)] {
+    for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd)] {
         if let Some(k) = x.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 what: format!("{what}[{}, {}]", k / n, k % n),
@@ -424,14 +424,14 @@ type AllFinite = bool;
 /// [`groups`] compiled for `data.isa`.
 fn dispatch(
     model: &Model,
-    data: &mut BatchData,
+    data: &mut RneaBatchData,
     q: &[f64],
     v: &[f64],
     a: &[f64],
     tau: &mut [f64],
 ) -> AllFinite {
     match data.isa {
-        // SAFETY: `BatchData` only holds an `Isa` this CPU has (`Isa::available`).
+        // SAFETY: `RneaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
         #[cfg(target_arch = "x86_64")]
         Isa::Avx512 => unsafe { avx512(model, data, q, v, a, tau) },
         // SAFETY: as above.
@@ -443,13 +443,13 @@ fn dispatch(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-fn avx512(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+fn avx512(m: &Model, d: &mut RneaBatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
     groups(m, d, q, v, a, t)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+fn avx2(m: &Model, d: &mut RneaBatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
     groups(m, d, q, v, a, t)
 }
 
@@ -458,7 +458,7 @@ fn avx2(m: &Model, d: &mut BatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [
 #[inline(always)]
 fn groups(
     model: &Model,
-    d: &mut BatchData,
+    d: &mut RneaBatchData,
     q: &[f64],
     v: &[f64],
     a: &[f64],
