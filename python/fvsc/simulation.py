@@ -120,14 +120,8 @@ class SimulationResult:
             raise ArgumentError(f"layout must be 'wide' or 'tidy', got {layout!r}")
         n = self.dof
         if layout == "wide":
-            cols: Dict[str, np.ndarray] = {"t": self.t}
-            for name in self.TABLES:
-                table = getattr(self, name)
-                for j in range(n):
-                    cols[f"{name}_{j + 1}"] = table[:, j]
-            for k in range(self.theta.shape[1]):
-                cols[f"theta_{k}"] = self.theta[:, k]
-            return pd.DataFrame(cols)
+            # The run file's columns, named and ordered by Rust (fvsc_sim::run_file::columns).
+            return pd.DataFrame(dict(self._r._columns()))
         rows = len(self.t)
         parts = []
         for name in self.TABLES:

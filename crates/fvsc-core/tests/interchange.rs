@@ -384,15 +384,27 @@ fn every_operator_name_reads_back_to_itself_in_every_vocabulary() {
     use fvsc_core::fuzzy::Integration;
     for v in [Vocabulary::Fvsc, Vocabulary::Fis, Vocabulary::Fcl] {
         for (t, _) in names::TNORMS {
-            assert_eq!(names::tnorm(v, names::tnorm_name(v, t)), Some(t), "{v:?} {t:?}");
+            assert_eq!(
+                names::tnorm(v, names::tnorm_name(v, t)),
+                Some(t),
+                "{v:?} {t:?}"
+            );
         }
         for (s, _) in names::SNORMS {
-            assert_eq!(names::snorm(v, names::snorm_name(v, s)), Some(s), "{v:?} {s:?}");
+            assert_eq!(
+                names::snorm(v, names::snorm_name(v, s)),
+                Some(s),
+                "{v:?} {s:?}"
+            );
         }
         for (make, _) in names::DEFUZZIFIERS {
             let d = make(Integration::Grid(101));
             let name = names::defuzzifier_name(v, d);
-            assert_eq!(names::defuzzifier(v, name, Integration::Grid(101)), Some(d), "{v:?} {name}");
+            assert_eq!(
+                names::defuzzifier(v, name, Integration::Grid(101)),
+                Some(d),
+                "{v:?} {name}"
+            );
         }
     }
     // FCL reads any case and fuzzylite's long names; .fis and fvsc names are exact.

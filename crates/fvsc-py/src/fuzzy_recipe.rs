@@ -56,13 +56,23 @@ fn unknown(what: &str, name: &str, valid: String) -> PyErr {
 }
 
 pub(crate) fn tnorm(name: &str) -> PyResult<TNorm> {
-    names::tnorm(Vocabulary::Fvsc, name)
-        .ok_or_else(|| unknown("t-norm", name, names::listed(&names::TNORMS, Vocabulary::Fvsc)))
+    names::tnorm(Vocabulary::Fvsc, name).ok_or_else(|| {
+        unknown(
+            "t-norm",
+            name,
+            names::listed(&names::TNORMS, Vocabulary::Fvsc),
+        )
+    })
 }
 
 pub(crate) fn snorm(name: &str) -> PyResult<SNorm> {
-    names::snorm(Vocabulary::Fvsc, name)
-        .ok_or_else(|| unknown("s-norm", name, names::listed(&names::SNORMS, Vocabulary::Fvsc)))
+    names::snorm(Vocabulary::Fvsc, name).ok_or_else(|| {
+        unknown(
+            "s-norm",
+            name,
+            names::listed(&names::SNORMS, Vocabulary::Fvsc),
+        )
+    })
 }
 
 fn defuzzifier(name: &str, i: Integration) -> PyResult<Defuzzifier> {
@@ -191,7 +201,9 @@ pub(crate) fn system(s: &EngineSpec) -> PyResult<System> {
         conjunction: tnorm(&s.conjunction)?,
         disjunction: snorm(&s.disjunction)?,
         implication,
-        activation: s.activation.map_or(Activation::General, Activation::Threshold),
+        activation: s
+            .activation
+            .map_or(Activation::General, Activation::Threshold),
     };
     let integ = integration(&s.integration, s.resolution)?;
     let mut inputs = Vec::with_capacity(s.inputs.len());

@@ -3,7 +3,7 @@
 
 use std::sync::OnceLock;
 
-use puma_dyn::{RneaBatchData, Data, Model};
+use puma_dyn::{Data, Model, RneaBatchData};
 use pyo3::prelude::*;
 
 use crate::errors::FvscError;

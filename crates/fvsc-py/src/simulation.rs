@@ -16,7 +16,6 @@ use crate::control::PyController;
 use crate::errors::{self, FvscError, ShapeError};
 use crate::pyserde::from_py;
 
-
 /// A finished run; see the Python `fvsc.SimulationResult`.
 #[pyclass(name = "_SimResult", module = "fvsc._fvsc", frozen)]
 pub struct PySimResult {

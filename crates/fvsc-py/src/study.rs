@@ -22,7 +22,6 @@ fn read(path: &str) -> PyResult<(String, &std::path::Path)> {
     Ok((text, path))
 }
 
-
 /// A checked study.
 fn study(spec: &Bound<'_, PyAny>) -> PyResult<StudySpec> {
     from_py(spec, "")
@@ -176,7 +175,9 @@ pub fn _set_paths(
         let (path, v): (String, f64) = (path.extract()?, v.extract()?);
         let value = serde_json::Number::from_f64(v)
             .map(serde_json::Value::Number)
-            .ok_or_else(|| errors::FvscError::new_err(format!("{path}: must be finite, got {v}")))?;
+            .ok_or_else(|| {
+                errors::FvscError::new_err(format!("{path}: must be finite, got {v}"))
+            })?;
         fvsc_sim::study::set_path(&mut doc, &path, value)
             .map_err(|e| errors::FvscError::new_err(format!("{path}: {e}")))?;
     }

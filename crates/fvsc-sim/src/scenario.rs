@@ -677,7 +677,10 @@ pub(crate) fn scenario_or_base<'de, D: serde::Deserializer<'de>>(
         fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
             f.write_str("a [scenario] table, or base = \"paper\" or a scenario file's path")
         }
-        fn visit_str<E: serde::de::Error>(self, name: &str) -> std::result::Result<ScenarioSpec, E> {
+        fn visit_str<E: serde::de::Error>(
+            self,
+            name: &str,
+        ) -> std::result::Result<ScenarioSpec, E> {
             if name == "paper" {
                 return Ok(ScenarioSpec::paper());
             }

@@ -19,12 +19,12 @@ use fvsc_core::control::Sample;
 use puma_dyn::{aba, Data, Model};
 
 pub use crate::controller::{FnController, SimController, StepError};
-pub use crate::model_terms::NominalModel;
 use crate::disturbance::{BandLimitedWhiteNoise, Normal};
 use crate::error::{law_failure, Result, SimError};
 use crate::hardware::{Hardware, HardwareState};
 use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
 use crate::metrics::{MetricsAccumulator, MetricsOptions};
+pub use crate::model_terms::NominalModel;
 pub use crate::record::{Record, SimResult, Trace, TABLES};
 use crate::reference::Reference;
 use crate::spec::Rule;

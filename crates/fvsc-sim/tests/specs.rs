@@ -7,7 +7,7 @@ use fvsc_sim::law::LawKind;
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::scenario::{PAPER_CASES, PAPER_CONTROLLERS};
 use fvsc_sim::{
-    reproduce, NominalModel, LawSpec, PerJoint, Record, ScenarioSpec, SimError, PAPER_TOML,
+    reproduce, LawSpec, NominalModel, PerJoint, Record, ScenarioSpec, SimError, PAPER_TOML,
 };
 
 fn lcg(state: &mut u64) -> f64 {

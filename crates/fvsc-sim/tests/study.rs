@@ -168,5 +168,9 @@ fn a_study_reads_its_base_typed_from_every_format() {
         None,
     )
     .unwrap_err();
-    assert!(e.to_string().contains("factors[0].values[1]: must be finite"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("factors[0].values[1]: must be finite"),
+        "{e}"
+    );
 }

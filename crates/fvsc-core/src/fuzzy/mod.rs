@@ -17,10 +17,10 @@ pub mod term;
 pub use basis::FuzzyBasis;
 pub use defuzzifier::{Defuzzifier, Integration};
 pub use engine::{Engine, EngineKind, InputVariable, NoFire, Operators, OutputVariable};
-pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
-pub use rule::{Activation, Clause, Connective, Names, Rule};
 #[cfg(feature = "std")]
 pub use imex::{fcl, fis, names, system};
+pub use norm::{Aggregation, Implication, OperatorSet, SNorm, TNorm};
+pub use rule::{Activation, Clause, Connective, Names, Rule};
 #[cfg(feature = "std")]
 pub use system::{System, SystemOutput, SystemRule, SystemTerm, SystemVariable};
 pub use term::Term;

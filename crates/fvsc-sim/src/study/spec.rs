@@ -57,10 +57,7 @@ pub const MAX_PATH_LEN: usize = 1024;
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
     /// The base scenario: a `[scenario]` table, or `base = "paper"` / a scenario file's path.
-    #[serde(
-        alias = "base",
-        deserialize_with = "crate::scenario::scenario_or_base"
-    )]
+    #[serde(alias = "base", deserialize_with = "crate::scenario::scenario_or_base")]
     pub scenario: ScenarioSpec,
     /// Controllers to run (default: all, in the scenario's order).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -140,14 +137,20 @@ impl<'de> Deserialize<'de> for Finite {
             ) -> std::result::Result<Finite, D2::Error> {
                 Finite::deserialize(d)
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> std::result::Result<Finite, A::Error> {
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> std::result::Result<Finite, A::Error> {
                 let mut out = Vec::new();
                 while let Some(Finite(v)) = a.next_element()? {
                     out.push(v);
                 }
                 Ok(Finite(Value::Array(out)))
             }
-            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> std::result::Result<Finite, A::Error> {
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> std::result::Result<Finite, A::Error> {
                 let mut out = serde_json::Map::new();
                 while let Some((k, Finite(v))) = a.next_entry::<String, Finite>()? {
                     out.insert(k, v);

@@ -443,7 +443,14 @@ fn dispatch(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-fn avx512(m: &Model, d: &mut RneaBatchData, q: &[f64], v: &[f64], a: &[f64], t: &mut [f64]) -> bool {
+fn avx512(
+    m: &Model,
+    d: &mut RneaBatchData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    t: &mut [f64],
+) -> bool {
     groups(m, d, q, v, a, t)
 }
 

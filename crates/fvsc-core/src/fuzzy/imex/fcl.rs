@@ -22,34 +22,18 @@ use std::format;
 use std::string::{String, ToString};
 use std::vec::Vec;
 
+use super::names::{self, Vocabulary};
 use crate::error::{Error, Result};
 use crate::fuzzy::defuzzifier::Integration;
 use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
-use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
+use crate::fuzzy::norm::{Aggregation, Implication, SNorm};
 use crate::fuzzy::rule::Activation;
 use crate::fuzzy::system::{Format, System, SystemOutput, SystemTerm, SystemVariable};
 use crate::fuzzy::term::Term;
-use super::names::{self, Vocabulary};
 use crate::Real;
 
 fn err<T>(line: usize, reason: &'static str) -> Result<T> {
     Err(Error::Fcl { line, reason })
-}
-
-fn tnorm(word: &str) -> Option<TNorm> {
-    names::tnorm(Vocabulary::Fcl, word)
-}
-
-fn snorm(word: &str) -> Option<SNorm> {
-    names::snorm(Vocabulary::Fcl, word)
-}
-
-fn tnorm_name(t: TNorm) -> &'static str {
-    names::tnorm_name(Vocabulary::Fcl, t)
-}
-
-fn snorm_name(s: SNorm) -> &'static str {
-    names::snorm_name(Vocabulary::Fcl, s)
 }
 
 /// A number as fuzzylite reads it back exactly.
@@ -430,26 +414,30 @@ impl System {
                 }
                 _ => match head.as_str() {
                     "AND" => {
-                        ops.conjunction = tnorm(value_of(l)).ok_or(Error::Fcl {
-                            line,
-                            reason: "AND: unknown t-norm",
-                        })?
+                        ops.conjunction =
+                            names::tnorm(Vocabulary::Fcl, value_of(l)).ok_or(Error::Fcl {
+                                line,
+                                reason: "AND: unknown t-norm",
+                            })?
                     }
                     "OR" => {
-                        ops.disjunction = snorm(value_of(l)).ok_or(Error::Fcl {
-                            line,
-                            reason: "OR: unknown s-norm",
-                        })?
+                        ops.disjunction =
+                            names::snorm(Vocabulary::Fcl, value_of(l)).ok_or(Error::Fcl {
+                                line,
+                                reason: "OR: unknown s-norm",
+                            })?
                     }
                     "ACT" => {
                         let v = value_of(l);
                         ops.implication = if v.eq_ignore_ascii_case("MAX") {
                             Implication::Maximum
                         } else {
-                            Implication::TNorm(tnorm(v).ok_or(Error::Fcl {
-                                line,
-                                reason: "ACT: unknown t-norm",
-                            })?)
+                            Implication::TNorm(names::tnorm(Vocabulary::Fcl, v).ok_or(
+                                Error::Fcl {
+                                    line,
+                                    reason: "ACT: unknown t-norm",
+                                },
+                            )?)
                         };
                     }
                     "ACCU" => block_accu = Some((line, value_of(l).into())),
@@ -494,10 +482,12 @@ impl System {
             let aggregation = match out.accu.clone().or(block_accu.clone()) {
                 None => Aggregation::SNorm(SNorm::Maximum),
                 Some((_, a)) if a.eq_ignore_ascii_case("MIN") => Aggregation::Minimum,
-                Some((l, a)) => Aggregation::SNorm(snorm(&a).ok_or(Error::Fcl {
-                    line: l,
-                    reason: "ACCU: unknown s-norm",
-                })?),
+                Some((l, a)) => {
+                    Aggregation::SNorm(names::snorm(Vocabulary::Fcl, &a).ok_or(Error::Fcl {
+                        line: l,
+                        reason: "ACCU: unknown s-norm",
+                    })?)
+                }
             };
             let no_fire = match out.default {
                 None => NoFire::Report,
@@ -608,7 +598,7 @@ impl System {
             let method = names::defuzzifier_name(Vocabulary::Fcl, o.defuzzifier);
             let accu = match o.aggregation {
                 Aggregation::Minimum => "MIN",
-                Aggregation::SNorm(s) => snorm_name(s),
+                Aggregation::SNorm(s) => names::snorm_name(Vocabulary::Fcl, s),
             };
             let default = match o.no_fire {
                 NoFire::Default(v) => num(v),
@@ -629,16 +619,16 @@ impl System {
         put("RULEBLOCK".into());
         put(format!(
             "  AND : {};",
-            tnorm_name(self.operators.conjunction)
+            names::tnorm_name(Vocabulary::Fcl, self.operators.conjunction)
         ));
         put(format!(
             "  OR : {};",
-            snorm_name(self.operators.disjunction)
+            names::snorm_name(Vocabulary::Fcl, self.operators.disjunction)
         ));
         put(format!(
             "  ACT : {};",
             match self.operators.implication {
-                Implication::TNorm(t) => tnorm_name(t),
+                Implication::TNorm(t) => names::tnorm_name(Vocabulary::Fcl, t),
                 Implication::Maximum => "MAX",
             }
         ));

@@ -20,16 +20,16 @@ use std::format;
 use std::string::{String, ToString};
 use std::vec::Vec;
 
+use super::names::{self, Vocabulary};
 use crate::error::{Error, Result};
 use crate::fuzzy::defuzzifier::Integration;
 use crate::fuzzy::engine::{Engine, EngineKind, NoFire, Operators};
-use crate::fuzzy::norm::{Aggregation, Implication, SNorm, TNorm};
+use crate::fuzzy::norm::{Aggregation, Implication};
 use crate::fuzzy::rule::{Activation, Clause, Connective};
 use crate::fuzzy::system::{
     shared, Format, System, SystemOutput, SystemRule, SystemTerm, SystemVariable,
 };
 use crate::fuzzy::term::Term;
-use super::names::{self, Vocabulary};
 use crate::Real;
 
 fn err<T>(line: usize, reason: &'static str) -> Result<T> {
@@ -140,22 +140,6 @@ impl<R: Real, const NI: usize, const NO: usize, const T: usize, const NR: usize>
     pub fn from_fis(text: &str, integration: Integration) -> Result<Self> {
         System::from_fis(text, integration)?.engine()
     }
-}
-
-fn tnorm_fis(name: &str) -> Option<TNorm> {
-    names::tnorm(Vocabulary::Fis, name)
-}
-
-fn snorm_fis(name: &str) -> Option<SNorm> {
-    names::snorm(Vocabulary::Fis, name)
-}
-
-fn tnorm_name(t: TNorm) -> &'static str {
-    names::tnorm_name(Vocabulary::Fis, t)
-}
-
-fn snorm_name(s: SNorm) -> &'static str {
-    names::snorm_name(Vocabulary::Fis, s)
 }
 
 /// A number as MATLAB reads it back exactly (`Inf`, `-Inf`; the shortest exact decimal).
@@ -330,19 +314,19 @@ impl System {
         };
         let method = |key: &str, default: &'static str| get(key).unwrap_or((0, default));
         let (l, v) = method("AndMethod", "min");
-        let conjunction = tnorm_fis(v).ok_or(Error::Fis {
+        let conjunction = names::tnorm(Vocabulary::Fis, v).ok_or(Error::Fis {
             line: l,
             reason: "AndMethod must be min, prod or a fuzzylite t-norm name",
         })?;
         let (l, v) = method("OrMethod", "max");
-        let disjunction = snorm_fis(v).ok_or(Error::Fis {
+        let disjunction = names::snorm(Vocabulary::Fis, v).ok_or(Error::Fis {
             line: l,
             reason: "OrMethod must be max, probor or a fuzzylite s-norm name",
         })?;
         let (l, v) = method("ImpMethod", "min");
         let implication = match v {
             "max" => Implication::Maximum,
-            v => Implication::TNorm(tnorm_fis(v).ok_or(Error::Fis {
+            v => Implication::TNorm(names::tnorm(Vocabulary::Fis, v).ok_or(Error::Fis {
                 line: l,
                 reason: "ImpMethod must be min, prod, max or a fuzzylite t-norm name",
             })?),
@@ -350,7 +334,7 @@ impl System {
         let (l, v) = method("AggMethod", "max");
         let aggregation = match v {
             "min" => Aggregation::Minimum,
-            v => Aggregation::SNorm(snorm_fis(v).ok_or(Error::Fis {
+            v => Aggregation::SNorm(names::snorm(Vocabulary::Fis, v).ok_or(Error::Fis {
                 line: l,
                 reason: "AggMethod must be max, sum, probor, min or a fuzzylite s-norm name",
             })?),
@@ -511,16 +495,16 @@ impl System {
         put(format!("NumRules={}", self.rules.len()));
         put(format!(
             "AndMethod='{}'",
-            tnorm_name(self.operators.conjunction)
+            names::tnorm_name(Vocabulary::Fis, self.operators.conjunction)
         ));
         put(format!(
             "OrMethod='{}'",
-            snorm_name(self.operators.disjunction)
+            names::snorm_name(Vocabulary::Fis, self.operators.disjunction)
         ));
         put(format!(
             "ImpMethod='{}'",
             match self.operators.implication {
-                Implication::TNorm(t) => tnorm_name(t),
+                Implication::TNorm(t) => names::tnorm_name(Vocabulary::Fis, t),
                 Implication::Maximum => "max",
             }
         ));
@@ -528,7 +512,7 @@ impl System {
             "AggMethod='{}'",
             match agg {
                 Some(Aggregation::Minimum) => "min",
-                Some(Aggregation::SNorm(s)) => snorm_name(s),
+                Some(Aggregation::SNorm(s)) => names::snorm_name(Vocabulary::Fis, s),
                 None => "max",
             }
         ));

@@ -71,19 +71,39 @@ pub const TNORMS: [(TNorm, Names); 6] = [
     ),
     (
         TNorm::BoundedDifference,
-        n("bounded_difference", "bounded_difference", "BDIF", "BoundedDifference"),
+        n(
+            "bounded_difference",
+            "bounded_difference",
+            "BDIF",
+            "BoundedDifference",
+        ),
     ),
     (
         TNorm::DrasticProduct,
-        n("drastic_product", "drastic_product", "DPROD", "DrasticProduct"),
+        n(
+            "drastic_product",
+            "drastic_product",
+            "DPROD",
+            "DrasticProduct",
+        ),
     ),
     (
         TNorm::EinsteinProduct,
-        n("einstein_product", "einstein_product", "EPROD", "EinsteinProduct"),
+        n(
+            "einstein_product",
+            "einstein_product",
+            "EPROD",
+            "EinsteinProduct",
+        ),
     ),
     (
         TNorm::HamacherProduct,
-        n("hamacher_product", "hamacher_product", "HPROD", "HamacherProduct"),
+        n(
+            "hamacher_product",
+            "hamacher_product",
+            "HPROD",
+            "HamacherProduct",
+        ),
     ),
 ];
 
@@ -117,8 +137,14 @@ pub type MakeDefuzzifier = fn(Integration) -> Defuzzifier;
 
 /// The defuzzifiers.
 pub const DEFUZZIFIERS: [(MakeDefuzzifier, Names); 7] = [
-    (Defuzzifier::Centroid, n("centroid", "centroid", "COG", "COG")),
-    (Defuzzifier::Bisector, n("bisector", "bisector", "COA", "BIS")),
+    (
+        Defuzzifier::Centroid,
+        n("centroid", "centroid", "COG", "COG"),
+    ),
+    (
+        Defuzzifier::Bisector,
+        n("bisector", "bisector", "COA", "BIS"),
+    ),
     (
         Defuzzifier::MeanOfMaximum,
         n("mean_of_maximum", "mom", "MM", "MOM"),
