@@ -16,6 +16,7 @@ Every error is a ``ValueError`` subclass (``fvsc.FvscError`` and below).
 from __future__ import annotations
 
 from ._fvsc import (
+    ArgumentError,
     ControlError,
     DynamicsError,
     FisError,
@@ -28,13 +29,6 @@ from ._fvsc import (
     SimulationDiverged,
     UrdfError,
 )
-
-class ArgumentError(FvscError, TypeError):
-    """An argument of the wrong type (a ``TypeError`` too); the message names it, and the
-    original exception, if any, is its ``__cause__``."""
-
-
-ArgumentError.__module__ = "fvsc"
 
 __all__ = [
     "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",

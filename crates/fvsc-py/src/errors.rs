@@ -88,21 +88,45 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FisError", py.get_type::<FisError>())?;
     m.add("ControlError", py.get_type::<ControlError>())?;
     m.add("PilError", py.get_type::<PilError>())?;
+    let cls = ARGUMENT_ERROR.get_or_try_init(py, || argument_error_type(py).map(Bound::unbind))?;
+    m.add("ArgumentError", cls.bind(py))?;
     Ok(())
 }
 
-/// `fvsc.ArgumentError` (an `FvscError` and a `TypeError`, defined in `fvsc/__init__.py`)
-/// with message `msg`, chaining `cause`.
+/// `fvsc.ArgumentError`: an `FvscError` and a `TypeError` (two bases, which
+/// `create_exception!` cannot give), made once at module initialisation by [`register`].
+static ARGUMENT_ERROR: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> =
+    pyo3::sync::PyOnceLock::new();
+
+/// `fvsc.ArgumentError` with message `msg`, chaining `cause`.
 pub fn argument_error(py: Python<'_>, msg: String, cause: Option<PyErr>) -> PyErr {
-    static CLS: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
-    match CLS.import(py, "fvsc", "ArgumentError") {
-        Ok(cls) => {
-            let e = PyErr::from_type(cls.clone(), msg);
+    match ARGUMENT_ERROR.get(py) {
+        Some(cls) => {
+            let e = PyErr::from_type(cls.bind(py).clone(), msg);
             e.set_cause(py, cause);
             e
         }
-        Err(e) => e,
+        None => FvscError::new_err(msg),
     }
+}
+
+/// The `ArgumentError` class: `type("ArgumentError", (FvscError, TypeError), ...)`.
+fn argument_error_type(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyType>> {
+    let ns = pyo3::types::PyDict::new(py);
+    ns.set_item("__module__", "fvsc")?;
+    ns.set_item(
+        "__doc__",
+        "An argument of the wrong type (a ``TypeError`` too); the message names it, and the \
+         original exception, if any, is its ``__cause__``.",
+    )?;
+    let bases = (
+        py.get_type::<FvscError>(),
+        py.get_type::<pyo3::exceptions::PyTypeError>(),
+    );
+    Ok(py
+        .get_type::<pyo3::types::PyType>()
+        .call1(("ArgumentError", bases, ns))?
+        .cast_into::<pyo3::types::PyType>()?)
 }
 
 fn type_name(x: &Bound<'_, PyAny>) -> String {
