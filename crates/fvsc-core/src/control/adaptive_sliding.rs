@@ -124,21 +124,5 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N>
         self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
-    fn parameters(&self) -> &[R] {
-        self.estimator.theta().as_flattened()
-    }
-    fn state_len(&self) -> usize {
-        N * M + N
-    }
-    fn save_state(&self, out: &mut [R]) -> Result<()> {
-        self.estimator.save_with(&self.s, out)
-    }
-    fn load_state(&mut self, state: &[R]) -> Result<()> {
-        self.estimator.load_with(state, &mut self.s)
-    }
-    fn reset(&mut self) {
-        self.estimator.reset();
-        self.s = [R::zero(); N];
-        self.terms = Terms::default();
-    }
+    adaptive_state!();
 }

@@ -25,6 +25,31 @@
 //! other way round and eq. 41 carries the matching minus signs; the two readings give the same
 //! torque.
 
+/// The [`Controller`] methods of a law whose whole state is its adaptive estimator's `θ`
+/// (`estimator`, an [`adaptive::AdaptiveFuzzy`]) and its last surface `s`, with its `terms`
+/// cleared on reset: the adaptive sliding mode and the paper's PD + fuzzy VSC.
+macro_rules! adaptive_state {
+    () => {
+        fn parameters(&self) -> &[R] {
+            self.estimator.theta().as_flattened()
+        }
+        fn state_len(&self) -> usize {
+            N * M + N
+        }
+        fn save_state(&self, out: &mut [R]) -> Result<()> {
+            self.estimator.save_with(&self.s, out)
+        }
+        fn load_state(&mut self, state: &[R]) -> Result<()> {
+            self.estimator.load_with(state, &mut self.s)
+        }
+        fn reset(&mut self) {
+            self.estimator.reset();
+            self.s = [R::zero(); N];
+            self.terms = Terms::default();
+        }
+    };
+}
+
 pub mod adaptive;
 pub mod adaptive_sliding;
 pub mod decomposed;
