@@ -99,7 +99,8 @@ class Study:
             return _fvsc._study_run(self._spec, None)
         _, total = self.size
         chunks = [list(range(a, min(a + chunk, total))) for a in range(0, total, chunk)]
-        spec = executor.scatter(self._spec, broadcast=True, hash=False)
+        # One future for the whole spec (a dict passed alone would scatter per key).
+        [spec] = executor.scatter([self._spec], broadcast=True, hash=False)
         futures = executor.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
         out: List[Dict[str, Any]] = []
         for part in executor.gather(futures):

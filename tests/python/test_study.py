@@ -85,7 +85,7 @@ def test_killing_a_worker_mid_study_still_returns_every_row_once(cluster, tmp_pa
     client, procs = cluster
     study = _monte_carlo(_short_scenario(tmp_path, 3.0))
     local = study.run()
-    spec = client.scatter(study._spec, broadcast=True, hash=False)
+    [spec] = client.scatter([study._spec], broadcast=True, hash=False)
     chunks = [list(range(a, min(a + 25, 500))) for a in range(0, 500, 25)]
     futures = client.map(fvsc.study.run_chunk, [spec] * len(chunks), chunks, pure=False)
     deadline = time.monotonic() + 60
