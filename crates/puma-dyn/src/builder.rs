@@ -27,6 +27,18 @@ fn check_se3(what: impl Fn() -> String, m: &Se3) -> Result<()> {
     check_finite(what, m.translation.as_slice())
 }
 
+/// Checks a body's spatial inertia (`what` names it in errors: `body "b" <what>`): finite
+/// mass, first moment and rotational inertia, and a physical body about its centre of mass
+/// ([`check_body`]) — what rebuilding the model from its parts checks, so every derived model
+/// (merged, locked, with a payload) can be rebuilt.
+pub(crate) fn check_inertia(body: &str, what: &str, inertia: &Inertia) -> Result<()> {
+    let name = || format!("body {body:?} {what}");
+    check_finite(name, &[inertia.mass])?;
+    check_finite(name, inertia.first_moment.as_slice())?;
+    check_finite(name, inertia.rotational.as_slice())?;
+    check_body(body, inertia.mass, &inertia.rotational_about_com())
+}
+
 /// Checks mass and the rotational inertia about the centre of mass of a body.
 pub(crate) fn check_body(link: &str, mass: f64, i_com: &Matrix3<f64>) -> Result<()> {
     if !mass.is_finite() || mass < 0.0 {
@@ -84,24 +96,7 @@ fn check_joint(names: &[String], n: usize, spec: &JointSpec) -> Result<Vector3<f
             axis: [spec.axis.x, spec.axis.y, spec.axis.z],
         });
     }
-    let inertia = spec.inertia;
-    check_finite(
-        || format!("body {:?} inertia", spec.body_name),
-        &[inertia.mass],
-    )?;
-    check_finite(
-        || format!("body {:?} inertia", spec.body_name),
-        inertia.first_moment.as_slice(),
-    )?;
-    check_finite(
-        || format!("body {:?} inertia", spec.body_name),
-        inertia.rotational.as_slice(),
-    )?;
-    check_body(
-        &spec.body_name,
-        inertia.mass,
-        &inertia.rotational_about_com(),
-    )?;
+    check_inertia(&spec.body_name, "inertia", &spec.inertia)?;
     let l = spec.limits;
     for (field, v) in [
         ("lower/upper", l.lower),
@@ -269,16 +264,7 @@ impl ModelBuilder {
     /// Adds `inertia` (in joint `joint`'s frame) to that joint's body; `joint` must exist.
     pub(crate) fn add_inertia(&mut self, joint: usize, inertia: Inertia) -> Result<()> {
         let sum = self.model.inertias[joint] + inertia;
-        let body = &self.model.body_names[joint];
-        check_finite(|| format!("body {body:?} merged inertia"), &[sum.mass])?;
-        check_finite(
-            || format!("body {body:?} merged inertia"),
-            sum.first_moment.as_slice(),
-        )?;
-        check_finite(
-            || format!("body {body:?} merged inertia"),
-            sum.rotational.as_slice(),
-        )?;
+        check_inertia(&self.model.body_names[joint], "merged inertia", &sum)?;
         self.model.inertias[joint] = sum;
         Ok(())
     }

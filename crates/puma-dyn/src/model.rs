@@ -4,7 +4,7 @@ use nalgebra::{SymmetricEigen, Vector3};
 
 pub use crate::actuator::Actuator;
 pub use crate::builder::ModelBuilder;
-pub(crate) use crate::builder::{check_body, check_finite};
+pub(crate) use crate::builder::{check_body, check_finite, check_inertia};
 use crate::error::{Error, Result};
 pub use crate::joint::JointKind;
 pub(crate) use crate::joint::{joint_transform, placed_joint_transform};

@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::model::{
-    check_body, check_finite, joint_transform, Frame, JointSpec, Model, ModelBuilder,
+    check_body, check_finite, check_inertia, joint_transform, Frame, JointSpec, Model, ModelBuilder,
 };
 use crate::spatial::{Inertia, Se3};
 
@@ -52,8 +52,7 @@ impl Model {
                     carrier[i] = new_parent;
                     offset[i] = fixed;
                     if let Some(p) = new_parent {
-                        let moved = self.inertias[i].transformed(&fixed);
-                        out.model.inertias[p] += moved;
+                        out.add_inertia(p, self.inertias[i].transformed(&fixed))?;
                     }
                 }
                 None => {
@@ -107,6 +106,11 @@ impl Model {
         })?;
         let mut m = self.clone();
         m.inertias[joint] += Inertia::from_com(mass, com, inertia).transformed(&frame.placement);
+        check_inertia(
+            &m.body_names[joint],
+            "inertia with the payload",
+            &m.inertias[joint],
+        )?;
         Ok(m.specialised())
     }
 }

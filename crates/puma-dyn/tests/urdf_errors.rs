@@ -218,3 +218,22 @@ fn arm_sample_loads() {
     assert_eq!(m.limits()[1].upper, 0.5);
     assert_eq!(m.frames()[m.end_effector()].name, "tip");
 }
+
+#[test]
+fn a_derived_model_whose_inertia_overflows_is_an_error_not_a_model_that_cannot_be_rebuilt() {
+    use puma_dyn::nalgebra::{Matrix3, Vector3};
+    // A 1e308 kg payload on the locked arm: the link's inertia about its centre of mass
+    // overflows. An error naming the link, as rebuilding the model from its parts gives.
+    let locked = puma_dyn::puma560()
+        .locked(&[(0, 0.1), (4, 0.1), (5, 0.1)])
+        .unwrap();
+    let e = locked
+        .with_payload(1e308, Vector3::zeros(), Matrix3::identity() * 1e-3)
+        .unwrap_err();
+    assert!(matches!(e, Error::NonFinite { .. }), "{e}");
+    // An ordinary payload still loads.
+    let loaded = locked
+        .with_payload(2.0, Vector3::zeros(), Matrix3::identity() * 1e-3)
+        .unwrap();
+    assert_eq!(loaded.nv(), 3);
+}
