@@ -50,7 +50,7 @@ pub fn term(kind: &str, p: &[f64]) -> PyResult<Term<f64>> {
     Ok(t)
 }
 
-/// A name of `table` in fvsc's vocabulary, or an error listing them.
+/// The error for `name`, not a `what` in fvsc's vocabulary; `valid` lists the names that are.
 fn unknown(what: &str, name: &str, valid: String) -> PyErr {
     FuzzyError::new_err(format!("unknown {what} {name:?} (one of {valid})"))
 }

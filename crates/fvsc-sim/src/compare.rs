@@ -84,7 +84,7 @@ pub struct CompareSpec {
     #[serde(
         alias = "base",
         default = "ScenarioSpec::paper",
-        deserialize_with = "crate::scenario::scenario_or_base"
+        deserialize_with = "crate::base::scenario_or_base"
     )]
     pub scenario: ScenarioSpec,
     /// The controllers compared (names in the scenario), at least one.
@@ -162,7 +162,7 @@ impl CompareSpec {
     /// Reads the file format: `base = "paper"` (or a scenario file, relative to `dir`) or an
     /// inline `[scenario]`, then the fields.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        crate::scenario::with_base_toml(text, dir)
+        crate::base::with_base_toml(text, dir)
     }
     /// The same from JSON text (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {

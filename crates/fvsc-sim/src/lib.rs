@@ -6,6 +6,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod any_law;
+mod base;
 pub mod compare;
 mod controller;
 pub mod disturbance;

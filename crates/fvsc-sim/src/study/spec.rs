@@ -57,7 +57,7 @@ pub const MAX_PATH_LEN: usize = 1024;
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
     /// The base scenario: a `[scenario]` table, or `base = "paper"` / a scenario file's path.
-    #[serde(alias = "base", deserialize_with = "crate::scenario::scenario_or_base")]
+    #[serde(alias = "base", deserialize_with = "crate::base::scenario_or_base")]
     pub scenario: ScenarioSpec,
     /// Controllers to run (default: all, in the scenario's order).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -338,7 +338,7 @@ pub fn set_path(doc: &mut Value, path: &str, value: Value) -> std::result::Resul
 impl StudySpec {
     /// Parses a study file's text; `dir` resolves a `base` file path.
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
-        crate::scenario::with_base_toml(text, dir)
+        crate::base::with_base_toml(text, dir)
     }
     /// From JSON text of the file format (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {
