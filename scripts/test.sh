@@ -20,9 +20,14 @@ python3 -m pip install --quiet --disable-pip-version-check "dask[distributed]==2
 # the examples' extra (examples/python): MuJoCo
 python3 -m pip install --quiet --disable-pip-version-check mujoco==4.1.0
 
-echo "== layering: the bindings never pull in the CLI, the dynamics never the control laws, the experiment layer never QEMU"
-if cargo tree -p fvsc-py -e normal --prefix none | grep -E "^(clap|indicatif|fvsc) "; then
-  echo "fvsc-py depends on the CLI's crates" >&2; exit 1
+echo "== layering: the CLI and the bindings on top (the bindings run the CLI crate), nothing below them pulls either in, the dynamics never the control laws, the experiment layer never QEMU"
+for crate in puma-dyn fvsc-core fvsc-sim fvsc-pil fvsc-link; do
+  if cargo tree -p "$crate" -e normal --prefix none | grep -E "^(clap|indicatif|pyo3|fvsc-cli|fvsc-py) "; then
+    echo "$crate depends on the command line's or the bindings' crates" >&2; exit 1
+  fi
+done
+if cargo tree -p fvsc-cli -e normal --prefix none | grep -E "^(pyo3|numpy|fvsc-py) "; then
+  echo "fvsc-cli depends on Python" >&2; exit 1
 fi
 if cargo tree -p puma-dyn -e normal --prefix none | grep -E "^fvsc"; then
   echo "puma-dyn depends on an fvsc crate" >&2; exit 1
@@ -54,8 +59,8 @@ maturin sdist --out target/wheels >/dev/null
 wheel="$(ls target/wheels/fvsc-*-abi3-*.whl)"
 test -s "$(ls target/wheels/fvsc-*.tar.gz)"
 python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
-echo "== the wheel in fresh venvs without Rust: the README example and python -m fvsc reproduce"
-bash scripts/test_wheel.sh "$wheel"
+echo "== the wheel in fresh venvs without Rust: the README example, the fvsc command, the packaged study and every example outside the checkout"
+EXAMPLES=1 bash scripts/test_wheel.sh "$wheel"
 # abi3: the same wheel on the oldest and newest Pythons this machine has besides the default
 for v in 3.9 3.13; do
   other="$(ls -d "$HOME"/.pyenv/versions/$v.*/bin/python3 2>/dev/null | tail -1 || true)"

@@ -12,16 +12,28 @@ import numpy as np
 import pinocchio as pin
 
 import fvsc
+import fvsc.data
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+
+
+def example_robot_data() -> pathlib.Path:
+    """example-robot-data's URDF folder (pip install example-robot-data)."""
+    for p in sys.path:
+        d = pathlib.Path(p) / "cmeel.prefix/share/example-robot-data/robots"
+        if d.is_dir():
+            return d
+    raise SystemExit("example-robot-data is not installed (pip install example-robot-data)")
+
+
+ROBOTS = example_robot_data()
 URDFS = {
-    "PUMA 560": ROOT / "crates/puma-dyn/data/puma560.urdf",
-    "UR5": ROOT / "tests/fixtures/urdf/ur5.urdf",
-    "Panda": ROOT / "tests/fixtures/urdf/panda.urdf",
+    "PUMA 560": fvsc.data.path("puma560.urdf"),
+    "UR5": ROBOTS / "ur_description/urdf/ur5_robot.urdf",
+    "Panda": ROBOTS / "panda_description/urdf/panda.urdf",
 }
 
 rng = np.random.default_rng(1)

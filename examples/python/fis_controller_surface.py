@@ -10,15 +10,15 @@ import sys
 
 import matplotlib
 
+import fvsc.data
 from fvsc import fuzzy
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 
-engine = fuzzy.Engine.from_fis(ROOT / "tests/fixtures/fis/fsmc49.fis", integration="exact")
+engine = fuzzy.Engine.from_fis(fvsc.data.path("fsmc49.fis"), integration="exact")
 print(engine)
 ex = engine.explain([0.3, -0.1])
 print(ex)                                   # the rules that fire, strongest first, and u

@@ -19,14 +19,14 @@ import mujoco
 import numpy as np
 
 import fvsc
+import fvsc.data
 from fvsc import control, reference
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".")
-URDF = (ROOT / "crates/puma-dyn/data/puma560.urdf").read_text()
+URDF = fvsc.data.read_text("puma560.urdf")
 DT, SUBSTEPS, DURATION = 1e-3, 10, 2.0
 
 # Two inertias of the Robotics Toolbox's PUMA are not physically realisable, and MuJoCo

@@ -31,13 +31,13 @@ from ._fvsc import (
 )
 
 __all__ = [
-    "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study",
+    "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study", "data",
     "tune", "TuneResult", "compare", "compare_file", "Comparison",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError", "PilError",
 ]
 
-from . import control, disturbance, fuzzy, reference, study  # noqa: E402
+from . import control, data, disturbance, fuzzy, reference, study  # noqa: E402
 from ._fvsc import __version__  # noqa: E402
 from .simulation import Report, SimulationResult, pil, read_result, reproduce, rerun, simulate  # noqa: E402
 from .tuning import TuneResult, tune  # noqa: E402

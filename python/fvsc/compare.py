@@ -52,6 +52,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -393,7 +394,8 @@ def compare(controllers: Sequence[str], *, case: str = "paper_fig_noise", scenar
         text = read_text(scenario, "scenario")
     else:
         text = None
-    return _run(_fvsc._compare_spec(doc, text), executor, progress)
+    return _run(_fvsc._compare_spec(doc, text, None if scenario is None else os.fspath(scenario)), executor,
+                progress)
 
 
 def compare_file(path: str, executor: Any = None, progress: bool = False) -> Comparison:
@@ -404,6 +406,8 @@ def compare_file(path: str, executor: Any = None, progress: bool = False) -> Com
 
 def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
     import optuna
+
+    from ._progress import Progress
     import pandas as pd  # type: ignore[import-untyped]
 
     case, names, seed = spec["case"], spec["controllers"], int(spec["seed"])
@@ -503,8 +507,7 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
                    **{f"feasible_{j}": joint_ok[j] for j in range(n)}, "feasible": ok,
                    "recombined": trial.user_attrs.get("recombined", False), "law": json.dumps(law)}
             rows.append(row)
-            if progress:
-                print(f"compare {name}: trial {trial.number + 1}/{spec['trials']}", flush=True)
+            bar.update_to(len(rows))
             clean = [v if math.isfinite(v) else PENALTY for v in values]
             return clean[0] if len(clean) == 1 else tuple(clean)
 
@@ -519,8 +522,9 @@ def _run(spec: Dict[str, Any], executor: Any, progress: bool) -> Comparison:
         if space:
             st.enqueue_trial({s.name: min(max(s.default, s.low), s.high) for s in space if s.default is not None})
         recombine = _recombiner(space, rows, n) if len(objectives) == 1 else None
-        st.optimize(objective_fn, n_trials=int(spec["trials"]) if space else 1,
-                    callbacks=[recombine] if recombine and space else [])
+        n_trials = int(spec["trials"]) if space else 1
+        with Progress(n_trials, "trials", progress, desc=f"compare {name}") as bar:
+            st.optimize(objective_fn, n_trials=n_trials, callbacks=[recombine] if recombine and space else [])
         table = pd.DataFrame(rows)
         trials_tables[name] = table.drop(columns=["law"])
         key = "objective" if len(objectives) == 1 else f"objective_{objectives[0]}"

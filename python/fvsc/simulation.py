@@ -3,6 +3,7 @@ the controller under zero-order hold at ``control_dt``."""
 from __future__ import annotations
 
 import json
+import os
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -420,7 +421,6 @@ def pil(case: str = "paper_fig", controller: str = "pd_fvsc", *, scenario: Optio
     Raises ``fvsc.PilError`` (a lost or corrupted frame, a silent board: the message names the
     step; QEMU or the firmware missing; a law the board cannot run). Ctrl-C stops the run and
     QEMU. Every control instant is recorded; ``provenance`` is ``None``."""
-    import os
 
     text = None if scenario is None else read_text(scenario, "scenario")
     if firmware is None:
@@ -429,7 +429,8 @@ def pil(case: str = "paper_fig", controller: str = "pd_fvsc", *, scenario: Optio
         duration = finite_scalar(duration, "duration")
     return SimulationResult(_fvsc._pil(text, str(case), str(controller), str(on),
                                        None if firmware is None else os.fspath(firmware), str(qemu),
-                                       finite_scalar(timeout, "timeout"), duration))
+                                       finite_scalar(timeout, "timeout"), duration,
+                                       None if scenario is None else os.fspath(scenario)))
 
 
 class Report:
@@ -474,4 +475,5 @@ def reproduce(scenario: Optional[str] = None, *, seeds: int = 1,
         from . import ArgumentError
 
         raise ArgumentError(f"stiffness must be a bool, got {stiffness!r}")
-    return Report(_fvsc._reproduce(text, int(seeds), [(str(c), str(k)) for c, k in traces], bool(stiffness)))
+    return Report(_fvsc._reproduce(text, int(seeds), [(str(c), str(k)) for c, k in traces], bool(stiffness),
+                                   None if scenario is None else os.fspath(scenario)))

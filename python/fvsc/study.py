@@ -13,6 +13,7 @@ the runs gives the same rows (tested: 1, 2 and 7 threads, and a Dask cluster).
 from __future__ import annotations
 
 import copy
+import os
 import numbers
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -61,7 +62,7 @@ class Study:
             from ._util import read_text
 
             text = read_text(scenario, "scenario")
-        self._spec = _fvsc._study_spec(study, text)
+        self._spec = _fvsc._study_spec(study, text, None if scenario is None else os.fspath(scenario))
         self._size: Optional[Tuple[int, int]] = None
 
     @classmethod
@@ -91,27 +92,41 @@ class Study:
         points, runs = self.size
         return f"Study({points} points, {runs} runs)"
 
-    def rows(self, executor: Any = None, chunk: int = CHUNK) -> List[Dict[str, Any]]:
+    def rows(self, executor: Any = None, chunk: int = CHUNK, progress: bool = False) -> List[Dict[str, Any]]:
         """Every run's row (dicts, in run order): in Rust threads without the GIL when
         ``executor`` is ``None``; with a ``dask.distributed.Client``, tasks of ``chunk`` runs
-        each, executed in Rust on the workers and gathered in run order."""
-        if executor is None:
-            return _fvsc._study_run(self._spec, None)
-        _, total = self.size
-        chunks = [list(range(a, min(a + chunk, total))) for a in range(0, total, chunk)]
-        # One future for the whole spec (a dict passed alone would scatter per key).
-        [spec] = executor.scatter([self._spec], broadcast=True, hash=False)
-        futures = executor.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
-        out: List[Dict[str, Any]] = []
-        for part in executor.gather(futures):
-            out.extend(part)
-        return out
+        each, executed in Rust on the workers and gathered in run order. ``progress``: report
+        the runs done, their rate and the time left (tqdm where installed, else a line on
+        stderr every two seconds)."""
+        from ._progress import Progress
 
-    def run(self, executor: Any = None, chunk: int = CHUNK) -> Any:
+        _, total = self.size
+        with Progress(total, "runs", progress) as bar:
+            if executor is None:
+                return _fvsc._study_run(self._spec, None, bar.update_to if progress else None)
+            chunks = [list(range(a, min(a + chunk, total))) for a in range(0, total, chunk)]
+            # One future for the whole spec (a dict passed alone would scatter per key).
+            [spec] = executor.scatter([self._spec], broadcast=True, hash=False)
+            futures = executor.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
+            if progress:
+                from distributed import as_completed  # type: ignore[import-untyped]
+
+                size = {f.key: len(c) for f, c in zip(futures, chunks)}
+                done = 0
+                for f in as_completed(futures):
+                    done += size[f.key]
+                    bar.update_to(done)
+            out: List[Dict[str, Any]] = []
+            for part in executor.gather(futures):
+                out.extend(part)
+            return out
+
+    def run(self, executor: Any = None, chunk: int = CHUNK, progress: bool = False) -> Any:
         """The rows as a pandas DataFrame: ``run, point, case, controller``, one column per factor
         path, ``seed_offset``, ``<metric>_<joint>`` (1-based joints; floats, NaN where a metric
-        does not apply or the run failed) and ``error`` (``None`` when the run succeeded)."""
-        return self.frame(self.rows(executor, chunk))
+        does not apply or the run failed) and ``error`` (``None`` when the run succeeded).
+        ``progress`` as in :meth:`rows`."""
+        return self.frame(self.rows(executor, chunk, progress))
 
     def frame(self, rows: List[Dict[str, Any]]) -> Any:
         """``rows`` as the DataFrame of :meth:`run`."""

@@ -38,7 +38,9 @@ class TuneResult:
             law, params, value, feasible, trials, study)
 
     def __repr__(self) -> str:
-        return f"TuneResult(value={self.value:.6g}, feasible={self.feasible}, trials={len(self.trials)})"
+        params = ", ".join(f"{p!r}: {v:.6g}" for p, v in self.params.items())
+        return (f"TuneResult(value={self.value:.6g}, feasible={self.feasible}, params={{{params}}}, "
+                f"trials={len(self.trials)})")
 
 
 def frozen_noise(scenario: Optional[str], case: str) -> Optional[Dict[str, Any]]:
@@ -58,7 +60,8 @@ def frozen_noise(scenario: Optional[str], case: str) -> Optional[Dict[str, Any]]
 def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *,
          objective: Union[str, Callable[[Any], float]] = "rms_error",
          constraints: Optional[Mapping[str, float]] = None, case: str = "paper_fig_noise", seeds: int = 8,
-         trials: int = 50, sampler: str = "tpe", seed: int = 0, executor: Any = None) -> TuneResult:
+         trials: int = 50, sampler: str = "tpe", seed: int = 0, executor: Any = None,
+         progress: bool = False) -> TuneResult:
     """Tunes ``controller`` of ``scenario`` (``None``: the built-in paper scenario) in ``case``.
 
     ``space`` maps field paths (``controllers.pd.kp[1]``) to ``(low, high)`` or ``(low, high,
@@ -67,7 +70,9 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
     worst value over joints and seeds (a trial with a failed run is infeasible). ``sampler`` is
     ``"tpe"`` (constrained TPE) or ``"cmaes"`` (constraints as a penalty). ``executor``: a
     ``dask.distributed.Client`` to run each trial's seeds on. The first trial is the scenario's
-    own gains when they lie inside the space, so the best is never worse than where it started."""
+    own gains when they lie inside the space, so the best is never worse than where it started.
+    ``progress``: report the trials done, their rate and the time left (tqdm where installed,
+    else a line on stderr every two seconds)."""
     _check_tune_arguments(space, objective, constraints, seeds, trials, sampler)
     import optuna
     import pandas as pd  # type: ignore[import-untyped]
@@ -155,7 +160,10 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
             start[path] = float(v)
     if len(start) == len(names):
         st.enqueue_trial(start)
-    st.optimize(run_trial, n_trials=int(trials))
+    from ._progress import Progress
+
+    with Progress(int(trials), "trials", progress, desc="tune") as bar:
+        st.optimize(run_trial, n_trials=int(trials), callbacks=[lambda s, t: bar.update_to(len(s.trials))])
     rows = []
     for t in st.trials:
         row: Dict[str, Any] = {"number": t.number, **t.params, "objective": t.value,

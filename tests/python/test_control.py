@@ -102,7 +102,8 @@ def test_errors():
         control.PD(kp=-1.0, kv=1.0, torque_limit=[1.0] * N)
     with pytest.raises(fvsc.ControlError, match="dt"):
         control.PD(kp=1.0, kv=1.0).step(*x, 0.0)
-    with pytest.raises(fvsc.ShapeError, match=r"kv \(as many as kp\): has 3 values, expected 2"):
+    # Without an arm the joint count is unknown: both lists are named, neither is blamed.
+    with pytest.raises(fvsc.ShapeError, match=r"kp has 2 values but kv has 3"):
         control.PD(kp=[1.0, 2.0], kv=[1.0, 2.0, 3.0])
     with pytest.raises(fvsc.ShapeError):
         control.PD(kp=[1.0] * N, kv=1.0).step(np.zeros(3), *x[1:], 1e-3)

@@ -1,9 +1,11 @@
-"""Every script in examples/python runs as a user would run it (a fresh process, headless
-matplotlib), exits 0 and writes its figure."""
+"""Every script in examples/python runs as a user would run it: copied alone into a temporary
+folder outside the checkout, in a fresh process (headless matplotlib), it exits 0 and writes
+its figure; the files it reads come from the installed package (``fvsc.data``)."""
 from __future__ import annotations
 
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -27,7 +29,11 @@ def test_every_example_is_listed():
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
 def test_example_runs_and_writes_its_figure(script, tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
-    run = subprocess.run([sys.executable, str(script), str(tmp_path)], cwd=tmp_path, env=env,
+    env.pop("PYTHONPATH", None)
+    copy = tmp_path / script.name
+    shutil.copy(script, copy)
+    assert ROOT not in copy.resolve().parents
+    run = subprocess.run([sys.executable, str(copy), str(tmp_path)], cwd=tmp_path, env=env,
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, f"{script.name} failed:\n{run.stdout}\n{run.stderr}"
     figure = tmp_path / FIGURES[script.name]

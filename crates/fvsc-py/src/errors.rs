@@ -263,7 +263,11 @@ pub fn sim(e: fvsc_sim::SimError) -> PyErr {
             fvsc_core::Error::SizeMismatch { .. } => ShapeError::new_err(msg),
             _ => ControlError::new_err(msg),
         },
-        E::SizeMismatch { .. } => ShapeError::new_err(msg),
+        E::SizeMismatch { .. } | E::LengthsDisagree { .. } => ShapeError::new_err(msg),
+        // The class of the error itself, the message with its file, line and column.
+        E::At { source, .. } => {
+            Python::attach(|py| PyErr::from_type(sim(*source).get_type(py), msg))
+        }
         E::BadValue { value, .. } if !value.is_finite() => NonFiniteError::new_err(msg),
         E::Cancelled { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
         E::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(msg),
@@ -276,6 +280,14 @@ pub fn law(e: fvsc_sim::SimError) -> PyErr {
     use fvsc_sim::SimError as E;
     match e {
         E::Spec { .. } | E::BadValue { .. } | E::BadChoice { .. } => {
+            ControlError::new_err(e.to_string())
+        }
+        E::At { ref source, .. }
+            if matches!(
+                **source,
+                E::Spec { .. } | E::BadValue { .. } | E::BadChoice { .. }
+            ) =>
+        {
             ControlError::new_err(e.to_string())
         }
         e => sim(e),

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+mod cli;
 mod control;
 mod disturbance;
 mod errors;
@@ -28,6 +29,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::PySimResult>()?;
     m.add_class::<reproduce::PyReport>()?;
     m.add_function(wrap_pyfunction!(reproduce::_reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::_cli, m)?)?;
     m.add_function(wrap_pyfunction!(control::_law_spec, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_term_membership, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use fvsc_sim::{Record, ScenarioSpec, SimError};
+use fvsc_sim::{Record, SimError};
 use pyo3::prelude::*;
 
 use crate::errors;
@@ -14,7 +14,7 @@ use crate::simulation::PySimResult;
 /// most `timeout` s per reply) or as the same f32 law on the host (`on = "host_f32"`). The
 /// GIL is released; Ctrl-C stops the run between steps (and QEMU with it).
 #[pyfunction]
-#[pyo3(signature = (scenario, case, controller, on, firmware, qemu, timeout, duration))]
+#[pyo3(signature = (scenario, case, controller, on, firmware, qemu, timeout, duration, scenario_file = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _pil(
     py: Python<'_>,
@@ -26,11 +26,9 @@ pub fn _pil(
     qemu: &str,
     timeout: f64,
     duration: Option<f64>,
+    scenario_file: Option<&str>,
 ) -> PyResult<PySimResult> {
-    let mut spec = match scenario {
-        Some(text) => ScenarioSpec::from_toml(text).map_err(errors::sim)?,
-        None => ScenarioSpec::paper(),
-    };
+    let mut spec = crate::pyserde::scenario(scenario, scenario_file)?;
     if let Some(d) = duration {
         spec.duration = d;
     }

@@ -28,3 +28,17 @@ pub(crate) fn spec_to_py<T: serde::Serialize>(py: Python<'_>, v: &T) -> PyResult
     let v = serde_json::to_value(v).map_err(|e| errors::FvscError::new_err(e.to_string()))?;
     to_py(py, &v)
 }
+
+/// A scenario file's text parsed (the built-in `scenarios/paper.toml` without one); errors
+/// name `file` (the path the text was read from) with the line and column.
+pub fn scenario(text: Option<&str>, file: Option<&str>) -> PyResult<fvsc_sim::ScenarioSpec> {
+    let Some(text) = text else {
+        return Ok(fvsc_sim::ScenarioSpec::paper());
+    };
+    fvsc_sim::ScenarioSpec::from_toml(text).map_err(|e| {
+        crate::errors::sim(match file {
+            Some(f) => e.in_file(std::path::Path::new(f)),
+            None => e,
+        })
+    })
+}

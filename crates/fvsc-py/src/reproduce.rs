@@ -1,7 +1,7 @@
 //! `fvsc.reproduce`'s Rust side: the paper's comparison, as `fvsc reproduce` runs it.
 
 use fvsc_sim::reproduce::Options;
-use fvsc_sim::{Record, ScenarioSpec};
+use fvsc_sim::Record;
 use pyo3::prelude::*;
 
 use crate::{errors, interrupt, simulation};
@@ -43,19 +43,16 @@ impl PyReport {
 /// reproduce`, keeping the full traces of the `(case, controller)` pairs in `traces`;
 /// `stiffness` runs its PD-stiffness sweep instead (`fvsc reproduce --stiffness`).
 #[pyfunction]
-#[pyo3(signature = (scenario_toml = None, seeds = 1, traces = Vec::new(), stiffness = false))]
+#[pyo3(signature = (scenario_toml = None, seeds = 1, traces = Vec::new(), stiffness = false, scenario_file = None))]
 pub fn _reproduce(
     py: Python<'_>,
     scenario_toml: Option<&str>,
     seeds: u64,
     traces: Vec<(String, String)>,
     stiffness: bool,
+    scenario_file: Option<&str>,
 ) -> PyResult<PyReport> {
-    let spec = match scenario_toml {
-        Some(t) => ScenarioSpec::from_toml(t),
-        None => Ok(ScenarioSpec::paper()),
-    }
-    .map_err(errors::sim)?;
+    let spec = crate::pyserde::scenario(scenario_toml, scenario_file)?;
     let spec = if stiffness {
         fvsc_sim::reproduce::stiffness_sweep(
             &spec,

@@ -10,18 +10,6 @@ use pyo3::types::PyDict;
 use crate::errors;
 use crate::pyserde::{from_py, spec_to_py, to_py};
 
-/// A spec file's text (an I/O error names the path).
-fn read(path: &str) -> PyResult<(String, &std::path::Path)> {
-    let path = std::path::Path::new(path);
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        errors::sim(fvsc_sim::SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    })?;
-    Ok((text, path))
-}
-
 /// A checked study.
 fn study(spec: &Bound<'_, PyAny>) -> PyResult<StudySpec> {
     from_py(spec, "")
@@ -31,11 +19,12 @@ fn study(spec: &Bound<'_, PyAny>) -> PyResult<StudySpec> {
 fn with_scenario<'py>(
     spec: &Bound<'py, PyAny>,
     scenario_toml: Option<&str>,
+    scenario_file: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let Some(text) = scenario_toml else {
+    if scenario_toml.is_none() {
         return Ok(spec.clone());
-    };
-    let scenario = ScenarioSpec::from_toml(text).map_err(errors::sim)?;
+    }
+    let scenario = crate::pyserde::scenario(scenario_toml, scenario_file)?;
     let copy = spec
         .cast::<PyDict>()
         .map_err(|_| errors::FvscError::new_err("a spec is a dict"))?
@@ -52,13 +41,14 @@ fn with_scenario<'py>(
 /// `spec` is the study dict (the file format), `scenario_toml` a scenario file's text that
 /// replaces its `base`.
 #[pyfunction]
-#[pyo3(signature = (spec, scenario_toml = None))]
+#[pyo3(signature = (spec, scenario_toml = None, scenario_file = None))]
 pub fn _study_spec(
     py: Python<'_>,
     spec: &Bound<'_, PyAny>,
     scenario_toml: Option<&str>,
+    scenario_file: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
-    let spec = study(&with_scenario(spec, scenario_toml)?)?;
+    let spec = study(&with_scenario(spec, scenario_toml, scenario_file)?)?;
     spec.validate().map_err(errors::sim)?;
     spec_to_py(py, &spec)
 }
@@ -67,8 +57,7 @@ pub fn _study_spec(
 /// beside it), checked like [`_study_spec`].
 #[pyfunction]
 pub fn _study_file(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
-    let (text, path) = read(path)?;
-    let spec = StudySpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
+    let spec = StudySpec::load(std::path::Path::new(path)).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
     spec_to_py(py, &spec)
 }
@@ -114,17 +103,19 @@ pub fn _study_layout(
 }
 
 /// The rows (dicts) of runs `indices` (all when `None`), in the order asked, on Rust threads
-/// without the GIL; Ctrl-C stops them.
+/// without the GIL; Ctrl-C stops them. `progress(done)` is called every 20 ms that runs
+/// finished, with the number done so far.
 #[pyfunction]
-#[pyo3(signature = (spec, indices = None))]
+#[pyo3(signature = (spec, indices = None, progress = None))]
 pub fn _study_run(
     py: Python<'_>,
     spec: &Bound<'_, PyAny>,
     indices: Option<Vec<usize>>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
     let spec = study(spec)?;
-    let rows = crate::interrupt::interruptible(py, |cancel| {
-        fvsc_sim::run_study(&spec, indices.as_deref(), None, Some(cancel))
+    let rows = crate::interrupt::with_progress(py, progress, |cancel, tick| {
+        fvsc_sim::run_study(&spec, indices.as_deref(), Some(tick), Some(cancel))
     })?
     .map_err(errors::sim)?;
     to_py(py, &rows)
@@ -133,13 +124,14 @@ pub fn _study_run(
 /// The canonical comparison (`fvsc_sim::compare::CompareSpec`): `spec` is the Python dict
 /// (`base`/`scenario` as in a study, the paper's scenario by default), every field checked.
 #[pyfunction]
-#[pyo3(signature = (spec, scenario_toml = None))]
+#[pyo3(signature = (spec, scenario_toml = None, scenario_file = None))]
 pub fn _compare_spec(
     py: Python<'_>,
     spec: &Bound<'_, PyAny>,
     scenario_toml: Option<&str>,
+    scenario_file: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
-    let spec: CompareSpec = from_py(&with_scenario(spec, scenario_toml)?, "")?;
+    let spec: CompareSpec = from_py(&with_scenario(spec, scenario_toml, scenario_file)?, "")?;
     spec.validate().map_err(errors::sim)?;
     spec_to_py(py, &spec)
 }
@@ -148,8 +140,7 @@ pub fn _compare_spec(
 /// is found beside it), checked like [`_compare_spec`].
 #[pyfunction]
 pub fn _compare_file(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
-    let (text, path) = read(path)?;
-    let spec = CompareSpec::from_toml(&text, path.parent()).map_err(errors::sim)?;
+    let spec = CompareSpec::load(std::path::Path::new(path)).map_err(errors::sim)?;
     spec.validate().map_err(errors::sim)?;
     spec_to_py(py, &spec)
 }

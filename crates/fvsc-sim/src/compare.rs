@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, SimError};
 use crate::metrics::JointMetrics;
 use crate::scenario::ScenarioSpec;
-use crate::spec::PerJoint;
+use crate::spec::{not_found, PerJoint};
 use crate::study::Factor;
 
 /// Most trials per controller.
@@ -164,6 +164,11 @@ impl CompareSpec {
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
         crate::base::with_base_toml(text, dir)
     }
+    /// Reads a file (TOML); a `base` path is relative to its folder, and errors name the
+    /// file, and the line and column where they can tell.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        crate::spec::load_file(path, Self::from_toml)
+    }
     /// The same from JSON text (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {
         crate::spec::from_json(text)
@@ -182,9 +187,10 @@ impl CompareSpec {
             if !self.scenario.controllers.contains_key(c) {
                 return Err(SimError::spec(
                     format!("controllers[{i}]"),
-                    format!(
-                        "no controller named {c:?} (the scenario has {})",
-                        names(self.scenario.controllers.keys())
+                    not_found(
+                        "controller",
+                        c,
+                        self.scenario.controllers.keys().map(String::as_str),
                     ),
                 ));
             }
@@ -198,10 +204,10 @@ impl CompareSpec {
         s.case(&self.case).map_err(|_| {
             SimError::spec(
                 "case",
-                format!(
-                    "no case named {:?} (the scenario has {})",
-                    self.case,
-                    names(self.scenario.case_names().iter())
+                not_found(
+                    "case",
+                    &self.case,
+                    self.scenario.case_names().iter().map(String::as_str),
                 ),
             )
         })?;
@@ -239,9 +245,10 @@ impl CompareSpec {
             Some(Budget::Controller(c)) if !self.scenario.controllers.contains_key(c) => {
                 return Err(SimError::spec(
                     "budget",
-                    format!(
-                        "no controller named {c:?} (the scenario has {})",
-                        names(self.scenario.controllers.keys())
+                    not_found(
+                        "controller",
+                        c,
+                        self.scenario.controllers.keys().map(String::as_str),
                     ),
                 ))
             }
@@ -287,10 +294,6 @@ impl CompareSpec {
         }
         Ok(())
     }
-}
-
-fn names<'a>(it: impl Iterator<Item = &'a String>) -> String {
-    it.map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ")
 }
 
 /// Each joint's inertia `M_jj` (kg m², armature included) of the scenario's plant where

@@ -249,15 +249,9 @@ impl LawSpec {
                 terms: Terms::default(),
             }))
         }
-        if let Some(d) = self.dof(path)? {
-            if d != dof {
-                return Err(SimError::SizeMismatch {
-                    what: format!("{path}(per-joint gains)").replace(".(", " ("),
-                    expected: dof,
-                    got: d,
-                });
-            }
-        }
+        // Each per-joint list against the arm first, so the error names the list that is wrong
+        // (not the one that disagrees with it).
+        self.check_joints(dof, path)?;
         if let Some(m) = model {
             if m.nv() != dof {
                 return Err(SimError::SizeMismatch {

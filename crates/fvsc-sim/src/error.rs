@@ -11,7 +11,7 @@ pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
 #[non_exhaustive]
 pub enum SimError {
     /// A specification that does not parse: unknown field, wrong type, missing value.
-    #[error("{path}: {message}")]
+    #[error("{}{message}", field_prefix(path))]
     Spec {
         /// Field path (`controllers.pd_fvsc.gamma[2]`), `.` for the whole document.
         path: String,
@@ -47,6 +47,22 @@ pub enum SimError {
         expected: usize,
         /// Given length.
         got: usize,
+    },
+    /// Two per-joint lists of different lengths where the joint count is not yet known (which
+    /// one is wrong depends on the arm, so both are named).
+    #[error(
+        "{first} has {first_len} values but {second} has {second_len} (per-joint values: one per \
+         joint, or one for every joint)"
+    )]
+    LengthsDisagree {
+        /// The first list's field path.
+        first: String,
+        /// Its length.
+        first_len: usize,
+        /// The other list's field path.
+        second: String,
+        /// Its length.
+        second_len: usize,
     },
     /// The run diverged: a non-finite state or a joint speed beyond the limit.
     #[error("simulation diverged at t = {t} s, joint {joint}: {reason} (value {value})")]
@@ -119,6 +135,20 @@ pub enum SimError {
         /// The cap ([`crate::MAX_STEPS`]).
         cap: u64,
     },
+    /// An error in a specification's text, where it is: the file (when read from one) and the
+    /// 1-based line and column of the offending key or value (a syntax, type or unknown-field
+    /// error of a TOML file), printed `file:line:column: error` as compilers do.
+    #[error("{}{source}", location(file.as_deref(), *line, *column))]
+    At {
+        /// The file, if the text came from one.
+        file: Option<String>,
+        /// Line, from 1.
+        line: usize,
+        /// Column in characters, from 1.
+        column: usize,
+        /// The error itself (its field path and message).
+        source: Box<SimError>,
+    },
     /// Reading or writing a file.
     #[error("{path}: {source}")]
     Io {
@@ -129,7 +159,47 @@ pub enum SimError {
     },
 }
 
+/// `path: `, or nothing for the whole document (`.`).
+fn field_prefix(path: &str) -> String {
+    if path == "." || path.is_empty() {
+        String::new()
+    } else {
+        format!("{path}: ")
+    }
+}
+
+fn location(file: Option<&str>, line: usize, column: usize) -> String {
+    match file {
+        Some(f) => format!("{f}:{line}:{column}: "),
+        None => format!("line {line}, column {column}: "),
+    }
+}
+
 impl SimError {
+    /// The error itself, without its location ([`SimError::At`]'s source, else `self`).
+    pub fn located(&self) -> &SimError {
+        match self {
+            SimError::At { source, .. } => source.located(),
+            e => e,
+        }
+    }
+    /// This error as found in `file` (the file of an [`SimError::At`] read from text).
+    pub fn in_file(self, file: &std::path::Path) -> Self {
+        match self {
+            SimError::At {
+                file: None,
+                line,
+                column,
+                source,
+            } => SimError::At {
+                file: Some(file.display().to_string()),
+                line,
+                column,
+                source,
+            },
+            e => e,
+        }
+    }
     /// `BadValue` at `path`.
     pub fn bad(path: impl fmt::Display, rule: &'static str, value: f64) -> Self {
         SimError::BadValue {
@@ -185,6 +255,28 @@ impl SimError {
             SimError::Core { path, source } => SimError::Core {
                 path: join(path),
                 source,
+            },
+            SimError::LengthsDisagree {
+                first,
+                first_len,
+                second,
+                second_len,
+            } => SimError::LengthsDisagree {
+                first: join(first),
+                first_len,
+                second: join(second),
+                second_len,
+            },
+            SimError::At {
+                file,
+                line,
+                column,
+                source,
+            } => SimError::At {
+                file,
+                line,
+                column,
+                source: Box::new(source.within(prefix)),
             },
             e => e,
         }

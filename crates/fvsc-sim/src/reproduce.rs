@@ -421,7 +421,7 @@ pub fn stiffness_sweep(
         if !out.cases.contains_key(*c) {
             return Err(crate::SimError::spec(
                 "cases",
-                format!("no case named {c:?}"),
+                crate::spec::not_found("case", c, spec.cases.keys().map(String::as_str)),
             ));
         }
     }
@@ -429,7 +429,14 @@ pub fn stiffness_sweep(
     out.controllers.clear();
     for name in controllers {
         let law = spec.controllers.get(*name).ok_or_else(|| {
-            crate::SimError::spec("controllers", format!("no controller named {name:?}"))
+            crate::SimError::spec(
+                "controllers",
+                crate::spec::not_found(
+                    "controller",
+                    name,
+                    spec.controllers.keys().map(String::as_str),
+                ),
+            )
         })?;
         for (f, suffix) in STIFFNESS_FACTORS {
             out.controllers

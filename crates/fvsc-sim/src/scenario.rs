@@ -355,13 +355,9 @@ impl ScenarioSpec {
     pub fn from_toml(text: &str) -> Result<Self> {
         crate::spec::from_toml(text)
     }
-    /// Reads a TOML file.
+    /// Reads a TOML file; errors name the file, and the line and column where it can tell.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        Self::from_toml(&text)
+        crate::spec::load_file(path, |text, _| Self::from_toml(text))
     }
     /// The paper's scenario (`scenarios/paper.toml`).
     pub fn paper() -> Self {
@@ -428,7 +424,11 @@ impl ScenarioSpec {
                     if !self.controllers.contains_key(c) {
                         return Err(SimError::spec(
                             format!("{path}noise.calibrate_with"),
-                            format!("no controller named {c:?}"),
+                            crate::spec::not_found(
+                                "controller",
+                                c,
+                                self.controllers.keys().map(String::as_str),
+                            ),
                         ));
                     }
                 }
@@ -456,11 +456,10 @@ impl Scenario {
         if self.spec.cases.is_empty() && case == "nominal" {
             return Ok(DisturbanceSpec::default());
         }
-        self.spec
-            .cases
-            .get(case)
-            .cloned()
-            .ok_or_else(|| SimError::spec("cases", format!("no case named {case:?}")))
+        self.spec.cases.get(case).cloned().ok_or_else(|| {
+            let have = self.spec.cases.keys().map(String::as_str);
+            SimError::spec("cases", crate::spec::not_found("case", case, have))
+        })
     }
 
     /// The noise standard deviations of `case` for `controller` (`None` without noise):
@@ -530,7 +529,14 @@ impl Scenario {
     /// Controller `name`, built for the plant with the nominal model.
     pub fn law(&self, name: &str) -> Result<Box<dyn DynLaw>> {
         let spec = self.spec.controllers.get(name).ok_or_else(|| {
-            SimError::spec("controllers", format!("no controller named {name:?}"))
+            SimError::spec(
+                "controllers",
+                crate::spec::not_found(
+                    "controller",
+                    name,
+                    self.spec.controllers.keys().map(String::as_str),
+                ),
+            )
         })?;
         spec.build_dyn(
             self.plant.nv(),

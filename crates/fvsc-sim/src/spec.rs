@@ -117,10 +117,11 @@ impl PerJoint {
             if let Some(d) = v.dof() {
                 match dof {
                     Some((e, first)) if e != d => {
-                        return Err(SimError::SizeMismatch {
-                            what: format!("{name} (as many as {first})"),
-                            expected: e,
-                            got: d,
+                        return Err(SimError::LengthsDisagree {
+                            first: first.to_string(),
+                            first_len: e,
+                            second: name.to_string(),
+                            second_len: d,
                         })
                     }
                     _ => dof = Some((d, name)),
@@ -191,14 +192,68 @@ impl Rule {
     }
 }
 
-/// Parses `T` from TOML text; errors name the field path.
+/// The message of a name that is not there, listing those that are:
+/// `no controller named "x" (the scenario has "pd", "pd_fvsc")`.
+pub fn not_found<'a>(what: &str, name: &str, have: impl IntoIterator<Item = &'a str>) -> String {
+    let have: Vec<String> = have.into_iter().map(|s| format!("{s:?}")).collect();
+    if have.is_empty() {
+        format!("no {what} named {name:?} (the scenario has none)")
+    } else {
+        format!(
+            "no {what} named {name:?} (the scenario has {})",
+            have.join(", ")
+        )
+    }
+}
+
+/// The 1-based line and column (in characters) of byte `offset` of `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
+/// Parses `T` from TOML text; errors name the field path and, as [`SimError::At`], the line
+/// and column of the offending key or value (the toml parser's span).
 pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        SimError::spec(path, inner.message().trim())
+        // The parser's message may span lines ("invalid table header\nexpected `.`, `]`").
+        let message: Vec<&str> = inner.message().lines().map(str::trim).collect();
+        let err = SimError::spec(path, message.join("; "));
+        match inner.span() {
+            Some(span) => {
+                let (line, column) = line_column(text, span.start);
+                SimError::At {
+                    file: None,
+                    line,
+                    column,
+                    source: Box::new(err),
+                }
+            }
+            None => err,
+        }
     })
+}
+
+/// Reads `path` and parses it with `parse` (text, the file's folder); errors name the file
+/// (and keep the line and column [`from_toml`] found).
+pub fn load_file<T>(
+    path: &std::path::Path,
+    parse: impl FnOnce(&str, Option<&std::path::Path>) -> Result<T>,
+) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    parse(&text, path.parent()).map_err(|e| e.in_file(path))
 }
 
 /// Parses `T` from any serde deserializer (a Python dict through pythonize, JSON, ...);

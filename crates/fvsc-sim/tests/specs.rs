@@ -77,7 +77,7 @@ gamma = [4000.0, 8000.0, -1.0]"#,
         ),
         (
             "law = \"pd\"\nkp = [1.0, 2.0]\nkv = [1.0, 2.0, 3.0]",
-            "kv (as many as kp): has 3 values, expected 2",
+            "kp has 2 values but controllers.x.kv has 3",
         ),
         (
             "law = \"sliding_mode\"\nlambda = 1.0\nk = 1.0\nswitching = \"sigmoid\"",
@@ -116,8 +116,18 @@ gamma = [4000.0, 8000.0, -1.0]"#,
         "controllers.pd_fvsc.gamma[2]: must be finite and >= 0, got -1"
     );
     let bad = PAPER_TOML.replace("duration = 10.0", "duration = \"long\"");
-    let err = ScenarioSpec::from_toml(&bad).err().unwrap().to_string();
-    assert!(err.starts_with("duration: invalid type: string"), "{err}");
+    let err = ScenarioSpec::from_toml(&bad).err().unwrap();
+    assert!(
+        err.located()
+            .to_string()
+            .starts_with("duration: invalid type: string"),
+        "{err}"
+    );
+    // Where it is: the value on line 19, column 12 of paper.toml.
+    assert!(
+        err.to_string().starts_with("line 19, column 12: duration"),
+        "{err}"
+    );
     let bad = PAPER_TOML.replace("calibrate_with = \"pd\"", "calibrate_with = \"pid\"");
     let err = ScenarioSpec::from_toml(&bad)
         .unwrap()

@@ -340,6 +340,11 @@ impl StudySpec {
     pub fn from_toml(text: &str, dir: Option<&std::path::Path>) -> Result<Self> {
         crate::base::with_base_toml(text, dir)
     }
+    /// Reads a file (TOML); a `base` path is relative to its folder, and errors name the
+    /// file, and the line and column where they can tell.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        crate::spec::load_file(path, Self::from_toml)
+    }
     /// From JSON text of the file format (a `base` path is relative to the working directory).
     pub fn from_json(text: &str) -> Result<Self> {
         crate::spec::from_json(text)
@@ -408,14 +413,21 @@ impl StudySpec {
             if !self.scenario.controllers.contains_key(c) {
                 return Err(SimError::spec(
                     "controllers",
-                    format!("no controller named {c:?}"),
+                    crate::spec::not_found(
+                        "controller",
+                        c,
+                        self.scenario.controllers.keys().map(String::as_str),
+                    ),
                 ));
             }
         }
         let names = self.scenario.case_names();
         for c in &cases {
             if !names.contains(c) {
-                return Err(SimError::spec("cases", format!("no case named {c:?}")));
+                return Err(SimError::spec(
+                    "cases",
+                    crate::spec::not_found("case", c, names.iter().map(String::as_str)),
+                ));
             }
         }
         self.point_spec(0)?.1.build()?;

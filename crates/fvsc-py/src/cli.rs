@@ -1,0 +1,26 @@
+//! `fvsc` and `python -m fvsc`: the command line (`fvsc_cli::main_with`, the same code as the
+//! `fvsc` binary) run in this process, off the GIL, stopped by Ctrl-C.
+
+use std::ffi::OsString;
+
+use pyo3::prelude::*;
+
+use crate::interrupt::interruptible;
+
+/// Runs the command line on `argv` (`argv[0]` is the program name its usage lines show) and
+/// returns its exit code; `python` is the interpreter that runs the parts written in Python
+/// (`compare`'s search, `reproduce --plot`). Ctrl-C stops the run at its next control instant
+/// and raises `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (argv, python = None))]
+pub fn _cli(py: Python<'_>, argv: Vec<OsString>, python: Option<OsString>) -> PyResult<i32> {
+    interruptible(py, |cancel| {
+        fvsc_cli::main_with(
+            argv,
+            &fvsc_cli::Context {
+                python,
+                cancel: Some(cancel),
+            },
+        )
+    })
+}
