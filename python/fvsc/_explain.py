@@ -70,6 +70,7 @@ def explain(engine: Any, x: Any, samples: int) -> Explanation:
         raise FuzzyError(f"x has shape {a.shape}, expected ({engine.n_inputs},)")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 2 <= samples <= 1_000_000:
         raise FuzzyError(f"samples must be an integer in [2, 1e6], got {samples!r}")
+    a = engine._in_range(a)  # the engine's out_of_range policy, as evaluate applies it
     degrees, fired, outs, value = engine._engine()._explain(np.ascontiguousarray(a), int(samples))
     vals = None if value is None else np.array(value)
     outputs = {}

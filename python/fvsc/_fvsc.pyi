@@ -8,7 +8,7 @@ import numpy.typing as npt
 __all__ = [
     "ArgumentError", "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES", "PilError",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "TABLES", "UrdfError",
-    "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_law_spec", "_noise_sample", "_noise_spec",
+    "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_operator_name", "_law_spec", "_noise_sample", "_noise_spec",
     "_check_output", "_cli", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
     "_term_membership", "__version__",
 ]
@@ -143,6 +143,7 @@ class _Engine:
 
 def _term_membership(kind: str, parameters: Sequence[float], x: _F64) -> _F64: ...
 def _fuzzy_limits() -> Tuple[int, int, int, int]: ...
+def _operator_name(family: str, name: str) -> str: ...
 
 def _law_spec(spec: _Spec) -> Tuple[_Spec, Optional[int], bool, bool]: ...
 

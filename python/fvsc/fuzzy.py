@@ -33,6 +33,12 @@ __all__ = [
 ]
 
 LIMITS = dict(zip(("inputs", "outputs", "terms", "rules"), _fvsc._fuzzy_limits()))
+#: How integral defuzzifiers integrate.
+INTEGRATIONS = ("exact", "midpoint", "grid")
+#: What an output reports when no rule fires.
+NO_FIRE = ("default", "hold", "report")
+#: What ``Engine.evaluate`` does with an input outside its universe (``Engine``'s docs).
+OUT_OF_RANGE = ("clip", "warn", "error", "ignore")
 """Engine capacities: inputs, outputs, terms per variable, rules."""
 
 
@@ -234,8 +240,11 @@ class OutputVariable(_Variable):
         default_value: float = 0.0,
     ) -> None:
         super().__init__(name, minimum, maximum, terms, None)
-        self.aggregation = aggregation
-        self.defuzzifier = defuzzifier
+        # Any vocabulary's name (fvsc's, MATLAB's, FCL's), stored as fvsc's; checked here.
+        self.aggregation = _fvsc._operator_name("aggregation", aggregation)
+        self.defuzzifier = _fvsc._operator_name("defuzzifier", defuzzifier)
+        if no_fire not in NO_FIRE:
+            raise FuzzyError(f"unknown no-fire policy {no_fire!r} (one of {', '.join(NO_FIRE)})")
         self.no_fire = no_fire
         self.default_value = finite_scalar(default_value, "default_value")
 
@@ -253,7 +262,18 @@ class Engine:
     ``bisector``, ``mean_of_maximum``, ``smallest_of_maximum``, ``largest_of_maximum``)
     integrate ``exact``\\ ly (triangles and trapezoids), by ``midpoint`` samples (fuzzylite) or
     on a ``grid`` of ``resolution`` points (scikit-fuzzy, MATLAB); Sugeno outputs use
-    ``weighted_average`` or ``weighted_sum``."""
+    ``weighted_average`` or ``weighted_sum``.
+
+    Every operator may also be given by its MATLAB ``.fis`` name (``min``, ``prod``, ``max``,
+    ``probor``, ``mom``, ``som``, ``lom``, ``wtaver``, ...) or its FCL name (``MIN``, ``PROD``,
+    ``ASUM``, ``COG``, ``MM``, ...), the names the importers read; it is stored by its fvsc name.
+    Every option is checked here, an unknown name's ``FuzzyError`` listing the valid ones.
+
+    ``out_of_range`` is what :meth:`evaluate` does with an input outside its variable's universe
+    ``[minimum, maximum]``: ``"clip"`` (the default; as scikit-fuzzy) evaluates at the nearest
+    end, ``"warn"`` does the same with a ``RuntimeWarning`` (MATLAB warns), ``"error"`` raises
+    ``FuzzyError`` naming the input and the value, ``"ignore"`` evaluates the terms where they
+    are (fuzzylite: outside every term, no rule fires and the output is its no-fire value)."""
 
     def __init__(
         self,
@@ -268,18 +288,24 @@ class Engine:
         activation: Union[str, float] = "general",
         integration: str = "exact",
         resolution: int = 101,
+        out_of_range: str = "clip",
     ) -> None:
         if kind not in ("mamdani", "sugeno"):
             raise FuzzyError(f"kind must be 'mamdani' or 'sugeno', got {kind!r}")
+        if integration not in INTEGRATIONS:
+            raise FuzzyError(f"unknown integration {integration!r} (one of {', '.join(INTEGRATIONS)})")
+        if out_of_range not in OUT_OF_RANGE:
+            raise FuzzyError(f"unknown out_of_range policy {out_of_range!r} (one of {', '.join(OUT_OF_RANGE)})")
         if activation != "general" and not isinstance(activation, (int, float)):
             raise FuzzyError(f"activation must be 'general' or a threshold, got {activation!r}")
         if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not 2 <= resolution <= 1_000_000:
             raise FuzzyError(f"resolution must be an integer in [2, 1e6], got {resolution!r}")
         self.kind = kind
-        self.conjunction = conjunction
-        self.disjunction = disjunction
-        self.implication = implication
+        self.conjunction = _fvsc._operator_name("t-norm", conjunction)
+        self.disjunction = _fvsc._operator_name("s-norm", disjunction)
+        self.implication = _fvsc._operator_name("implication", implication)
         self.activation = activation
+        self.out_of_range = out_of_range
         self.integration = integration
         self.resolution = int(resolution)
         self.inputs: List[InputVariable] = []
@@ -362,6 +388,7 @@ class Engine:
         state.pop("_fis", None)
         state.pop("_fis_text", None)
         state.setdefault("name", "fvsc")
+        state.setdefault("out_of_range", "clip")
         self.__dict__.update(state)
 
     def _adopt(self, v: Any, into: list) -> None:
@@ -429,9 +456,10 @@ class Engine:
     def evaluate(self, x: Any) -> np.ndarray:
         """Crisp outputs for one input vector ``(n_inputs,)`` → ``(n_outputs,)``, or for the
         rows of an ``(m, n_inputs)`` array → ``(m, n_outputs)`` (in order: ``hold`` outputs
-        carry state from row to row). Computed in Rust without the GIL."""
+        carry state from row to row). Computed in Rust without the GIL. An input outside its
+        universe is handled by the engine's ``out_of_range`` policy (class docs)."""
         e = self._engine()
-        a = as_float(x, "x")
+        a = self._in_range(as_float(x, "x"))
         if a.ndim == 1:
             if a.shape[0] != e.n_inputs:
                 raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
@@ -439,6 +467,28 @@ class Engine:
         if a.ndim == 2 and a.shape[1] == e.n_inputs:
             return e._evaluate(a).reshape(a.shape[0], e.n_outputs)
         raise ShapeError(f"x has shape {a.shape}, expected ({e.n_inputs},) or (m, {e.n_inputs})")
+
+    def _in_range(self, a: np.ndarray) -> np.ndarray:
+        """``a`` (inputs in the last axis) after the ``out_of_range`` policy."""
+        if self.out_of_range == "ignore" or a.ndim not in (1, 2) or a.shape[-1] != len(self.inputs):
+            return a  # shapes are evaluate's to refuse
+        lo = np.array([v.minimum for v in self.inputs])
+        hi = np.array([v.maximum for v in self.inputs])
+        outside = (a < lo) | (a > hi)
+        if not outside.any():
+            return a
+        at = np.argwhere(outside)[0]
+        j = int(at[-1])
+        v = self.inputs[j]
+        what = (f"input {v.name!r} = {float(a[tuple(at)])!r} is outside its universe [{v.minimum}, {v.maximum}]"
+                + (f" (row {int(at[0])})" if a.ndim == 2 else ""))
+        if self.out_of_range == "error":
+            raise FuzzyError(what)
+        if self.out_of_range == "warn":
+            import warnings
+
+            warnings.warn(f"{what}: evaluated at the nearest end", RuntimeWarning, stacklevel=3)
+        return np.clip(a, lo, hi)
 
     def explain(self, x: Any, *, samples: int = 201) -> "Explanation":
         """What the engine computes at one input vector ``x`` ``(n_inputs,)``: every rule's

@@ -235,3 +235,48 @@ def test_fuzz_explain(x, samples):
     except ValueError:
         return
     assert np.all(np.isfinite(ex.activation)) and ex.value is None or np.all(np.isfinite(ex.value))
+
+
+def test_the_builder_reads_every_importer_s_names_and_checks_them_at_once():
+    """MATLAB's and FCL's names, as the importers read them, stored as fvsc's; every option is
+    checked when it is given, and an unknown name lists the valid ones."""
+    e = fuzzy.Engine(conjunction="min", disjunction="probor", implication="prod")
+    assert (e.conjunction, e.disjunction, e.implication) == ("minimum", "algebraic_sum", "algebraic_product")
+    assert fuzzy.Engine(conjunction="PROD", implication="max").implication == "maximum"
+    o = fuzzy.OutputVariable("u", -1, 1, aggregation="probor", defuzzifier="mom")
+    assert (o.aggregation, o.defuzzifier) == ("algebraic_sum", "mean_of_maximum")
+    assert fuzzy.OutputVariable("u", -1, 1, defuzzifier="COG", aggregation="MIN").aggregation == "minimum"
+    with pytest.raises(fvsc.FuzzyError, match=r'unknown t-norm "mn" \(one of minimum \(min, MIN, Minimum\), '):
+        fuzzy.Engine(conjunction="mn")
+    with pytest.raises(fvsc.FuzzyError, match=r'unknown implication "sum"'):
+        fuzzy.Engine(implication="sum")
+    with pytest.raises(fvsc.FuzzyError, match=r'unknown defuzzifier "momo" \(one of centroid \(COG\), '):
+        fuzzy.OutputVariable("u", -1, 1, defuzzifier="momo")
+    with pytest.raises(fvsc.FuzzyError, match=r"unknown no-fire policy 'never' \(one of default, hold, report\)"):
+        fuzzy.OutputVariable("u", -1, 1, no_fire="never")
+    with pytest.raises(fvsc.FuzzyError, match=r"unknown integration 'simpson' \(one of exact, midpoint, grid\)"):
+        fuzzy.Engine(integration="simpson")
+
+
+def test_an_input_outside_its_universe_follows_the_stated_policy():
+    import warnings
+
+    e = fuzzy.Engine.from_fis(fvsc.data.path("fsmc49.fis"), integration="exact")
+    assert e.out_of_range == "clip"
+    edge = e.evaluate([1.0, -0.2])
+    np.testing.assert_array_equal(e.evaluate([3.0, -0.2]), edge)               # clip: the nearest end
+    np.testing.assert_array_equal(e.evaluate([[0.0, 0.0], [3.0, -0.2]])[1], edge)
+    e.out_of_range = "warn"
+    with pytest.warns(RuntimeWarning, match=r"input 's' = 3.0 is outside its universe \[-1.0, 1.0\]"):
+        np.testing.assert_array_equal(e.evaluate([3.0, -0.2]), edge)
+    e.out_of_range = "error"
+    with pytest.raises(fvsc.FuzzyError, match=r"input 'ds' = -7.0 is outside its universe \[-1.0, 1.0\] \(row 1\)"):
+        e.evaluate([[0.0, 0.0], [0.5, -7.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e.evaluate([0.5, 1.0])                                                  # the ends are inside
+    assert e.explain([0.5, 1.0]).value is not None
+    with pytest.raises(fvsc.FuzzyError, match="outside its universe"):
+        e.explain([1.5, 0.0])
+    with pytest.raises(fvsc.FuzzyError, match=r"unknown out_of_range policy 'wrap'"):
+        fuzzy.Engine(out_of_range="wrap")

@@ -415,3 +415,36 @@ fn every_operator_name_reads_back_to_itself_in_every_vocabulary() {
     assert_eq!(names::tnorm(Vocabulary::Fis, "PROD"), None);
     assert_eq!(names::snorm(Vocabulary::Fvsc, "probor"), None);
 }
+
+#[test]
+fn a_builder_reads_every_vocabulary_s_names_without_ambiguity() {
+    use fvsc_core::fuzzy::names;
+    use fvsc_core::fuzzy::Integration;
+    // Every spelling any reader accepts names the same operator when read as any vocabulary's.
+    for (t, n) in names::TNORMS {
+        for w in [n.fvsc, n.fis, n.fcl, n.alias] {
+            assert_eq!(names::tnorm_any(w), Some(t), "{w}");
+        }
+    }
+    for (s, n) in names::SNORMS {
+        for w in [n.fvsc, n.fis, n.fcl, n.alias] {
+            assert_eq!(names::snorm_any(w), Some(s), "{w}");
+        }
+    }
+    for (make, n) in names::DEFUZZIFIERS {
+        let d = make(Integration::Exact);
+        for w in [n.fvsc, n.fis, n.fcl, n.alias] {
+            assert_eq!(
+                names::defuzzifier_any(w, Integration::Exact),
+                Some(d),
+                "{w}"
+            );
+        }
+    }
+    assert_eq!(names::tnorm_any("mn"), None);
+    let listed = names::listed_any(&names::TNORMS);
+    assert!(
+        listed.starts_with("minimum (min, MIN, Minimum), algebraic_product (prod, PROD, "),
+        "{listed}"
+    );
+}

@@ -50,38 +50,88 @@ pub fn term(kind: &str, p: &[f64]) -> PyResult<Term<f64>> {
     Ok(t)
 }
 
-/// The error for `name`, not a `what` in fvsc's vocabulary; `valid` lists the names that are.
+/// The error for `name`, not a `what` in any vocabulary; `valid` lists the names that are.
 fn unknown(what: &str, name: &str, valid: String) -> PyErr {
     FuzzyError::new_err(format!("unknown {what} {name:?} (one of {valid})"))
 }
 
+/// A t-norm by any of its names (fvsc's, `.fis`, FCL).
 pub(crate) fn tnorm(name: &str) -> PyResult<TNorm> {
-    names::tnorm(Vocabulary::Fvsc, name).ok_or_else(|| {
-        unknown(
-            "t-norm",
-            name,
-            names::listed(&names::TNORMS, Vocabulary::Fvsc),
-        )
-    })
+    names::tnorm_any(name).ok_or_else(|| unknown("t-norm", name, names::listed_any(&names::TNORMS)))
 }
 
+/// An s-norm by any of its names.
 pub(crate) fn snorm(name: &str) -> PyResult<SNorm> {
-    names::snorm(Vocabulary::Fvsc, name).ok_or_else(|| {
-        unknown(
-            "s-norm",
-            name,
-            names::listed(&names::SNORMS, Vocabulary::Fvsc),
-        )
-    })
+    names::snorm_any(name).ok_or_else(|| unknown("s-norm", name, names::listed_any(&names::SNORMS)))
 }
 
 fn defuzzifier(name: &str, i: Integration) -> PyResult<Defuzzifier> {
-    names::defuzzifier(Vocabulary::Fvsc, name, i).ok_or_else(|| {
-        unknown(
-            "defuzzifier",
-            name,
-            names::listed(&names::DEFUZZIFIERS, Vocabulary::Fvsc),
-        )
+    names::defuzzifier_any(name, i)
+        .ok_or_else(|| unknown("defuzzifier", name, names::listed_any(&names::DEFUZZIFIERS)))
+}
+
+/// The implication `name` names: a t-norm, or `maximum` (any of its names).
+fn implication(name: &str) -> PyResult<Implication> {
+    if names::snorm_any(name) == Some(SNorm::Maximum) {
+        return Ok(Implication::Maximum);
+    }
+    names::tnorm_any(name)
+        .map(Implication::TNorm)
+        .ok_or_else(|| {
+            unknown(
+                "implication",
+                name,
+                format!(
+                    "a t-norm: {}; or maximum",
+                    names::listed_any(&names::TNORMS)
+                ),
+            )
+        })
+}
+
+/// The aggregation `name` names: an s-norm, or `minimum` (any of its names).
+fn aggregation(name: &str) -> PyResult<Aggregation> {
+    if names::tnorm_any(name) == Some(TNorm::Minimum) {
+        return Ok(Aggregation::Minimum);
+    }
+    names::snorm_any(name)
+        .map(Aggregation::SNorm)
+        .ok_or_else(|| {
+            unknown(
+                "aggregation",
+                name,
+                format!(
+                    "an s-norm: {}; or minimum",
+                    names::listed_any(&names::SNORMS)
+                ),
+            )
+        })
+}
+
+/// fvsc's name of the operator `name` names in any vocabulary, for `family` (`t-norm`,
+/// `s-norm`, `implication`, `aggregation`, `defuzzifier`); the `FuzzyError` of an unknown name
+/// lists the valid ones. What the Python builder stores, so every option is checked when it is
+/// given and the engine speaks one vocabulary.
+#[pyfunction]
+pub fn _operator_name(family: &str, name: &str) -> PyResult<&'static str> {
+    let v = Vocabulary::Fvsc;
+    Ok(match family {
+        "t-norm" => names::tnorm_name(v, tnorm(name)?),
+        "s-norm" => names::snorm_name(v, snorm(name)?),
+        "implication" => match implication(name)? {
+            Implication::TNorm(t) => names::tnorm_name(v, t),
+            _ => names::snorm_name(v, SNorm::Maximum),
+        },
+        "aggregation" => match aggregation(name)? {
+            Aggregation::SNorm(s) => names::snorm_name(v, s),
+            _ => names::tnorm_name(v, TNorm::Minimum),
+        },
+        "defuzzifier" => names::defuzzifier_name(v, defuzzifier(name, Integration::Exact)?),
+        other => {
+            return Err(FuzzyError::new_err(format!(
+                "unknown operator family {other:?} (t-norm, s-norm, implication, aggregation or defuzzifier)"
+            )))
+        }
     })
 }
 
@@ -193,10 +243,7 @@ pub(crate) fn system(s: &EngineSpec) -> PyResult<System> {
             )))
         }
     };
-    let implication = match s.implication.as_str() {
-        "maximum" => Implication::Maximum,
-        other => Implication::TNorm(tnorm(other)?),
-    };
+    let implication = implication(&s.implication)?;
     let operators = Operators {
         conjunction: tnorm(&s.conjunction)?,
         disjunction: snorm(&s.disjunction)?,
@@ -212,10 +259,7 @@ pub(crate) fn system(s: &EngineSpec) -> PyResult<System> {
     }
     let mut outputs = Vec::with_capacity(s.outputs.len());
     for o in &s.outputs {
-        let aggregation = match o.aggregation.as_str() {
-            "minimum" => Aggregation::Minimum,
-            other => Aggregation::SNorm(snorm(other)?),
-        };
+        let aggregation = aggregation(&o.aggregation)?;
         let no_fire = match o.no_fire.as_str() {
             "default" => NoFire::Default(o.default_value),
             "hold" => NoFire::HoldPrevious(o.default_value),

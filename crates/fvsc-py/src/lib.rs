@@ -33,6 +33,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::_law_spec, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_term_membership, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(fuzzy_recipe::_operator_name, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(pil::_pil, m)?)?;

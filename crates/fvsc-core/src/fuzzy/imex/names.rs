@@ -215,3 +215,45 @@ pub fn listed<T>(table: &[(T, Names)], v: Vocabulary) -> std::string::String {
     let names: std::vec::Vec<&str> = table.iter().map(|(_, n)| n.of(v)).collect();
     names.join(", ")
 }
+
+/// Every vocabulary, in the order [`tnorm_any`] and its siblings try them.
+pub const EVERY: [Vocabulary; 3] = [Vocabulary::Fvsc, Vocabulary::Fis, Vocabulary::Fcl];
+
+/// The t-norm `word` names in any vocabulary (fvsc's, `.fis`, FCL): what a builder accepts.
+pub fn tnorm_any(word: &str) -> Option<TNorm> {
+    EVERY.iter().find_map(|v| tnorm(*v, word))
+}
+
+/// The s-norm `word` names in any vocabulary.
+pub fn snorm_any(word: &str) -> Option<SNorm> {
+    EVERY.iter().find_map(|v| snorm(*v, word))
+}
+
+/// The defuzzifier `word` names in any vocabulary, integrating by `integration`.
+pub fn defuzzifier_any(word: &str, integration: Integration) -> Option<Defuzzifier> {
+    EVERY
+        .iter()
+        .find_map(|v| defuzzifier(*v, word, integration))
+}
+
+/// Every operator of `table` by its fvsc name, with its other names in brackets
+/// (`minimum (min, MIN, Minimum), ...`), for error messages of builders that accept any.
+pub fn listed_any<T>(table: &[(T, Names)]) -> std::string::String {
+    let rows: std::vec::Vec<std::string::String> = table
+        .iter()
+        .map(|(_, n)| {
+            let mut other: std::vec::Vec<&str> = std::vec::Vec::new();
+            for w in [n.fis, n.fcl, n.alias] {
+                if w != n.fvsc && !other.contains(&w) {
+                    other.push(w);
+                }
+            }
+            if other.is_empty() {
+                n.fvsc.into()
+            } else {
+                std::format!("{} ({})", n.fvsc, other.join(", "))
+            }
+        })
+        .collect();
+    rows.join(", ")
+}
