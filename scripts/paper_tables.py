@@ -65,7 +65,7 @@ for case, study in paper.table["seed_studies"].items():
 print()
 THETA = ["paper_fig", "paper_fig_noise", "regulation", "paper_fig_real", "paper_fig_noise_real", "regulation_real"]
 serial = fvsc.reproduce(traces=[(c, "pd_fvsc_serial") for c in THETA])
-print("| case | θ range, joint 1 | joint 2 | joint 3 |")
+print("| case | θ range, joint 0 | joint 1 | joint 2 |")
 print("| --- | --- | --- | --- |")
 for case in THETA:
     t = serial.traces[(case, "pd_fvsc_serial")]

@@ -20,14 +20,14 @@ df = study.run()
 cols = [("crest_overshoot_pct", "crest overshoot %", 2, max), ("trough_overshoot_pct", "trough overshoot %", 2, max),
         ("rms_error", "RMS error (rad)", 4, max), ("chattering", "chattering (N m/s)", 0, max)]
 points = df["point"].nunique()
-print(f"| controller | failed | " + " | ".join(f"{n}, joint 1 / 2 / 3: mean ± std (worst)" for _, n, _, _ in cols) + " |")
+print(f"| controller | failed | " + " | ".join(f"{n}, joint 0 / 1 / 2: mean ± std (worst)" for _, n, _, _ in cols) + " |")
 print("| --- | ---: |" + " --- |" * len(cols))
 for name, sub in df.groupby("controller", sort=False):
     ok = sub[sub["error"].isna()]
     cells = []
     for key, _, d, worst in cols:
         parts = []
-        for j in (1, 2, 3):
+        for j in (0, 1, 2):
             v = ok[f"{key}_{j}"]
             parts.append(f"{v.mean():.{d}f} ± {v.std():.{d}f} ({worst(v):.{d}f})")
         cells.append(" / ".join(parts))
@@ -37,5 +37,5 @@ if args.plot:
     import matplotlib
 
     matplotlib.use("Agg")
-    fig = study.plot(df, metric="rms_error_2", factor="plant.payload.mass")
+    fig = study.plot(df, metric="rms_error_1", factor="plant.payload.mass")
     fig.savefig(args.plot, dpi=72)

@@ -35,6 +35,7 @@ PAPER_TOML: str
 STIFFNESS_CASES: List[str]
 PAPER_CASES: List[str]
 METRICS: List[str]
+METRIC_UNITS: Dict[str, str]
 PAPER_CONTROLLERS: List[str]
 PD: str
 PROPOSED: str

@@ -66,7 +66,7 @@ def plot(report: Report, sweep: Report, path: str) -> None:
                 ax.plot(t, run.q[:, j], color=COLOURS[name], ls=ls, lw=0.9,
                         label=f"{LABELS[name]}" if j == 0 else None)
         ax.set_title(f"{'Fig. 4: no disturbance' if row == 0 else 'Fig. 5: 40 % noise'} — all links "
-                     "(joint 1 —, 2 ··, 3 -·)", fontsize=9)
+                     "(joints from 0: 0 —, 1 ··, 2 -·)", fontsize=9)
         ax.set_ylabel("q (rad)")
         ax.legend(loc="lower left", fontsize=6)
         for j in range(3):
@@ -75,7 +75,8 @@ def plot(report: Report, sweep: Report, path: str) -> None:
                                                                     for n, r in runs.items()]
             for y, style in series:
                 ax.plot(t, y, lw=1.0, **style)
-            ax.set_title(f"joint {j + 1} — {'no disturbance' if row == 0 else '40 % noise'}", fontsize=9)
+            ax.set_title(f"joint {j} (the paper's {j + 1}) — {'no disturbance' if row == 0 else '40 % noise'}",
+                         fontsize=9)
             _inset(ax, t, series, crest, [0.55, 0.62, 0.42, 0.33])
             _inset(ax, t, series, trough, [0.03, 0.05, 0.42, 0.33])
             ax.text(0.76, 0.97, "crest", transform=ax.transAxes, fontsize=7, va="top")
@@ -86,7 +87,7 @@ def plot(report: Report, sweep: Report, path: str) -> None:
         run = report.traces[(CLEAN, name)]
         th = run.theta[:, 7:14] if run.theta.shape[1] >= 14 else run.theta
         ax.plot(run.t, th, lw=0.8)
-        ax.set_title(f"θ(t), joint 2, 7 terms — {LABELS[name]}", fontsize=9)
+        ax.set_title(f"θ(t), joint 1, 7 terms — {LABELS[name]}", fontsize=9)
         ax.set_ylabel(f"θ ({unit})")
         ax.set_xlabel("t (s)")
     ax = axes[2][2]
@@ -94,7 +95,7 @@ def plot(report: Report, sweep: Report, path: str) -> None:
         run = report.traces[(CLEAN, name)]
         k = (run.t >= 6.0) & (run.t <= 6.5)
         ax.plot(run.t[k], run.tau[k, 1], color=COLOURS[name], lw=0.8, label=LABELS[name])
-    ax.set_title("torque, joint 2, no disturbance (PD × SMC's sgn(S) chatters)", fontsize=9)
+    ax.set_title("torque, joint 1, no disturbance (PD × SMC's sgn(S) chatters)", fontsize=9)
     ax.set_ylabel("τ (N m)")
     ax.set_xlabel("t (s)")
     ax.legend(fontsize=6)
@@ -104,7 +105,7 @@ def plot(report: Report, sweep: Report, path: str) -> None:
         cells = sweep.table["scenarios"][case]["cells"]
         for name in (PD, PROPOSED):
             ax.plot(factors, [cells[name + s]["trough_overshoot_pct"][1] for s in suffixes], ls=ls, marker="o",
-                    color=COLOURS[name], label=f"{LABELS[name].split(' (')[0]}, {case}: trough, joint 2")
+                    color=COLOURS[name], label=f"{LABELS[name].split(' (')[0]}, {case}: trough, joint 1")
             ax.plot(factors, [cells[name + s]["crest_overshoot_pct"][1] for s in suffixes], ls=ls, marker="x",
                     color=COLOURS[name], alpha=0.5, label=f"… crest" if case == CLEAN else None)
     ax.set_xscale("log", base=2)

@@ -128,35 +128,59 @@ class SimulationResult:
         for name in self.TABLES:
             table = getattr(self, name)
             parts.append(pd.DataFrame({"t": np.repeat(self.t, n), "quantity": name,
-                                       "joint": np.tile(np.arange(1, n + 1), rows), "value": table.reshape(-1)}))
+                                       "joint": np.tile(np.arange(n), rows), "value": table.reshape(-1)}))
         return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["t", "quantity", "joint", "value"])
 
     def to_csv(self, path: str) -> None:
-        """Writes every recorded column as CSV (header ``t, q0.., qd0.., q_des0.., error0.., tau0.., ...``)."""
+        """Writes every recorded column as CSV: the run file's columns (``t, q_0.., qd_0.., q_des_0..,
+        error_0.., tau_0.., ...``, joints from 0 as everywhere in fvsc)."""
         self._r.to_csv(check_output(path, ["csv"]))
 
     def plot(self, joints: Optional[Sequence[int]] = None, *, torque: bool = True) -> Any:
-        """A matplotlib figure: position and reference per joint (and torque); needs
-        ``fvsc[plot]`` and a recorded trace."""
+        """A matplotlib figure (``fvsc[plot]``, a recorded trace): per joint, the position and
+        its reference (rad), the tracking error ``q_des - q`` (rad) and, with ``torque``, the
+        torque (N m); at most three joints side by side. ``joints`` are indices from 0, as
+        everywhere in fvsc (titles say ``joint 0``), default every joint."""
         import matplotlib.pyplot as plt
+
+        from . import ArgumentError
 
         if len(self.t) == 0:
             raise FvscError("nothing was recorded (record=\"metrics\"): nothing to plot")
         js = list(range(self.dof)) if joints is None else list(joints)
-        rows = 2 if torque else 1
-        fig, axes = plt.subplots(rows, len(js), figsize=(4 * len(js), 3 * rows), squeeze=False)
-        for c, j in enumerate(js):
-            ax = axes[0][c]
-            ax.plot(self.t, self.q_des[:, j], "k--", lw=1, label="reference")
+        for j in js:
+            if isinstance(j, bool) or not isinstance(j, (int, np.integer)) or not 0 <= j < self.dof:
+                raise ArgumentError(f"joints: {j!r} is not a joint index of this {self.dof}-joint run (0 to "
+                                    f"{self.dof - 1})")
+        if not js:
+            raise ArgumentError("joints is empty")
+        per = 3 if torque else 2
+        cols = min(3, len(js))
+        blocks = -(-len(js) // cols)
+        fig, axes = plt.subplots(per * blocks, cols, figsize=(4.6 * cols, 2.1 * per * blocks), squeeze=False,
+                                 sharex=True)
+        for k, j in enumerate(js):
+            b, c = divmod(k, cols)
+            ax = axes[per * b][c]
+            ax.plot(self.t, self.q_des[:, j], "k--", lw=1, label="q_des")
             ax.plot(self.t, self.q[:, j], lw=1.2, label="q")
-            ax.set_title(f"joint {j + 1}")
-            ax.set_xlabel("t (s)")
-            ax.set_ylabel("rad")
+            ax.set_title(f"joint {j} (0-based)", fontsize=10)
+            ax.set_ylabel("q (rad)")
+            ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+            ax = axes[per * b + 1][c]
+            ax.plot(self.t, self.error[:, j], lw=0.9, color="tab:red")
+            ax.set_ylabel("q_des − q (rad)")
+            ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
             if torque:
-                axes[1][c].plot(self.t, self.tau[:, j], lw=0.8)
-                axes[1][c].set_xlabel("t (s)")
-                axes[1][c].set_ylabel("τ (N m)")
-        axes[0][0].legend()
+                ax = axes[per * b + 2][c]
+                ax.plot(self.t, self.tau[:, j], lw=0.8, color="tab:green")
+                ax.set_ylabel("τ (N m)")
+        for c in range(cols):
+            axes[-1][c].set_xlabel("t (s)")
+        for k in range(len(js), blocks * cols):  # the empty cells of the last block
+            b, c = divmod(k, cols)
+            for r in range(per):
+                axes[per * b + r][c].set_visible(False)
         fig.tight_layout()
         return fig
 

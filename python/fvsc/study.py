@@ -123,7 +123,7 @@ class Study:
 
     def run(self, executor: Any = None, chunk: int = CHUNK, progress: bool = False) -> Any:
         """The rows as a pandas DataFrame: ``run, point, case, controller``, one column per factor
-        path, ``seed_offset``, ``<metric>_<joint>`` (1-based joints; floats, NaN where a metric
+        path, ``seed_offset``, ``<metric>_<joint>`` (joints from 0; floats, NaN where a metric
         does not apply or the run failed) and ``error`` (``None`` when the run succeeded).
         ``progress`` as in :meth:`rows`."""
         return self.frame(self.rows(executor, chunk, progress))
@@ -165,30 +165,51 @@ class Study:
         atomic_write(out, lambda tmp: pq.write_table(table.replace_schema_metadata(meta), tmp))
         return df
 
-    def plot(self, frame: Any, metric: str = "rms_error_2", factor: Optional[str] = None) -> Any:
-        """Box plots of ``metric`` per controller and, with ``factor``, a metric-vs-factor scatter
-        (matplotlib); returns the figure."""
+    def plot(self, frame: Any, metric: str = "rms_error_1", factor: Optional[str] = None) -> Any:
+        """Box plots of ``metric`` (a column of :meth:`run`'s frame: ``<metric>_<joint>``, joints
+        from 0) per controller and, with ``factor``, a metric-vs-factor scatter (matplotlib);
+        axes labelled with the metric, its joint and its unit. Returns the figure."""
         import matplotlib.pyplot as plt
 
+        from . import ArgumentError
+
+        if metric not in frame.columns:
+            metrics = sorted(c for c in frame.columns if c.rsplit("_", 1)[-1].isdigit())
+            raise ArgumentError(f"metric {metric!r} is not a column of the frame (they are {', '.join(metrics)})")
+        if factor is not None and factor not in frame.columns:
+            raise ArgumentError(f"factor {factor!r} is not a column of the frame")
         ok = frame[frame["error"].isna()]
         names = list(dict.fromkeys(ok["controller"]))
+        name, _, joint = metric.rpartition("_")
+        unit = _fvsc.METRIC_UNITS.get(name) if joint.isdigit() else None
+        label = f"{name.replace('_', ' ')}, joint {joint} (0-based) ({unit})" if unit else metric
         n = 2 if factor else 1
-        fig, axes = plt.subplots(1, n, figsize=(6 * n, 4), squeeze=False)
+        fig, axes = plt.subplots(1, n, figsize=(6 * n, 4.2), squeeze=False)
         ax = axes[0][0]
         ax.boxplot([ok[ok["controller"] == c][metric] for c in names])
-        ax.set_xticks(range(1, len(names) + 1), names, rotation=20, fontsize=8)
-        ax.set_ylabel(metric)
-        ax.set_title(f"{metric} over {ok['point'].nunique()} points")
+        ax.set_xticks(range(1, len(names) + 1), names, rotation=20, ha="right", fontsize=8)
+        ax.set_ylabel(label)
+        ax.set_title(f"over {ok['point'].nunique()} points", fontsize=10)
         if factor:
             ax = axes[0][1]
             for c in names:
                 sub = ok[ok["controller"] == c]
                 ax.scatter(sub[factor], sub[metric], s=10, label=c)
-            ax.set_xlabel(factor)
-            ax.set_ylabel(metric)
-            ax.legend(fontsize=7)
+            ax.set_xlabel(_factor_label(factor))
+            ax.set_ylabel(label)
+            ax.legend(fontsize=7, loc="best", framealpha=0.8)
         fig.tight_layout()
         return fig
+
+
+#: The units of the plant factors' paths (axis labels).
+_FACTOR_UNITS = {"plant.payload.mass": "kg", "plant.mass_scale": "× nominal", "plant.friction_scale": "× nominal",
+                 "plant.armature_scale": "× nominal"}
+
+
+def _factor_label(path: str) -> str:
+    unit = _FACTOR_UNITS.get(path)
+    return f"{path} ({unit})" if unit else path
 
 
 def _restore(spec: Dict[str, Any]) -> Study:

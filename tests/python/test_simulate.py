@@ -210,7 +210,7 @@ def test_step_reference_metrics_and_outputs(tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     fig = res.plot(joints=[0, 1])
-    assert len(fig.axes) == 4
+    assert len(fig.axes) == 6  # per joint: q and q_des, the error, the torque
 
 
 def test_errors():
@@ -292,8 +292,9 @@ def test_a_result_as_a_wide_and_a_tidy_data_frame():
     res = fvsc.simulate(PUMA3, control.PDFuzzyVSC(kp=400.0, kv=40.0, lambda_=10.0, gamma=100.0),
                         reference.Sine(0.2, 0.5), 0.05, 1e-3)
     wide = res.to_pandas()
-    assert list(wide.columns[:4]) == ["t", "q_1", "q_2", "q_3"] and len(wide) == len(res.t) == 51
-    np.testing.assert_array_equal(wide["tau_2"].to_numpy(), res.tau[:, 1])
+    # One numbering: q_0 is q[:, 0], as in numpy and in field paths (kp[0]).
+    assert list(wide.columns[:4]) == ["t", "q_0", "q_1", "q_2"] and len(wide) == len(res.t) == 51
+    np.testing.assert_array_equal(wide["tau_1"].to_numpy(), res.tau[:, 1])
     np.testing.assert_array_equal(wide[[f"theta_{k}" for k in range(res.theta.shape[1])]].to_numpy(), res.theta)
     tidy = res.to_pandas("tidy")
     assert list(tidy.columns) == ["t", "quantity", "joint", "value"] and len(tidy) == 51 * 3 * 9
@@ -312,3 +313,23 @@ def test_python_reads_the_layouts_rust_owns():
     res = fvsc.simulate(PUMA3, control.PD(kp=100.0, kv=10.0), reference.Sine(0.1, 0.5), 0.01, 1e-3)
     for name in fvsc.SimulationResult.TABLES:
         assert getattr(res, name).shape == (11, 3)
+
+
+def test_plot_names_joints_from_0_shows_the_error_and_refuses_a_joint_that_is_not_there():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    arm = fvsc.Robot.puma560()
+    res = fvsc.simulate(arm, control.PD(kp=400.0, kv=40.0), reference.Sine(0.2, 0.5), 0.2, 1e-3)
+    fig = res.plot()
+    titles = [a.get_title() for a in fig.axes if a.get_visible() and a.get_title()]
+    assert titles == [f"joint {j} (0-based)" for j in range(6)]
+    labels = {a.get_ylabel() for a in fig.axes}
+    assert {"q (rad)", "q_des − q (rad)", "τ (N m)"} <= labels
+    w, h = fig.get_size_inches()
+    assert w <= 14 and h >= 8, (w, h)                    # a 3 × 2 grid of joints, not a 6-wide strip
+    with pytest.raises(fvsc.ArgumentError, match=r"joints: 6 is not a joint index of this 6-joint run \(0 to 5\)"):
+        res.plot(joints=[6])
+    with pytest.raises(fvsc.ArgumentError, match="joints is empty"):
+        res.plot(joints=[])
+    assert len(res.plot(joints=[0], torque=False).axes) == 2

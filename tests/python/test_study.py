@@ -157,6 +157,11 @@ def test_a_study_pickles_and_writes_parquet_with_its_spec(tmp_path):
     matplotlib.use("Agg")
     fig = study.plot(df, metric="rms_error_2", factor="plant.payload.mass")
     assert len(fig.axes) == 2 and len(fig.axes[1].collections) == 2  # one scatter per controller
+    # Labels say the metric, which joint (from 0) and the unit.
+    assert fig.axes[0].get_ylabel() == "rms error, joint 2 (0-based) (rad)"
+    assert fig.axes[1].get_xlabel() == "plant.payload.mass (kg)"
+    with pytest.raises(fvsc.ArgumentError, match=r"metric 'rms_error_3' is not a column of the frame \(they are "):
+        study.plot(df, metric="rms_error_3")
 
 
 def test_the_shipped_robustness_study_runs_from_its_file():

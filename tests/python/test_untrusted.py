@@ -232,7 +232,7 @@ def test_the_cli_writes_through_a_temporary_file(tmp_path, fvsc_cli):
     subprocess.run([str(fvsc_cli), "simulate", "--scenario", str(_short_scenario(tmp_path)), "--out", str(out)],
                    check=True, capture_output=True, timeout=120)
     assert victim.read_text() == "precious"
-    assert not out.is_symlink() and out.read_text().startswith("t,q0")
+    assert not out.is_symlink() and out.read_text().startswith("t,q_0")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "short.toml", "victim"]
 
 

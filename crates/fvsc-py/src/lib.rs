@@ -71,6 +71,12 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .map(|(n, _)| *n)
         .collect();
     m.add("METRICS", metrics)?;
+    // Each metric's unit (for axis labels).
+    let units = pyo3::types::PyDict::new(m.py());
+    for (name, unit) in fvsc_sim::metrics::UNITS {
+        units.set_item(name, unit)?;
+    }
+    m.add("METRIC_UNITS", units)?;
     m.add(
         "PAPER_CONTROLLERS",
         fvsc_sim::scenario::PAPER_CONTROLLERS.to_vec(),

@@ -73,6 +73,32 @@ pub struct JointMetrics {
     pub high_frequency_share: Option<f64>,
 }
 
+/// Every metric's unit, in [`JointMetrics::values`]'s order (angles in rad; a prismatic joint's
+/// are in m, its torques in N).
+pub const UNITS: [(&str, &str); 21] = [
+    ("overshoot_pct", "%"),
+    ("crest_overshoot_pct", "%"),
+    ("trough_overshoot_pct", "%"),
+    ("bias", "rad"),
+    ("peak_to_peak_error", "rad"),
+    ("rise_time", "s"),
+    ("rms_error", "rad"),
+    ("max_abs_error", "rad"),
+    ("iae", "rad s"),
+    ("ise", "rad² s"),
+    ("itae", "rad s²"),
+    ("steady_state_error", "rad"),
+    ("settling_time", "s"),
+    ("rms_torque", "N m"),
+    ("peak_torque", "N m"),
+    ("settled_peak_torque", "N m"),
+    ("settled_rms_torque", "N m"),
+    ("chattering", "N m/s"),
+    ("high_frequency_share", "fraction"),
+    ("rms_error_settled", "rad"),
+    ("chattering_settled", "N m/s"),
+];
+
 impl JointMetrics {
     /// Every metric by name (`None` where it does not apply), in a fixed order.
     pub fn values(&self) -> [(&'static str, Option<f64>); 21] {
@@ -612,4 +638,18 @@ pub fn joint_metrics(
         acc.push(k, t[k], &q[k..=k], &q_des[k..=k], &tau[k..=k]);
     }
     Ok(acc.finish().remove(0))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_metric_has_its_unit_in_the_same_order() {
+        let names: Vec<&str> = super::JointMetrics::default()
+            .values()
+            .iter()
+            .map(|(n, _)| *n)
+            .collect();
+        let units: Vec<&str> = super::UNITS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(names, units);
+    }
 }

@@ -182,19 +182,12 @@ impl Trace {
         &table[k * self.dof..(k + 1) * self.dof]
     }
 
-    /// Every column as CSV text (`t, q0.., qd0.., q_des0.., error0.., tau0..,
-    /// disturbance0.., tau_pd0.., tau_model0.., tau_switching0.., theta0..`).
+    /// Every column as CSV text: the run file's columns ([`crate::run_file::column_names`]:
+    /// `t, q_0.., qd_0.., q_des_0.., error_0.., tau_0.., disturbance_0.., tau_pd_0..,
+    /// tau_model_0.., tau_switching_0.., theta_0..`, every index 0-based).
     pub fn to_csv_string(&self) -> String {
         use std::fmt::Write as _;
-        let mut out = String::from("t");
-        for name in TABLES {
-            for j in 0..self.dof {
-                let _ = write!(out, ",{name}{j}");
-            }
-        }
-        for j in 0..self.n_parameters {
-            let _ = write!(out, ",theta{j}");
-        }
+        let mut out = crate::run_file::column_names(self.dof, self.n_parameters).join(",");
         out.push('\n');
         for k in 0..self.rows() {
             let _ = write!(out, "{}", self.t[k]);

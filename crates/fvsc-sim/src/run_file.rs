@@ -3,7 +3,9 @@
 //! both read back by `fvsc.read_result`).
 //!
 //! Columns, all float64, one row per recorded control instant: `t`, then `<table>_<joint>` for
-//! every per-joint table of [`TABLES`] (joints 1-based), then `theta_<k>` (0-based). Key-value
+//! every per-joint table of [`TABLES`], then `theta_<k>`, every index 0-based as in numpy and
+//! in field paths (`q_0` is `q[0]`; run files written before fvsc 0.1's one numbering, whose
+//! joints start at `q_1`, are read too). Key-value
 //! metadata: [`RESULT_KEY`] holds a [`RunSummary`] as JSON (what the columns alone do not:
 //! the metrics over every instant, the step targets, the metric options), [`PROVENANCE_KEY`]
 //! the provenance JSON the writer gives (scenario or call, robot, seed, fvsc version).
@@ -150,7 +152,7 @@ pub const MAX_PARAMETERS: usize = 65_536;
 pub fn column_names(dof: usize, n_parameters: usize) -> Vec<String> {
     let mut out = vec!["t".to_string()];
     for name in TABLES {
-        out.extend((1..=dof).map(|j| format!("{name}_{j}")));
+        out.extend((0..dof).map(|j| format!("{name}_{j}")));
     }
     out.extend((0..n_parameters).map(|k| format!("theta_{k}")));
     out
@@ -193,6 +195,8 @@ pub fn from_columns(
             t[k],
         ));
     }
+    // Joints from 0; a file without `q_0` but with joints is one written when they started at 1.
+    let first_joint = usize::from(n > 0 && column(&format!("{}_0", TABLES[0])).is_none());
     let mut gather = |prefix: &str, width: usize, first: usize| -> Result<Vec<f64>> {
         // Every column first: a summary claiming more joints than the file has columns is an
         // error before anything is allocated for them.
@@ -217,7 +221,7 @@ pub fn from_columns(
     };
     let mut tables = Vec::with_capacity(TABLES.len());
     for name in TABLES {
-        tables.push(gather(name, n, 1)?);
+        tables.push(gather(name, n, first_joint)?);
     }
     let theta = gather("theta", p, 0)?;
     let mut it = tables.into_iter();
@@ -381,7 +385,7 @@ mod tests {
         let summary = RunSummary::from_json(&summary.to_json()).unwrap();
         let cols = columns(&r.trace);
         assert_eq!(cols.len(), 1 + 9 * 2 + 3);
-        assert_eq!(cols[1].0, "q_1");
+        assert_eq!(cols[1].0, "q_0");
         assert_eq!(cols[2].1, vec![2.0, 4.0]);
         let mut get = |name: &str| cols.iter().find(|(n, _)| n == name).map(|(_, c)| c.clone());
         let back = from_columns(summary.clone(), &mut get).unwrap();

@@ -434,7 +434,10 @@ fn loads_closures_and_adaptive_parameters_are_recorded() {
     let dir = std::env::temp_dir().join("fvsc_csv_test.csv");
     tr.to_csv(&dir).unwrap();
     let text = std::fs::read_to_string(&dir).unwrap();
-    assert!(text.lines().next().unwrap().ends_with("theta20"));
+    // The run file's columns, every index from 0 (q_0 is q[0]).
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("t,q_0,q_1,q_2,qd_0,"), "{header}");
+    assert!(header.ends_with(",theta_19,theta_20"), "{header}");
     assert_eq!(text.lines().count(), tr.rows() + 1);
 }
 

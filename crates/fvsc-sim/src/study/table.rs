@@ -83,7 +83,7 @@ pub fn layout(spec: &StudySpec, dof: usize) -> Vec<(String, Source)> {
     );
     out.push(("seed_offset".into(), Source::Field("seed_offset")));
     for (name, _) in JointMetrics::default().values() {
-        out.extend((0..dof).map(|j| (format!("{name}_{}", j + 1), Source::Metric(name, j))));
+        out.extend((0..dof).map(|j| (format!("{name}_{j}"), Source::Metric(name, j))));
     }
     out.push(("error".into(), Source::Field("error")));
     out
