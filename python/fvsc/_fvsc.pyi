@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "ArgumentError", "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "NonFiniteError", "PAPER_CASES", "PilError",
+    "ArgumentError", "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "METRIC_UNITS", "NonFiniteError", "PAPER_CASES", "PilError",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "TABLES", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_operator_name", "_law_spec", "_noise_sample", "_noise_spec",
     "_check_output", "_cli", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
