@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README's fair-comparison tables and figure, from `fvsc.compare`: PD, the proposed PD +
+"""The fair-comparison tables (docs/comparison.md) and figure, from `fvsc.compare`: PD, the proposed PD +
 fuzzy VSC, PD x SMC and PD x SMC + FL, each tuned by the same protocol (same TPE search, same
 400 trials, same seed, same constraints: crest and trough overshoot <= 1 %) under the torque
 activity of the proposed controller's scenario gains, in `paper_fig_noise` on the ideal loop
@@ -8,10 +8,10 @@ and in `paper_fig_noise_real` through the realistic loop; then the winners and t
 of PD and the proposed controller (NSGA-II, 200 trials) on both loops.
 
   python3 scripts/compare_tables.py [--out docs/compare] [--trials 400]
-  python3 scripts/compare_tables.py --check README.md   # the README's block is what this prints
-  python3 scripts/compare_tables.py --check-committed README.md   # ... is the committed results.md
+  python3 scripts/compare_tables.py --check docs/comparison.md   # the page's block is what this prints
+  python3 scripts/compare_tables.py --check-committed docs/comparison.md   # ... is the committed results.md
 
-Writes OUT/results.md (the block the README carries between `<!-- compare:begin -->` and
+Writes OUT/results.md (the block docs/comparison.md carries between `<!-- compare:begin -->` and
 `<!-- compare:end -->`), OUT/fronts.png and one report per comparison (OUT/<case>/report.md).
 """
 import argparse
@@ -108,7 +108,7 @@ def main():
     ap.add_argument("--held-out", type=int, default=8)
     ap.add_argument("--seeds", type=int, default=2, help="tuning seeds (noise realisations) per trial")
     ap.add_argument("--check", help="fail when this file's compare block differs from what this prints")
-    ap.add_argument("--check-committed", metavar="README",
+    ap.add_argument("--check-committed", metavar="PAGE",
                     help="fail when README's compare block differs from the committed OUT/results.md (no runs)")
     args = ap.parse_args()
     if args.check_committed:

@@ -3,7 +3,7 @@
 
   python3 scripts/firmware_report.py                 # prints the report (Markdown)
   python3 scripts/firmware_report.py --out docs/firmware.md
-  python3 scripts/firmware_report.py --check README.md
+  python3 scripts/firmware_report.py --check docs/embedding.md
 
 Builds both firmware images (release: the proposed controller only, and `--features
 fuzzy_smc` with the 49-rule fuzzy SMC too), reads their sections with llvm-size (rustup's
@@ -18,7 +18,7 @@ instructions, not cycles). Times are at 168 MHz (an STM32F4-class Cortex-M4F) ag
 control period, worst step over the run.
 
 Budgets: flash <= 20 KiB with the proposed controller, <= 32 KiB with the fuzzy SMC too; worst
-step <= 100 % of the period. `--check` fails when a budget is missed, or when README's block
+step <= 100 % of the period. `--check` fails when a budget is missed, or when the page's block
 between `<!-- firmware:begin -->` and `<!-- firmware:end -->` differs from what this prints
 (only when the toolchain line is the committed one: other compilers give other code).
 """
@@ -236,7 +236,7 @@ def fvsc_scenario():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out")
-    ap.add_argument("--check", metavar="README")
+    ap.add_argument("--check", metavar="PAGE")
     args = ap.parse_args()
     text, ok, rustc = report()
     print(text)

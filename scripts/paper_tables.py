@@ -1,7 +1,7 @@
-"""Prints the README's tables of "The paper's experiment" (markdown) from the same Rust
+"""Prints the tables of docs/paper.md ("The paper's experiment") (markdown) from the same Rust
 ``reproduce`` that ``fvsc reproduce`` runs: the paper cases (ideal and realistic loop), the
 stiffness sweep, the seed study, and the serial law's θ range per joint and case.
-``python3 scripts/paper_tables.py [--seeds K]``; ``--check README.md`` fails when a table this
+``python3 scripts/paper_tables.py [--seeds K]``; ``--check docs/paper.md`` fails when a table this
 prints is not in that file word for word."""
 import argparse
 import sys

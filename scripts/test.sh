@@ -6,10 +6,11 @@ cd "$(dirname "$0")/.."
 echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy llvm-tools
-# QEMU for the firmware; the fuzzylite 6 command-line tool for the interchange cross-checks
-if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null; then
+# QEMU for the firmware; the fuzzylite 6 command-line tool for the interchange cross-checks;
+# Chromium to open the documentation site headless
+if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null || ! command -v chromium >/dev/null; then
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite chromium >/dev/null
 fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
@@ -19,6 +20,9 @@ python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" pyt
 python3 -m pip install --quiet --disable-pip-version-check "dask[distributed]==2026.11.0" optuna==5.1.0 pandas==3.1.2 pyarrow==26.0.1
 # the examples' extra (examples/python): MuJoCo
 python3 -m pip install --quiet --disable-pip-version-check mujoco==4.1.0
+# the documentation site: MkDocs Material and mkdocstrings
+python3 -m pip install --quiet --disable-pip-version-check mkdocs==1.6.1 mkdocs-material==9.7.1 mkdocstrings==1.0.8 \
+  mkdocstrings-python==2.0.11
 
 echo "== layering: the CLI and the bindings on top (the bindings run the CLI crate), nothing below them pulls either in, the dynamics never the control laws, the experiment layer never QEMU"
 for crate in puma-dyn fvsc-core fvsc-sim fvsc-pil fvsc-link; do
@@ -69,17 +73,21 @@ done
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 
+echo "== the documentation site: built with warnings as errors, then opened in headless Chromium"
+python3 scripts/docs.py build target/site
+python3 scripts/docs.py check target/site
+
 echo "== the README's numbers are what the committed scripts give"
-python3 scripts/paper_tables.py --check README.md
+python3 scripts/paper_tables.py --check docs/paper.md
 # the fair comparison takes ~13 min at full size: its reduced form runs in tests/python/test_compare.py
 # (Python and the fvsc compare CLI); here the README's block must be the committed script output
-python3 scripts/compare_tables.py --check-committed README.md
+python3 scripts/compare_tables.py --check-committed docs/comparison.md
 
 echo "== processor in the loop: the 10 s paper_fig case with the controller on the emulated Cortex-M4F, bit for bit"
 (cd firmware && env -u CARGO_TARGET_DIR cargo build --release --quiet)
 "$FVSC_CLI" pil --check --firmware firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware
 echo "== firmware: flash, state and cost per control step against the budgets (and the README's block)"
-python3 scripts/firmware_report.py --check README.md
+python3 scripts/firmware_report.py --check docs/embedding.md
 
 echo "== the committed fixtures are what the peers compute today"
 python3 scripts/gen_dynamics_fixtures.py --check

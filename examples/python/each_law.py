@@ -1,6 +1,6 @@
 """Every control law of fvsc.control, designed in a few lines and simulated on the PUMA 560
 with its wrist locked (the paper's setup: the same sinusoid on the three major joints, 40 %
-band-limited noise); the tracking error of joint 2 under each (each_law.png).
+band-limited noise); the tracking error of joint 1 (from 0) under each (each_law.png).
 
     python examples/python/each_law.py [OUT_DIR]
 """
@@ -41,7 +41,7 @@ for name, law in laws.items():
     assert np.all(np.isfinite(rms)) and rms.max() < 0.2, name
     ax.plot(res.t, res.error[:, 1], lw=0.8, label=name)
 ax.set_xlabel("t (s)")
-ax.set_ylabel("joint 2 error (rad)")
+ax.set_ylabel("joint 1 (0-based): q_des − q (rad)")
 ax.legend(fontsize="small", ncol=2)
 fig.tight_layout()
 fig.savefig(OUT / "each_law.png", dpi=120)

@@ -267,22 +267,22 @@ def test_fuzz_references(args, kind, t):
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(qdd))
 
 
-def test_readme_example_runs(tmp_path, monkeypatch):
+def test_every_python_example_of_the_readme_and_the_docs_runs(tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
     import matplotlib
     matplotlib.use("Agg")
-    text = (ROOT / "README.md").read_text()
-    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
-    assert len(blocks) >= 2
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    blocks = [(p.name, b.split("```", 1)[0]) for p in pages for b in p.read_text().split("```python\n")[1:]]
+    assert len(blocks) >= 6
     monkeypatch.chdir(tmp_path)
-    for block in blocks:  # every Python example in the README runs as written
+    for page, block in blocks:  # every Python example of the README and the docs pages runs as written
         if "fvsc.study" in block:
             pytest.importorskip("optuna")
         if "fvsc.pil(" in block:  # the PIL example reads $FVSC_FIRMWARE, as the README says
             from conftest import build_firmware
 
             monkeypatch.setenv("FVSC_FIRMWARE", build_firmware())
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, page, "exec"), {})
     assert (tmp_path / "run.csv").stat().st_size > 0
     assert (tmp_path / "study.parquet").stat().st_size > 0
 

@@ -48,3 +48,8 @@ pub use sim::{
 };
 pub use spec::PerJoint;
 pub use study::{run_study, StudySpec};
+
+/// The repository README's Rust code blocks (its quick start), run as doctests of this crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct RepositoryReadme;
