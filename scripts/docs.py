@@ -118,8 +118,9 @@ def api_python() -> str:
     lines += ["## `fvsc`", "", "::: fvsc", "    options:", "      members: false", ""]
     for m in MODULES[1:]:
         lines += [f"## `{m}`", "", f"::: {m}", ""]
-    lines += ["## `fvsc.Robot` and the errors", "", "::: fvsc._fvsc", "    options:", "      show_root_heading: false",
-              f"      members: [{', '.join(COMPILED)}]", ""]
+    lines += ["## `fvsc.Robot` and the errors", ""]
+    for name in COMPILED:  # one directive each: a members filter would also filter their members
+        lines += [f"::: fvsc._fvsc.{name}", ""]
     return "\n".join(lines)
 
 

@@ -34,94 +34,86 @@ LABELS = {PD: "PD", PROPOSED: "PD + fuzzy VSC (additive, eqs. 55–75)", SERIAL:
           SMC: "PD × SMC (sgn)"}
 
 
-def _inset(ax: Any, t: np.ndarray, series: List[Any], centre: float, where: List[float], half: float = 0.35) -> None:
-    """A zoomed inset of `series` ((y, style) pairs) around time `centre`."""
-    k = (t >= centre - half) & (t <= centre + half)
-    ins = ax.inset_axes(where)
-    for y, style in series:
-        ins.plot(t[k], y[k], lw=0.9, **style)
-    ins.set_xticks([])
-    ins.tick_params(labelsize=6)
-    ax.indicate_inset_zoom(ins, edgecolor="0.6")
-
-
 def plot(report: Report, sweep: Report, path: str) -> None:
-    """The figure (PNG) from the report's traces of `FIGURE_TRACES` and the sweep's table."""
+    """The figure (PNG) from the report's traces of `FIGURE_TRACES` and the sweep's table: rows
+    Fig. 4 (no disturbance) and Fig. 5 (40 % noise), each all links on one graph then each
+    joint's tracking error; then θ(t), the torque, and the PD-stiffness sweep."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(3, 4, figsize=(20, 12.5))
+    plt.rcParams.update({"font.size": 10, "axes.titlesize": 10, "legend.fontsize": 8, "xtick.labelsize": 9,
+                         "ytick.labelsize": 9})
+    fig, axes = plt.subplots(3, 4, figsize=(18, 12.5))
     for row, case in enumerate((CLEAN, NOISY)):
         runs = {k: report.traces[(case, k)] for k in (PD, PROPOSED, SERIAL) if (case, k) in report.traces}
         ref = runs[PD]
         t, q_des = ref.t, ref.q_des
-        period = 5.0  # the reference's: 0.2 Hz
-        crest, trough = 1.25 + period, 3.75 + period  # a maximum and a minimum after the transient
         ax = axes[row][0]
-        ax.plot(t, q_des[:, 0], "k--", lw=1.2, label="reference (every joint)")
+        ax.plot(t, q_des[:, 0], "k--", lw=1.2, label="q_des (every joint)")
         for name, run in runs.items():
             for j, ls in enumerate(("-", ":", "-.")):
                 ax.plot(t, run.q[:, j], color=COLOURS[name], ls=ls, lw=0.9,
-                        label=f"{LABELS[name]}" if j == 0 else None)
-        ax.set_title(f"{'Fig. 4: no disturbance' if row == 0 else 'Fig. 5: 40 % noise'} — all links "
-                     "(joints from 0: 0 —, 1 ··, 2 -·)", fontsize=9)
+                        label=LABELS[name].split(" (")[0] if j == 0 else None)
+        ax.set_title(f"{'Fig. 4: no disturbance' if row == 0 else 'Fig. 5: 40 % noise'} — every link\n"
+                     "(joints from 0: 0 solid, 1 dotted, 2 dash-dot)")
         ax.set_ylabel("q (rad)")
-        ax.legend(loc="lower left", fontsize=6)
+        ax.set_xlabel("t (s)")
+        ax.set_ylim(-0.95, 0.62)  # room for the legend below the troughs
+        ax.legend(loc="lower center", ncol=2, framealpha=0.9)
         for j in range(3):
             ax = axes[row][j + 1]
-            series = [(q_des[:, j], dict(color="k", ls="--"))] + [(r.q[:, j], dict(color=COLOURS[n]))
-                                                                    for n, r in runs.items()]
-            for y, style in series:
-                ax.plot(t, y, lw=1.0, **style)
-            ax.set_title(f"joint {j} (the paper's {j + 1}) — {'no disturbance' if row == 0 else '40 % noise'}",
-                         fontsize=9)
-            _inset(ax, t, series, crest, [0.55, 0.62, 0.42, 0.33])
-            _inset(ax, t, series, trough, [0.03, 0.05, 0.42, 0.33])
-            ax.text(0.76, 0.97, "crest", transform=ax.transAxes, fontsize=7, va="top")
-            ax.text(0.03, 0.40, "trough", transform=ax.transAxes, fontsize=7)
-    # θ(t) of both readings (joint 2, every term), the torque and its chattering, the sweep.
+            for name, run in runs.items():
+                ax.plot(run.t, 1e3 * run.error[:, j], color=COLOURS[name], lw=0.8, label=LABELS[name].split(" (")[0])
+            ax.axhline(0.0, color="0.5", lw=0.6)
+            ax.set_title(f"joint {j} (the paper's {j + 1}): error, {'no disturbance' if row == 0 else '40 % noise'}")
+            ax.set_ylabel("q_des − q (mrad)")
+            ax.set_xlabel("t (s)")
+            if j == 0:
+                ax.legend(loc="upper right", framealpha=0.9)
+    # θ(t) of both readings (joint 1, every term), the torque and its chattering, the sweep.
     for col, name, unit in ((0, PROPOSED, "N m"), (1, SERIAL, "gain on the PD")):
         ax = axes[2][col]
         run = report.traces[(CLEAN, name)]
         th = run.theta[:, 7:14] if run.theta.shape[1] >= 14 else run.theta
         ax.plot(run.t, th, lw=0.8)
-        ax.set_title(f"θ(t), joint 1, 7 terms — {LABELS[name]}", fontsize=9)
+        ax.set_title(f"θ(t), joint 1, its 7 terms — {LABELS[name].split(' (')[0]}")
         ax.set_ylabel(f"θ ({unit})")
         ax.set_xlabel("t (s)")
     ax = axes[2][2]
     for name in (SMC, PD, PROPOSED):
         run = report.traces[(CLEAN, name)]
         k = (run.t >= 6.0) & (run.t <= 6.5)
-        ax.plot(run.t[k], run.tau[k, 1], color=COLOURS[name], lw=0.8, label=LABELS[name])
-    ax.set_title("torque, joint 1, no disturbance (PD × SMC's sgn(S) chatters)", fontsize=9)
+        ax.plot(run.t[k], run.tau[k, 1], color=COLOURS[name], lw=0.8, label=LABELS[name].split(" (")[0])
+    ax.set_title("torque, joint 1, no disturbance\n(PD × SMC's sgn(S) chatters)")
     ax.set_ylabel("τ (N m)")
     ax.set_xlabel("t (s)")
-    ax.legend(fontsize=6)
+    ax.legend(loc="lower left", framealpha=0.9)
     ax = axes[2][3]
     factors, suffixes = [1.0, 0.5, 0.25], ["", "_half_w", "_quarter_w"]
     for case, ls in ((CLEAN, "-"), (NOISY, "--")):
         cells = sweep.table["scenarios"][case]["cells"]
         for name in (PD, PROPOSED):
             ax.plot(factors, [cells[name + s]["trough_overshoot_pct"][1] for s in suffixes], ls=ls, marker="o",
-                    color=COLOURS[name], label=f"{LABELS[name].split(' (')[0]}, {case}: trough, joint 1")
+                    color=COLOURS[name], label=f"{LABELS[name].split(' (')[0]}, {case}: trough")
             ax.plot(factors, [cells[name + s]["crest_overshoot_pct"][1] for s in suffixes], ls=ls, marker="x",
                     color=COLOURS[name], alpha=0.5, label=f"… crest" if case == CLEAN else None)
     ax.set_xscale("log", base=2)
     ax.set_xticks(factors, ["ω", "ω/2", "ω/4"])
-    ax.set_title("PD-stiffness sweep (damping ratio 1): overshoot beyond the reference, %", fontsize=9)
-    ax.set_ylabel("%")
-    ax.legend(fontsize=6)
+    ax.set_title("PD-stiffness sweep (damping ratio 1), joint 1:\novershoot beyond the reference")
+    ax.set_ylabel("overshoot (%)")
+    ax.set_xlabel("PD natural frequency")
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     fig.suptitle("PUMA 560, wrist locked, q_des = 0.5 sin(2π·0.2 t) on every joint from rest: PD vs PD + fuzzy VSC "
-                 "(scenarios/paper.toml, `fvsc reproduce --plot`)", fontsize=11)
-    fig.tight_layout()
+                 "(paper.toml, fvsc reproduce --plot)", fontsize=12)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     import io
 
     from PIL import Image  # matplotlib's own dependency
 
     buf = io.BytesIO()
-    fig.savefig(buf, dpi=72, format="png")
+    fig.savefig(buf, dpi=80, format="png")
     plt.close(fig)
     buf.seek(0)
     # A palette of 64 colours keeps the committed figure small (the plot has a dozen colours).

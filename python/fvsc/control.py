@@ -7,6 +7,30 @@ Sign convention: the error is ``e = q_des − q`` (paper eq. 40), the sliding va
 ``S = ė + λe``. ``lambda`` is a Python keyword, so the surface slope is ``lambda_``. Laws that
 use a nominal model take ``model=Robot``; ``fvsc.simulate`` supplies its robot when a law has
 none.
+
+Parameters and their units, for a revolute joint (a prismatic one reads m for rad and N for
+N m); every per-joint parameter is one number for every joint or one value per joint:
+
+================= =========================================================================
+``kp``            proportional gain, N m/rad
+``kv``            derivative gain, N m s/rad
+``lambda_``       slope λ of the surface ``S = ė + λe``, 1/s (so ``S`` is in rad/s)
+``k``             switching gain, N m
+``phi``           boundary layer of the switching term ``sat(S/φ)``, rad/s
+``phi_s``         scale of ``S`` onto the fuzzy table's ``[-1, 1]``, rad/s
+``phi_ds``        scale of ``Ṡ`` onto ``[-1, 1]``, rad/s²
+``gamma``         adaptation rate γ of ``θ̇ = γ(S ζ(S) − σ(θ − θ0))``: N m/rad when θ is a
+                  torque (additive compensator), 1/rad when θ is a gain (``serial``)
+``estimator_phi`` scale of ``S`` onto the estimator's partition of ``[-1, 1]``, rad/s
+``n_terms``       triangular terms of the estimator per joint: 3, 5, 7, 9 or 11
+``theta0``        initial θ: one number, ``n_terms`` numbers, or one row per joint; θ's unit
+``theta_bound``   projection of θ onto ``±theta_bound`` (θ's unit); ``None``: none
+``sigma``         σ-modification leak toward ``theta0``, rad/s per unit of θ; 0: none
+``dead_zone``     ``|S|`` below which θ is frozen, rad/s
+``input_scale``   ``fuzzy_decomposed``'s input scales ``[q, qd, qdd_r, qdd]``: rad, rad/s,
+                  rad/s², rad/s²
+``torque_limit``  saturation of the torque sent, N m; ``None``: none
+================= =========================================================================
 """
 from __future__ import annotations
 
@@ -193,7 +217,11 @@ class Law:
 
 
 class PD(Law):
-    """Independent-joint PD, eq. 5: ``τ = Kp e + Kv ė``, clamped to ``±torque_limit``."""
+    """Independent-joint PD, eq. 5: ``τ = Kp e + Kv ė``, clamped to ``±torque_limit``.
+
+    :param kp: proportional gain, N m/rad (per joint)
+    :param kv: derivative gain, N m s/rad (per joint)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)"""
 
     _kind = "pd"
 
@@ -202,7 +230,12 @@ class PD(Law):
 
 
 class PDGravity(Law):
-    """PD plus the model's gravity (and friction) compensation, eq. 41."""
+    """PD plus the model's gravity (and friction) compensation, eq. 41.
+
+    :param kp: proportional gain, N m/rad (per joint)
+    :param kv: derivative gain, N m s/rad (per joint)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``); ``fvsc.simulate`` gives its robot"""
 
     _kind = "pd_gravity"
 
@@ -211,7 +244,12 @@ class PDGravity(Law):
 
 
 class ComputedTorque(Law):
-    """``τ = M̂(q)(q̈_d + Kv ė + Kp e) + N̂(q, q̇)``."""
+    """Computed torque: ``τ = M̂(q)(q̈_d + Kv ė + Kp e) + N̂(q, q̇)``.
+
+    :param kp: stiffness of the linearised loop, 1/s² (per joint; ``M̂`` makes it a torque)
+    :param kv: damping of the linearised loop, 1/s (per joint)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``); ``fvsc.simulate`` gives its robot"""
 
     _kind = "computed_torque"
 
@@ -222,7 +260,16 @@ class ComputedTorque(Law):
 class SlidingMode(Law):
     """Sliding mode, eqs. 16–28: ``τ = τ_eq + K·switch(S)``, ``switching`` ``"sign"``,
     ``"saturation"`` or ``"tanh"`` (boundary layer ``phi``), ``surface`` ``"pd"`` or
-    ``"integral"``; ``equivalent=False`` drops the model-based ``τ_eq``."""
+    ``"integral"``; ``equivalent=False`` drops the model-based ``τ_eq``.
+
+    :param lambda_: surface slope λ, 1/s (per joint)
+    :param k: switching gain, N m (per joint)
+    :param phi: boundary layer, rad/s (per joint; default 0.1)
+    :param switching: ``"saturation"`` (default), ``"sign"`` or ``"tanh"``
+    :param surface: ``"pd"`` (default) or ``"integral"``
+    :param equivalent: add the model-based ``τ_eq`` (default ``True``)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``) ``τ_eq`` uses"""
 
     _kind = "sliding_mode"
 
@@ -236,7 +283,16 @@ class SlidingMode(Law):
 class FuzzySlidingMode(Law):
     """Fuzzy sliding mode: ``τ = τ_eq + K·FIS(S/φ_s, Ṡ/φ_d)`` with the 49-rule table;
     ``operators`` ``"max_min"`` (default), ``"sum_min"``, ``"max_bounded_product"``,
-    ``"max_drastic_product"``, ``"max_bounded_sum"``, ``"max_algebraic_sum"``, ``"min_max"``."""
+    ``"max_drastic_product"``, ``"max_bounded_sum"``, ``"max_algebraic_sum"``, ``"min_max"``.
+
+    :param lambda_: surface slope λ, 1/s (per joint)
+    :param k: output gain of the table, N m (per joint)
+    :param phi_s: scale of ``S``, rad/s (per joint; default 1)
+    :param phi_ds: scale of ``Ṡ``, rad/s² (per joint; default 1)
+    :param operators: the table's operator set (above)
+    :param equivalent: add the model-based ``τ_eq`` (default ``True``)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``) ``τ_eq`` uses"""
 
     _kind = "fuzzy_sliding_mode"
 
@@ -253,7 +309,20 @@ class AdaptiveFuzzySlidingMode(Law):
     ``±bound`` (``inf``: the pure gradient law), ``sigma`` is σ-modification toward ``theta0``,
     ``dead_zone`` freezes adaptation for ``|S|`` below it. ``form="nominal"`` (default) makes
     ``τ_eq = M̂(q̈_d + λė) + N̂``; ``form="eq60"`` is eq. 60 as written, ``M̂q̈_r + V̂q̇_r + Ĝ − λS``
-    (paper's sign)."""
+    (paper's sign).
+
+    :param lambda_: surface slope λ, 1/s (per joint)
+    :param gamma: adaptation rate γ, N m/rad (per joint)
+    :param estimator_phi: scale of ``S`` onto the partition, rad/s (per joint; default 1)
+    :param n_terms: terms per joint, 3, 5, 7 (default), 9 or 11
+    :param theta0: initial θ, N m (default 0)
+    :param theta_bound: projection bound, N m (``None``: none)
+    :param sigma: σ-modification leak, rad/s per N m (default 0)
+    :param dead_zone: ``|S|`` below which θ is frozen, rad/s (default 0)
+    :param equivalent: add the model-based ``τ_eq`` (default ``True``)
+    :param form: ``"nominal"`` (default) or ``"eq60"``
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``) ``τ_eq`` uses"""
 
     _kind = "adaptive_fuzzy_sliding_mode"
 
@@ -274,7 +343,25 @@ class PDFuzzyVSC(Law):
     ``f̂ = θᵀζ(S)`` starting at θ = 1 (plain PD); use ``sigma > 0`` (σ-modification toward
     ``theta0``) so θ can decrease. ``equivalent`` adds ``τ_eq`` from the model (default: serial
     only; ``False`` is model-free); ``switching`` is ``"saturation"`` (default, ``sat(S/φ)``),
-    ``"sign"`` (no boundary layer) or ``"tanh"``."""
+    ``"sign"`` (no boundary layer) or ``"tanh"``.
+
+    :param kp: proportional gain, N m/rad (per joint)
+    :param kv: derivative gain, N m s/rad (per joint)
+    :param lambda_: surface slope λ, 1/s (per joint)
+    :param gamma: adaptation rate γ: N m/rad additive, 1/rad serial (per joint)
+    :param structure: ``"additive"`` (default) or ``"serial"``
+    :param k: switching gain, N m (per joint; default 0)
+    :param phi: boundary layer of ``sat(S/φ)``, rad/s (per joint; default 1)
+    :param switching: ``"saturation"`` (default), ``"sign"`` or ``"tanh"``
+    :param equivalent: add the model-based ``τ_eq`` (default: serial only)
+    :param estimator_phi: scale of ``S`` onto the estimator's partition, rad/s (default 1)
+    :param n_terms: estimator terms per joint, 3, 5, 7 (default), 9 or 11
+    :param theta0: initial θ: N m additive (default 0), a gain serial (default 1)
+    :param theta_bound: projection bound, θ's unit (``None``: none)
+    :param sigma: σ-modification leak toward ``theta0``, rad/s per unit of θ (default 0)
+    :param dead_zone: ``|S|`` below which θ is frozen, rad/s (default 0)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``) ``τ_eq`` uses"""
 
     _kind = "pd_fvsc"
 
@@ -294,7 +381,19 @@ class FuzzyDecomposed(Law):
     ``F^k_j = θᵀε`` a 25-rule product-inference fuzzy system of joint j's ``(q_j, ·)`` (5 terms
     per input, inputs divided by ``input_scale = [q, qd, qdd_r, qdd]``), adapted by
     ``θ̇ = γ S ε`` (``sigma``: σ-modification; ``theta_bound``: projection). ``q̈`` is the backward
-    difference of ``q̇``. ``equivalent=False`` drops the model part."""
+    difference of ``q̇``. ``equivalent=False`` drops the model part.
+
+    :param kp: proportional gain, N m/rad (per joint)
+    :param kv: derivative gain, N m s/rad (per joint)
+    :param lambda_: surface slope λ, 1/s (per joint)
+    :param gamma: adaptation rate γ of the three fuzzy systems (per joint)
+    :param input_scale: ``[q, qd, qdd_r, qdd]`` scales: rad, rad/s, rad/s², rad/s² (default
+        ``[1, 1, 10, 10]``)
+    :param theta_bound: projection bound, N m (``None``: none)
+    :param sigma: σ-modification leak (default 0)
+    :param equivalent: add the model part (default ``True``)
+    :param torque_limit: saturation, N m (per joint; ``None``: none)
+    :param model: the nominal model (``fvsc.Robot``)"""
 
     _kind = "fuzzy_decomposed"
 

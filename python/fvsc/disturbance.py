@@ -19,7 +19,13 @@ class BandLimitedWhiteNoise:
     ``power`` (the PSD), ``std`` (the standard deviation) or ``relative`` (the standard
     deviation as a fraction of each joint's peak |τ| in the same run without this noise — the
     paper's "40 % of the input signal": ``relative=0.4``). Seeded by ``simulate``'s ``seed``.
-    It is fvsc-sim's ``NoiseSpec``: ``spec()`` returns it."""
+    It is fvsc-sim's ``NoiseSpec``: ``spec()`` returns it.
+
+    :param power: power spectral density, (N m)² s (per joint)
+    :param std: standard deviation, N m (per joint)
+    :param relative: standard deviation as a fraction of the joint's peak |τ| without the noise
+        (per joint; 0.4 is the paper's 40 %)
+    :param sample_time: how long each draw is held, s (default 0.01)"""
 
     def __init__(self, *, power: Any = None, std: Any = None, relative: Any = None, sample_time: Any = 0.01) -> None:
         spec: Dict[str, Any] = {"sample_time": sample_time}

@@ -73,7 +73,12 @@ class Reference:
 
 
 class Sine(Reference):
-    """``offset + amplitude·sin(2π·frequency·t + phase)`` per joint (rad, Hz)."""
+    """``offset + amplitude·sin(2π·frequency·t + phase)`` per joint.
+
+    :param amplitude: rad (per joint)
+    :param frequency: Hz (per joint)
+    :param phase: rad (per joint; default 0)
+    :param offset: rad (per joint; default 0)"""
 
     _kind = "sine"
 
@@ -84,7 +89,11 @@ class Sine(Reference):
 
 
 class Step(Reference):
-    """A set-point: ``initial`` until ``time``, then ``target``."""
+    """A set-point: ``initial`` until ``time``, then ``target``.
+
+    :param initial: position before the step, rad (per joint)
+    :param target: position from ``time`` on, rad (per joint)
+    :param time: when the step happens, s (default 0)"""
 
     _kind = "step"
 
@@ -94,7 +103,12 @@ class Step(Reference):
 
 
 class Quintic(Reference):
-    """Quintic point-to-point from ``start`` to ``end`` over ``[t0, t1]``, at rest at both ends."""
+    """Quintic point-to-point from ``start`` to ``end`` over ``[t0, t1]``, at rest at both ends.
+
+    :param start: position until ``t0``, rad (per joint)
+    :param end: position from ``t1`` on, rad (per joint)
+    :param t0: start of the motion, s
+    :param t1: end of the motion, s (after ``t0``)"""
 
     _kind = "quintic"
 
@@ -105,7 +119,10 @@ class Quintic(Reference):
 
 class Samples(Reference):
     """Sampled positions ``(len(times), dof)`` at strictly increasing ``times``, joined by cubic
-    Hermite (Catmull-Rom) segments; velocity and acceleration are its derivatives."""
+    Hermite (Catmull-Rom) segments; velocity and acceleration are its derivatives.
+
+    :param times: sample times, s (strictly increasing)
+    :param positions: positions at those times, rad, shape ``(len(times), dof)``"""
 
     _kind = "samples"
 

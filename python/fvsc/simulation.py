@@ -231,9 +231,10 @@ def simulate(
     a calibration run without the noise first, and its ``reset()``, if it has one, is called
     before each run). ``integrator``: ``"rk4"`` with
     ``substeps`` per control period, or ``"dopri5"`` with ``rtol``/``atol``. ``q0``/``qd0``
-    default to the reference at t = 0 and rest; ``load`` is a constant joint torque,
-    ``load_step`` a ``(time, torques)`` added from ``time``; ``measurement_noise`` is
-    ``(std_q, std_qd)`` (rad, rad/s). ``hardware`` is the realistic loop, a dict of
+    default to the reference at t = 0 and rest; ``load`` is a constant joint torque (N m
+    per joint), ``load_step`` a ``(time, torques)`` (s, N m) added from ``time``;
+    ``measurement_noise`` is ``(std_q, std_qd)``, the standard deviations (rad, rad/s) of the
+    white noise added to what the controller measures. ``hardware`` is the realistic loop, a dict of
     ``fvsc_sim::hardware::HardwareSpec`` fields (``encoder_counts`` per joint revolution,
     ``velocity_cutoff_hz`` of the backward-difference velocity estimate the law then sees
     instead of ``qd``, ``delay`` in control periods, ``actuator_bandwidth_hz`` of a first-order
