@@ -120,7 +120,7 @@ def api_python() -> str:
         lines += [f"## `{m}`", "", f"::: {m}", ""]
     lines += ["## `fvsc.Robot` and the errors", ""]
     for name in COMPILED:  # one directive each: a members filter would also filter their members
-        lines += [f"::: fvsc._fvsc.{name}", ""]
+        lines += [f"::: fvsc.{name}", ""]
     return "\n".join(lines)
 
 
