@@ -77,7 +77,7 @@ echo "== the documentation site: built with warnings as errors, then opened in h
 python3 scripts/docs.py build target/site
 python3 scripts/docs.py check target/site
 
-echo "== the README's numbers are what the committed scripts give"
+echo "== the published numbers (docs/paper.md, docs/comparison.md) are what the committed scripts give"
 python3 scripts/paper_tables.py --check docs/paper.md
 # the fair comparison takes ~13 min at full size: its reduced form runs in tests/python/test_compare.py
 # (Python and the fvsc compare CLI); here the README's block must be the committed script output
@@ -86,7 +86,7 @@ python3 scripts/compare_tables.py --check-committed docs/comparison.md
 echo "== processor in the loop: the 10 s paper_fig case with the controller on the emulated Cortex-M4F, bit for bit"
 (cd firmware && env -u CARGO_TARGET_DIR cargo build --release --quiet)
 "$FVSC_CLI" pil --check --firmware firmware/target/thumbv7em-none-eabihf/release/fvsc-firmware
-echo "== firmware: flash, state and cost per control step against the budgets (and the README's block)"
+echo "== firmware: flash, state and cost per control step against the budgets (and docs/embedding.md's block)"
 python3 scripts/firmware_report.py --check docs/embedding.md
 
 echo "== the committed fixtures are what the peers compute today"
