@@ -376,8 +376,12 @@ def compare(controllers: Sequence[str], *, case: str = "paper_fig_noise", scenar
     gains, same case and seeds) or numbers (N m/s). ``constraints``: metric → upper limit on the
     worst value over joints and seeds. ``objective``: a metric name (mean over joints and
     seeds, minimised) or several (their Pareto front; ``sampler="nsga2"`` is the usual choice).
-    ``sampler``: ``"tpe"``, ``"nsga2"`` or ``"random"``. ``executor``: a
-    ``dask.distributed.Client`` for every run. Rust checks every argument first
+    ``sampler``: ``"tpe"``, ``"nsga2"`` or ``"random"``. ``trials``: the search's trials per
+    controller (the same budget for each); ``seeds``: the noise seeds each trial is scored on;
+    ``held_out``: the fresh seeds the winners are re-run on; ``seed``: the root seed of the
+    search and the noise. ``executor``: a ``dask.distributed.Client`` for every run.
+    ``progress``: report each controller's trials done, their rate and the time left (tqdm
+    where installed, else a line on stderr). Rust checks every argument first
     (``fvsc_sim::compare::CompareSpec``; errors name the field)."""
     doc: Dict[str, Any] = {"controllers": list(controllers), "case": case, "objective": objective
                            if isinstance(objective, str) else list(objective), "trials": trials, "seeds": seeds,

@@ -45,7 +45,9 @@ class Study:
     and the ``controllers`` and ``cases`` to run (default: all); ``trace_every=n`` keeps every
     n-th control instant of each run in its row (``rows()[i]["trace"]``: the trace's flat
     tables). Rust checks everything on construction (errors name the field path) — before any
-    run or task."""
+    run or task. A factor's values are in its field's unit (``plant.payload.mass`` in kg,
+    ``plant.mass_scale`` and ``plant.friction_scale`` as factors of the nominal, gains as in
+    ``fvsc.control``)."""
 
     def __init__(self, scenario: Optional[str] = None, factors: Sequence[Dict[str, Any]] = (), *,
                  runs: int = 1, seed: int = 0, sampling: str = "random",
