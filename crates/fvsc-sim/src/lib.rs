@@ -16,6 +16,7 @@ pub mod hardware;
 pub mod integrator;
 mod joints;
 pub mod law;
+mod law_de;
 pub mod lockstep;
 pub mod metrics;
 mod model_terms;
