@@ -78,6 +78,11 @@ def rewrite(text: str, page_repo_path: str) -> str:
     return LINK.sub(fix, text)
 
 
+# The tutorials' order on the page (any other example follows, by name).
+TUTORIALS = ["each_law", "fis_controller_surface", "monte_carlo", "dask_study", "fair_comparison",
+             "mujoco_puma", "dynamics_vs_pinocchio"]
+
+
 def tutorials() -> str:
     """The tutorials page: every example run here, its docstring, code, output and figure."""
     out = SRC / "tutorials"
@@ -87,7 +92,9 @@ def tutorials() -> str:
              "(the files it reads come from the installed package, `fvsc.data`). The test command runs each "
              "one the same way.", ""]
     env = dict(os.environ, MPLBACKEND="Agg")
-    for script in sorted((ROOT / "examples" / "python").glob("*.py")):
+    scripts = sorted((ROOT / "examples" / "python").glob("*.py"), key=lambda p: (
+        TUTORIALS.index(p.stem) if p.stem in TUTORIALS else len(TUTORIALS), p.stem))
+    for script in scripts:
         work = out / script.stem
         shutil.rmtree(work, ignore_errors=True)
         work.mkdir()
@@ -107,6 +114,9 @@ def tutorials() -> str:
         for fig in sorted(work.glob("*.png")):
             lines += [f"![{title}](tutorials/{script.stem}/{fig.name})", ""]
         (work / script.name).unlink()
+        for extra in work.iterdir():  # what the page does not show (a report's folder) stays out of the site
+            if extra.suffix != ".png":
+                shutil.rmtree(extra) if extra.is_dir() else extra.unlink()
     return "\n".join(lines)
 
 
@@ -207,7 +217,8 @@ def check(site: pathlib.Path) -> None:
         "": ["Two commands", "Python quick start", "Rust quick start", "md-nav"],
         "api/python/": ["fvsc.simulation.simulate", "control_dt", "fvsc.fuzzy.Engine", "out_of_range",
                          "end_effector_placement", "SimulationDiverged"],
-        "tutorials/": ["fis controller surface", "fis_controller_surface/fis_controller_surface.png"],
+        "tutorials/": ["fis controller surface", "fis_controller_surface/fis_controller_surface.png", "dask study",
+                       "fair comparison", "the cluster's rows equal the local rows"],
         "paper/": ["The paper", "<table"],
         "rust/fvsc_sim/index.html": ["fvsc-sim", "ScenarioSpec"],
     }

@@ -4,7 +4,7 @@
 # from source), then the README's Python example, the `fvsc` command it installs (`--version`,
 # `reproduce`, the same as `python -m fvsc`) and, with EXAMPLES=1, a study of the packaged
 # robustness.toml and every example copied alone into a folder outside the checkout (after the
-# examples' extra: pin, example-robot-data, MuJoCo, pandas, pyarrow).
+# examples' extra: pin, example-robot-data, MuJoCo, Dask, Optuna, pandas, pyarrow, SciPy).
 # Usage: [PYTHON=python3.9] [EXAMPLES=1] scripts/test_wheel.sh target/wheels/fvsc-*.whl
 set -euo pipefail
 python="${PYTHON:-python3}"
@@ -45,7 +45,7 @@ test "$(run python -m fvsc --version)" = "fvsc $version"
 cmp "$work/reproduce.txt" "$work/reproduce_cli.txt"
 if [ "${EXAMPLES:-0}" = 1 ]; then
   run python -m pip install --quiet --disable-pip-version-check --only-binary :all: pandas==3.1.2 pyarrow==26.0.1 \
-    pin==4.1.0 example-robot-data==6.0.0 mujoco==4.1.0
+    "dask[distributed]==2026.11.0" optuna==5.1.0 scipy==1.17.1 pin==4.1.0 example-robot-data==6.0.0 mujoco==4.1.0
   robustness="$(run python -c 'import fvsc.data as d; print(d.path("robustness.toml"))')"
   (cd "$work" && run fvsc study "$robustness" --out robustness.parquet > study.txt 2> study.err)
   test -s "$work/robustness.parquet"

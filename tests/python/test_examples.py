@@ -18,6 +18,8 @@ FIGURES = {
     "fis_controller_surface.py": "fis_controller_surface.png",
     "each_law.py": "each_law.png",
     "monte_carlo.py": "monte_carlo.png",
+    "dask_study.py": "dask_study.png",
+    "fair_comparison.py": "fair_comparison.png",
     "mujoco_puma.py": "mujoco_puma.png",
 }
 
