@@ -11,6 +11,9 @@
   rerun bit for bit by ``fvsc.rerun``;
   ``fvsc.reproduce``: the paper's comparison (the same Rust ``reproduce`` as ``fvsc reproduce``).
 
+``fvsc.METRICS`` names every metric of a run, a study row and a comparison; ``fvsc.METRIC_UNITS``
+gives each one's unit.
+
 Every error is a ``ValueError`` subclass (``fvsc.FvscError`` and below).
 """
 from __future__ import annotations
@@ -22,6 +25,8 @@ from ._fvsc import (
     FisError,
     FuzzyError,
     FvscError,
+    METRIC_UNITS,
+    METRICS,
     NonFiniteError,
     PilError,
     Robot,
@@ -32,7 +37,7 @@ from ._fvsc import (
 
 __all__ = [
     "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study", "data",
-    "tune", "TuneResult", "compare", "compare_file", "Comparison",
+    "tune", "TuneResult", "compare", "compare_file", "Comparison", "METRICS", "METRIC_UNITS",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError", "PilError",
 ]

@@ -9,7 +9,7 @@ __all__ = [
     "ArgumentError", "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "METRIC_UNITS", "NonFiniteError", "PAPER_CASES", "PilError",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "TABLES", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_operator_name", "_law_spec", "_noise_sample", "_noise_spec",
-    "_check_output", "_cli", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
+    "_check_output", "_cli", "_progress_line", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
     "_term_membership", "__version__",
 ]
 
@@ -53,6 +53,7 @@ class _Report:
 def _reproduce(scenario_toml: Optional[str] = None, seeds: int = 1, traces: Sequence[Tuple[str, str]] = ...,
                stiffness: bool = False, scenario_file: Optional[str] = None) -> _Report: ...
 def _cli(argv: Sequence[str], python: Optional[str] = None) -> int: ...
+def _progress_line(done: int, total: int, unit: str, elapsed: float) -> str: ...
 
 _ArrayLike = Union[npt.ArrayLike, Sequence[float], Sequence[Sequence[float]]]
 
@@ -96,20 +97,25 @@ class Robot:
     def with_end_effector(self, frame: str) -> Robot:
         """The same robot with another end-effector frame (a URDF link name)."""
     def rnea(self, q: _ArrayLike, qd: _ArrayLike, qdd: _ArrayLike) -> _F64:
-        """Inverse dynamics τ(q, q̇, q̈), including the actuator terms."""
+        """Inverse dynamics τ(q, q̇, q̈), including the actuator terms: ``q`` (rad; m for a prismatic
+        joint), ``qd`` (rad/s), ``qdd`` (rad/s²), each ``(dof,)`` or ``(m, dof)``; returns τ (N m; N for a
+        prismatic joint) of the same shape."""
     def gravity(self, q: _ArrayLike) -> _F64:
-        """Gravity torques g(q)."""
+        """Gravity torques g(q) (N m) at ``q`` (rad), ``(dof,)`` or ``(m, dof)``."""
     def nonlinear_effects(self, q: _ArrayLike, qd: _ArrayLike) -> _F64:
-        """Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction)."""
+        """Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction), N m, at ``q`` (rad) and ``qd`` (rad/s)."""
     def mass_matrix(self, q: _ArrayLike) -> _F64:
-        """The joint-space mass matrix M(q) (with armature), full and symmetric."""
+        """The joint-space mass matrix M(q) (kg m², with armature), full and symmetric: ``(dof, dof)``
+        for ``q`` (rad) of shape ``(dof,)``, ``(m, dof, dof)`` for ``(m, dof)``."""
     def coriolis_matrix(self, q: _ArrayLike, qd: _ArrayLike) -> _F64:
-        """The Christoffel Coriolis matrix C(q, q̇)."""
+        """The Christoffel Coriolis matrix C(q, q̇) (kg m²/s; Ṁ − 2C is skew-symmetric) at ``q`` (rad)
+        and ``qd`` (rad/s): ``(dof, dof)``, or ``(m, dof, dof)`` for a batch."""
     def forward_dynamics(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64:
-        """q̈ = M⁻¹(τ − N) by eq. 3: the CRBA mass matrix, Cholesky-factored
-        (`puma_dyn::forward_dynamics`)."""
+        """q̈ = M⁻¹(τ − N) (rad/s²) by eq. 3: the CRBA mass matrix, Cholesky-factored
+        (``puma_dyn::forward_dynamics``); ``q`` (rad), ``qd`` (rad/s), ``tau`` (N m) as in ``aba``."""
     def aba(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64:
-        """q̈ = M⁻¹(τ − N) by the articulated-body algorithm (`puma_dyn::aba`)."""
+        """q̈ = M⁻¹(τ − N) (rad/s²) by the articulated-body algorithm (``puma_dyn::aba``), at ``q``
+        (rad), ``qd`` (rad/s) under the joint torques ``tau`` (N m)."""
     def __reduce__(self) -> Any: ...
     @staticmethod
     def _from_state(state: Any, origin: Any = None) -> Robot: ...
@@ -117,11 +123,13 @@ class Robot:
     def origin(self) -> Any:
         """How the robot was made: built-in name and options or URDF text, then its derivations."""
     def end_effector_placement(self, q: _ArrayLike) -> _F64:
-        """The 4×4 end-effector pose in the world."""
+        """The 4×4 end-effector pose in the world (``puma_dyn::end_effector_placement``): rotation and
+        position (m) at ``q`` (rad); ``(4, 4)``, or ``(m, 4, 4)`` for a batch."""
     def forward_kinematics(self, q: _ArrayLike) -> _F64:
         """Deprecated name of ``end_effector_placement`` (a ``DeprecationWarning``)."""
     def jacobian(self, q: _ArrayLike) -> _F64:
-        """The 6×n end-effector Jacobian, rows [linear; angular], world axes."""
+        """The 6×n end-effector Jacobian, rows [linear (m/rad); angular (dimensionless)], world axes, at
+        ``q`` (rad); ``(6, dof)``, or ``(m, 6, dof)`` for a batch."""
 
 @final
 class _Engine:

@@ -3,7 +3,6 @@ where tqdm is installed, else one plain line on stderr at most every two seconds
 end, in the command line's format (``120/640 runs, 85.2 runs/s, elapsed 1.4 s, ETA 6.1 s``)."""
 from __future__ import annotations
 
-import math
 import sys
 import time
 from typing import Any, Optional
@@ -12,23 +11,11 @@ from typing import Any, Optional
 EVERY = 2.0
 
 
-def _duration(s: float) -> str:
-    if not math.isfinite(s):
-        return "?"
-    s = max(s, 0.0)
-    if s < 60:
-        return f"{s:.1f} s"
-    if s < 3600:
-        return f"{int(s // 60)} min {int(s % 60):02d} s"
-    return f"{int(s // 3600)} h {int((s % 3600) // 60):02d} min"
-
-
 def line(done: int, total: int, unit: str, elapsed: float) -> str:
-    """The plain line (the same as the Rust command line's, ``crates/fvsc-cli/src/progress.rs``)."""
-    rate = done / elapsed if elapsed > 0 else math.nan
-    eta = (total - min(done, total)) / rate if done > 0 and rate > 0 else math.nan
-    r = f"{rate:.1f}" if math.isfinite(rate) else "?"
-    return f"{done}/{total} {unit}, {r} {unit}/s, elapsed {_duration(elapsed)}, ETA {_duration(eta)}"
+    """The plain line: the Rust command line's own (``fvsc_cli::progress_line``)."""
+    from . import _fvsc
+
+    return _fvsc._progress_line(max(int(done), 0), max(int(total), 0), unit, float(elapsed))
 
 
 class Progress:

@@ -312,6 +312,7 @@ class Engine:
         self.outputs: List[OutputVariable] = []
         self.rules: List[str] = []
         self._compiled: Optional[_fvsc._Engine] = None
+        self._bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None  # the compiled inputs' universes
         self.name = "fvsc"
         for v in inputs:
             self._adopt(v, self.inputs)
@@ -382,6 +383,7 @@ class Engine:
         rebuilt on load (a ``hold`` output starts again from its default)."""
         state = dict(self.__dict__)
         state["_compiled"] = None
+        state["_bounds"] = None
         return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
@@ -389,6 +391,7 @@ class Engine:
         state.pop("_fis_text", None)
         state.setdefault("name", "fvsc")
         state.setdefault("out_of_range", "clip")
+        state.setdefault("_bounds", None)
         self.__dict__.update(state)
 
     def _adopt(self, v: Any, into: list) -> None:
@@ -406,6 +409,7 @@ class Engine:
 
     def _changed(self) -> None:
         self._compiled = None
+        self._bounds = None
 
     def add_input(self, name: str, minimum: float, maximum: float, terms: TermsArg = None) -> InputVariable:
         """Adds and returns an input variable (add terms with ``.term(name, Term)``)."""
@@ -433,6 +437,7 @@ class Engine:
     def _engine(self) -> "_fvsc._Engine":
         if self._compiled is None:
             self._compiled = _fvsc._Engine.build(self._recipe())
+            self._bounds = (np.array([v.minimum for v in self.inputs]), np.array([v.maximum for v in self.inputs]))
         return self._compiled
 
     def is_ready(self) -> bool:
@@ -472,8 +477,9 @@ class Engine:
         """``a`` (inputs in the last axis) after the ``out_of_range`` policy."""
         if self.out_of_range == "ignore" or a.ndim not in (1, 2) or a.shape[-1] != len(self.inputs):
             return a  # shapes are evaluate's to refuse
-        lo = np.array([v.minimum for v in self.inputs])
-        hi = np.array([v.maximum for v in self.inputs])
+        self._engine()
+        assert self._bounds is not None
+        lo, hi = self._bounds
         outside = (a < lo) | (a > hi)
         if not outside.any():
             return a

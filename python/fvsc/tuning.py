@@ -64,10 +64,13 @@ def tune(scenario: Optional[str], controller: str, space: Mapping[str, Bound], *
          progress: bool = False) -> TuneResult:
     """Tunes ``controller`` of ``scenario`` (``None``: the built-in paper scenario) in ``case``.
 
-    ``space`` maps field paths (``controllers.pd.kp[1]``) to ``(low, high)`` or ``(low, high,
-    "log")``. ``objective`` is a metric name (minimised: its mean over joints and seeds) or a
-    callable of the trial's DataFrame. ``constraints`` maps metric names to upper bounds on their
-    worst value over joints and seeds (a trial with a failed run is infeasible). ``sampler`` is
+    ``space`` maps field paths (``controllers.pd.kp[1]``, joints from 0) to ``(low, high)`` or
+    ``(low, high, "log")``, in the field's unit (``kp`` in N m/rad, ``kv`` in N m s/rad, as in
+    ``fvsc.control``). ``objective`` is a metric name (minimised: its mean over joints and seeds;
+    units in ``fvsc.METRIC_UNITS``) or a callable of the trial's DataFrame. ``constraints`` maps
+    metric names to upper bounds on their worst value over joints and seeds, in the metric's unit
+    (a trial with a failed run is infeasible). ``seeds``: the noise seeds each trial is scored on;
+    ``trials``: the number of trials; ``seed``: the sampler's and the noise's root seed. ``sampler`` is
     ``"tpe"`` (constrained TPE) or ``"cmaes"`` (constraints as a penalty). ``executor``: a
     ``dask.distributed.Client`` to run each trial's seeds on. The first trial is the scenario's
     own gains when they lie inside the space, so the best is never worse than where it started.

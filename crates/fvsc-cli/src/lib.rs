@@ -13,6 +13,7 @@ mod progress;
 use fvsc_sim::output::{check_output, write_bytes_atomic};
 use fvsc_sim::reproduce::Options;
 use fvsc_sim::{reproduce, Record, ScenarioSpec, SimError};
+pub use progress::line as progress_line;
 use progress::Progress;
 
 #[derive(Parser)]

@@ -24,3 +24,10 @@ pub fn _cli(py: Python<'_>, argv: Vec<OsString>, python: Option<OsString>) -> Py
         )
     })
 }
+
+/// The command line's plain progress line (`120/640 runs, 85.2 runs/s, elapsed 1.4 s, ETA
+/// 6.1 s`): `done` of `total` items called `unit` after `elapsed` seconds.
+#[pyfunction]
+pub fn _progress_line(done: u64, total: u64, unit: &str, elapsed: f64) -> String {
+    fvsc_cli::progress_line(done, total, unit, elapsed)
+}

@@ -448,7 +448,9 @@ impl PyRobot {
         Ok(self.derived(m, serde_json::json!({ "end_effector": frame })))
     }
 
-    /// Inverse dynamics τ(q, q̇, q̈), including the actuator terms.
+    /// Inverse dynamics τ(q, q̇, q̈), including the actuator terms: `q` (rad; m for a prismatic
+    /// joint), `qd` (rad/s), `qdd` (rad/s²), each `(dof,)` or `(m, dof)`; returns τ (N m; N for a
+    /// prismatic joint) of the same shape.
     fn rnea<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -458,12 +460,12 @@ impl PyRobot {
         self.eval(Op::Rnea, &[q, qd, qdd], &["q", "qd", "qdd"])
     }
 
-    /// Gravity torques g(q).
+    /// Gravity torques g(q) (N m) at `q` (rad), `(dof,)` or `(m, dof)`.
     fn gravity<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.eval(Op::Gravity, &[q], &["q"])
     }
 
-    /// Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction).
+    /// Nonlinear effects C(q, q̇)q̇ + g(q) (+ friction), N m, at `q` (rad) and `qd` (rad/s).
     fn nonlinear_effects<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -472,12 +474,14 @@ impl PyRobot {
         self.eval(Op::Nle, &[q, qd], &["q", "qd"])
     }
 
-    /// The joint-space mass matrix M(q) (with armature), full and symmetric.
+    /// The joint-space mass matrix M(q) (kg m², with armature), full and symmetric: `(dof, dof)`
+    /// for `q` (rad) of shape `(dof,)`, `(m, dof, dof)` for `(m, dof)`.
     fn mass_matrix<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.eval(Op::MassMatrix, &[q], &["q"])
     }
 
-    /// The Christoffel Coriolis matrix C(q, q̇) (Ṁ − 2C is skew-symmetric).
+    /// The Christoffel Coriolis matrix C(q, q̇) (kg m²/s; Ṁ − 2C is skew-symmetric) at `q` (rad)
+    /// and `qd` (rad/s): `(dof, dof)`, or `(m, dof, dof)` for a batch.
     fn coriolis_matrix<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -486,7 +490,8 @@ impl PyRobot {
         self.eval(Op::Coriolis, &[q, qd], &["q", "qd"])
     }
 
-    /// q̈ = M⁻¹(τ − N) by the articulated-body algorithm (`puma_dyn::aba`).
+    /// q̈ = M⁻¹(τ − N) (rad/s²) by the articulated-body algorithm (`puma_dyn::aba`), at `q`
+    /// (rad), `qd` (rad/s) under the joint torques `tau` (N m).
     fn aba<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -496,8 +501,8 @@ impl PyRobot {
         self.eval(Op::Aba, &[q, qd, tau], &["q", "qd", "tau"])
     }
 
-    /// q̈ = M⁻¹(τ − N) by eq. 3: the CRBA mass matrix, Cholesky-factored
-    /// (`puma_dyn::forward_dynamics`).
+    /// q̈ = M⁻¹(τ − N) (rad/s²) by eq. 3: the CRBA mass matrix, Cholesky-factored
+    /// (`puma_dyn::forward_dynamics`); `q` (rad), `qd` (rad/s), `tau` (N m) as in `aba`.
     fn forward_dynamics<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -507,7 +512,8 @@ impl PyRobot {
         self.eval(Op::ForwardDynamics, &[q, qd, tau], &["q", "qd", "tau"])
     }
 
-    /// The 4×4 end-effector pose in the world (`puma_dyn::end_effector_placement`).
+    /// The 4×4 end-effector pose in the world (`puma_dyn::end_effector_placement`): rotation and
+    /// position (m) at `q` (rad); `(4, 4)`, or `(m, 4, 4)` for a batch.
     fn end_effector_placement<'py>(
         &self,
         q: &Bound<'py, PyAny>,
@@ -531,7 +537,8 @@ impl PyRobot {
         self.end_effector_placement(q)
     }
 
-    /// The 6×n end-effector Jacobian, rows [linear; angular], world axes.
+    /// The 6×n end-effector Jacobian, rows [linear (m/rad); angular (dimensionless)], world axes, at
+    /// `q` (rad); `(6, dof)`, or `(m, 6, dof)` for a batch.
     fn jacobian<'py>(&self, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.eval(Op::Jacobian, &[q], &["q"])
     }
