@@ -7,10 +7,13 @@ echo "== toolchain and packages"
 rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy llvm-tools
 # QEMU for the firmware; the fuzzylite 6 command-line tool for the interchange cross-checks;
-# Chromium to open the documentation site headless
-if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null || ! command -v chromium >/dev/null; then
+# Chromium to open the documentation site headless; debootstrap and qemu-user-static for the
+# aarch64 wheel's arm64 chroot
+if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null || ! command -v chromium >/dev/null ||
+   ! command -v debootstrap >/dev/null || ! command -v qemu-aarch64-static >/dev/null; then
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite chromium >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite chromium debootstrap \
+    qemu-user-static >/dev/null
 fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
@@ -50,17 +53,18 @@ echo "== fvsc-core builds for a Cortex-M4F with no default features"
 cargo build -p fvsc-core --target thumbv7em-none-eabihf --no-default-features
 
 echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite and scikit-fuzzy)"
-# One optimised build for everything this command runs (Cargo.toml's [profile.ci]: release
-# optimisation and the test profile's checks, no fat LTO): the tests, the CLI and the wheel share it.
+# One optimised profile for everything this command runs (Cargo.toml's [profile.ci]: release
+# optimisation and the test profile's checks, no fat LTO): the tests and the CLI share a build;
+# the wheels are cross-built with it for their two targets.
 cargo test --workspace --profile ci
 cargo build --profile ci --bin fvsc   # the CLI the Python tests call (tests/python/conftest.py)
 export FVSC_CLI="$PWD/target/ci/fvsc"
 
-echo "== the Python package: an abi3 wheel and an sdist (maturin), installed, and pytest (live Pinocchio / RTB cross-checks)"
+echo "== the Python package: abi3 wheels for manylinux2014 x86_64 and aarch64 (scripts/build_wheels.sh: maturin + zig, auditwheel) and an sdist; the x86_64 one installed, and pytest (live Pinocchio / RTB cross-checks)"
 rm -rf target/wheels
-maturin build --profile ci --quiet --out target/wheels
+PROFILE=ci bash scripts/build_wheels.sh target/wheels
 maturin sdist --out target/wheels >/dev/null
-wheel="$(ls target/wheels/fvsc-*-abi3-*.whl)"
+wheel="$(ls target/wheels/fvsc-*-abi3-*_x86_64.whl)"
 test -s "$(ls target/wheels/fvsc-*.tar.gz)"
 python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
 echo "== the wheel in fresh venvs without Rust: the README example, the fvsc command, the packaged study and every example outside the checkout"
@@ -70,6 +74,8 @@ for v in 3.9 3.13; do
   other="$(ls -d "$HOME"/.pyenv/versions/$v.*/bin/python3 2>/dev/null | tail -1 || true)"
   if [ -n "$other" ]; then PYTHON="$other" bash scripts/test_wheel.sh "$wheel"; else echo "(no Python $v here)"; fi
 done
+echo "== the aarch64 wheel on arm64 Debian (a debootstrap chroot under qemu-user-static): import, rnea, a 1 s closed loop, --version"
+bash scripts/test_wheel_aarch64.sh "$(ls target/wheels/fvsc-*-abi3-*_aarch64.whl)"
 python3 -m pytest -q tests/python
 python3 -m mypy.stubtest fvsc
 
