@@ -25,8 +25,9 @@ for arch in x86_64 aarch64; do
     *) echo "$wheel: not tagged manylinux2014 $arch" >&2; exit 1 ;;
   esac
   show="$(auditwheel show "$wheel" | tr -s ' \n' '  ')"   # one line: auditwheel wraps its sentences
+  # the tag auditwheel derives from both the symbol versions and the libraries the policy allows
   if ! grep -q "consistent with the following platform tag: \"manylinux_2_17_$arch\"\." <<<"$show" ||
-     ! grep -q "requires no external shared libraries" <<<"$show"; then
+     grep -q "external shared libraries are required" <<<"$show"; then
     echo "auditwheel does not place $wheel at manylinux_2_17_$arch:" >&2
     echo "$show" >&2
     exit 1
