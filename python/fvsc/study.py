@@ -6,24 +6,91 @@ every core, or split over a Dask cluster.
 ...           cases=["paper_fig_noise"], controllers=["pd", "pd_fvsc"])
 >>> df = s.run()                       # Rust threads, no GIL   # doctest: +SKIP
 >>> df = s.run(executor=client)        # a dask.distributed.Client   # doctest: +SKIP
+>>> with local_cluster(workers=2) as cluster:   # processes on 127.0.0.1   # doctest: +SKIP
+...     df = s.run(executor=distributed.Client(cluster.address))
 
 Run ``i``'s sampled values and noise seed depend on (``seed``, its point) only, so any split of
 the runs gives the same rows (tested: 1, 2 and 7 threads, and a Dask cluster).
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import os
 import numbers
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+import signal
+import socket
+import subprocess
+import sys
+import time
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 from . import _fvsc
 from ._util import atomic_write, check_output
 
-__all__ = ["Study", "run_chunk"]
+__all__ = ["Study", "run_chunk", "local_cluster", "ProcessCluster"]
 
 #: Runs per Dask task.
 CHUNK = 200
+
+
+class ProcessCluster:
+    """A Dask cluster of separate processes (:func:`local_cluster`): ``address`` is the
+    scheduler's (``tcp://127.0.0.1:PORT``), ``processes`` the scheduler's then each worker's
+    ``subprocess.Popen``. Pickles as its address: the copy owns no processes."""
+
+    def __init__(self, address: str, processes: Sequence["subprocess.Popen[bytes]"] = ()) -> None:
+        self.address, self.processes = address, list(processes)
+
+    def __reduce__(self) -> Any:
+        return (ProcessCluster, (self.address,))
+
+    def __repr__(self) -> str:
+        return f"ProcessCluster({self.address}, {len(self.processes) - 1} workers)"
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int = 2, *, threads: int = 1, stop_timeout: float = 20.0) -> Iterator[ProcessCluster]:
+    """A Dask cluster on this machine made as one of many machines is: ``dask scheduler`` on
+    127.0.0.1 and ``workers`` ``dask worker --nthreads threads`` processes (the ``dask``
+    command installed beside this Python, ``pip install fvsc[study]``), each in a process
+    session of its own, with no dashboards. Yields a :class:`ProcessCluster` as soon as the
+    processes are started (connect with ``distributed.Client(cluster.address)`` and
+    ``client.wait_for_workers(workers)``). On exit, also on an error or Ctrl-C, every process and
+    its children get SIGTERM, then SIGKILL after ``stop_timeout`` seconds."""
+    from . import ArgumentError
+
+    for name, value in (("workers", workers), ("threads", threads)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= value <= 256:
+            raise ArgumentError(f"{name} must be an integer in 1..256, got {value!r}")
+    dask = os.path.join(os.path.dirname(sys.executable), "dask")
+    if not os.path.exists(dask):
+        raise ArgumentError(f"no dask command beside {sys.executable} (pip install fvsc[study])")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+
+    def start(args: List[str]) -> "subprocess.Popen[bytes]":
+        return subprocess.Popen([dask, *args, "--no-dashboard"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
+
+    procs = [start(["scheduler", "--host", "127.0.0.1", "--port", str(port)])]
+    try:
+        for _ in range(int(workers)):
+            procs.append(start(["worker", address, "--nthreads", str(int(threads)), "--host", "127.0.0.1"]))
+        yield ProcessCluster(address, procs)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        deadline = time.monotonic() + stop_timeout
+        for p in procs:
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=10)
 
 
 def run_chunk(spec: Dict[str, Any], indices: Sequence[int]) -> List[Dict[str, Any]]:

@@ -5,7 +5,6 @@ import os
 import json
 import pickle
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -18,7 +17,6 @@ from fvsc.study import Study
 pd = pytest.importorskip("pandas")
 distributed = pytest.importorskip("distributed")
 
-DASK = os.path.join(os.path.dirname(sys.executable), "dask")
 
 
 def _short_scenario(tmp_path, duration=2.0):
@@ -33,41 +31,11 @@ def _monte_carlo(scenario, runs=250):
                  runs=runs, seed=3, sampling="lhs", cases=["paper_fig_noise"], controllers=["pd", "pd_fvsc"])
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def cluster():
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)]
-    client = None
-    try:
-        for _ in range(2):
-            procs.append(subprocess.Popen([DASK, "worker", addr, "--nthreads", "1", "--no-dashboard",
-                                           "--host", "127.0.0.1"],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                          start_new_session=True))
-        client = distributed.Client(addr, timeout=60)
+    with fvsc.study.local_cluster(workers=2) as c, distributed.Client(c.address, timeout=60) as client:
         client.wait_for_workers(2, timeout=120)
-        yield client, procs
-    finally:
-        if client is not None:
-            client.close()
-        for p in procs:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-        deadline = time.monotonic() + 20
-        for p in procs:
-            try:
-                p.wait(timeout=max(0.1, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait(timeout=10)
+        yield client, c.processes
 
 
 def test_a_500_run_monte_carlo_on_the_cluster_equals_the_local_run(cluster, tmp_path):
@@ -215,3 +183,17 @@ def test_the_cli_writes_the_same_frame_to_parquet(tmp_path, fvsc_cli):
     py["plant.mass_scale"] = py["plant.mass_scale"].map(lambda v: json.dumps(v, separators=(",", ":")))
     pd.testing.assert_frame_equal(cli, py, check_dtype=False)
     assert json.loads(table.schema.metadata[b"fvsc.study"].decode()) == study.spec
+
+
+def test_local_cluster_checks_its_arguments_and_tears_down_on_error():
+    with pytest.raises(fvsc.ArgumentError, match=r"workers must be an integer in 1\.\.256, got 0"):
+        with fvsc.study.local_cluster(workers=0):
+            pass
+    with pytest.raises(RuntimeError, match="inside"):
+        with fvsc.study.local_cluster(workers=1) as c:
+            procs = c.processes
+            assert len(procs) == 2 and c.address.startswith("tcp://127.0.0.1:")
+            raise RuntimeError("inside")
+    assert all(p.poll() is not None for p in procs)  # scheduler and worker are gone
+    copy = pickle.loads(pickle.dumps(c))
+    assert copy.address == c.address and copy.processes == []
