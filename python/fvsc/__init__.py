@@ -37,7 +37,7 @@ from ._fvsc import (
 
 __all__ = [
     "Robot", "simulate", "pil", "SimulationResult", "read_result", "rerun", "reproduce", "Report", "fuzzy", "control", "reference", "disturbance", "study", "data",
-    "tune", "TuneResult", "compare", "compare_file", "Comparison", "METRICS", "METRIC_UNITS",
+    "tune", "TuneResult", "compare", "compare_file", "Comparison", "METRICS", "METRIC_UNITS", "isa",
     "FvscError", "ArgumentError", "UrdfError", "ShapeError", "NonFiniteError", "DynamicsError", "SimulationDiverged",
     "FuzzyError", "FisError", "ControlError", "PilError",
 ]
@@ -47,3 +47,17 @@ from ._fvsc import __version__  # noqa: E402
 from .simulation import Report, SimulationResult, pil, read_result, reproduce, rerun, simulate  # noqa: E402
 from .tuning import TuneResult, tune  # noqa: E402
 from .compare import Comparison, compare, compare_file  # noqa: E402
+
+
+def isa() -> str:
+    """The instruction set the batched dynamics and the lock-step lanes use in this process:
+    ``"avx512"``, ``"avx2"`` or ``"portable"``. The environment variable ``FVSC_ISA`` sets it for
+    the whole process (read once, at import): one of those names or ``best`` (the default: the
+    fastest this CPU has). Every choice computes the same bits; it changes speed only. Raises
+    ``FvscError`` when ``FVSC_ISA`` names none, or one this CPU lacks."""
+    from ._fvsc import _isa
+
+    return _isa()
+
+
+isa()  # a bad FVSC_ISA fails the import, naming the value, rather than being ignored

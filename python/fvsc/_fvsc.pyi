@@ -9,7 +9,7 @@ __all__ = [
     "ArgumentError", "ControlError", "DynamicsError", "FisError", "FuzzyError", "FvscError", "LAW_NAMES", "MAX_JOINTS", "METRICS", "METRIC_UNITS", "NonFiniteError", "PAPER_CASES", "PilError",
     "PAPER_CONTROLLERS", "PAPER_TOML", "PD", "PROPOSED", "Robot", "STIFFNESS_CASES", "ShapeError", "SimulationDiverged", "TABLES", "UrdfError",
     "_Controller", "_Engine", "_Report", "_SimResult", "_fuzzy_limits", "_operator_name", "_law_spec", "_noise_sample", "_noise_spec",
-    "_check_output", "_cli", "_progress_line", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
+    "_check_output", "_cli", "_progress_line", "_isa", "_compare_file", "_compare_spec", "_joint_inertia", "_reference_dof", "_reference_eval", "_pil", "_reproduce", "_run_scenario", "_simulate", "_study_layout", "_study_file", "_study_run", "_study_size", "_study_spec", "_study_json", "_set_paths", "_get_path",
     "_term_membership", "__version__",
 ]
 
@@ -54,6 +54,7 @@ def _reproduce(scenario_toml: Optional[str] = None, seeds: int = 1, traces: Sequ
                stiffness: bool = False, scenario_file: Optional[str] = None) -> _Report: ...
 def _cli(argv: Sequence[str], python: Optional[str] = None) -> int: ...
 def _progress_line(done: int, total: int, unit: str, elapsed: float) -> str: ...
+def _isa() -> str: ...
 
 _ArrayLike = Union[npt.ArrayLike, Sequence[float], Sequence[Sequence[float]]]
 

@@ -521,6 +521,11 @@ where
             return e.exit_code();
         }
     };
+    // FVSC_ISA sets the whole process's instruction set: a bad value stops here, not silently.
+    if let Err(e) = puma_dyn::Isa::from_env() {
+        eprintln!("fvsc: {e}");
+        return 2;
+    }
     let result: Result<i32, Box<dyn std::error::Error>> = match cli.command {
         Command::Pil {
             run:

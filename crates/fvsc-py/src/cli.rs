@@ -31,3 +31,13 @@ pub fn _cli(py: Python<'_>, argv: Vec<OsString>, python: Option<OsString>) -> Py
 pub fn _progress_line(done: u64, total: u64, unit: &str, elapsed: f64) -> String {
     fvsc_cli::progress_line(done, total, unit, elapsed)
 }
+
+/// The instruction set the batched dynamics and the lock-step lanes use in this process:
+/// `FVSC_ISA`'s (`portable`, `avx2`, `avx512`) or the fastest this CPU has. Raises
+/// `FvscError` when `FVSC_ISA` names none, or one this CPU lacks.
+#[pyfunction]
+pub fn _isa() -> PyResult<&'static str> {
+    puma_dyn::Isa::from_env()
+        .map(puma_dyn::Isa::name)
+        .map_err(crate::errors::dynamics)
+}

@@ -224,6 +224,7 @@ pub fn dynamics(e: puma_dyn::Error) -> PyErr {
         E::SizeMismatch { .. } => ShapeError::new_err(msg),
         E::NonFinite { .. } => NonFiniteError::new_err(msg),
         E::SingularMassMatrix { .. } => DynamicsError::new_err(msg),
+        E::BadIsa { .. } => FvscError::new_err(msg),
         E::UnknownJoint { .. }
         | E::UnknownFrame { .. }
         | E::IndexOutOfRange { .. }

@@ -31,6 +31,7 @@ fn _fvsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reproduce::_reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(cli::_cli, m)?)?;
     m.add_function(wrap_pyfunction!(cli::_progress_line, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::_isa, m)?)?;
     m.add_function(wrap_pyfunction!(control::_law_spec, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_term_membership, m)?)?;
     m.add_function(wrap_pyfunction!(fuzzy::_fuzzy_limits, m)?)?;

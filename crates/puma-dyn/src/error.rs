@@ -189,6 +189,14 @@ pub enum Error {
         /// The value.
         value: f64,
     },
+    /// The `FVSC_ISA` environment variable names no instruction set, or one this CPU lacks.
+    #[error("FVSC_ISA = {value:?}: {reason}")]
+    BadIsa {
+        /// The variable's value.
+        value: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// A generated kernel attached to a model whose parameters it was not generated from.
     #[error("kernel {kernel:?} was not generated from the parameters of model {model:?} (regenerate it with `fvsc codegen`)")]
     KernelMismatch {

@@ -1,6 +1,7 @@
 //! Eight `f64` lanes for the batched algorithms ([`crate::rnea_batch`]): their arithmetic, lane
 //! by lane (which the compiler turns into SIMD), and a `sin_cos` that vectorises.
 
+use crate::error::{Error, Result};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// States per SIMD group in [`crate::rnea_batch`].
@@ -194,13 +195,69 @@ pub enum Isa {
     Portable,
 }
 
+/// The environment variable that sets the instruction set of the whole process: `portable`,
+/// `avx2`, `avx512` or `best` (the default). Read once, at the first [`Isa::best`] or
+/// [`Isa::from_env`]. Every choice computes the same bits, so it changes speed only; it exists
+/// to compare instruction sets and to check that they agree.
+pub const ISA_ENV: &str = "FVSC_ISA";
+
 impl Isa {
-    /// The fastest one this CPU has.
+    /// The instruction set the batched algorithms and the lanes use: the one `FVSC_ISA`
+    /// ([`ISA_ENV`]) names, else the fastest this CPU has. An invalid `FVSC_ISA` is ignored
+    /// here; [`Isa::from_env`] reports it (the command line and the Python module check it
+    /// first, and refuse to run with one).
     pub fn best() -> Isa {
+        Isa::from_env().unwrap_or_else(|_| Isa::fastest())
+    }
+
+    /// The fastest instruction set this CPU has, whatever `FVSC_ISA` says.
+    pub fn fastest() -> Isa {
         [Isa::Avx512, Isa::Avx2]
             .into_iter()
             .find(|isa| isa.available())
             .unwrap_or(Isa::Portable)
+    }
+
+    /// The instruction set `FVSC_ISA` asks for ([`Isa::fastest`] when it is unset, empty or
+    /// `best`). Fails with [`Error::BadIsa`] when it names none, or one this CPU lacks.
+    pub fn from_env() -> Result<Isa> {
+        static CHOSEN: std::sync::OnceLock<core::result::Result<Isa, (String, &'static str)>> =
+            std::sync::OnceLock::new();
+        CHOSEN
+            .get_or_init(|| {
+                let value = std::env::var(ISA_ENV).unwrap_or_default();
+                Isa::parse(&value).map_err(|reason| (value, reason))
+            })
+            .clone()
+            .map_err(|(value, reason)| Error::BadIsa { value, reason })
+    }
+
+    /// `portable`, `avx2`, `avx512` or `best` (or empty) as an instruction set this CPU has.
+    fn parse(value: &str) -> core::result::Result<Isa, &'static str> {
+        let isa = match value.trim().to_ascii_lowercase().as_str() {
+            "" | "best" => return Ok(Isa::fastest()),
+            "portable" => Isa::Portable,
+            "avx2" => Isa::Avx2,
+            "avx512" => Isa::Avx512,
+            _ => return Err("expected portable, avx2, avx512 or best"),
+        };
+        if isa.available() {
+            Ok(isa)
+        } else {
+            Err(match isa {
+                Isa::Avx512 => "this CPU lacks AVX-512F/DQ",
+                _ => "this CPU lacks AVX2 and FMA",
+            })
+        }
+    }
+
+    /// The name `FVSC_ISA` takes for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Avx512 => "avx512",
+            Isa::Avx2 => "avx2",
+            Isa::Portable => "portable",
+        }
     }
 
     /// Whether this CPU has it.
@@ -218,6 +275,33 @@ impl Isa {
         #[cfg(not(target_arch = "x86_64"))]
         {
             self == Isa::Portable
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Isa;
+
+    #[test]
+    fn fvsc_isa_values_parse_to_what_this_cpu_has_or_say_why_not() {
+        assert_eq!(Isa::parse(""), Ok(Isa::fastest()));
+        assert_eq!(Isa::parse(" Best "), Ok(Isa::fastest()));
+        assert_eq!(Isa::parse("portable"), Ok(Isa::Portable));
+        for isa in [Isa::Avx2, Isa::Avx512] {
+            let got = Isa::parse(&isa.name().to_uppercase());
+            if isa.available() {
+                assert_eq!(got, Ok(isa));
+            } else {
+                assert!(got.unwrap_err().starts_with("this CPU lacks"));
+            }
+        }
+        assert_eq!(
+            Isa::parse("neon"),
+            Err("expected portable, avx2, avx512 or best")
+        );
+        for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
+            assert_eq!(Isa::parse(isa.name()).is_ok(), isa.available());
         }
     }
 }
