@@ -64,7 +64,7 @@ test "$(in_chroot uname -m)" = aarch64
 in_chroot python3 -m venv /smoke/venv
 in_chroot python -m pip install --quiet --disable-pip-version-check --no-index --no-deps \
   "/smoke/wheels/$(basename "$(ls "$work"/wheels/numpy-*.whl)")" "/smoke/wheels/$(basename "$wheel")"
-(cd "$work" && in_chroot sh -c 'cd /smoke && python smoke_wheel.py --check expected.json')
+in_chroot sh -c 'cd /smoke && python smoke_wheel.py --check expected.json'
 version="$(in_chroot python -c 'import fvsc; print(fvsc.__version__)')"
 test "$(in_chroot python -m fvsc --version)" = "fvsc $version"
 test "$(in_chroot fvsc --version)" = "fvsc $version"

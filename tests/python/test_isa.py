@@ -53,13 +53,12 @@ def test_a_bad_value_is_refused_by_name_at_import_and_by_the_command_line(tmp_pa
 
 
 STUDY = """
-import json, sys
+import json
 from fvsc.study import Study
 # 12 noise seeds of two laws on the paper's plant: runs on one plant, so they share lanes
 s = Study(None, [{"path": "controllers.pd_fvsc.lambda", "values": [10.0, 15.0]}], runs=6, seed=4,
           cases=["paper_fig_noise"], controllers=["pd", "pd_fvsc"])
-rows = s.rows()
-print(json.dumps([{k: v for k, v in r.items()} for r in rows]))
+print(json.dumps(s.rows()))
 """
 
 
