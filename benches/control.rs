@@ -1,5 +1,8 @@
 //! Criterion benches: one step of each controller for 3 and 6 joints (model terms, where a
 //! law needs them, come from a constant stand-in so that only the law is timed).
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};

@@ -8,12 +8,13 @@ rustup target add thumbv7em-none-eabihf
 rustup component add rustfmt clippy llvm-tools
 # QEMU for the firmware; the fuzzylite 6 command-line tool for the interchange cross-checks;
 # Chromium to open the documentation site headless; debootstrap and qemu-user-static for the
-# aarch64 wheel's arm64 chroot
+# aarch64 wheel's arm64 chroot; gcc-aarch64-linux-gnu to link the aarch64 tests (run under qemu)
 if ! command -v qemu-system-arm >/dev/null || ! command -v fuzzylite >/dev/null || ! command -v chromium >/dev/null ||
-   ! command -v debootstrap >/dev/null || ! command -v qemu-aarch64-static >/dev/null; then
+   ! command -v debootstrap >/dev/null || ! command -v qemu-aarch64-static >/dev/null ||
+   ! command -v aarch64-linux-gnu-gcc >/dev/null; then
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm fuzzylite chromium debootstrap \
-    qemu-user-static >/dev/null
+    qemu-user-static gcc-aarch64-linux-gnu >/dev/null
 fi
 python3 -m pip install --quiet --disable-pip-version-check numpy matplotlib pin==4.1.0 example-robot-data==6.0.0 scikit-fuzzy==0.5.0 pyfuzzylite==7.1.1
 # In a pip call of its own: one resolver pass with the above can backtrack to an unbuildable matplotlib.
@@ -59,6 +60,8 @@ echo "== Rust tests (fixtures from Pinocchio, the Robotics Toolbox, pyfuzzylite 
 cargo test --workspace --profile ci
 cargo build --profile ci --bin fvsc   # the CLI the Python tests call (tests/python/conftest.py)
 export FVSC_CLI="$PWD/target/ci/fvsc"
+echo "== the tests of fvsc-core, puma-dyn and fvsc-sim built for aarch64 and run under qemu: NEON lanes, arm64 glibc, the same bits as x86-64 (tests/fixtures/determinism.txt)"
+bash scripts/test_aarch64.sh
 
 echo "== the Python package: abi3 wheels for manylinux2014 x86_64 and aarch64 (scripts/build_wheels.sh: maturin + zig, auditwheel) and an sdist; the x86_64 one installed, and pytest (live Pinocchio / RTB cross-checks)"
 rm -rf target/wheels

@@ -4,14 +4,23 @@ use num_traits::Float;
 
 /// A floating-point scalar: `f32` or `f64`.
 ///
-/// Implemented for every `num_traits::Float` with a lossless path from `f64` constants; with
-/// default features the transcendental functions come from `libm`, the same code the firmware
-/// runs.
+/// Implemented for `f32` and `f64`. The transcendental functions this crate uses are the
+/// `libm_*` methods: the `libm` crate's pure-Rust code, the same operations on every target and
+/// CPU, so the firmware, an aarch64 build and an x86-64 build compute the same bits.
+/// `num_traits::Float`'s `exp`, `powf` and `tanh` are not used: with the `std` feature (which
+/// any crate in a build can switch on) they call the platform's libm, whose code paths differ
+/// per CPU (glibc picks FMA variants at run time). The workspace's `clippy.toml` forbids them.
 pub trait Real: Float + core::fmt::Debug + Default + 'static {
     /// Converts an `f64` constant (rounding to nearest for `f32`).
     fn lit(x: f64) -> Self;
     /// Widens to `f64` (exact).
     fn to_f64_lossless(self) -> f64;
+    /// `e^self`, by `libm` (the same bits on every target).
+    fn libm_exp(self) -> Self;
+    /// `self^y`, by `libm` (the same bits on every target).
+    fn libm_powf(self, y: Self) -> Self;
+    /// `tanh self`, by `libm` (the same bits on every target).
+    fn libm_tanh(self) -> Self;
 }
 
 impl Real for f32 {
@@ -23,6 +32,18 @@ impl Real for f32 {
     fn to_f64_lossless(self) -> f64 {
         f64::from(self)
     }
+    #[inline]
+    fn libm_exp(self) -> Self {
+        libm::expf(self)
+    }
+    #[inline]
+    fn libm_powf(self, y: Self) -> Self {
+        libm::powf(self, y)
+    }
+    #[inline]
+    fn libm_tanh(self) -> Self {
+        libm::tanhf(self)
+    }
 }
 
 impl Real for f64 {
@@ -33,6 +54,18 @@ impl Real for f64 {
     #[inline]
     fn to_f64_lossless(self) -> f64 {
         self
+    }
+    #[inline]
+    fn libm_exp(self) -> Self {
+        libm::exp(self)
+    }
+    #[inline]
+    fn libm_powf(self, y: Self) -> Self {
+        libm::pow(self, y)
+    }
+    #[inline]
+    fn libm_tanh(self) -> Self {
+        libm::tanh(self)
     }
 }
 

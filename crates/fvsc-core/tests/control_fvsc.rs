@@ -1,5 +1,8 @@
 //! The adaptive fuzzy estimator and the PD + fuzzy VSC compensator: hand-worked steps and
 //! closed loops on small plants written here.
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -1,4 +1,7 @@
 //! Control laws against values worked out by hand (each term's contribution and saturation).
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -183,7 +183,7 @@ pub fn rate_limit(y: f64, u: f64, rate: f64, dt: f64) -> f64 {
 /// The velocity estimate's pole `a = exp(−2π f_c T)`.
 #[inline]
 pub fn low_pass_pole(cutoff_hz: f64, dt: f64) -> f64 {
-    (-std::f64::consts::TAU * cutoff_hz * dt).exp()
+    libm::exp(-std::f64::consts::TAU * cutoff_hz * dt)
 }
 
 /// The loop's state during a run.

@@ -241,7 +241,7 @@ pub fn dormand_prince(
         step *= if err == 0.0 {
             5.0
         } else {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            (0.9 * libm::pow(err, -0.2)).clamp(0.2, 5.0)
         };
         if step < 1e-14 {
             return Err(SimError::Diverged {

@@ -560,7 +560,7 @@ fn fft(re: &mut [f64], im: &mut [f64], twiddles: &mut [(f64, f64)]) {
     // e^{−2πik/n}, k < n/2; a stage of length `len` uses every (n/len)-th.
     let ang = -2.0 * std::f64::consts::PI / n as f64;
     for (k, w) in twiddles.iter_mut().enumerate().take(n / 2) {
-        *w = (ang * k as f64).sin_cos();
+        *w = puma_dyn::sin_cos(ang * k as f64);
     }
     let mut len = 2;
     while len <= n {

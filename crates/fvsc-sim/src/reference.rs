@@ -278,7 +278,7 @@ impl Reference {
             } => {
                 for j in 0..q.len() {
                     let w = 2.0 * std::f64::consts::PI * frequency[j];
-                    let (s, c) = (w * t + phase[j]).sin_cos();
+                    let (s, c) = puma_dyn::sin_cos(w * t + phase[j]);
                     q[j] = offset[j] + amplitude[j] * s;
                     qd[j] = amplitude[j] * w * c;
                     qdd[j] = -amplitude[j] * w * w * s;

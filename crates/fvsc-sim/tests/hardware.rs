@@ -4,6 +4,9 @@
 //! The plant of the element tests is one revolute joint about a vertical axis (no gravity
 //! torque, no friction): `I q̈ = τ`, so positions under a held torque are polynomials that RK4
 //! integrates exactly (up to rounding).
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 
 use std::cell::RefCell;
 

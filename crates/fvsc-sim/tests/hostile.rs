@@ -1,5 +1,8 @@
 //! Hostile input at the experiment layer: the noise is constant-time at any time, laws save
 //! and restore their whole state, overflowing laws are errors, a cancelled run stops.
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 
 use std::sync::atomic::AtomicBool;
 

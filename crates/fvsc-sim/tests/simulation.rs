@@ -1,6 +1,9 @@
 #![allow(clippy::needless_range_loop)]
 //! The simulator: integrator orders, energy conservation, the noise generator, metrics on
 //! signals with known answers, divergence (the paper's claims are in `paper.rs`).
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 
 use fvsc_core::control::pd::Pd;
 use fvsc_sim::disturbance::BandLimitedWhiteNoise;

@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::lanes::sin_cos;
 use crate::spatial::{rotation_axis_angle, Se3};
 
 /// How a one-degree-of-freedom joint moves.
@@ -45,7 +46,7 @@ pub(crate) fn placed_joint_transform(
         } else {
             return placement.compose(&joint_transform(kind, axis, q));
         };
-        let (s, c) = (q * axis[k]).sin_cos();
+        let (s, c) = sin_cos(q * axis[k]);
         let r = placement.rotation.as_slice();
         let mut rot = placement.rotation;
         let out = rot.as_mut_slice();

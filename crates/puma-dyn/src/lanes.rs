@@ -95,7 +95,7 @@ impl Real for Lanes {
         if far {
             for l in 0..LANES {
                 if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
-                    (s[l], c[l]) = self.0[l].sin_cos();
+                    (s[l], c[l]) = far_sin_cos(self.0[l]);
                 }
             }
         }
@@ -103,20 +103,32 @@ impl Real for Lanes {
     }
 }
 
-/// Below this |x|, [`sin_cos`] reduces by π/2 in three parts; above, it calls libm.
+/// Below this |x|, [`sin_cos`] reduces by π/2 in three parts; above, it calls `libm`.
 const SIN_COS_LIMIT: f64 = 1e5;
 
 /// `(sin x, cos x)` within about one ulp of the exact values: reduction to |r| ≤ π/4 by a
 /// three-part π/2 (Cody and Waite), Taylor polynomials to degree 17 and 18 (truncation below
-/// 1e-19 there), libm beyond |x| = 1e5. Lane by lane, [`crate::rnea_batch`] computes exactly
-/// this.
+/// 1e-19 there), the `libm` crate beyond |x| = 1e5. Lane by lane, [`crate::rnea_batch`]
+/// computes exactly this, and so does every joint transform of this crate ([`crate::aba`],
+/// [`crate::rnea`], a URDF's `rpy`...).
+///
+/// Never the platform's libm: glibc's `sin` and `cos` take different code paths on different
+/// CPUs (FMA or not) and differ from other C libraries, where this function is the same
+/// operations everywhere, so results are the same bits on every machine.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= SIN_COS_LIMIT {
         sin_cos_reduced(x)
     } else {
-        x.sin_cos()
+        far_sin_cos(x)
     }
+}
+
+/// [`sin_cos`] beyond its quick reduction (and of NaN): the `libm` crate, the same code on
+/// every target.
+#[cold]
+fn far_sin_cos(x: f64) -> (f64, f64) {
+    (libm::sin(x), libm::cos(x))
 }
 
 /// Taylor coefficients of `(sin r − r) / r³` and `(cos r − 1) / r²` in powers of `r²`:

@@ -31,7 +31,7 @@ pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
 pub use algorithm::rnea_batch::{rnea_batch, RneaBatchData};
 pub use data::Data;
 pub use error::{Error, Result};
-pub use lanes::{Isa, ISA_ENV, LANES};
+pub use lanes::{sin_cos, Isa, ISA_ENV, LANES};
 pub use model::{
     Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder,
 };

@@ -3,6 +3,7 @@
 //! Conventions follow Pinocchio: a spatial vector is `[linear; angular]`; an [`Se3`] `aMb`
 //! maps coordinates of frame `b` into frame `a` (`p_a = R p_b + t`).
 
+use crate::lanes::sin_cos;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// A rigid transform `aMb`: rotation `rotation` and translation `translation` of frame `b`
@@ -149,9 +150,9 @@ impl Se3 {
 
 /// `R = Rz(y) Ry(p) Rx(r)`, the URDF roll-pitch-yaw convention.
 pub fn rotation_rpy(rpy: [f64; 3]) -> Matrix3<f64> {
-    let (sr, cr) = rpy[0].sin_cos();
-    let (sp, cp) = rpy[1].sin_cos();
-    let (sy, cy) = rpy[2].sin_cos();
+    let (sr, cr) = sin_cos(rpy[0]);
+    let (sp, cp) = sin_cos(rpy[1]);
+    let (sy, cy) = sin_cos(rpy[2]);
     Matrix3::new(
         cy * cp,
         cy * sp * sr - sy * cr,
@@ -168,7 +169,7 @@ pub fn rotation_rpy(rpy: [f64; 3]) -> Matrix3<f64> {
 /// Rotation by `angle` about the unit vector `axis` (Rodrigues).
 #[inline]
 pub fn rotation_axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
+    let (s, c) = sin_cos(angle);
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(

@@ -1,6 +1,9 @@
 //! `rnea_batch` (eight states per SIMD group) equals `rnea` row by row to a few ulps on every
 //! joint kind and axis, and a state's torques do not depend on where it sits in the batch; its
 //! polynomial `sin_cos` is within an ulp of libm's; bad input is an error naming the row.
+// The platform's libm as an independent oracle and for test signals (clippy.toml forbids it in
+// the crates, whose results must be the same bits on every machine).
+#![allow(clippy::disallowed_methods)]
 
 mod arms;
 #[path = "../../../tests/common/mod.rs"]

@@ -48,7 +48,7 @@ impl Switching {
                 }
             }
             Switching::Saturation => (s / phi).max(-R::one()).min(R::one()),
-            Switching::Tanh => (s / phi).tanh(),
+            Switching::Tanh => (s / phi).libm_tanh(),
         }
     }
 }

@@ -236,7 +236,7 @@ impl<R: Real> Term<R> {
             }
             Term::Gaussian { mean, sigma } => {
                 let z = (x - mean) / sigma;
-                (-(z * z) / R::lit(2.0)).exp()
+                (-(z * z) / R::lit(2.0)).libm_exp()
             }
             Term::GaussianProduct {
                 mean1,
@@ -246,13 +246,13 @@ impl<R: Real> Term<R> {
             } => {
                 let left = if x < mean1 {
                     let z = (x - mean1) / sigma1;
-                    (-(z * z) / R::lit(2.0)).exp()
+                    (-(z * z) / R::lit(2.0)).libm_exp()
                 } else {
                     one
                 };
                 let right = if x > mean2 {
                     let z = (x - mean2) / sigma2;
-                    (-(z * z) / R::lit(2.0)).exp()
+                    (-(z * z) / R::lit(2.0)).libm_exp()
                 } else {
                     one
                 };
@@ -262,16 +262,18 @@ impl<R: Real> Term<R> {
                 center,
                 width,
                 slope,
-            } => one / (one + ((x - center) / width).abs().powf(R::lit(2.0) * slope)),
-            Term::Sigmoid { inflection, slope } => one / (one + (-slope * (x - inflection)).exp()),
+            } => one / (one + ((x - center) / width).abs().libm_powf(R::lit(2.0) * slope)),
+            Term::Sigmoid { inflection, slope } => {
+                one / (one + (-slope * (x - inflection)).libm_exp())
+            }
             Term::SigmoidDifference {
                 left,
                 rising,
                 right,
                 falling,
             } => {
-                let a = one / (one + (-rising * (x - left)).exp());
-                let b = one / (one + (-falling * (x - right)).exp());
+                let a = one / (one + (-rising * (x - left)).libm_exp());
+                let b = one / (one + (-falling * (x - right)).libm_exp());
                 (a - b).abs().min(one).max(zero)
             }
             Term::Constant { value } => {

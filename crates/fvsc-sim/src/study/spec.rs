@@ -253,7 +253,7 @@ impl Factor {
         } else if let Some([m, s]) = self.normal {
             m + s * normal_quantile(u)
         } else if let Some([lo, hi]) = self.log_uniform {
-            (lo.ln() + (hi.ln() - lo.ln()) * u).exp()
+            libm::exp(libm::log(lo) + (libm::log(hi) - libm::log(lo)) * u)
         } else {
             f64::NAN
         }

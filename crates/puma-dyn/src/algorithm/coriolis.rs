@@ -37,7 +37,7 @@ pub fn coriolis_matrix<'a>(
     let big = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     // 2^k ≥ max |q̇| (exact scaling); 1 when q̇ is already small.
     let scale = if big > 1.0 {
-        2f64.powi(big.log2().ceil() as i32)
+        2f64.powi(libm::ceil(libm::log2(big)) as i32)
     } else {
         1.0
     };
