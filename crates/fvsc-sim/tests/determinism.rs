@@ -31,14 +31,13 @@ fn root() -> PathBuf {
 }
 
 /// FNV-1a over the bits of `f64`s (and of text): a digest that any changed bit changes.
-#[derive(Default)]
 struct Digest(u64);
 
 impl Digest {
+    fn new() -> Self {
+        Digest(0xcbf2_9ce4_8422_2325)
+    }
     fn bytes(&mut self, b: &[u8]) {
-        if self.0 == 0 {
-            self.0 = 0xcbf2_9ce4_8422_2325;
-        }
         for x in b {
             self.0 = (self.0 ^ u64::from(*x)).wrapping_mul(0x0100_0000_01b3);
         }
@@ -73,21 +72,31 @@ fn isas() -> Vec<Isa> {
         .collect()
 }
 
-/// Every digest, keyed by name; the lane results once per instruction set, which must agree.
-fn digests() -> BTreeMap<String, String> {
-    let mut out = BTreeMap::new();
-    let mut agree = |out: &mut BTreeMap<String, String>, name: String, d: Digest| {
+/// Every digest, keyed by name; a result computed more than once (alone and in lanes, under
+/// each instruction set) must give the same digest each time.
+#[derive(Default)]
+struct Digests(BTreeMap<String, String>);
+
+impl Digests {
+    fn agree(&mut self, name: String, d: Digest) {
         let hex = d.hex();
-        if let Some(before) = out.insert(name.clone(), hex.clone()) {
-            assert_eq!(before, hex, "{name}: instruction sets disagree");
+        if let Some(before) = self.0.insert(name.clone(), hex.clone()) {
+            assert_eq!(
+                before, hex,
+                "{name}: alone, in lanes or under another instruction set, other bits"
+            );
         }
-    };
+    }
+}
+
+fn digests() -> BTreeMap<String, String> {
+    let mut out = Digests::default();
 
     // The dynamics: the built-in PUMA (generated kernel) and a URDF arm on the generic
     // algorithms (odd axes, rpy placements), on 19 states (two lane groups and a tail).
     let odd = model_from_urdf_file(root().join("tests/fixtures/urdf/odd_arm.urdf")).unwrap();
     for (label, model) in [("puma560", puma560()), ("odd_arm", odd)] {
-        dynamics(&mut out, &mut agree, label, &model);
+        dynamics(&mut out, label, &model);
     }
 
     // The membership functions and switching with transcendental functions, f64 and f32.
@@ -107,7 +116,7 @@ fn digests() -> BTreeMap<String, String> {
             slope: -3.0,
         },
     ];
-    let mut d = Digest::default();
+    let mut d = Digest::new();
     for t in &terms {
         d.floats(&xs.iter().map(|x| t.membership(*x)).collect::<Vec<_>>());
     }
@@ -131,7 +140,7 @@ fn digests() -> BTreeMap<String, String> {
         })
         .collect();
     d.floats(&f32s);
-    agree(&mut out, "fuzzy terms and tanh switching".into(), d);
+    out.agree("fuzzy terms and tanh switching".into(), d);
 
     // The paper's closed loops, 1 s with measurement noise: every controller, alone and in
     // lanes under each instruction set.
@@ -141,7 +150,7 @@ fn digests() -> BTreeMap<String, String> {
     let case = "paper_fig_noise";
     for ctl in PAPER_CONTROLLERS {
         let alone = scenario.run(case, ctl, 3, None, Record::All, None).unwrap();
-        agree(&mut out, format!("{case}/{ctl}"), result_digest(&alone));
+        out.agree(format!("{case}/{ctl}"), result_digest(&alone));
     }
     for isa in isas() {
         let mut jobs: Vec<_> = PAPER_CONTROLLERS
@@ -154,11 +163,7 @@ fn digests() -> BTreeMap<String, String> {
             .collect();
         let batch = simulate_all_on(&mut jobs, Some(isa));
         for (ctl, got) in PAPER_CONTROLLERS.iter().zip(batch) {
-            agree(
-                &mut out,
-                format!("{case}/{ctl}"),
-                result_digest(&got.unwrap()),
-            );
+            out.agree(format!("{case}/{ctl}"), result_digest(&got.unwrap()));
         }
     }
 
@@ -172,63 +177,54 @@ fn digests() -> BTreeMap<String, String> {
     let mut study = StudySpec::from_toml(text, None).unwrap();
     study.scenario.duration = 0.5;
     let rows = run_study(&study, None, None, None).unwrap();
-    let mut d = Digest::default();
+    let mut d = Digest::new();
     for r in &rows {
         assert!(r.error.is_none(), "study run {}: {:?}", r.run, r.error);
         d.bytes(serde_json::to_string(r).unwrap().as_bytes());
     }
-    agree(&mut out, "study rows".into(), d);
-    out
+    out.agree("study rows".into(), d);
+    out.0
 }
 
-fn dynamics(
-    out: &mut BTreeMap<String, String>,
-    agree: &mut impl FnMut(&mut BTreeMap<String, String>, String, Digest),
-    label: &str,
-    model: &Model,
-) {
+fn dynamics(out: &mut Digests, label: &str, model: &Model) {
     let (n, rows) = (model.nv(), 19);
     let q = inputs(1, rows * n, -3.0, 3.0);
     let qd = inputs(2, rows * n, -2.0, 2.0);
     let qdd = inputs(3, rows * n, -5.0, 5.0);
     let tau = inputs(4, rows * n, -40.0, 40.0);
     let mut data = Data::new(model);
-    let (mut d_rnea, mut d_crba, mut d_aba) = Default::default();
+    let (mut d_rnea, mut d_crba, mut d_aba) = (Digest::new(), Digest::new(), Digest::new());
     for r in 0..rows {
         let s = r * n..(r + 1) * n;
         let (q, qd) = (&q[s.clone()], &qd[s.clone()]);
-        Digest::floats(
-            &mut d_rnea,
+        d_rnea.floats(
             rnea(model, &mut data, q, qd, &qdd[s.clone()])
                 .unwrap()
                 .as_slice(),
         );
-        Digest::floats(&mut d_crba, crba(model, &mut data, q).unwrap().as_slice());
-        Digest::floats(
-            &mut d_aba,
-            aba(model, &mut data, q, qd, &tau[s]).unwrap().as_slice(),
-        );
+        d_crba.floats(crba(model, &mut data, q).unwrap().as_slice());
+        d_aba.floats(aba(model, &mut data, q, qd, &tau[s]).unwrap().as_slice());
     }
-    agree(out, format!("{label} rnea"), d_rnea);
-    agree(out, format!("{label} crba"), d_crba);
-    agree(out, format!("{label} aba"), d_aba);
+    out.agree(format!("{label} rnea"), d_rnea);
+    out.agree(format!("{label} crba"), d_crba);
+    out.agree(format!("{label} aba"), d_aba);
     for isa in isas() {
         let mut t = vec![0.0; rows * n];
         let mut data = RneaBatchData::with_isa(model, isa).unwrap();
         rnea_batch(model, &mut data, &q, &qd, &qdd, &mut t).unwrap();
-        let mut d = Digest::default();
+        let mut d = Digest::new();
         d.floats(&t);
-        agree(out, format!("{label} rnea_batch"), d);
+        out.agree(format!("{label} rnea_batch"), d);
         let mut data = AbaBatchData::with_isa(model, isa).unwrap();
         aba_batch(model, &mut data, &q, &qd, &tau, &mut t).unwrap();
-        let mut d = Digest::default();
+        let mut d = Digest::new();
         d.floats(&t);
-        agree(out, format!("{label} aba_batch"), d);
+        out.agree(format!("{label} aba_batch"), d);
     }
 }
 
 fn result_digest(r: &SimResult) -> Digest {
-    let mut d = Digest::default();
+    let mut d = Digest::new();
     let t = &r.trace;
     for column in [
         &t.t,
