@@ -21,7 +21,7 @@ impl Record {
     pub(crate) fn keeps(&self, k: usize) -> bool {
         match *self {
             Record::All => true,
-            Record::Every(n) => k % n == 0,
+            Record::Every(n) => k.is_multiple_of(n),
             Record::MetricsOnly => false,
         }
     }

@@ -87,7 +87,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         super::check_gains("gamma", &gamma)?;
         for row in &theta0 {
             for t in row {
-                let inside = law.projection.map_or(true, |(lo, hi)| *t >= lo && *t <= hi);
+                let inside = law.projection.is_none_or(|(lo, hi)| *t >= lo && *t <= hi);
                 if !(t.is_finite() && inside) {
                     return Err(Error::BadParameter {
                         what: "initial theta",
@@ -276,7 +276,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             let inside = self
                 .law
                 .projection
-                .map_or(true, |(lo, hi)| *t >= lo && *t <= hi);
+                .is_none_or(|(lo, hi)| *t >= lo && *t <= hi);
             if !(t.is_finite() && inside) {
                 return Err(Error::BadParameter {
                     what: "theta",
