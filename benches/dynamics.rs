@@ -101,7 +101,7 @@ fn dynamics(c: &mut Criterion) {
     bench_model(c, "puma560_3dof", &reduced);
     bench_model(c, "puma560_6dof_generic", &full.generic());
     bench_model(c, "puma560_3dof_generic", &reduced.generic());
-    // The actuated arm, whose kernel has the AVX-512 lanes (the simulators' plant).
+    // The actuated arm, whose kernel has lanes (AVX-512, AVX2, NEON: the simulators' plant).
     let actuated = puma_dyn::puma560();
     bench_model(c, "puma560_6dof_actuated", &actuated);
 }

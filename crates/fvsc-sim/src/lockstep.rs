@@ -7,10 +7,11 @@
 //! run) go one at a time. A run that diverges or fails drops out of its lane with the error
 //! the one-run simulator gives; the others go on, and lanes whose runs are shorter finish
 //! early. The results are the one-run simulator's bit for bit: the lane arithmetic is the
-//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in actuated PUMA 560s on
-//! AVX-512) [`puma_dyn::aba_batch`] computes the bits of [`puma_dyn::aba`] row by row, and
-//! without one the lanes call [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here
-//! on every paper controller).
+//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s on
+//! AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch`] computes the bits of [`puma_dyn::aba`] row by
+//! row, and without one the lanes call [`puma_dyn::aba`] itself row by row (tested in puma-dyn
+//! and here on every paper controller). Runs on equal references evaluate them once per
+//! instant.
 //!
 //! ```
 //! use fvsc_sim::lockstep::{run_lockstep, LockstepRun};
@@ -40,7 +41,8 @@ use puma_dyn::{Isa, LANES};
 
 use crate::error::{Result, SimError};
 use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
-use crate::sim::{NominalModel, RunState, SimController, SimResult, Simulation};
+use crate::reference::Reference;
+use crate::sim::{Desired, NominalModel, RunState, SimController, SimResult, Simulation};
 
 /// One run of [`run_lockstep`]: the simulation, its controller and its nominal model.
 pub struct LockstepRun<'r, 's, const N: usize> {
@@ -70,8 +72,8 @@ fn rk4_substeps(s: &Simulation<'_>) -> Option<usize> {
 }
 
 /// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
-/// the order given) when their plant has a lane kernel on this CPU (the built-in actuated PUMA
-/// 560s on AVX-512), the others one at a time (lanes would gain nothing); results in the order
+/// the order given) when their plant has a lane kernel on this CPU (the built-in PUMA 560s on
+/// AVX-512, AVX2 or NEON), the others one at a time (lanes would gain nothing); results in the order
 /// of `runs`, the same bits either way.
 pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
     lockstep_runs(runs, Isa::best(), false)
@@ -98,13 +100,8 @@ fn lockstep_runs<const N: usize>(
     for (i, run) in runs.into_iter().enumerate() {
         // Without a lane kernel the lanes would call `aba` row by row: no gain, so such runs
         // (and Dormand–Prince ones) go one at a time, with the same results.
-        let lanes = always
-            || isa == Isa::Avx512
-                && run
-                    .sim
-                    .plant()
-                    .kernel()
-                    .is_some_and(|k| k.forward_dynamics_lanes.is_some());
+        let lanes =
+            always || (run.sim.plant().kernel()).is_some_and(|k| k.lanes.get(isa).is_some());
         // A torque loop adds actuator states the lanes do not carry: such runs go alone.
         let torque_loop = run.sim.hardware_spec().is_some_and(|h| h.has_torque_loop());
         if !lanes || rk4_substeps(run.sim).is_none() || torque_loop {
@@ -173,10 +170,7 @@ impl<'a> LanePlant<'a> {
     fn new(model: &'a Model, isa: Isa) -> Self {
         let n = model.nv();
         let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
-        let lanes = batch.isa() == Isa::Avx512
-            && model
-                .kernel()
-                .is_some_and(|k| k.forward_dynamics_lanes.is_some());
+        let lanes = (model.kernel()).is_some_and(|k| k.lanes.get(batch.isa()).is_some());
         Self {
             model,
             lanes,
@@ -193,7 +187,10 @@ impl<'a> LanePlant<'a> {
     /// RK4 stage `s` of the lanes still running: `k[s] = f(x)` for `s = 0`, else `f(tmp)`.
     /// Lanes whose dynamics fail drop out.
     fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], s: usize) {
-        let n = self.model.nv();
+        // Every running lane's plant has `N` joints (`RunState::new` checks it), so the copies
+        // below have a length known when compiling (no `memcpy` call per row).
+        let n = N;
+        debug_assert_eq!(n, self.model.nv());
         self.rows.clear();
         for (l, lane) in lanes.iter().enumerate() {
             let Lane {
@@ -208,7 +205,7 @@ impl<'a> LanePlant<'a> {
             self.rows.push(l);
             let input: &[f64] = if s == 0 { &st.x } else { &stages.tmp };
             self.q[r * n..(r + 1) * n].copy_from_slice(&input[..n]);
-            self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..]);
+            self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..2 * n]);
             self.tau[r * n..(r + 1) * n].copy_from_slice(&st.applied);
         }
         let m = self.rows.len() * n;
@@ -286,6 +283,11 @@ impl<'a> LanePlant<'a> {
     }
 }
 
+/// Whether two runs' references are equal (both there).
+fn same(a: Option<&Reference>, b: Option<&Reference>) -> bool {
+    matches!((a, b), (Some(a), Some(b)) if std::ptr::eq(a, b) || a == b)
+}
+
 /// One compatible group of at most eight runs, in lock-step.
 fn lock_step<const N: usize>(
     runs: Vec<LockstepRun<'_, '_, N>>,
@@ -319,12 +321,22 @@ fn lock_step<const N: usize>(
         .filter_map(|l| l.state.as_ref().map(|s| s.steps))
         .max()
         .unwrap_or(0);
+    // Runs on equal references evaluate them once per instant: lane `l` takes the reference
+    // of `shares[l]`'s slot (the first lane with an equal one).
+    let references: Vec<Option<&Reference>> = (lanes.iter())
+        .map(|l| l.state.as_ref().map(|s| s.sim.reference()))
+        .collect();
+    let shares: Vec<usize> = (references.iter())
+        .map(|r| (references.iter()).position(|o| same(*o, *r)).unwrap_or(0))
+        .collect();
+    let mut desired: Vec<Option<Desired<N>>> = vec![None; lanes.len()];
     for k in 0..=last {
-        for lane in lanes.iter_mut() {
+        desired.fill(None);
+        for (lane, &slot) in lanes.iter_mut().zip(&shares) {
             let Some(st) = lane.state.as_mut() else {
                 continue;
             };
-            match st.control(k) {
+            match st.control_with(k, &mut desired[slot]) {
                 Ok(true) => {}
                 Ok(false) => lane.result = lane.state.take().map(RunState::finish),
                 Err(e) => lane.fail(e),

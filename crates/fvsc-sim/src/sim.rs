@@ -195,6 +195,10 @@ impl<'a> Simulation<'a> {
         self.cancel = flag;
         self
     }
+    /// The reference the run tracks.
+    pub fn reference(&self) -> &'a Reference {
+        self.reference
+    }
     /// The plant.
     pub fn plant(&self) -> &'a Model {
         self.plant
@@ -398,6 +402,9 @@ pub(crate) struct RunState<'r, 's, 'c, const N: usize> {
     qdd_des: [f64; N],
 }
 
+/// The reference at one instant: `(q_des, qd_des, qdd_des)`.
+pub(crate) type Desired<const N: usize> = ([f64; N], [f64; N], [f64; N]);
+
 impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// Checks the options and the joint count, and starts the run (initial state, noise
     /// streams, recorder, controller reset).
@@ -465,6 +472,17 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// Control instant `k` at the state in `x`. `Ok(true)`: hold `applied` and integrate to
     /// the next instant; `Ok(false)`: that was the last instant.
     pub(crate) fn control(&mut self, k: usize) -> Result<bool> {
+        self.control_with(k, &mut None)
+    }
+
+    /// [`RunState::control`] with the reference at instant `k` shared: taken from `desired`
+    /// when it holds it (evaluated by another run on an equal reference), else evaluated and
+    /// left there. The same bits either way.
+    pub(crate) fn control_with(
+        &mut self,
+        k: usize,
+        desired: &mut Option<Desired<N>>,
+    ) -> Result<bool> {
         let (sim, n, x) = (self.sim, self.n, &self.x);
         let t = k as f64 * sim.control_dt;
         if sim.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -488,8 +506,14 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
                 });
             }
         }
-        sim.reference
-            .eval(t, &mut self.q_des, &mut self.qd_des, &mut self.qdd_des);
+        match desired {
+            Some(d) => (self.q_des, self.qd_des, self.qdd_des) = *d,
+            None => {
+                sim.reference
+                    .eval(t, &mut self.q_des, &mut self.qd_des, &mut self.qdd_des);
+                *desired = Some((self.q_des, self.qd_des, self.qdd_des));
+            }
+        }
         let mut s = Sample {
             q: [0.0; N],
             qd: [0.0; N],
@@ -497,8 +521,8 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
             qd_des: self.qd_des,
             qdd_des: self.qdd_des,
         };
-        s.q.copy_from_slice(&x[..n]);
-        s.qd.copy_from_slice(&x[n..2 * n]);
+        s.q.copy_from_slice(&x[..N]);
+        s.qd.copy_from_slice(&x[N..2 * N]);
         if let Some((m, rng)) = self.meas.as_mut() {
             for j in 0..n {
                 s.q[j] += m.std_q[j] * rng.sample();

@@ -36,6 +36,42 @@ fn assert_same(what: &str, batch: &SimResult, alone: &SimResult) {
     assert_eq!(batch.steps, alone.steps);
 }
 
+/// The 3-DOF arm's PD of these tests.
+fn pd() -> Pd<f64, 3> {
+    Pd::new(
+        [900.0, 1600.0, 700.0],
+        [60.0, 90.0, 40.0],
+        [f64::INFINITY; 3],
+    )
+    .unwrap()
+}
+
+/// Runs `sims` in lock-step, each with its own `pd()`, and checks every result against the
+/// same run alone; returns the lock-step results.
+fn same_in_lanes_as_alone(
+    what: &str,
+    sims: &[Simulation<'_>],
+    pd: impl Fn() -> Pd<f64, 3>,
+) -> Vec<SimResult> {
+    let mut ctrls: Vec<Pd<f64, 3>> = sims.iter().map(|_| pd()).collect();
+    let runs = (sims.iter())
+        .zip(ctrls.iter_mut())
+        .map(|(sim, c)| LockstepRun {
+            sim,
+            controller: c,
+            model: None,
+        })
+        .collect();
+    let got = run_lockstep_on::<3>(runs, Isa::best());
+    let mut out = Vec::new();
+    for (k, (sim, got)) in sims.iter().zip(got).enumerate() {
+        let (got, alone) = (got.unwrap(), sim.run::<3>(&mut pd(), None).unwrap());
+        assert_same(&format!("{what} {k}"), &got, &alone);
+        out.push(got);
+    }
+    out
+}
+
 #[test]
 fn every_paper_controller_runs_the_same_in_lanes_with_and_without_noise() {
     let scenario = ScenarioSpec::paper().build().unwrap();
@@ -69,14 +105,6 @@ fn a_diverging_lane_drops_out_with_its_error_and_the_others_go_on() {
             .speed_limit(50.0)
     };
     let sims = [sim(2.0), sim(2.0), sim(0.7), sim(2.0)];
-    let pd = || {
-        Pd::new(
-            [900.0, 1600.0, 700.0],
-            [60.0, 90.0, 40.0],
-            [f64::INFINITY; 3],
-        )
-        .unwrap()
-    };
     // Pushes joint 2 ever harder the faster it goes: it passes the speed limit.
     let runaway = || {
         FnController::<_, 3>::new(|s: &Sample<f64, 3>, _dt: f64| {
@@ -153,19 +181,33 @@ fn runs_that_cannot_share_lanes_still_run() {
     assert!(!compatible(&rk, &dp) && !compatible(&rk, &scaled) && !compatible(&rk, &slow));
     let sims = [rk, dp, scaled, slow];
     let pd = || Pd::new([900.0; 3], [60.0; 3], [f64::INFINITY; 3]).unwrap();
-    let mut ctl: Vec<Pd<f64, 3>> = (0..4).map(|_| pd()).collect();
-    let runs = sims
-        .iter()
-        .zip(ctl.iter_mut())
-        .map(|(sim, c)| LockstepRun {
-            sim,
-            controller: c,
-            model: None,
-        })
-        .collect();
-    let got = run_lockstep_on::<3>(runs, Isa::best());
-    for (sim, g) in sims.iter().zip(&got) {
-        let alone = sim.run::<3>(&mut pd(), None).unwrap();
-        assert_same("ungrouped", g.as_ref().unwrap(), &alone);
-    }
+    same_in_lanes_as_alone("ungrouped", &sims, pd);
+}
+
+#[test]
+fn runs_on_different_references_share_a_group_and_each_tracks_its_own() {
+    // The lanes evaluate each distinct reference once per instant and share it: a reference
+    // equal to another (a copy) shares its values, a different one does not, and when the
+    // first run on a reference ends the others on it go on evaluating it.
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+    let a = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0, -0.6, 0.4]).unwrap();
+    let a_copy = a.clone();
+    let b = Reference::sine(&[0.3; 3], &[0.5; 3], &[0.1; 3], &[0.0; 3]).unwrap();
+    let sim = |reference, duration| {
+        Simulation::new(&plant, reference, duration, 1e-3)
+            .integrator(Integrator::Rk4 { substeps: 1 })
+    };
+    let sims = [
+        sim(&a, 0.3),
+        sim(&b, 1.0),
+        sim(&a_copy, 1.0),
+        sim(&b, 0.6),
+        sim(&a, 1.0),
+    ];
+    let got = same_in_lanes_as_alone("lane", &sims, pd);
+    let (ta, tb) = (&got[4].trace, &got[1].trace);
+    assert_ne!(
+        ta.q_des, tb.q_des,
+        "two references, two desired trajectories"
+    );
 }

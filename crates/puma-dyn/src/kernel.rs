@@ -4,6 +4,7 @@
 
 use crate::lanes::Lanes;
 use crate::model::{JointKind, Model};
+use crate::simd::LaneKernels;
 
 /// `x` as an array; its length must be `K`.
 ///
@@ -29,7 +30,8 @@ pub fn fixed_mut<T, const K: usize>(x: &mut [T]) -> &mut [T; K] {
 
 /// A kernel function on one state.
 pub type One = fn(&[f64], &[f64], &[f64], &mut [f64], &mut [f64]);
-/// The lane version of [`One`] (eight states).
+/// The lane version of [`One`] (eight states), compiled for one instruction set: `unsafe` to
+/// call on a CPU without it ([`LaneKernels`]).
 pub type Eight = unsafe fn(&[Lanes], &[Lanes], &[Lanes], &mut [Lanes], &mut [Lanes]);
 
 /// A generated model's functions, as [`crate::kernel!`] builds them from a generated file; attach it
@@ -51,11 +53,10 @@ pub struct Kernel {
     pub crba: One,
     /// `forward_dynamics(q, v, tau − friction, qdd, pivots)`: what [`crate::aba`] runs.
     pub forward_dynamics: One,
-    /// `forward_dynamics` over eight states in lanes, compiled for AVX-512 (call only on a
-    /// CPU that has it). The straight-line lane code is slow to compile, so it is generated
-    /// only on request and for one instruction set; elsewhere [`crate::aba_batch`] runs
-    /// `forward_dynamics` one state at a time (the same bits).
-    pub forward_dynamics_lanes: Option<Eight>,
+    /// `forward_dynamics` over eight states in lanes, per instruction set
+    /// ([`LaneKernels::get`]); [`crate::aba_batch`] runs `forward_dynamics` one state at a
+    /// time where there are none (the same bits). Generated on request (`lanes = true`).
+    pub lanes: LaneKernels,
 }
 
 /// Builds a generated file's `KERNEL` from its `rnea`, `crba` and `forward_dynamics` (used by the
@@ -83,29 +84,30 @@ macro_rules! kernel {
             rnea: __one_rnea,
             crba: __one_crba,
             forward_dynamics: __one_fd,
-            forward_dynamics_lanes: $crate::kernel!(@table $lanes),
+            lanes: $crate::kernel!(@table $lanes, $n),
         };
     };
-    (@table true) => {
-        Some(__avx512_fd)
+    (@table true, $n:expr) => {
+        $crate::codegen::LaneKernels::of::<__Lanes, $n>()
     };
-    (@table false) => {
-        None
+    (@table false, $n:expr) => {
+        $crate::codegen::LaneKernels::NONE
     };
     (@lanes false, $n:expr) => {};
     (@lanes true, $n:expr) => {
-        /// `forward_dynamics` over eight states, compiled for AVX-512 (call only on a CPU that has it).
-        #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx512f,avx512dq,avx2,fma"))]
-        unsafe fn __avx512_fd(
-            q: &[$crate::codegen::Lanes],
-            v: &[$crate::codegen::Lanes],
-            tau: &[$crate::codegen::Lanes],
-            qdd: &mut [$crate::codegen::Lanes],
-            pivots: &mut [$crate::codegen::Lanes],
-        ) {
-            type L = $crate::codegen::Lanes;
-            use $crate::codegen::{fixed as arr, fixed_mut};
-            forward_dynamics::<L>(arr(q), arr(v), arr(tau), fixed_mut(qdd), fixed_mut(pivots));
+        /// `forward_dynamics` as a [`Body`](`$crate::codegen::Body`), for the lane kernels.
+        struct __Lanes;
+        impl $crate::codegen::Body<$n> for __Lanes {
+            #[inline(always)]
+            fn forward_dynamics<S: $crate::codegen::Real>(
+                q: &[S; $n],
+                v: &[S; $n],
+                tau: &[S; $n],
+                qdd: &mut [S; $n],
+                pivots: &mut [S; $n],
+            ) {
+                forward_dynamics::<S>(q, v, tau, qdd, pivots)
+            }
         }
     };
 }

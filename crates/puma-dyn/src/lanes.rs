@@ -1,5 +1,6 @@
 //! Eight `f64` lanes for the batched algorithms ([`crate::rnea_batch`]): their arithmetic, lane
-//! by lane (which the compiler turns into SIMD), and a `sin_cos` that vectorises.
+//! by lane (which the compiler turns into SIMD), and a `sin_cos` that vectorises. The generated
+//! kernels' lanes run on registers instead (`simd`), with the same `sin_cos`.
 
 use crate::error::{Error, Result};
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -82,29 +83,23 @@ impl Real for Lanes {
         Lanes([x; LANES])
     }
     #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(|x| <= limit)`: NaN is far too.
     fn sin_cos(self) -> (Self, Self) {
         let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
         for l in 0..LANES {
             (s[l], c[l]) = sin_cos_reduced(self.0[l]);
         }
         // Rare: arguments too large for the quick reduction (or NaN): libm, lane by lane.
-        let far = self
-            .0
-            .iter()
-            .fold(false, |far, x| far | (x.abs() > SIN_COS_LIMIT) | x.is_nan());
+        let far = (self.0.iter()).fold(false, |far, x| far | !(x.abs() <= SIN_COS_LIMIT));
         if far {
-            for l in 0..LANES {
-                if self.0[l].abs() > SIN_COS_LIMIT || self.0[l].is_nan() {
-                    (s[l], c[l]) = far_sin_cos(self.0[l]);
-                }
-            }
+            far_lanes(&self.0, &mut s, &mut c);
         }
         (Lanes(s), Lanes(c))
     }
 }
 
 /// Below this |x|, [`sin_cos`] reduces by π/2 in three parts; above, it calls `libm`.
-const SIN_COS_LIMIT: f64 = 1e5;
+pub(crate) const SIN_COS_LIMIT: f64 = 1e5;
 
 /// `(sin x, cos x)` within about one ulp of the exact values: reduction to |r| ≤ π/4 by a
 /// three-part π/2 (Cody and Waite), Taylor polynomials to degree 17 and 18 (truncation below
@@ -155,42 +150,96 @@ const COS_TAYLOR: [f64; 9] = [
     -1.0 / 6_402_373_705_728_000.0,
 ];
 
+/// What [`reduced_sin_cos`] needs beyond [`Real`]: comparisons and a select, lane by lane
+/// (`bool` and `if` for one `f64`; masks and blends for the lane kernels' registers).
+pub(crate) trait Select: Real {
+    /// One comparison's result per lane.
+    type Mask: Copy;
+    /// `self == o`, lane by lane.
+    fn eq(self, o: Self) -> Self::Mask;
+    /// `self >= o`, lane by lane.
+    fn ge(self, o: Self) -> Self::Mask;
+    /// `a || b`, lane by lane.
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// `if m { a } else { b }`, lane by lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+}
+
+impl Select for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn eq(self, o: f64) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn ge(self, o: f64) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn or(a: bool, b: bool) -> bool {
+        a | b
+    }
+    #[inline(always)]
+    fn select(m: bool, a: f64, b: f64) -> f64 {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+}
+
 /// `c[0] + x (c[1] + x (c[2] + …))`.
 #[inline(always)]
-fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
-    let mut p = c[K - 1];
+fn horner<S: Real, const K: usize>(c: &[f64; K], x: S) -> S {
+    let mut p = S::splat(c[K - 1]);
     for k in (0..K - 1).rev() {
-        p = c[k] + x * p;
+        p = S::splat(c[k]) + x * p;
     }
     p
 }
 
 #[inline(always)]
 fn sin_cos_reduced(x: f64) -> (f64, f64) {
+    reduced_sin_cos(x)
+}
+
+/// [`sin_cos`] for |x| ≤ [`SIN_COS_LIMIT`], lane by lane: one definition for one `f64` and for
+/// the lane kernels' registers, so they are the same operations.
+#[inline(always)]
+pub(crate) fn reduced_sin_cos<S: Select>(x: S) -> (S, S) {
     // π/2 = P1 + P2 + P3, P1 and P2 with 33 significant bits (k·P1, k·P2 exact for |k| < 2^20).
     const P1: f64 = 1.570_796_326_734_125_6;
     const P2: f64 = 6.077_100_506_303_966e-11;
     const P3: f64 = 2.022_266_248_795_950_6e-21;
     // Adding and subtracting 1.5·2^52 rounds to the nearest integer (|y| < 2^51).
-    const ROUND: f64 = 6_755_399_441_055_744.0;
-    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
-    let r = ((x - k * P1) - k * P2) - k * P3;
+    let round = S::splat(6_755_399_441_055_744.0);
+    let k = (x * S::splat(core::f64::consts::FRAC_2_PI) + round) - round;
+    let r = ((x - k * S::splat(P1)) - k * S::splat(P2)) - k * S::splat(P3);
     let r2 = r * r;
     let s = r + r * r2 * horner(&SIN_TAYLOR, r2);
-    let c = 1.0 + r2 * horner(&COS_TAYLOR, r2);
+    let c = S::splat(1.0) + r2 * horner(&COS_TAYLOR, r2);
     // x = kπ/2 + r: turn (sin r, cos r) by k quarter turns. k mod 4 without `floor` (a libm
     // call on baseline x86-64): k/4 has a fractional part of 0, ¼, ½ or ¾, so floor(k/4) is
     // k/4 − ⅜ rounded to the nearest integer; every step is exact.
-    let quadrant = k - 4.0 * ((k * 0.25 - 0.375 + ROUND) - ROUND);
-    let odd = quadrant == 1.0 || quadrant == 3.0;
-    let (a, b) = if odd { (c, s) } else { (s, c) };
-    let sin = if quadrant >= 2.0 { -a } else { a };
-    let cos = if quadrant == 1.0 || quadrant == 2.0 {
-        -b
-    } else {
-        b
-    };
+    let quadrant = k - S::splat(4.0) * ((k * S::splat(0.25) - S::splat(0.375) + round) - round);
+    let (one, two, three) = (S::splat(1.0), S::splat(2.0), S::splat(3.0));
+    let odd = S::or(quadrant.eq(one), quadrant.eq(three));
+    let (a, b) = (S::select(odd, c, s), S::select(odd, s, c));
+    let sin = S::select(quadrant.ge(two), -a, a);
+    let cos = S::select(S::or(quadrant.eq(one), quadrant.eq(two)), -b, b);
     (sin, cos)
+}
+
+/// Lanes whose argument was beyond the quick reduction (or NaN): `libm`, one at a time.
+#[cold]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(|x| <= limit)`: NaN is far too.
+pub(crate) fn far_lanes(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    for l in 0..x.len() {
+        if !(x[l].abs() <= SIN_COS_LIMIT) {
+            (s[l], c[l]) = far_sin_cos(x[l]);
+        }
+    }
 }
 
 /// Which instructions the batched algorithms ([`crate::rnea_batch`], [`crate::aba_batch`]) and
@@ -203,7 +252,8 @@ pub enum Isa {
     Avx512,
     /// x86-64 AVX2 + FMA: two 256-bit registers per lane group.
     Avx2,
-    /// Whatever the build's target allows (SSE2 on a default x86-64 build).
+    /// Whatever the build's target allows: SSE2 on a default x86-64 build (where the generated
+    /// kernels run one state at a time), NEON on aarch64 (where they have lanes).
     Portable,
 }
 

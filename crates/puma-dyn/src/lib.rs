@@ -16,6 +16,7 @@ mod lanes;
 mod model;
 mod puma560;
 mod reduce;
+mod simd;
 pub mod spatial;
 mod urdf;
 mod xml;

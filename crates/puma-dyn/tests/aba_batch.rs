@@ -149,6 +149,24 @@ fn every_instruction_set_computes_the_same_bits() {
 }
 
 #[test]
+fn the_built_in_arms_have_lane_kernels_on_every_simd_instruction_set() {
+    let three = |actuators| puma560_three_dof([0.0; 3], actuators).unwrap();
+    for model in [puma560(), puma560_rigid(), three(true), three(false)] {
+        let lanes = model.kernel().expect("built-in kernel").lanes;
+        let want: &[Isa] = if cfg!(target_arch = "x86_64") {
+            &[Isa::Avx512, Isa::Avx2]
+        } else if cfg!(target_arch = "aarch64") {
+            &[Isa::Portable] // NEON, aarch64's baseline
+        } else {
+            &[]
+        };
+        for isa in [Isa::Avx512, Isa::Avx2, Isa::Portable] {
+            assert_eq!(lanes.get(isa).is_some(), want.contains(&isa), "{isa:?}");
+        }
+    }
+}
+
+#[test]
 fn bad_batches_are_errors() {
     let model = puma560();
     let mut batch = AbaBatchData::new(&model);

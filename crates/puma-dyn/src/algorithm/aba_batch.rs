@@ -442,7 +442,7 @@ pub fn aba_batch(
     // a time is then faster, and the same bits), else a last group at most half full.
     let lanes = match model.kernel() {
         None => true,
-        Some(k) => k.forward_dynamics_lanes.is_some() && data.isa == Isa::Avx512,
+        Some(k) => k.lanes.get(data.isa).is_some(),
     };
     let tail = if !lanes {
         rows
@@ -539,48 +539,65 @@ fn groups(
     let rows = qdd.len() / n;
     let mut finite = true;
     let kernel = model.kernel();
-    let lane_kernel = kernel
-        .and_then(|k| k.forward_dynamics_lanes)
-        .filter(|_| d.isa == Isa::Avx512);
+    let lane_kernel = kernel.and_then(|k| k.lanes.get(d.isa));
     // `x · 0` is 0 for a finite x and NaN otherwise: one sum per lane checks everything
     // (and vectorises, where `is_finite` branches did not).
     let mut check = [0.0f64; LANES];
     for first in (0..rows).step_by(LANES) {
         let count = LANES.min(rows - first);
         let base = first * n;
+        // Row `l` of the group into lane `l` (padding lanes: a rest state).
+        let group = base..base + count * n;
+        let (qs, vs, ts) = (&q[group.clone()], &v[group.clone()], &tau[group.clone()]);
+        for (l, ((qr, vr), tr)) in (qs.chunks_exact(n).zip(vs.chunks_exact(n)))
+            .zip(ts.chunks_exact(n))
+            .enumerate()
+        {
+            let (dq, dv, dt) = (&mut d.q[..n], &mut d.v[..n], &mut d.tau[..n]);
+            for i in 0..n {
+                (dq[i].0[l], dv[i].0[l], dt[i].0[l]) = (qr[i], vr[i], tr[i]);
+            }
+        }
+        if count < LANES {
+            for i in 0..n {
+                for x in [&mut d.q[i], &mut d.v[i], &mut d.tau[i]] {
+                    x.0[count..].fill(0.0);
+                }
+            }
+        }
         for i in 0..n {
             let act = &model.actuators[i];
             let (visc, pos, neg) = (act.viscous, act.coulomb_positive, act.coulomb_negative);
-            let (q_i, v_i, t_i) = (&mut d.q[i].0, &mut d.v[i].0, &mut d.tau[i].0);
+            let (x, y, t) = (d.q[i].0, d.v[i].0, d.tau[i].0);
+            let mut applied = [0.0; LANES];
             for l in 0..LANES {
-                let k = base + l * n + i;
-                let (x, y, t) = if count == LANES || l < count {
-                    (q[k], v[k], tau[k])
-                } else {
-                    (0.0, 0.0, 0.0)
-                };
-                check[l] += x * 0.0 + y * 0.0 + t * 0.0;
-                q_i[l] = x;
-                v_i[l] = y;
+                check[l] += x[l] * 0.0 + y[l] * 0.0 + t[l] * 0.0;
                 // `Actuator::friction` with two selects (which vectorise): the same bits.
-                let coulomb = if y > 0.0 { pos } else { 0.0 } + if y < 0.0 { neg } else { 0.0 };
-                t_i[l] = t - (visc * y + coulomb);
+                let coulomb =
+                    if y[l] > 0.0 { pos } else { 0.0 } + if y[l] < 0.0 { neg } else { 0.0 };
+                applied[l] = t[l] - (visc * y[l] + coulomb);
             }
+            d.tau[i].0 = applied;
         }
         match lane_kernel {
-            // SAFETY: the lane kernel is compiled for AVX-512, which this workspace's ISA has.
+            // SAFETY: the lane kernel is compiled for this workspace's ISA, which the CPU has.
             Some(lanes) => unsafe { lanes(&d.q, &d.v, &d.tau, &mut d.qdd, &mut d.work.pivots) },
             None => aba_passes(model, &mut d.work, &d.q, &d.v, &d.tau, &mut d.qdd),
         }
-        // Padding lanes hold a rest state, whose pivots are positive.
-        let mut bad = false;
+        // Padding lanes hold a rest state, whose pivots are positive. A pivot is good when it
+        // is finite (`p · 0 = 0`) and > 0 (the lowest, by selects that vectorise; NaN is
+        // caught by the first test).
+        let (mut finite_pivots, mut lowest) = ([0.0f64; LANES], [f64::INFINITY; LANES]);
         for pivot in &d.work.pivots {
             for l in 0..LANES {
                 let p = pivot.0[l];
-                // `!(p > 0)`: NaN must count as bad.
-                bad |= !(p > 0.0) | (p == f64::INFINITY);
+                finite_pivots[l] += p * 0.0;
+                lowest[l] = if p < lowest[l] { p } else { lowest[l] };
             }
         }
+        let bad = (0..LANES).fold(false, |bad, l| {
+            bad | (finite_pivots[l] != 0.0) | !(lowest[l] > 0.0)
+        });
         if bad {
             for (i, pivot) in d.work.pivots.iter().enumerate() {
                 if let Some(&value) = pivot.0[..count]
@@ -591,12 +608,11 @@ fn groups(
                 }
             }
         }
-        for l in 0..count {
-            let k = base + l * n;
-            let out = &mut qdd[k..k + n];
-            for i in 0..n {
-                out[i] = d.qdd[i].0[l];
-                check[l] += out[i] * 0.0;
+        let lanes_out = &d.qdd[..n];
+        for (l, out) in qdd[group].chunks_exact_mut(n).enumerate() {
+            for (x, lane) in out.iter_mut().zip(lanes_out) {
+                *x = lane.0[l];
+                check[l] += *x * 0.0;
             }
         }
     }

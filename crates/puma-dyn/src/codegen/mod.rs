@@ -31,6 +31,7 @@ use crate::algorithm::rnea_batch::Work;
 pub use crate::kernel::{fingerprint, fixed, fixed_mut, Eight, Kernel, One};
 pub use crate::lanes::{Lanes, Real, LANES};
 use crate::model::Model;
+pub use crate::simd::{Body, LaneKernels};
 pub(crate) use passes::{crba_passes, ldl_forward_dynamics, CrbaWork};
 pub use sym::Sym;
 use sym::{Node, Tape, TAPE};
@@ -314,7 +315,7 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
 
 /// The built-in models that carry generated kernels: `(file under src/generated/, label,
 /// model, with the lane kernel)`. `fvsc codegen --built-in` writes them; the staleness test
-/// compares them. The actuated arms, which the simulators run, get the lane kernel.
+/// compares them. Every one gets the lane kernels (a rigid plant shares lanes too).
 pub fn built_in_models() -> Vec<(&'static str, &'static str, Model, bool)> {
     let three = |actuators| {
         // cannot fail: locking the built-in arm's wrist at 0 is valid (tested).
@@ -327,14 +328,14 @@ pub fn built_in_models() -> Vec<(&'static str, &'static str, Model, bool)> {
             "puma560_rigid.rs",
             "puma560_rigid",
             crate::puma560_rigid(),
-            false,
+            true,
         ),
         ("puma560_3dof.rs", "puma560_three_dof", three(true), true),
         (
             "puma560_3dof_rigid.rs",
             "puma560_three_dof_rigid",
             three(false),
-            false,
+            true,
         ),
     ]
 }

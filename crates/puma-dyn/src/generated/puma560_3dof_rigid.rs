@@ -725,5 +725,5 @@ pub const FORWARD_DYNAMICS_OPS: usize = 327;
 
 crate::kernel!(
     /// The kernel of "puma560_three_dof_rigid", for `Model::with_kernel`.
-    KERNEL, "puma560_three_dof_rigid", 3, FINGERPRINT, lanes = false
+    KERNEL, "puma560_three_dof_rigid", 3, FINGERPRINT, lanes = true
 );

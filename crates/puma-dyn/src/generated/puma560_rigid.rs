@@ -1950,5 +1950,5 @@ pub const FORWARD_DYNAMICS_OPS: usize = 986;
 
 crate::kernel!(
     /// The kernel of "puma560_rigid", for `Model::with_kernel`.
-    KERNEL, "puma560_rigid", 6, FINGERPRINT, lanes = false
+    KERNEL, "puma560_rigid", 6, FINGERPRINT, lanes = true
 );
