@@ -55,7 +55,8 @@ def main():
     def peer():
         pin.abaInParallel(1, pool, q, v, tau)
 
-    ours(), peer()  # warm up
+    ours()  # warm up both
+    peer()
     times = {"fvsc": [], "pin": []}
     for _ in range(rounds):
         for name, f in (("fvsc", ours), ("pin", peer)):

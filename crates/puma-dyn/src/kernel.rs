@@ -95,7 +95,7 @@ macro_rules! kernel {
     };
     (@lanes false, $n:expr) => {};
     (@lanes true, $n:expr) => {
-        /// `forward_dynamics` as a [`Body`](`$crate::codegen::Body`), for the lane kernels.
+        /// `forward_dynamics` as a `codegen::Body`, for the lane kernels.
         struct __Lanes;
         impl $crate::codegen::Body<$n> for __Lanes {
             #[inline(always)]

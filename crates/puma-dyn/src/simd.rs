@@ -149,6 +149,11 @@ impl<R: Register, const K: usize> Regs<R, K> {
     }
 
     #[inline(always)]
+    fn map(self, f: impl Fn(R) -> R) -> Self {
+        Regs(self.0.map(f))
+    }
+
+    #[inline(always)]
     fn map2(self, o: Self, f: impl Fn(R, R) -> R) -> Self {
         let mut out = self.0;
         for k in 0..K {
@@ -180,7 +185,7 @@ impl<R: Register, const K: usize> Neg for Regs<R, K> {
     #[inline(always)]
     fn neg(self) -> Self {
         // SAFETY: as above.
-        self.map2(self, |a, _| unsafe { a.neg() })
+        self.map(|a| unsafe { a.neg() })
     }
 }
 

@@ -549,20 +549,18 @@ fn groups(
         // Row `l` of the group into lane `l` (padding lanes: a rest state).
         let group = base..base + count * n;
         let (qs, vs, ts) = (&q[group.clone()], &v[group.clone()], &tau[group.clone()]);
+        let (dq, dv, dt) = (&mut d.q[..n], &mut d.v[..n], &mut d.tau[..n]);
         for (l, ((qr, vr), tr)) in (qs.chunks_exact(n).zip(vs.chunks_exact(n)))
             .zip(ts.chunks_exact(n))
             .enumerate()
         {
-            let (dq, dv, dt) = (&mut d.q[..n], &mut d.v[..n], &mut d.tau[..n]);
             for i in 0..n {
                 (dq[i].0[l], dv[i].0[l], dt[i].0[l]) = (qr[i], vr[i], tr[i]);
             }
         }
         if count < LANES {
-            for i in 0..n {
-                for x in [&mut d.q[i], &mut d.v[i], &mut d.tau[i]] {
-                    x.0[count..].fill(0.0);
-                }
+            for x in dq.iter_mut().chain(dv.iter_mut()).chain(dt.iter_mut()) {
+                x.0[count..].fill(0.0);
             }
         }
         for i in 0..n {
