@@ -85,11 +85,9 @@ impl Real for Lanes {
     #[inline(always)]
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(|x| <= limit)`: NaN is far too.
     fn sin_cos(self) -> (Self, Self) {
-        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            (s[l], c[l]) = sin_cos_reduced(self.0[l]);
-        }
-        // Rare: arguments too large for the quick reduction (or NaN): libm, lane by lane.
+        // Every lane at once (compares and bit blends, which vectorise), then the rare
+        // arguments too large for the quick reduction (or NaN) again with libm, lane by lane.
+        let (Lanes(mut s), Lanes(mut c)) = reduced_sin_cos(self);
         let far = (self.0.iter()).fold(false, |far, x| far | !(x.abs() <= SIN_COS_LIMIT));
         if far {
             far_lanes(&self.0, &mut s, &mut c);
@@ -186,6 +184,44 @@ impl Select for f64 {
         } else {
             b
         }
+    }
+}
+
+/// Lane masks as all-ones or all-zero bits, so that selects are bit blends. Plain loops, as in
+/// the operators (`array::from_fn` is not always inlined).
+impl Select for Lanes {
+    type Mask = [u64; LANES];
+    #[inline(always)]
+    fn eq(self, o: Lanes) -> Self::Mask {
+        let mut m = [0; LANES];
+        for l in 0..LANES {
+            m[l] = ((self.0[l] == o.0[l]) as u64).wrapping_neg();
+        }
+        m
+    }
+    #[inline(always)]
+    fn ge(self, o: Lanes) -> Self::Mask {
+        let mut m = [0; LANES];
+        for l in 0..LANES {
+            m[l] = ((self.0[l] >= o.0[l]) as u64).wrapping_neg();
+        }
+        m
+    }
+    #[inline(always)]
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask {
+        let mut m = [0; LANES];
+        for l in 0..LANES {
+            m[l] = a[l] | b[l];
+        }
+        m
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: Lanes, b: Lanes) -> Lanes {
+        let mut out = [0.0; LANES];
+        for l in 0..LANES {
+            out[l] = f64::from_bits((a.0[l].to_bits() & m[l]) | (b.0[l].to_bits() & !m[l]));
+        }
+        Lanes(out)
     }
 }
 

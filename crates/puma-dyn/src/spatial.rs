@@ -169,7 +169,12 @@ pub fn rotation_rpy(rpy: [f64; 3]) -> Matrix3<f64> {
 /// Rotation by `angle` about the unit vector `axis` (Rodrigues).
 #[inline]
 pub fn rotation_axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = sin_cos(angle);
+    rotation_axis_sin_cos(axis, sin_cos(angle))
+}
+
+/// [`rotation_axis_angle`] from the angle's sine and cosine.
+#[inline]
+pub(crate) fn rotation_axis_sin_cos(axis: &Vector3<f64>, (s, c): (f64, f64)) -> Matrix3<f64> {
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(

@@ -3,16 +3,34 @@
 use crate::algorithm::{check_args, check_result};
 use crate::data::Data;
 use crate::error::Result;
-use crate::model::{placed_joint_transform, Model};
+use crate::joint::{placed_rotation, revolute_angle};
+use crate::lanes::{Lanes, Real, LANES};
+use crate::model::{placed_joint_transform, JointKind, Model};
 use crate::spatial::Se3;
 
 /// Joint placements `liMi` for configuration `q` (unchecked): all that the dynamics
-/// algorithms need, since they work in the joint frames.
+/// algorithms need, since they work in the joint frames. The sines and cosines of up to
+/// [`LANES`] joints come from one lane `sin_cos` (the same bits as one at a time, with the
+/// latency of one).
 #[inline]
 pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
-    for i in 0..model.nv() {
-        data.li_m_i[i] =
-            placed_joint_transform(&model.placements[i], model.kinds[i], &model.axes[i], q[i]);
+    let n = model.nv();
+    for start in (0..n).step_by(LANES) {
+        let joints = start..(start + LANES).min(n);
+        let mut angles = Lanes::splat(0.0);
+        for (x, i) in angles.0.iter_mut().zip(joints.clone()) {
+            if model.kinds[i] == JointKind::Revolute {
+                *x = revolute_angle(&model.axes[i], q[i]);
+            }
+        }
+        let (s, c) = angles.sin_cos();
+        for (l, i) in joints.enumerate() {
+            let placement = &model.placements[i];
+            data.li_m_i[i] = match model.kinds[i] {
+                JointKind::Revolute => placed_rotation(placement, &model.axes[i], (s.0[l], c.0[l])),
+                kind => placed_joint_transform(placement, kind, &model.axes[i], q[i]),
+            };
+        }
     }
 }
 

@@ -73,11 +73,32 @@ pub(crate) fn project_force(model: &Model, i: usize, f: &crate::spatial::Force) 
     }
 }
 
+/// Whether every value is finite, without a branch per value: `x · 0` is 0 for finite `x` and
+/// NaN for ±∞ and NaN, and four running sums of it vectorise.
+#[inline]
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    let mut acc = [0.0; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    for (a, x) in acc.iter_mut().zip(rest) {
+        *a += x * 0.0;
+    }
+    (acc[0] + acc[1] + acc[2] + acc[3]) == 0.0
+}
+
 /// Checks that a result computed from finite arguments is finite: huge (finite) velocities,
 /// accelerations or torques can overflow. `what` names the result, `rows` its row count
 /// (nalgebra's column-major storage, so `values[k]` is entry `(k % rows, k / rows)`).
 #[inline]
 pub(crate) fn check_result(what: &'static str, values: &[f64], rows: usize) -> Result<()> {
+    if all_finite(values) {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(k) => {
