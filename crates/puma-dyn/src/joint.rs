@@ -53,7 +53,7 @@ pub(crate) fn revolute_angle(axis: &Vector3<f64>, q: f64) -> f64 {
 /// `Some((k, i, j))` when `axis` is exactly `±e_k` (the normalised axis of URDF's "0 0 1" is
 /// exact), `(i, j)` the columns that turn in their plane.
 #[inline(always)]
-fn coordinate_axis(axis: &Vector3<f64>) -> Option<(usize, usize, usize)> {
+pub(crate) fn coordinate_axis(axis: &Vector3<f64>) -> Option<(usize, usize, usize)> {
     if axis.z.abs() == 1.0 {
         Some((2, 0, 1))
     } else if axis.x.abs() == 1.0 {

@@ -110,16 +110,7 @@ pub(crate) fn joint_placement<S: Real>(model: &Model, i: usize, q: S) -> ([S; 9]
     match model.kinds[i] {
         JointKind::Revolute => {
             // About ±e_k: columns (ci, cj) of the placement turn in their plane.
-            let aligned = if axis.z.abs() == 1.0 {
-                Some((2, 0, 1))
-            } else if axis.x.abs() == 1.0 {
-                Some((0, 1, 2))
-            } else if axis.y.abs() == 1.0 {
-                Some((1, 2, 0))
-            } else {
-                None
-            };
-            if let Some((k, ci, cj)) = aligned {
+            if let Some((k, ci, cj)) = crate::joint::coordinate_axis(axis) {
                 let (s, c) = (q * S::splat(axis[k])).sin_cos();
                 for row in 0..3 {
                     let (ri, rj) = (S::splat(r0[3 * ci + row]), S::splat(r0[3 * cj + row]));
