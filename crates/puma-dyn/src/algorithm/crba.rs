@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_args, check_result, inertia_times_subspace, project_force};
+use crate::algorithm::{check_args, check_result, motion_subspace, project_force};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -17,7 +17,7 @@ pub(crate) fn crba_passes(model: &Model, data: &mut Data) {
         data.m.fill(0.0);
     }
     for i in (0..n).rev() {
-        let mut f = inertia_times_subspace(model, i, &data.ycrb[i]);
+        let mut f = data.ycrb[i].mul_motion(&motion_subspace(model, i, 1.0));
         data.m[(i, i)] = project_force(model, i, &f) + model.actuators[i].armature;
         let mut j = i;
         while let Some(p) = model.parents[j] {
