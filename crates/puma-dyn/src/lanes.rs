@@ -111,7 +111,7 @@ pub(crate) const SIN_COS_LIMIT: f64 = 1e5;
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= SIN_COS_LIMIT {
-        sin_cos_reduced(x)
+        reduced_sin_cos(x)
     } else {
         far_sin_cos(x)
     }
@@ -233,11 +233,6 @@ fn horner<S: Real, const K: usize>(c: &[f64; K], x: S) -> S {
         p = S::splat(c[k]) + x * p;
     }
     p
-}
-
-#[inline(always)]
-fn sin_cos_reduced(x: f64) -> (f64, f64) {
-    reduced_sin_cos(x)
 }
 
 /// [`sin_cos`] for |x| ≤ [`SIN_COS_LIMIT`], lane by lane: one definition for one `f64` and for
