@@ -339,6 +339,52 @@ fn overflowing_arguments_are_errors_not_infinities() {
 }
 
 #[test]
+fn an_overflow_inside_the_generic_passes_is_an_error_even_where_no_entry_reads_it() {
+    // A lever of 1e308 m on UR5's shoulder-lift joint overflows forces and composite inertias
+    // in components that `Y S` and `Sᵀ f` about a coordinate axis do not read: the passes must
+    // still report it (as they did when every product by zero carried it into the result).
+    let text =
+        std::fs::read_to_string(common::root().join("tests/fixtures/urdf/ur5.urdf")).unwrap();
+    let lever = r#"xyz="0.0 0.13585 0.0""#;
+    assert!(text.contains(lever));
+    let m = model_from_urdf_str(&text.replacen(lever, r#"xyz="1e308 0 0""#, 1)).unwrap();
+    assert!(m.kernel().is_none());
+    let mut d = Data::new(&m);
+    let q = [0.3; 6];
+    let overflow = |r: Result<()>, what: &str| match r {
+        Err(Error::NonFinite { what: w, value }) => {
+            assert!(w.starts_with(what) && w.contains("overflow"), "{w}");
+            assert!(!value.is_finite());
+        }
+        other => panic!("{what}: {other:?}"),
+    };
+    overflow(crba(&m, &mut d, &q).map(|_| ()), "mass matrix[");
+    overflow(gravity(&m, &mut d, &q).map(|_| ()), "gravity[");
+    overflow(rnea(&m, &mut d, &q, &q, &q).map(|_| ()), "tau[");
+    overflow(
+        nonlinear_effects(&m, &mut d, &q, &q).map(|_| ()),
+        "nonlinear effects[",
+    );
+    assert!(aba(&m, &mut d, &q, &q, &q).is_err());
+    assert!(forward_dynamics(&m, &mut d, &q, &q, &q).is_err());
+
+    // Two joints about z, the second 1e154 m up the axis, the inner link with 1e308 kg m² about
+    // each axis: the composite inertia about x and y at the root overflows (1e308 + m·1e308),
+    // and no entry of M reads those. M is refused all the same: the arm's inertia overflowed.
+    let tall = r#"<robot name="tall"><link name="base"/>
+      <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="2"/>
+        <inertia ixx="1e308" ixy="0" ixz="0" iyy="1e308" iyz="0" izz="1e308"/></inertial></link>
+      <link name="l2"><inertial><origin xyz="0.2 0 0"/><mass value="1.5"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.011"/></inertial></link>
+      <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+      <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+        <origin xyz="0 0 1e154"/><axis xyz="0 0 1"/></joint></robot>"#;
+    let m = model_from_urdf_str(tall).unwrap();
+    let mut d = Data::new(&m);
+    overflow(crba(&m, &mut d, &[0.3, -0.2]).map(|_| ()), "mass matrix[");
+}
+
+#[test]
 fn coriolis_matrix_is_linear_in_the_velocity_even_when_huge() {
     // C(q, s q̇) = s C(q, q̇): the polarisation used to cancel every digit at |q̇| ≈ 1e15.
     let m = puma560();

@@ -3,11 +3,14 @@
 use nalgebra::DVector;
 
 use crate::algorithm::kinematics::joint_placements;
-use crate::algorithm::{check_args, check_result, motion_subspace, project_force};
+use crate::algorithm::{
+    add_non_finite, check_args, check_result, motion_subspace, project_force, project_force_full,
+    saw_only_finite,
+};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
-use crate::spatial::Motion;
+use crate::spatial::{Force, Motion};
 
 /// The rigid-body RNEA passes over the kinematics already in `data.li_m_i`, writing the joint
 /// torques into `data.tau`. `qd` and `qdd` of `None` are zero; `with_gravity` adds `-g` as the
@@ -61,11 +64,24 @@ pub(crate) fn rnea_passes(
         data.a[i] = ai;
         data.f[i] = f;
     }
+    // `Sᵀ f` read off a coordinate axis leaves out the components that are not read, but every
+    // body's force, with its velocity and acceleration, reaches its root's with every product:
+    // if a root's force overflowed, the torques are taken again with every product, so that they
+    // have the non-finite entries that the check of the result names.
+    let mut roots = Force::zero();
     for i in (0..n).rev() {
         data.tau[i] = project_force(model, i, &data.f[i]);
-        if let Some(p) = model.parents[i] {
-            let fp = data.li_m_i[i].act_force(&data.f[i]);
-            data.f[p] += fp;
+        match model.parents[i] {
+            Some(p) => {
+                let fp = data.li_m_i[i].act_force(&data.f[i]);
+                data.f[p] += fp;
+            }
+            None => add_non_finite(&mut roots, &data.f[i]),
+        }
+    }
+    if !saw_only_finite(&roots) {
+        for i in 0..n {
+            data.tau[i] = project_force_full(model, i, &data.f[i]);
         }
     }
 }
