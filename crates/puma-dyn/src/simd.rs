@@ -282,11 +282,67 @@ unsafe fn run<R: Register, const K: usize, B: Body<N>, const N: usize>(
     }
 }
 
+/// [`Lanes`]' `sin_cos` on the registers of [`Isa::best`]: the same bits (the same
+/// operations, [`reduced_sin_cos`]), one instruction per register for each instead of the
+/// scalar loops a default x86-64 build makes of eight `f64` in an array.
+#[inline]
+pub(crate) fn sin_cos_best(x: Lanes) -> (Lanes, Lanes) {
+    // Resolved once: `Isa::best` clones its cached reading of the environment on every call.
+    #[cfg(target_arch = "x86_64")]
+    static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+    #[cfg(target_arch = "x86_64")]
+    match *BEST.get_or_init(Isa::best) {
+        // SAFETY: `Isa::best` names only an instruction set this CPU has.
+        Isa::Avx512 => unsafe { x86::avx512_sin_cos(&x) },
+        // SAFETY: as above.
+        Isa::Avx2 => unsafe { x86::avx2_sin_cos(&x) },
+        Isa::Portable => x.sin_cos(),
+    }
+    #[cfg(target_arch = "aarch64")]
+    // SAFETY: NEON is aarch64's baseline.
+    unsafe {
+        arm::neon_sin_cos(&x)
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    x.sin_cos()
+}
+
+/// `x.sin_cos()` on `K` registers of `R`.
+///
+/// # Safety
+/// The registers' instruction set must be enabled in the caller.
+#[inline(always)]
+unsafe fn regs_sin_cos<R: Register, const K: usize>(x: &Lanes) -> (Lanes, Lanes) {
+    let (s, c) = Regs::<R, K>::load(x).sin_cos();
+    let (mut sl, mut cl) = (Lanes::default(), Lanes::default());
+    s.store(&mut sl);
+    c.store(&mut cl);
+    (sl, cl)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{run, Body, Register};
+    use super::{regs_sin_cos, run, Body, Register};
     use crate::lanes::Lanes;
     use core::arch::x86_64::*;
+
+    /// [`super::sin_cos_best`] in one AVX-512 register.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F/DQ.
+    #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
+    pub(super) unsafe fn avx512_sin_cos(x: &Lanes) -> (Lanes, Lanes) {
+        regs_sin_cos::<__m512d, 1>(x)
+    }
+
+    /// [`super::sin_cos_best`] in two AVX2 registers.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn avx2_sin_cos(x: &Lanes) -> (Lanes, Lanes) {
+        regs_sin_cos::<__m256d, 2>(x)
+    }
 
     /// The eight states in one AVX-512 register.
     ///
@@ -442,9 +498,18 @@ mod x86 {
 
 #[cfg(target_arch = "aarch64")]
 mod arm {
-    use super::{run, Body, Register};
+    use super::{regs_sin_cos, run, Body, Register};
     use crate::lanes::Lanes;
     use core::arch::aarch64::*;
+
+    /// [`super::sin_cos_best`] in four NEON registers.
+    ///
+    /// # Safety
+    /// None beyond aarch64's baseline (NEON).
+    #[target_feature(enable = "neon")]
+    pub(super) unsafe fn neon_sin_cos(x: &Lanes) -> (Lanes, Lanes) {
+        regs_sin_cos::<float64x2_t, 4>(x)
+    }
 
     /// The eight states in four NEON registers per value.
     ///

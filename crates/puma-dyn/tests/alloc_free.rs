@@ -1,4 +1,5 @@
-//! A counting global allocator proves that the algorithms allocate nothing after `Data::new`.
+//! A counting global allocator proves that the algorithms allocate nothing per call after
+//! `Data::new`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -24,7 +25,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn count<R>(f: impl FnOnce() -> R) -> usize {
+/// The allocations of `f`'s second call: the first may make the process's one-time choices
+/// (the instruction set `FVSC_ISA` names is read from the environment once, into a `String`).
+fn count<R>(mut f: impl FnMut() -> R) -> usize {
+    std::hint::black_box(f());
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let r = f();
     let after = ALLOCATIONS.load(Ordering::SeqCst);

@@ -23,7 +23,7 @@ pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) {
                 *x = revolute_angle(&model.axes[i], q[i]);
             }
         }
-        let (s, c) = angles.sin_cos();
+        let (s, c) = crate::simd::sin_cos_best(angles);
         for (l, i) in joints.enumerate() {
             let placement = &model.placements[i];
             data.li_m_i[i] = match model.kinds[i] {
