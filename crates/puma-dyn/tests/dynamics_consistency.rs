@@ -302,19 +302,23 @@ fn locking_rejects_bad_requests() {
     assert_eq!(rnea(&all, &mut d, &[], &[], &[]).unwrap().len(), 0);
 }
 
+/// `r` is the overflow error of the result that `what` begins to name, with its non-finite value.
+fn overflow(r: Result<()>, what: &str) {
+    match r {
+        Err(Error::NonFinite { what: w, value }) => {
+            assert!(w.starts_with(what) && w.contains("overflow"), "{w}");
+            assert!(!value.is_finite());
+        }
+        other => panic!("{what}: {other:?}"),
+    }
+}
+
 #[test]
 fn overflowing_arguments_are_errors_not_infinities() {
     let m = puma560();
     let mut d = Data::new(&m);
     let q = [0.1; 6];
     let huge = [1e200; 6];
-    let overflow = |r: Result<()>, what: &str| match r {
-        Err(Error::NonFinite { what: w, value }) => {
-            assert!(w.starts_with(what) && w.contains("overflow"), "{w}");
-            assert!(!value.is_finite());
-        }
-        other => panic!("{what}: {other:?}"),
-    };
     overflow(rnea(&m, &mut d, &q, &huge, &[0.0; 6]).map(|_| ()), "tau[");
     overflow(
         nonlinear_effects(&m, &mut d, &q, &huge).map(|_| ()),
@@ -351,13 +355,6 @@ fn an_overflow_inside_the_generic_passes_is_an_error_even_where_no_entry_reads_i
     assert!(m.kernel().is_none());
     let mut d = Data::new(&m);
     let q = [0.3; 6];
-    let overflow = |r: Result<()>, what: &str| match r {
-        Err(Error::NonFinite { what: w, value }) => {
-            assert!(w.starts_with(what) && w.contains("overflow"), "{w}");
-            assert!(!value.is_finite());
-        }
-        other => panic!("{what}: {other:?}"),
-    };
     overflow(crba(&m, &mut d, &q).map(|_| ()), "mass matrix[");
     overflow(gravity(&m, &mut d, &q).map(|_| ()), "gravity[");
     overflow(rnea(&m, &mut d, &q, &q, &q).map(|_| ()), "tau[");
