@@ -105,17 +105,27 @@ def test_study_progress_has_the_count_the_rate_and_the_time_left(tmp_path):
     assert "250 runs (50 points)" in run.stdout
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_a_study_and_writes_nothing(tmp_path):
     out = tmp_path / "r.parquet"
+    # Python installs its Ctrl-C handler only over SIGINT's default action: started from a
+    # background job of a non-interactive shell, this test's process (and so the command) would
+    # inherit SIGINT as ignored, and the study would rightly run to its end. The signal goes in
+    # once the first progress line shows the study running.
     p = subprocess.Popen([sys.executable, "-m", "fvsc", "study", str(fvsc.data.path("robustness.toml")), "--out",
-                          str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                          str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
     try:
-        time.sleep(3.0)
+        first = p.stderr.readline()
+        assert "/250 runs" in first, first
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
     finally:
         p.kill()
-    assert p.returncode == 130, err
+    assert p.returncode == 130, first + err
     assert "interrupted" in err
     assert not out.exists()
 
