@@ -300,7 +300,10 @@ impl Isa {
     /// here; [`Isa::from_env`] reports it (the command line and the Python module check it
     /// first, and refuse to run with one).
     pub fn best() -> Isa {
-        Isa::from_env().unwrap_or_else(|_| Isa::fastest())
+        // Resolved once (as `from_env` reads the environment once), so that a call is a load:
+        // the lanes of every generic algorithm ask for it.
+        static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *BEST.get_or_init(|| Isa::from_env().unwrap_or_else(|_| Isa::fastest()))
     }
 
     /// The fastest instruction set this CPU has, whatever `FVSC_ISA` says.

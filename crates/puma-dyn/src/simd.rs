@@ -287,11 +287,8 @@ unsafe fn run<R: Register, const K: usize, B: Body<N>, const N: usize>(
 /// scalar loops a default x86-64 build makes of eight `f64` in an array.
 #[inline]
 pub(crate) fn sin_cos_best(x: Lanes) -> (Lanes, Lanes) {
-    // Resolved once: `Isa::best` clones its cached reading of the environment on every call.
     #[cfg(target_arch = "x86_64")]
-    static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-    #[cfg(target_arch = "x86_64")]
-    match *BEST.get_or_init(Isa::best) {
+    match Isa::best() {
         // SAFETY: `Isa::best` names only an instruction set this CPU has.
         Isa::Avx512 => unsafe { x86::avx512_sin_cos(&x) },
         // SAFETY: as above.

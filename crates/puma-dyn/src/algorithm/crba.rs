@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 
 use crate::algorithm::kinematics::joint_placements;
 use crate::algorithm::{
-    add_non_finite, check_args, check_result, inertia_times_subspace, motion_subspace,
+    add_non_finite, check_args, check_result, inertia_times_subspace, inertia_times_subspace_full,
     project_force, project_force_full, saw_only_finite,
 };
 use crate::data::Data;
@@ -21,12 +21,7 @@ use crate::spatial::{Force, Inertia};
 /// non-finite entries that the check of the result names.
 pub(crate) fn crba_passes(model: &Model, data: &mut Data) {
     if !crba_passes_with(model, data, inertia_times_subspace, project_force) {
-        crba_passes_with(
-            model,
-            data,
-            |model, i, y| y.mul_motion(&motion_subspace(model, i, 1.0)),
-            project_force_full,
-        );
+        crba_passes_with(model, data, inertia_times_subspace_full, project_force_full);
     }
 }
 

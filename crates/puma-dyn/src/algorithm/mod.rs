@@ -93,8 +93,15 @@ pub(crate) fn project_force(model: &Model, i: usize, f: &Force) -> f64 {
     }
 }
 
-/// The momentum `Y S` of inertia `y` moving with the joint's motion subspace (`y` times
-/// [`motion_subspace`] at 1): `(a × h, I a)` revolute, `(m a, h × a)` prismatic. About (along)
+/// The momentum `Y S` of inertia `y` moving with the joint's motion subspace, with every
+/// product (like [`project_force_full`]): `y` times [`motion_subspace`] at 1.
+#[inline]
+pub(crate) fn inertia_times_subspace_full(model: &Model, i: usize, y: &Inertia) -> Force {
+    y.mul_motion(&motion_subspace(model, i, 1.0))
+}
+
+/// The momentum `Y S` of inertia `y` moving with the joint's motion subspace
+/// ([`inertia_times_subspace_full`]): `(a × h, I a)` revolute, `(m a, h × a)` prismatic. About (along)
 /// `±e_k` the cross products and `I a` are entries of `h` and `I` with a sign: the same values
 /// without the products by zero, so (like [`project_force`]) a non-finite entry of `y` that is
 /// not read does not reach the result.
@@ -102,7 +109,7 @@ pub(crate) fn project_force(model: &Model, i: usize, f: &Force) -> f64 {
 pub(crate) fn inertia_times_subspace(model: &Model, i: usize, y: &Inertia) -> Force {
     let a = &model.axes[i];
     let Some((k, ci, cj)) = coordinate_axis(a) else {
-        return y.mul_motion(&motion_subspace(model, i, 1.0));
+        return inertia_times_subspace_full(model, i, y);
     };
     let s = a[k];
     let h = &y.first_moment;
@@ -218,7 +225,7 @@ mod tests {
             for a in &axes {
                 model.kinds[0] = kind;
                 model.axes[0] = *a;
-                let general = y.mul_motion(&motion_subspace(&model, 0, 1.0));
+                let general = inertia_times_subspace_full(&model, 0, &y);
                 let fast = inertia_times_subspace(&model, 0, &y);
                 assert_eq!(fast.linear, general.linear, "{kind:?} about {a:?}");
                 assert_eq!(fast.angular, general.angular, "{kind:?} about {a:?}");
