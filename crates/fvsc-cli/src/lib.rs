@@ -344,6 +344,14 @@ fn run(command: Command, ctx: &Context) -> fvsc_sim::Result<i32> {
                     )?;
                     println!("wrote {}", path.display());
                 }
+                for (file, label, model) in puma_dyn::codegen::built_in_plants() {
+                    let path = dir.join(file);
+                    write(
+                        &path,
+                        puma_dyn::codegen::generate_plant(&model, label, "crate"),
+                    )?;
+                    println!("wrote {}", path.display());
+                }
                 return Ok(0);
             }
             let Some(urdf) = urdf else {

@@ -2,15 +2,17 @@
 //! integration in SIMD lanes ([`puma_dyn::aba_batch`]), each with its own controller, nominal
 //! model, reference, noise streams, parameters and recorder.
 //!
-//! Runs share lanes when they have the same plant (equal parameters), the same control
-//! period and RK4 with the same substeps; other runs (Dormand–Prince, whose steps adapt per
-//! run) go one at a time. A run that diverges or fails drops out of its lane with the error
+//! Runs share lanes when their plants run the same forward dynamics (equal parameters, or one
+//! generated kernel or plant kernel: the PUMA 560 with any payload, link masses, armatures or
+//! friction, so a Monte Carlo over the plant shares lanes), the same control period and RK4
+//! with the same substeps; other runs (Dormand–Prince, whose steps adapt per run) go one at
+//! a time. A run that diverges or fails drops out of its lane with the error
 //! the one-run simulator gives; the others go on, and lanes whose runs are shorter finish
 //! early. The results are the one-run simulator's bit for bit: the lane arithmetic is the
-//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s on
-//! AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch`] computes the bits of [`puma_dyn::aba`] row by
-//! row, and without one the lanes call [`puma_dyn::aba`] itself row by row (tested in puma-dyn
-//! and here on every paper controller). Runs on equal references evaluate them once per
+//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s and their
+//! plant kernel on AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch_each`] computes the bits of
+//! [`puma_dyn::aba`] row by row, each row on its own plant, and without one the lanes call
+//! [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here on every paper controller). Runs on equal references evaluate them once per
 //! instant.
 //!
 //! ```
@@ -36,7 +38,7 @@
 //! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
 //! ```
 
-use puma_dyn::{aba, aba_batch, AbaBatchData, Data, Model};
+use puma_dyn::{aba, aba_batch_each, AbaBatchData, Data, Model};
 use puma_dyn::{Isa, LANES};
 
 use crate::error::{Result, SimError};
@@ -54,13 +56,39 @@ pub struct LockstepRun<'r, 's, const N: usize> {
     pub model: Option<&'r mut NominalModel<N>>,
 }
 
-/// Whether two runs can share lanes: the same plant parameters, control period and RK4
-/// substeps (a run with a torque loop, [`crate::hardware`], always runs alone).
+/// Whether two runs can share lanes: plants with the same parameters or the same generated
+/// forward dynamics ([`same_code`]), the same control period and RK4 substeps (a run with a
+/// torque loop, [`crate::hardware`], always runs alone).
 pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
     rk4_substeps(a).is_some()
         && rk4_substeps(a) == rk4_substeps(b)
         && a.control_dt().to_bits() == b.control_dt().to_bits()
-        && (std::ptr::eq(a.plant(), b.plant()) || a.plant() == b.plant())
+        && (std::ptr::eq(a.plant(), b.plant())
+            || same_code(a.plant(), b.plant())
+            || a.plant() == b.plant())
+}
+
+/// Whether two plants' forward dynamics run the same generated code, one kernel or one plant
+/// kernel (perhaps on other parameters), so that [`aba_batch_each`] runs them in one lane
+/// group.
+pub fn same_code(a: &Model, b: &Model) -> bool {
+    match (a.kernel(), b.kernel()) {
+        (Some(x), Some(y)) => std::ptr::eq(x, y),
+        (None, None) => matches!(
+            (a.plant_kernel(), b.plant_kernel()),
+            (Some(x), Some(y)) if std::ptr::eq(x, y)
+        ),
+        _ => false,
+    }
+}
+
+/// Whether `plant`'s kernel or plant kernel has lanes on `isa`.
+fn has_lanes(plant: &Model, isa: Isa) -> bool {
+    match (plant.kernel(), plant.plant_kernel()) {
+        (Some(k), _) => k.lanes.get(isa).is_some(),
+        (None, Some(k)) => k.lanes.get(isa).is_some(),
+        (None, None) => false,
+    }
 }
 
 /// The RK4 substeps of a run, `None` for an adaptive integrator (which cannot share lanes).
@@ -72,8 +100,8 @@ fn rk4_substeps(s: &Simulation<'_>) -> Option<usize> {
 }
 
 /// Runs every run, compatible ones ([`compatible`]) in lock-step groups of up to eight (in
-/// the order given) when their plant has a lane kernel on this CPU (the built-in PUMA 560s on
-/// AVX-512, AVX2 or NEON), the others one at a time (lanes would gain nothing); results in the order
+/// the order given) when their plant has a lane kernel on this CPU (the built-in PUMA 560s and
+/// their plant kernel on AVX-512, AVX2 or NEON), the others one at a time (lanes would gain nothing); results in the order
 /// of `runs`, the same bits either way.
 pub fn run_lockstep<const N: usize>(runs: Vec<LockstepRun<'_, '_, N>>) -> Vec<Result<SimResult>> {
     lockstep_runs(runs, Isa::best(), false)
@@ -100,8 +128,7 @@ fn lockstep_runs<const N: usize>(
     for (i, run) in runs.into_iter().enumerate() {
         // Without a lane kernel the lanes would call `aba` row by row: no gain, so such runs
         // (and Dormand–Prince ones) go one at a time, with the same results.
-        let lanes =
-            always || (run.sim.plant().kernel()).is_some_and(|k| k.lanes.get(isa).is_some());
+        let lanes = always || has_lanes(run.sim.plant(), isa);
         // A torque loop adds actuator states the lanes do not carry: such runs go alone.
         let torque_loop = run.sim.hardware_spec().is_some_and(|h| h.has_torque_loop());
         if !lanes || rk4_substeps(run.sim).is_none() || torque_loop {
@@ -150,10 +177,13 @@ impl<const N: usize> Lane<'_, '_, '_, N> {
     }
 }
 
-/// The lane buffers of one group's plant: inputs and outputs of [`aba_batch`] for up to
+/// The lane buffers of one group's plants: inputs and outputs of [`aba_batch_each`] for up to
 /// eight rows, and a one-state workspace to find a failing row.
 struct LanePlant<'a> {
-    model: &'a Model,
+    /// Each lane's plant.
+    plants: Vec<&'a Model>,
+    /// The plant of each row of the last stage.
+    row_plants: Vec<&'a Model>,
     batch: AbaBatchData,
     one: Data,
     q: Vec<f64>,
@@ -162,17 +192,20 @@ struct LanePlant<'a> {
     qdd: Vec<f64>,
     /// The lane of each row of the last stage.
     rows: Vec<usize>,
-    /// Whether the plant's kernel has lanes on this ISA.
+    /// Whether the plants' kernel has lanes on this ISA.
     lanes: bool,
 }
 
 impl<'a> LanePlant<'a> {
-    fn new(model: &'a Model, isa: Isa) -> Self {
+    /// The lanes of `plants` (one per lane, all [`compatible`]).
+    fn new(plants: Vec<&'a Model>, isa: Isa) -> Self {
+        let model = plants[0];
         let n = model.nv();
         let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
-        let lanes = (model.kernel()).is_some_and(|k| k.lanes.get(batch.isa()).is_some());
+        let lanes = has_lanes(model, batch.isa());
         Self {
-            model,
+            row_plants: Vec::with_capacity(plants.len()),
+            plants,
             lanes,
             batch,
             one: Data::new(model),
@@ -190,8 +223,9 @@ impl<'a> LanePlant<'a> {
         // Every running lane's plant has `N` joints (`RunState::new` checks it), so the copies
         // below have a length known when compiling (no `memcpy` call per row).
         let n = N;
-        debug_assert_eq!(n, self.model.nv());
+        debug_assert_eq!(n, self.plants[0].nv());
         self.rows.clear();
+        self.row_plants.clear();
         for (l, lane) in lanes.iter().enumerate() {
             let Lane {
                 state: Some(st),
@@ -203,6 +237,7 @@ impl<'a> LanePlant<'a> {
             };
             let r = self.rows.len();
             self.rows.push(l);
+            self.row_plants.push(self.plants[l]);
             let input: &[f64] = if s == 0 { &st.x } else { &stages.tmp };
             self.q[r * n..(r + 1) * n].copy_from_slice(&input[..n]);
             self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..2 * n]);
@@ -212,8 +247,8 @@ impl<'a> LanePlant<'a> {
         // Lanes only with a lane kernel (it computes the one-state kernel's bits); otherwise
         // `aba` row by row, which is what the one-run simulator calls.
         let batch = if self.lanes {
-            aba_batch(
-                self.model,
+            aba_batch_each(
+                &self.row_plants,
                 &mut self.batch,
                 &self.q[..m],
                 &self.v[..m],
@@ -229,7 +264,7 @@ impl<'a> LanePlant<'a> {
             if !batch {
                 // Which rows failed, one at a time (the same bits as the batch).
                 let one = aba(
-                    self.model,
+                    self.plants[l],
                     &mut self.one,
                     &self.q[row.clone()],
                     &self.v[row.clone()],
@@ -301,7 +336,7 @@ fn lock_step<const N: usize>(
     let substeps = rk4_substeps(sim0).unwrap_or(1);
     let h = sim0.control_dt() / substeps as f64;
     let n = sim0.plant().nv();
-    let mut plant = LanePlant::new(sim0.plant(), isa);
+    let mut plant = LanePlant::new(runs.iter().map(|r| r.sim.plant()).collect(), isa);
     let mut lanes: Vec<Lane<'_, '_, '_, N>> = runs
         .into_iter()
         .map(|r| {

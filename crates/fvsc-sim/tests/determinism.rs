@@ -17,6 +17,7 @@ use fvsc_sim::dyn_law::simulate_all_on;
 use fvsc_sim::scenario::PAPER_CONTROLLERS;
 use fvsc_sim::study::{run_study, StudySpec};
 use fvsc_sim::{Record, ScenarioSpec, SimResult};
+use puma_dyn::nalgebra::{Matrix3, Vector3};
 use puma_dyn::{
     aba, aba_batch, crba, model_from_urdf_file, puma560, rnea, rnea_batch, AbaBatchData, Data, Isa,
     Model, RneaBatchData,
@@ -92,10 +93,18 @@ impl Digests {
 fn digests() -> BTreeMap<String, String> {
     let mut out = Digests::default();
 
-    // The dynamics: the built-in PUMA (generated kernel) and a URDF arm on the generic
-    // algorithms (odd axes, rpy placements), on 19 states (two lane groups and a tail).
+    // The dynamics: the built-in PUMA (generated kernel), the PUMA with a payload (its plant
+    // kernel) and a URDF arm on the generic algorithms (odd axes, rpy placements), on 19
+    // states (two lane groups and a tail).
     let odd = model_from_urdf_file(root().join("tests/fixtures/urdf/odd_arm.urdf")).unwrap();
-    for (label, model) in [("puma560", puma560()), ("odd_arm", odd)] {
+    let payload =
+        (puma560().with_payload(2.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::zeros())).unwrap();
+    assert!(payload.plant_kernel().is_some());
+    for (label, model) in [
+        ("puma560", puma560()),
+        ("puma560 with a payload", payload),
+        ("odd_arm", odd),
+    ] {
         dynamics(&mut out, label, &model);
     }
 

@@ -211,3 +211,56 @@ fn runs_on_different_references_share_a_group_and_each_tracks_its_own() {
         "two references, two desired trajectories"
     );
 }
+
+#[test]
+fn runs_on_plants_that_differ_share_lanes_and_each_equals_its_run_alone() {
+    // A payload Monte Carlo: the paper's arm with eight payloads and one with its link masses
+    // scaled. Their plants differ, but they share the wrist-locked PUMA 560's plant kernel.
+    let scenarios: Vec<_> = [0.3, 1.1, 1.9, 2.6, 3.4, 4.2, 4.9, 0.0]
+        .iter()
+        .enumerate()
+        .map(|(k, &mass)| {
+            let mut spec = ScenarioSpec::paper();
+            spec.duration = 1.5;
+            if k == 7 {
+                spec.plant.mass_scale = fvsc_sim::spec::PerJoint::One(1.2);
+            } else {
+                spec.plant.payload = Some(fvsc_sim::plant::PayloadSpec {
+                    mass,
+                    com: [0.0, 0.01 * k as f64, 0.05],
+                    inertia: [[1e-3, 0.0, 0.0], [0.0, 2e-3, 0.0], [0.0, 0.0, 1e-3]],
+                });
+            }
+            spec.build().unwrap()
+        })
+        .collect();
+    for ctl in ["pd", "pd_fvsc"] {
+        let mut jobs: Vec<_> = (scenarios.iter())
+            .map(|s| {
+                s.prepared("paper_fig_noise", ctl, 2, None, Record::All, None)
+                    .unwrap()
+            })
+            .collect();
+        for (sim, _) in &jobs {
+            assert!(sim.plant().kernel().is_none());
+            assert!(sim.plant().plant_kernel().is_some());
+            assert!(compatible(&jobs[0].0, sim), "{ctl}: the plants share lanes");
+        }
+        assert!(jobs[0].0.plant() != jobs[1].0.plant());
+        for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512, Isa::best()] {
+            if !isa.available() {
+                continue;
+            }
+            let batch = simulate_all_on(&mut jobs, Some(isa));
+            for (k, got) in batch.into_iter().enumerate() {
+                let alone =
+                    (scenarios[k].run("paper_fig_noise", ctl, 2, None, Record::All, None)).unwrap();
+                assert_same(
+                    &format!("{ctl}, plant {k}, {}", isa.name()),
+                    &got.unwrap(),
+                    &alone,
+                );
+            }
+        }
+    }
+}

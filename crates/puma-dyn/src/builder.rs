@@ -239,6 +239,7 @@ impl ModelBuilder {
                 end_effector: 0,
                 gravity: Vector3::new(0.0, 0.0, -9.81),
                 kernel: Default::default(),
+                plant: Default::default(),
             },
         }
     }

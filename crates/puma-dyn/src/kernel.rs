@@ -30,9 +30,13 @@ pub fn fixed_mut<T, const K: usize>(x: &mut [T]) -> &mut [T; K] {
 
 /// A kernel function on one state.
 pub type One = fn(&[f64], &[f64], &[f64], &mut [f64], &mut [f64]);
-/// The lane version of [`One`] (eight states), compiled for one instruction set: `unsafe` to
-/// call on a CPU without it ([`LaneKernels`]).
-pub type Eight = unsafe fn(&[Lanes], &[Lanes], &[Lanes], &mut [Lanes], &mut [Lanes]);
+/// A forward dynamics over eight states, `(q, v, tau − friction, params, qdd, pivots)`,
+/// compiled for one instruction set: `unsafe` to call on a CPU without it ([`LaneKernels`]).
+/// `params` is empty for a [`Kernel`], and a [`PlantKernel`]'s inputs (one plant per lane).
+pub type Eight = unsafe fn(&[Lanes], &[Lanes], &[Lanes], &[Lanes], &mut [Lanes], &mut [Lanes]);
+/// A [`PlantKernel`]'s forward dynamics on one state: `(q, v, tau − friction, params, qdd,
+/// pivots)`.
+pub type PlantOne = fn(&[f64], &[f64], &[f64], &[f64], &mut [f64], &mut [f64]);
 
 /// A generated model's functions, as [`crate::kernel!`] builds them from a generated file; attach it
 /// with [`crate::Model::with_kernel`].
@@ -88,7 +92,7 @@ macro_rules! kernel {
         };
     };
     (@table true, $n:expr) => {
-        $crate::codegen::LaneKernels::of::<__Lanes, $n>()
+        $crate::codegen::LaneKernels::of::<__Lanes, $n, 0>()
     };
     (@table false, $n:expr) => {
         $crate::codegen::LaneKernels::NONE
@@ -97,12 +101,13 @@ macro_rules! kernel {
     (@lanes true, $n:expr) => {
         /// `forward_dynamics` as a `codegen::Body`, for the lane kernels.
         struct __Lanes;
-        impl $crate::codegen::Body<$n> for __Lanes {
+        impl $crate::codegen::Body<$n, 0> for __Lanes {
             #[inline(always)]
             fn forward_dynamics<S: $crate::codegen::Real>(
                 q: &[S; $n],
                 v: &[S; $n],
                 tau: &[S; $n],
+                _: &[S; 0],
                 qdd: &mut [S; $n],
                 pivots: &mut [S; $n],
             ) {
@@ -112,10 +117,129 @@ macro_rules! kernel {
     };
 }
 
+/// A generated forward dynamics whose inertias and armatures are inputs
+/// ([`crate::codegen::plant_params`]): one kernel for every model of one structure ([`structure`]),
+/// whatever its payload, link masses or armatures, and eight such plants in one lane group.
+/// [`crate::Model`] attaches one, with its parameters, where no [`Kernel`] matches exactly
+/// ([`crate::Model::plant_kernel`]).
+#[derive(Debug)]
+pub struct PlantKernel {
+    /// The structure's label.
+    pub name: &'static str,
+    /// Degrees of freedom.
+    pub nv: usize,
+    /// The structure it was generated for ([`structure`]).
+    pub structure: &'static [u64],
+    /// `forward_dynamics(q, v, tau − friction, params, qdd, pivots)` on one state.
+    pub forward_dynamics: PlantOne,
+    /// The same over eight states (eight plants), per instruction set.
+    pub lanes: LaneKernels,
+}
+
+/// The generated forward dynamics a model runs ([`crate::Model::fd`]): its kernel, or its
+/// plant kernel with the model's parameters as the input.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Fd<'a> {
+    Exact(&'static Kernel),
+    Plant(&'static PlantKernel, &'a [f64]),
+}
+
+impl<'a> Fd<'a> {
+    /// `forward_dynamics(q, v, tau − friction, qdd, pivots)` on one state.
+    #[inline]
+    pub(crate) fn one(&self, q: &[f64], v: &[f64], tau: &[f64], qdd: &mut [f64], p: &mut [f64]) {
+        match self {
+            Fd::Exact(k) => (k.forward_dynamics)(q, v, tau, qdd, p),
+            Fd::Plant(k, params) => (k.forward_dynamics)(q, v, tau, params, qdd, p),
+        }
+    }
+    /// The lanes on `isa`, if there are.
+    pub(crate) fn lanes(&self, isa: crate::lanes::Isa) -> Option<Eight> {
+        match self {
+            Fd::Exact(k) => k.lanes.get(isa),
+            Fd::Plant(k, _) => k.lanes.get(isa),
+        }
+    }
+    /// The inputs of the lanes (empty for a kernel).
+    pub(crate) fn params(&self) -> &'a [f64] {
+        match self {
+            Fd::Exact(_) => &[],
+            Fd::Plant(_, p) => p,
+        }
+    }
+    /// Whether `self` and `o` run the same generated code (perhaps on other parameters).
+    pub(crate) fn same_code(&self, o: &Fd<'_>) -> bool {
+        match (self, o) {
+            (Fd::Exact(a), Fd::Exact(b)) => core::ptr::eq(*a, *b),
+            (Fd::Plant(a, _), Fd::Plant(b, _)) => core::ptr::eq(*a, *b),
+            _ => false,
+        }
+    }
+}
+
+/// Builds a generated plant file's `PLANT_KERNEL` from its `forward_dynamics` (used by the
+/// generated code).
+#[macro_export]
+macro_rules! plant_kernel {
+    ($(#[$doc:meta])* $kernel:ident, $name:expr, $n:expr, $p:expr, $structure:ident) => {
+        fn __plant_fd(
+            q: &[f64],
+            v: &[f64],
+            tau: &[f64],
+            params: &[f64],
+            qdd: &mut [f64],
+            pivots: &mut [f64],
+        ) {
+            use $crate::codegen::{fixed as arr, fixed_mut};
+            forward_dynamics::<f64>(
+                arr(q),
+                arr(v),
+                arr(tau),
+                arr(params),
+                fixed_mut(qdd),
+                fixed_mut(pivots),
+            );
+        }
+        /// `forward_dynamics` as a `codegen::Body`, for the lane kernels.
+        struct __PlantLanes;
+        impl $crate::codegen::Body<$n, $p> for __PlantLanes {
+            #[inline(always)]
+            fn forward_dynamics<S: $crate::codegen::Real>(
+                q: &[S; $n],
+                v: &[S; $n],
+                tau: &[S; $n],
+                params: &[S; $p],
+                qdd: &mut [S; $n],
+                pivots: &mut [S; $n],
+            ) {
+                forward_dynamics::<S>(q, v, tau, params, qdd, pivots)
+            }
+        }
+        $(#[$doc])*
+        pub static $kernel: $crate::codegen::PlantKernel = $crate::codegen::PlantKernel {
+            name: $name,
+            nv: $n,
+            structure: &$structure,
+            forward_dynamics: __plant_fd,
+            lanes: $crate::codegen::LaneKernels::of::<__PlantLanes, $n, $p>(),
+        };
+    };
+}
+
 /// The model's parameters that a generated kernel folds in, as bits: per joint the parent,
 /// kind, axis, placement, inertia and armature; then gravity. (Friction is applied outside
 /// the kernel, from the model, so it is not part of it.)
 pub fn fingerprint(model: &Model) -> Vec<u64> {
+    bits(model, true)
+}
+
+/// The part of [`fingerprint`] a [`PlantKernel`] folds in, its structure: per joint the
+/// parent, kind, axis and placement; then gravity (the inertias and armatures are its inputs).
+pub fn structure(model: &Model) -> Vec<u64> {
+    bits(model, false)
+}
+
+fn bits(model: &Model, inertias: bool) -> Vec<u64> {
     let mut out = Vec::new();
     let mut put = |x: f64| out.push(x.to_bits());
     put(model.nv() as f64);
@@ -129,11 +253,13 @@ pub fn fingerprint(model: &Model) -> Vec<u64> {
         let p = &model.placements[i];
         p.rotation.iter().for_each(|&x| put(x));
         p.translation.iter().for_each(|&x| put(x));
-        let inertia = &model.inertias[i];
-        put(inertia.mass);
-        inertia.first_moment.iter().for_each(|&x| put(x));
-        inertia.rotational.iter().for_each(|&x| put(x));
-        put(model.actuators[i].armature);
+        if inertias {
+            let inertia = &model.inertias[i];
+            put(inertia.mass);
+            inertia.first_moment.iter().for_each(|&x| put(x));
+            inertia.rotational.iter().for_each(|&x| put(x));
+            put(model.actuators[i].armature);
+        }
     }
     model.gravity.iter().for_each(|&x| put(x));
     out

@@ -14,6 +14,7 @@ mod joint;
 mod kernel;
 mod lanes;
 mod model;
+mod plant_params;
 mod puma560;
 mod reduce;
 mod simd;
@@ -22,7 +23,7 @@ mod urdf;
 mod xml;
 
 pub use algorithm::aba::aba;
-pub use algorithm::aba_batch::{aba_batch, AbaBatchData};
+pub use algorithm::aba_batch::{aba_batch, aba_batch_each, AbaBatchData};
 pub use algorithm::cholesky::forward_dynamics;
 pub use algorithm::coriolis::coriolis_matrix;
 pub use algorithm::crba::crba;

@@ -8,7 +8,8 @@ pub(crate) use crate::builder::{check_body, check_finite, check_inertia};
 use crate::error::{Error, Result};
 pub use crate::joint::JointKind;
 pub(crate) use crate::joint::{joint_transform, placed_joint_transform};
-use crate::kernel::{fingerprint, Kernel};
+use crate::kernel::{fingerprint, structure, Fd, Kernel, PlantKernel};
+use crate::plant_params::plant_params;
 use crate::spatial::{Inertia, Se3};
 
 /// Position, velocity and effort limits of a joint; `±inf` where there is none.
@@ -104,6 +105,21 @@ pub struct Model {
     /// The generated kernel for exactly these parameters, if there is one.
     #[cfg_attr(feature = "serde", serde(skip))]
     pub(crate) kernel: KernelSlot,
+    /// Where there is none: the plant kernel for this structure, if there is one, and the
+    /// model's parameters as its input.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) plant: PlantSlot,
+}
+
+/// A model's plant kernel and its inputs ([`crate::codegen::plant_params`]). Like [`KernelSlot`], not
+/// part of a model's identity (it follows from the other fields).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PlantSlot(pub(crate) Option<(&'static PlantKernel, Box<[f64]>)>);
+
+impl PartialEq for PlantSlot {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A model's generated kernel. Not part of a model's identity: two models with the same
@@ -239,7 +255,8 @@ impl Model {
         self.attach_kernel();
         self
     }
-    /// [`Model::specialised`] in place.
+    /// [`Model::specialised`] in place: the exact kernel, or else the plant kernel of the
+    /// structure.
     fn attach_kernel(&mut self) {
         let fp = fingerprint(self);
         self.kernel = KernelSlot(
@@ -248,6 +265,15 @@ impl Model {
                 .copied()
                 .find(|k| k.fingerprint == fp.as_slice()),
         );
+        self.plant = PlantSlot(None);
+        if self.kernel.0.is_none() {
+            let st = structure(self);
+            self.plant = PlantSlot(
+                (crate::generated::BUILT_IN_PLANTS.iter().copied())
+                    .find(|k| k.structure == st.as_slice())
+                    .map(|k| (k, plant_params(self).into_boxed_slice())),
+            );
+        }
     }
     /// The same model with `kernel` (a generated file's `KERNEL`) attached. Fails with
     /// [`Error::KernelMismatch`] unless it was generated from exactly these parameters.
@@ -260,17 +286,34 @@ impl Model {
         }
         let mut m = self.clone();
         m.kernel = KernelSlot(Some(kernel));
+        m.plant = PlantSlot(None);
         Ok(m)
     }
-    /// The same model without a generated kernel: the generic algorithms only.
+    /// The same model without a generated kernel or plant kernel: the generic algorithms only.
     pub fn generic(&self) -> Model {
         let mut m = self.clone();
         m.kernel = KernelSlot(None);
+        m.plant = PlantSlot(None);
         m
     }
     /// The generated kernel the algorithms use for this model, if any.
     pub fn kernel(&self) -> Option<&'static Kernel> {
         self.kernel.0
+    }
+    /// The plant kernel [`crate::aba`] and [`crate::aba_batch`] use for this model when it has
+    /// no [`Model::kernel`]: the built-in one of its structure ([`crate::codegen::structure`],
+    /// the PUMA 560's with any payload, link masses or armatures), if there is one. Models
+    /// that share it share lanes in [`crate::aba_batch_each`].
+    pub fn plant_kernel(&self) -> Option<&'static PlantKernel> {
+        self.plant.0.as_ref().map(|(k, _)| *k)
+    }
+    /// The generated forward dynamics [`crate::aba`] runs: the kernel, else the plant kernel.
+    pub(crate) fn fd(&self) -> Option<Fd<'_>> {
+        match (self.kernel.0, &self.plant.0) {
+            (Some(k), _) => Some(Fd::Exact(k)),
+            (None, Some((k, p))) => Some(Fd::Plant(k, p)),
+            (None, None) => None,
+        }
     }
     /// Whether any actuator term is non-zero.
     pub fn has_actuators(&self) -> bool {

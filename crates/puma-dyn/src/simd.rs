@@ -19,14 +19,16 @@ use crate::lanes::{far_lanes, reduced_sin_cos, Isa, Lanes, Real, Select, LANES, 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A generated `forward_dynamics` as a type, so that this module can instantiate it on
-/// registers its caller cannot name ([`crate::kernel!`] implements it for each generated
-/// file).
-pub trait Body<const N: usize> {
-    /// The generated `forward_dynamics::<S>(q, v, tau, qdd, pivots)`.
+/// registers its caller cannot name ([`crate::kernel!`] and [`crate::plant_kernel!`] implement
+/// it for each generated file). `P` is the number of parameters it takes as inputs: 0 for a
+/// kernel with every parameter folded in, `nv · PARAMS_PER_JOINT` for a plant kernel.
+pub trait Body<const N: usize, const P: usize> {
+    /// The generated `forward_dynamics::<S>(q, v, tau, [params,] qdd, pivots)`.
     fn forward_dynamics<S: Real>(
         q: &[S; N],
         v: &[S; N],
         tau: &[S; N],
+        params: &[S; P],
         qdd: &mut [S; N],
         pivots: &mut [S; N],
     );
@@ -55,12 +57,12 @@ impl LaneKernels {
     };
 
     /// `B`'s lanes on every instruction set of the target.
-    pub const fn of<B: Body<N>, const N: usize>() -> LaneKernels {
+    pub const fn of<B: Body<N, P>, const N: usize, const P: usize>() -> LaneKernels {
         #[cfg(target_arch = "x86_64")]
         {
             LaneKernels {
-                avx512: Some(x86::avx512::<B, N> as Eight),
-                avx2: Some(x86::avx2::<B, N> as Eight),
+                avx512: Some(x86::avx512::<B, N, P> as Eight),
+                avx2: Some(x86::avx2::<B, N, P> as Eight),
                 neon: None,
             }
         }
@@ -69,7 +71,7 @@ impl LaneKernels {
             LaneKernels {
                 avx512: None,
                 avx2: None,
-                neon: Some(arm::neon::<B, N> as Eight),
+                neon: Some(arm::neon::<B, N, P> as Eight),
             }
         }
         #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
@@ -256,12 +258,14 @@ fn far_regs<R: Register, const K: usize>(x: Regs<R, K>, s: &mut Regs<R, K>, c: &
 /// `B::forward_dynamics` on the eight states of the lane groups.
 ///
 /// # Safety
-/// The registers' instruction set must be enabled in the caller; the slices have length `N`.
+/// The registers' instruction set must be enabled in the caller; the slices have length `N`
+/// (`params`: `P`).
 #[inline(always)]
-unsafe fn run<R: Register, const K: usize, B: Body<N>, const N: usize>(
+unsafe fn run<R: Register, const K: usize, B: Body<N, P>, const N: usize, const P: usize>(
     q: &[Lanes],
     v: &[Lanes],
     tau: &[Lanes],
+    params: &[Lanes],
     qdd: &mut [Lanes],
     pivots: &mut [Lanes],
 ) {
@@ -273,8 +277,13 @@ unsafe fn run<R: Register, const K: usize, B: Body<N>, const N: usize>(
             regs[i] = Regs::load(&lanes[i]);
         }
     }
+    let mut inputs = [zero; P];
+    let params: &[Lanes; P] = fixed(params);
+    for k in 0..P {
+        inputs[k] = Regs::load(&params[k]);
+    }
     let [q, v, tau] = &x;
-    B::forward_dynamics(q, v, tau, &mut a, &mut p);
+    B::forward_dynamics(q, v, tau, &inputs, &mut a, &mut p);
     let (qdd, pivots): (&mut [Lanes; N], &mut [Lanes; N]) = (fixed_mut(qdd), fixed_mut(pivots));
     for i in 0..N {
         a[i].store(&mut qdd[i]);
@@ -344,16 +353,17 @@ mod x86 {
     /// The eight states in one AVX-512 register.
     ///
     /// # Safety
-    /// The CPU must have AVX-512F/DQ; the slices have length `N`.
+    /// The CPU must have AVX-512F/DQ; the slices have length `N` (`params`: `P`).
     #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-    pub(super) unsafe fn avx512<B: Body<N>, const N: usize>(
+    pub(super) unsafe fn avx512<B: Body<N, P>, const N: usize, const P: usize>(
         q: &[Lanes],
         v: &[Lanes],
         tau: &[Lanes],
+        params: &[Lanes],
         qdd: &mut [Lanes],
         pivots: &mut [Lanes],
     ) {
-        run::<__m512d, 1, B, N>(q, v, tau, qdd, pivots)
+        run::<__m512d, 1, B, N, P>(q, v, tau, params, qdd, pivots)
     }
 
     /// The eight states in two AVX2 registers per value. (Two calls on groups of four, one
@@ -361,16 +371,17 @@ mod x86 {
     /// stays.)
     ///
     /// # Safety
-    /// The CPU must have AVX2 and FMA; the slices have length `N`.
+    /// The CPU must have AVX2 and FMA; the slices have length `N` (`params`: `P`).
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn avx2<B: Body<N>, const N: usize>(
+    pub(super) unsafe fn avx2<B: Body<N, P>, const N: usize, const P: usize>(
         q: &[Lanes],
         v: &[Lanes],
         tau: &[Lanes],
+        params: &[Lanes],
         qdd: &mut [Lanes],
         pivots: &mut [Lanes],
     ) {
-        run::<__m256d, 2, B, N>(q, v, tau, qdd, pivots)
+        run::<__m256d, 2, B, N, P>(q, v, tau, params, qdd, pivots)
     }
 
     impl Register for __m256d {
@@ -511,16 +522,17 @@ mod arm {
     /// The eight states in four NEON registers per value.
     ///
     /// # Safety
-    /// The slices have length `N` (NEON is aarch64's baseline).
+    /// The slices have length `N`, `params` `P` (NEON is aarch64's baseline).
     #[target_feature(enable = "neon")]
-    pub(super) unsafe fn neon<B: Body<N>, const N: usize>(
+    pub(super) unsafe fn neon<B: Body<N, P>, const N: usize, const P: usize>(
         q: &[Lanes],
         v: &[Lanes],
         tau: &[Lanes],
+        params: &[Lanes],
         qdd: &mut [Lanes],
         pivots: &mut [Lanes],
     ) {
-        run::<float64x2_t, 4, B, N>(q, v, tau, qdd, pivots)
+        run::<float64x2_t, 4, B, N, P>(q, v, tau, params, qdd, pivots)
     }
 
     impl Register for float64x2_t {

@@ -1,5 +1,5 @@
 //! `aba_batch` (eight states per SIMD group) equals `aba` row by row: bit for bit on a model
-//! with a generated kernel (the same kernel runs), to a few ulps without one (the lane-generic
+//! with a generated kernel or plant kernel (the same kernel runs), to a few ulps without one (the lane-generic
 //! passes against the nalgebra ones); `aba` equals the RNEA's inverse and the Cholesky forward
 //! dynamics; a state's accelerations do not depend on where it sits in the batch or on the
 //! instruction set; bad input is an error.
@@ -25,6 +25,16 @@ fn models() -> Vec<(String, Model)> {
         }
         out.push((name.to_string(), model));
     }
+    // A plant kernel (the PUMA 560's structure, other inertias).
+    let payload = puma560()
+        .with_payload(
+            3.0,
+            nalgebra::Vector3::new(0.0, 0.02, 0.08),
+            nalgebra::Matrix3::identity() * 2e-3,
+        )
+        .unwrap();
+    assert!(payload.plant_kernel().is_some());
+    out.push(("puma560 + payload (plant kernel)".into(), payload));
     out
 }
 
@@ -62,7 +72,7 @@ fn batches_equal_aba_row_by_row_and_do_not_depend_on_position() {
                     &tau[s.clone()],
                 )
                 .unwrap();
-                if model.kernel().is_some() {
+                if model.kernel().is_some() || model.plant_kernel().is_some() {
                     assert_eq!(one.as_slice(), &qdd[s], "{name}: row {k} of {rows}");
                 } else {
                     let scale = 1.0 + one.amax();

@@ -11,7 +11,7 @@ mod common;
 mod odd_arm_kernel;
 
 use common::lcg;
-use puma_dyn::codegen::{built_in_models, generate};
+use puma_dyn::codegen::{built_in_models, built_in_plants, generate, generate_plant};
 use puma_dyn::*;
 
 const ODD_KERNEL: &str = "tests/fixtures/codegen/odd_arm_kernel.rs";
@@ -30,6 +30,12 @@ fn the_committed_kernels_are_not_stale() {
             stale.push(file.to_string());
         }
     }
+    for (file, label, model) in built_in_plants() {
+        let committed = std::fs::read_to_string(dir.join(file)).unwrap();
+        if committed != generate_plant(&model, label, "crate") {
+            stale.push(file.to_string());
+        }
+    }
     let odd = odd_arm();
     let committed = std::fs::read_to_string(common::root().join(ODD_KERNEL)).unwrap();
     if committed != generate(&odd, odd.name(), "puma_dyn", true) {
@@ -40,6 +46,250 @@ fn the_committed_kernels_are_not_stale() {
         "stale generated code: {stale:?}; regenerate with `cargo run --release --bin fvsc -- \
          codegen --built-in` and `... codegen tests/fixtures/urdf/odd_arm.urdf --out {ODD_KERNEL}`"
     );
+}
+
+/// The PUMA 560 with other plants: payloads (off-centre, with inertia), link masses,
+/// armatures, friction, rigid; each `(label, model)`.
+fn other_pumas() -> Vec<(&'static str, Model)> {
+    let puma = puma560();
+    let payload = |m: &Model, mass: f64, com: [f64; 3]| {
+        m.with_payload(
+            mass,
+            nalgebra::Vector3::from(com),
+            nalgebra::Matrix3::new(2e-3, 1e-4, 0.0, 1e-4, 3e-3, -2e-4, 0.0, -2e-4, 1e-3),
+        )
+        .unwrap()
+    };
+    vec![
+        ("payload 2.5 kg", payload(&puma, 2.5, [0.0; 3])),
+        (
+            "payload 4 kg off-centre",
+            payload(&puma, 4.0, [0.05, -0.02, 0.1]),
+        ),
+        (
+            "link masses",
+            puma.with_scaled_bodies(&[1.2, 0.8, 1.1, 0.9, 1.3, 0.7])
+                .unwrap(),
+        ),
+        (
+            "armature and friction",
+            puma.with_scaled_actuators(0.6, 1.4).unwrap(),
+        ),
+        (
+            "rigid, payload",
+            payload(&puma560_rigid(), 1.0, [0.0, 0.0, 0.05]),
+        ),
+    ]
+}
+
+/// The same for the PUMA 560 with its wrist locked (the paper's arm).
+fn other_three_dof_pumas() -> Vec<(&'static str, Model)> {
+    let three = puma560_three_dof([0.0; 3], true).unwrap();
+    let payload = three
+        .with_payload(
+            3.0,
+            nalgebra::Vector3::new(0.0, 0.01, 0.04),
+            nalgebra::Matrix3::zeros(),
+        )
+        .unwrap();
+    vec![
+        ("3 DOF, payload 3 kg", payload),
+        (
+            "3 DOF, link masses",
+            three.with_scaled_bodies(&[1.1, 0.9, 1.2]).unwrap(),
+        ),
+        (
+            "3 DOF, armature",
+            three.with_scaled_actuators(1.0, 0.5).unwrap(),
+        ),
+    ]
+}
+
+#[test]
+fn other_pumas_run_the_plant_kernel_which_equals_the_generic_forward_dynamics() {
+    let six = other_pumas().into_iter().map(|(n, m)| (n, m, "puma560"));
+    let three = (other_three_dof_pumas().into_iter()).map(|(n, m)| (n, m, "puma560_three_dof"));
+    for (name, model, kernel) in six.chain(three) {
+        assert!(model.kernel().is_none(), "{name}: no exact kernel");
+        assert_eq!(model.plant_kernel().map(|k| k.name), Some(kernel), "{name}");
+        let generic = model.generic();
+        assert!(generic.plant_kernel().is_none() && generic.kernel().is_none());
+        let n = model.nv();
+        let (mut ds, mut dg) = (Data::new(&model), Data::new(&generic));
+        let mut seed = 41;
+        let mut worst = 0.0f64;
+        for _ in 0..200 {
+            let q: Vec<f64> = (0..n).map(|_| lcg(&mut seed) * 4.0).collect();
+            let v: Vec<f64> = (0..n).map(|_| lcg(&mut seed) * 3.0).collect();
+            let tau: Vec<f64> = (0..n).map(|_| lcg(&mut seed) * 30.0).collect();
+            let a = aba(&model, &mut ds, &q, &v, &tau).unwrap();
+            let b = aba(&generic, &mut dg, &q, &v, &tau).unwrap();
+            let scale = 1.0 + b.amax();
+            for (x, y) in a.iter().zip(b.iter()) {
+                worst = worst.max((x - y).abs() / scale);
+            }
+        }
+        println!("{name}: worst |plant kernel - generic| / (1 + max) = {worst:.2e}");
+        assert!(worst < 1e-12, "{name}: {worst:e}");
+    }
+    // The wrist locked at other angles moves only the last body's inertia: the same plant
+    // kernel. Another structure has none: another arm, other gravity.
+    let wrist = puma560_three_dof([0.1, -0.4, 0.3], true).unwrap();
+    assert!(wrist.kernel().is_none());
+    assert_eq!(
+        wrist.plant_kernel().map(|k| k.name),
+        Some("puma560_three_dof")
+    );
+    let ur5 = model_from_urdf_file(common::root().join("tests/fixtures/urdf/ur5.urdf")).unwrap();
+    assert!(ur5.kernel().is_none() && ur5.plant_kernel().is_none());
+    let mut g = puma560();
+    g.set_gravity(nalgebra::Vector3::new(0.0, 0.0, -9.0))
+        .unwrap();
+    assert!(g.kernel().is_none() && g.plant_kernel().is_none());
+    // A model with its own kernel runs that one.
+    assert!(puma560().plant_kernel().is_none());
+}
+
+#[test]
+fn plants_that_differ_share_lanes_with_the_bits_of_aba_row_by_row() {
+    plants_in_lanes(other_pumas().into_iter().map(|(_, m)| m).collect());
+    plants_in_lanes(
+        other_three_dof_pumas()
+            .into_iter()
+            .map(|(_, m)| m)
+            .collect(),
+    );
+}
+
+fn plants_in_lanes(pumas: Vec<Model>) {
+    let (n, rows) = (pumas[0].nv(), 3 * LANES + 3);
+    // Rows cycle through the plants, so every lane group holds several.
+    let models: Vec<&Model> = (0..rows).map(|r| &pumas[(r * 7) % pumas.len()]).collect();
+    let mut seed = 8;
+    let gen =
+        |seed: &mut u64, s: f64| -> Vec<f64> { (0..rows * n).map(|_| lcg(seed) * s).collect() };
+    let (q, v, tau) = (
+        gen(&mut seed, 3.0),
+        gen(&mut seed, 2.0),
+        gen(&mut seed, 30.0),
+    );
+    let mut data = Data::new(models[0]);
+    let mut alone = vec![0.0; rows * n];
+    for (r, model) in models.iter().enumerate() {
+        let s = r * n..(r + 1) * n;
+        let one = aba(
+            model,
+            &mut data,
+            &q[s.clone()],
+            &v[s.clone()],
+            &tau[s.clone()],
+        )
+        .unwrap();
+        alone[s].copy_from_slice(one.as_slice());
+    }
+    let mut ran = Vec::new();
+    for (isa, label) in [
+        (Isa::Portable, "portable"),
+        (Isa::Avx2, "avx2"),
+        (Isa::Avx512, "avx512"),
+    ] {
+        let Some(mut batch) = AbaBatchData::with_isa(models[0], isa) else {
+            continue;
+        };
+        for count in [rows, LANES, 3, 1] {
+            let m = count * n;
+            let mut qdd = vec![f64::NAN; m];
+            aba_batch_each(
+                &models[..count],
+                &mut batch,
+                &q[..m],
+                &v[..m],
+                &tau[..m],
+                &mut qdd,
+            )
+            .unwrap();
+            assert_eq!(qdd, alone[..m], "{label}: {count} rows");
+        }
+        // One plant in every row: `aba_batch` runs its plant kernel too.
+        let same: Vec<&Model> = vec![models[1]; rows];
+        let mut each = vec![0.0; rows * n];
+        aba_batch_each(&same, &mut batch, &q, &v, &tau, &mut each).unwrap();
+        let mut one = vec![0.0; rows * n];
+        aba_batch(models[1], &mut batch, &q, &v, &tau, &mut one).unwrap();
+        assert_eq!(each, one, "{label}");
+        ran.push(label);
+    }
+    println!(
+        "aba_batch_each on {} plants: {ran:?} equal aba row by row",
+        pumas.len()
+    );
+    // Models that run different code (the exact kernel, a plant kernel, the generic passes)
+    // go one row at a time, with the same bits as `aba`.
+    let exact = if n == 6 {
+        puma560()
+    } else {
+        puma560_three_dof([0.0; 3], true).unwrap()
+    };
+    let generic = pumas[0].generic();
+    let mixed: Vec<&Model> = vec![&exact, &pumas[0], &generic, &pumas[2]];
+    let m = mixed.len() * n;
+    let mut qdd = vec![0.0; m];
+    let mut batch = AbaBatchData::new(&exact);
+    aba_batch_each(&mixed, &mut batch, &q[..m], &v[..m], &tau[..m], &mut qdd).unwrap();
+    for (r, model) in mixed.iter().enumerate() {
+        let s = r * n..(r + 1) * n;
+        let one = aba(
+            model,
+            &mut data,
+            &q[s.clone()],
+            &v[s.clone()],
+            &tau[s.clone()],
+        )
+        .unwrap();
+        assert_eq!(one.as_slice(), &qdd[s], "mixed row {r}");
+    }
+    // Sizes are checked: one model per row, one joint count.
+    let mut out = vec![0.0; 2 * n];
+    assert!(matches!(
+        aba_batch_each(
+            &mixed[..1],
+            &mut batch,
+            &q[..2 * n],
+            &v[..2 * n],
+            &tau[..2 * n],
+            &mut out
+        ),
+        Err(Error::SizeMismatch {
+            what: "models (one per row)",
+            expected: 2,
+            got: 1
+        })
+    ));
+    let other = if n == 6 {
+        puma560_three_dof([0.0; 3], true).unwrap()
+    } else {
+        puma560()
+    };
+    assert!(matches!(
+        aba_batch_each(
+            &[&exact, &other],
+            &mut batch,
+            &q[..2 * n],
+            &v[..2 * n],
+            &tau[..2 * n],
+            &mut out
+        ),
+        Err(Error::SizeMismatch { .. })
+    ));
+    assert!(matches!(
+        aba_batch_each(&[], &mut batch, &q[..n], &v[..n], &tau[..n], &mut out[..n]),
+        Err(Error::SizeMismatch {
+            what: "models (one per row)",
+            expected: 1,
+            got: 0
+        })
+    ));
+    aba_batch_each(&[], &mut batch, &[], &[], &[], &mut []).unwrap();
 }
 
 /// The kernel's RNEA, mass matrix and forward dynamics against the generic algorithms.
@@ -174,6 +424,7 @@ fn a_model_carries_a_kernel_exactly_when_one_matches_its_parameters() {
         )
         .unwrap();
     assert!(payload.kernel().is_none());
+    assert_eq!(payload.plant_kernel().map(|k| k.name), Some("puma560"));
     assert_eq!(
         puma.generic(),
         puma,

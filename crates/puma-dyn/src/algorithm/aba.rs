@@ -44,8 +44,10 @@ fn force_from6(v: &Vector6<f64>) -> Force {
 /// `data.qdd`. Fails with [`Error::SingularMassMatrix`] when a joint's articulated inertia is
 /// not positive.
 ///
-/// Runs the model's generated kernel when it has one ([`Model::kernel`]): then its bits equal
-/// one lane of [`crate::aba_batch`] on the same model. Without one, the nalgebra passes here
+/// Runs the model's generated kernel when it has one ([`Model::kernel`]), else its plant
+/// kernel ([`Model::plant_kernel`]: the PUMA 560 with any payload, link masses or
+/// armatures); then its bits equal one lane of [`crate::aba_batch`] and
+/// [`crate::aba_batch_each`] on the same model. Without either, the nalgebra passes here
 /// (faster one state at a time than the lane-generic passes), which equal
 /// [`crate::aba_batch`] row by row to a few ulps.
 pub fn aba<'a>(
@@ -56,16 +58,11 @@ pub fn aba<'a>(
     tau: &[f64],
 ) -> Result<&'a DVector<f64>> {
     check_args(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
-    if let Some(k) = model.kernel() {
-        let n = model.nv();
+    let n = model.nv();
+    if let Some(fd) = model.fd() {
         subtract_friction(model, qd, tau, &mut data.scratch_a);
-        (k.forward_dynamics)(
-            q,
-            qd,
-            &data.scratch_a,
-            data.qdd.as_mut_slice(),
-            &mut data.scratch_b,
-        );
+        let pivots = &mut data.scratch_b;
+        fd.one(q, qd, &data.scratch_a, data.qdd.as_mut_slice(), pivots);
         if let Some((pivot, value)) = bad_pivot(&data.scratch_b) {
             return Err(Error::SingularMassMatrix { pivot, value });
         }

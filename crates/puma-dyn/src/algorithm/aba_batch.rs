@@ -14,9 +14,12 @@
 use crate::algorithm::rnea_batch::{
     act_inv_motion, cross, joint_placement, rot_mul, rot_tr_mul, splat3, Isa,
 };
+use crate::data::Data;
 use crate::error::{Error, Result};
+use crate::kernel::{Eight, Fd};
 use crate::lanes::{Lanes, Real, LANES};
 use crate::model::{JointKind, Model};
+use crate::plant_params::{Inertias, PARAMS_PER_JOINT};
 
 /// A 3 × 3 matrix, row-major.
 type M3<S> = [[S; 3]; 3];
@@ -85,11 +88,10 @@ fn offset(model: &Model, i: usize) -> usize {
 /// Body `i`'s spatial inertia as a 6 × 6 matrix (see [`crate::rnea_batch`]'s `mul_inertia`):
 /// `[[m 1, −[h]×], [[h]×, J]]`.
 #[inline(always)]
-fn inertia6<S: Real>(model: &Model, i: usize) -> M6<S> {
-    let inertia = &model.inertias[i];
+fn inertia6<S: Real, P: Inertias<S> + ?Sized>(params: &P, i: usize) -> M6<S> {
     let z = S::splat(0.0);
-    let m = S::splat(inertia.mass);
-    let h = splat3::<S>(&inertia.first_moment);
+    let m = params.mass(i);
+    let h = params.first_moment(i);
     let skew = [[z, -h[2], h[1]], [h[2], z, -h[0]], [-h[1], h[0], z]];
     let mut out = [[z; 6]; 6];
     for r in 0..3 {
@@ -97,7 +99,7 @@ fn inertia6<S: Real>(model: &Model, i: usize) -> M6<S> {
         for c in 0..3 {
             out[r][3 + c] = -skew[r][c];
             out[3 + r][c] = skew[r][c];
-            out[3 + r][3 + c] = S::splat(inertia.rotational[(r, c)]);
+            out[3 + r][3 + c] = params.rotational(i, r, c);
         }
     }
     out
@@ -236,11 +238,13 @@ pub(crate) fn act_force<S: Real>(rot: &[S; 9], pos: [S; 3], f: &[S; 6]) -> [S; 6
 }
 
 /// The ABA for one state (or one lane group): `q`, `v` and `tau` (the actuator friction
-/// already subtracted) of length `nv`, accelerations into `qdd`. The pivots `D` are left in
+/// already subtracted) of length `nv`, accelerations into `qdd`; the inertias and armatures
+/// from `params` (the model itself, or a plant kernel's inputs). The pivots `D` are left in
 /// `w.pivots` for the caller to check (> 0).
 #[inline(always)]
-pub(crate) fn aba_passes<S: Real>(
+pub(crate) fn aba_passes<S: Real, P: Inertias<S> + ?Sized>(
     model: &Model,
+    params: &P,
     w: &mut AbaWork<S>,
     q: &[S],
     v: &[S],
@@ -274,7 +278,7 @@ pub(crate) fn aba_passes<S: Real>(
                 [l[0], l[1], l[2], z, z, z]
             }
         };
-        let ia = inertia6::<S>(model, i);
+        let ia = inertia6::<S, P>(params, i);
         // pᴬ = v ×* (I v).
         let iv = mat6_vec(&ia, &vi);
         let (fl, fw) = ([iv[0], iv[1], iv[2]], [iv[3], iv[4], iv[5]]);
@@ -297,7 +301,7 @@ pub(crate) fn aba_passes<S: Real>(
         for r in 0..6 {
             u[r] = b.ia[r][off] * ax[0] + b.ia[r][off + 1] * ax[1] + b.ia[r][off + 2] * ax[2];
         }
-        let d = dot3(&u[off..], ax) + S::splat(model.actuators[i].armature);
+        let d = dot3(&u[off..], ax) + params.armature(i);
         w.pivots[i] = d;
         let d_inv = S::splat(1.0) / d;
         let us = tau[i] - dot3(&b.pa[off..], ax);
@@ -357,7 +361,8 @@ pub(crate) fn aba_passes<S: Real>(
     }
 }
 
-/// The workspace of [`aba_batch`], made once per model (and per thread).
+/// The workspace of [`aba_batch`] and [`aba_batch_each`], made once per model (and per
+/// thread); it serves every model with the same joint count.
 #[derive(Clone, Debug)]
 pub struct AbaBatchData {
     isa: Isa,
@@ -366,9 +371,13 @@ pub struct AbaBatchData {
     v: Vec<Lanes>,
     tau: Vec<Lanes>,
     qdd: Vec<Lanes>,
+    /// A plant kernel's inputs, one plant per lane.
+    params: Vec<Lanes>,
     scratch: Vec<f64>,
     pivots: Vec<f64>,
     one: AbaWork<f64>,
+    /// For [`aba_batch_each`]'s rows one at a time.
+    data: Data,
 }
 
 impl AbaBatchData {
@@ -397,15 +406,46 @@ impl AbaBatchData {
             v: vec![z; n],
             tau: vec![z; n],
             qdd: vec![z; n],
+            params: vec![z; n * PARAMS_PER_JOINT],
             scratch: vec![0.0; n],
             pivots: vec![0.0; n],
             one: AbaWork::new(n),
+            data: Data::new(model),
         }
     }
 }
 
+/// The sizes of a batch: its rows, after checking every argument (`q`, `qd`, `tau`, `qdd`
+/// of length `rows · nv`) and the workspace against `model`.
+fn batch_rows(
+    model: &Model,
+    data: &AbaBatchData,
+    args: [(&'static str, &[f64]); 4],
+) -> Result<usize> {
+    let n = model.nv();
+    if data.work.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "batch data (dof)",
+            expected: n,
+            got: data.work.len(),
+        });
+    }
+    let rows = args[3].1.len().checked_div(n).unwrap_or(0);
+    for (what, x) in args {
+        if x.len() != rows * n || (n == 0 && !x.is_empty()) {
+            return Err(Error::SizeMismatch {
+                what,
+                expected: rows * n,
+                got: x.len(),
+            });
+        }
+    }
+    Ok(rows)
+}
+
 /// Forward dynamics of `m` stacked states, eight at a time: [`crate::aba`] row by row
-/// (actuator terms included) to a few ulps.
+/// (actuator terms included), bit for bit where the model has a kernel or plant kernel
+/// ([`Model::kernel`], [`Model::plant_kernel`]), else to a few ulps.
 ///
 /// Arguments: `q`, `qd` (= q̇), `tau` and `qdd` are row-major `m × nv` (each of length `m · nv`,
 /// the same `m`); the inputs must be finite. Writes the accelerations into `qdd`. Errors name
@@ -419,51 +459,18 @@ pub fn aba_batch(
     tau: &[f64],
     qdd: &mut [f64],
 ) -> Result<()> {
+    let rows = batch_rows(
+        model,
+        data,
+        [("q", q), ("qd", qd), ("tau", tau), ("qdd", qdd)],
+    )?;
     let n = model.nv();
-    if data.work.len() != n {
-        return Err(Error::SizeMismatch {
-            what: "batch data (dof)",
-            expected: n,
-            got: data.work.len(),
-        });
-    }
-    let rows = qdd.len().checked_div(n).unwrap_or(0);
-    for (what, x) in [("q", q), ("qd", qd), ("tau", tau), ("qdd", &*qdd)] {
-        if x.len() != rows * n || (n == 0 && !x.is_empty()) {
-            return Err(Error::SizeMismatch {
-                what,
-                expected: rows * n,
-                got: x.len(),
-            });
-        }
-    }
-    // Rows one state at a time (outside the ISA-specific builds, where the one-state code
-    // ran at half speed): all of them when the kernel has no lanes for this ISA (one state at
-    // a time is then faster, and the same bits), else a last group at most half full.
-    let lanes = match model.kernel() {
-        None => true,
-        Some(k) => k.lanes.get(data.isa).is_some(),
+    let fd = model.fd();
+    let lanes = match fd {
+        None => Some(LaneFd::Passes),
+        Some(fd) => fd.lanes(data.isa).map(|k| LaneFd::Kernel(k, fd.params())),
     };
-    let tail = if !lanes {
-        rows
-    } else if 2 * (rows % LANES) <= LANES {
-        rows % LANES
-    } else {
-        0
-    };
-    let m = (rows - tail) * n;
-    let (q1, qd1, t1) = (&q[..m], &qd[..m], &tau[..m]);
-    let ok = match data.isa {
-        _ if m == 0 => Ok(()),
-        // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { avx512(model, data, q1, qd1, t1, &mut qdd[..m]) },
-        // SAFETY: as above.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { avx2(model, data, q1, qd1, t1, &mut qdd[..m]) },
-        _ => groups(model, data, q1, qd1, t1, &mut qdd[..m]),
-    }
-    .and_then(|()| one_by_one(model, data, q, qd, tau, qdd, rows - tail..rows));
+    let ok = in_lanes(|_| model, fd, lanes, data, q, qd, tau, qdd, rows);
     let Err(pivot) = ok else {
         return Ok(());
     };
@@ -489,57 +496,202 @@ pub fn aba_batch(
     })
 }
 
+/// Forward dynamics of `m` stacked states, row `r` on `models[r]`: [`crate::aba`] row by row,
+/// bit for bit. Rows go eight at a time in lanes when every model runs the same generated
+/// code with lanes on this workspace's instruction set: one kernel (equal parameters,
+/// perhaps other friction), or one plant kernel ([`Model::plant_kernel`]: a Monte Carlo over
+/// the payload, link masses, armatures or friction); otherwise one at a time.
+///
+/// Arguments: `models` has `m` entries of one joint count `nv` (the workspace's); `q`, `qd`,
+/// `tau` and `qdd` as for [`aba_batch`]. An error is the first failing row's [`crate::aba`]
+/// error (the rows before it are written).
+pub fn aba_batch_each(
+    models: &[&Model],
+    data: &mut AbaBatchData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+) -> Result<()> {
+    let Some(first) = models.first() else {
+        let given = [q, qd, tau, &*qdd]
+            .iter()
+            .map(|x| x.len())
+            .max()
+            .unwrap_or(0);
+        if given == 0 {
+            return Ok(());
+        }
+        return Err(Error::SizeMismatch {
+            what: "models (one per row)",
+            expected: given / data.work.len().max(1),
+            got: 0,
+        });
+    };
+    let rows = batch_rows(
+        first,
+        data,
+        [("q", q), ("qd", qd), ("tau", tau), ("qdd", qdd)],
+    )?;
+    if models.len() != rows {
+        return Err(Error::SizeMismatch {
+            what: "models (one per row)",
+            expected: rows,
+            got: models.len(),
+        });
+    }
+    let n = first.nv();
+    if let Some(k) = models.iter().position(|m| m.nv() != n) {
+        return Err(Error::SizeMismatch {
+            what: "models[k] (dof)",
+            expected: n,
+            got: models[k].nv(),
+        });
+    }
+    let fd = first.fd();
+    let shared = fd.filter(|f| {
+        models[1..]
+            .iter()
+            .all(|m| m.fd().is_some_and(|g| g.same_code(f)))
+    });
+    let lanes =
+        shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(data.isa)?, !f.params().is_empty())));
+    if lanes.is_some()
+        && in_lanes(|r| models[r], shared, lanes, data, q, qd, tau, qdd, rows).is_ok()
+    {
+        return Ok(());
+    }
+    for (r, model) in models.iter().enumerate() {
+        let s = r * n..(r + 1) * n;
+        let out = crate::aba(
+            model,
+            &mut data.data,
+            &q[s.clone()],
+            &qd[s.clone()],
+            &tau[s.clone()],
+        )?;
+        qdd[s].copy_from_slice(out.as_slice());
+    }
+    Ok(())
+}
+
+/// What the lane groups run.
+#[derive(Clone, Copy)]
+enum LaneFd<'p> {
+    /// One model's kernel or plant kernel, with its inputs (empty for a kernel).
+    Kernel(Eight, &'p [f64]),
+    /// A kernel or plant kernel on each row's model (`true`: a plant kernel, whose inputs are
+    /// each row's parameters).
+    PerRow(Eight, bool),
+    /// The generic passes on one model.
+    Passes,
+}
+
+/// The rows `rows` of a batch, row `r` on `model(r)`: in lane groups as `lanes` says, the
+/// last group one state at a time when it is at most half full (outside the ISA-specific
+/// builds, where the one-state code ran at half speed), and every row one at a time without
+/// lanes (then one state at a time is faster, and the same bits).
+#[allow(clippy::too_many_arguments)]
+fn in_lanes<'m>(
+    model: impl Fn(usize) -> &'m Model + Copy,
+    fd: Option<Fd<'_>>,
+    lanes: Option<LaneFd<'_>>,
+    data: &mut AbaBatchData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+    rows: usize,
+) -> core::result::Result<(), Failure> {
+    let n = model(0).nv();
+    let tail = match lanes {
+        None => rows,
+        Some(_) if 2 * (rows % LANES) <= LANES => rows % LANES,
+        Some(_) => 0,
+    };
+    let m = (rows - tail) * n;
+    let (q1, qd1, t1) = (&q[..m], &qd[..m], &tau[..m]);
+    let ok = match (lanes, data.isa) {
+        _ if m == 0 => Ok(()),
+        (None, _) => Ok(()),
+        // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
+        #[cfg(target_arch = "x86_64")]
+        (Some(l), Isa::Avx512) => unsafe { avx512(model, l, data, q1, qd1, t1, &mut qdd[..m]) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        (Some(l), Isa::Avx2) => unsafe { avx2(model, l, data, q1, qd1, t1, &mut qdd[..m]) },
+        (Some(l), _) => groups(model, l, data, q1, qd1, t1, &mut qdd[..m]),
+    };
+    ok.and_then(|()| one_by_one(model, fd, data, q, qd, tau, qdd, rows - tail..rows))
+}
+
 /// Why a group failed: a non-positive pivot `(joint, value)`, or (`None`) something not
 /// finite.
 type Failure = Option<(usize, f64)>;
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-fn avx512(
-    m: &Model,
+fn avx512<'m>(
+    m: impl Fn(usize) -> &'m Model + Copy,
+    l: LaneFd<'_>,
     d: &mut AbaBatchData,
     q: &[f64],
     v: &[f64],
     t: &[f64],
     a: &mut [f64],
 ) -> core::result::Result<(), Failure> {
-    groups(m, d, q, v, t, a)
+    groups(m, l, d, q, v, t, a)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn avx2(
-    m: &Model,
+fn avx2<'m>(
+    m: impl Fn(usize) -> &'m Model + Copy,
+    l: LaneFd<'_>,
     d: &mut AbaBatchData,
     q: &[f64],
     v: &[f64],
     t: &[f64],
     a: &mut [f64],
 ) -> core::result::Result<(), Failure> {
-    groups(m, d, q, v, t, a)
+    groups(m, l, d, q, v, t, a)
 }
 
-/// The rows in groups of [`LANES`] (the last group padded with rest states), checking on
-/// the way that inputs, pivots and results are finite and the pivots positive.
+/// The rows in groups of [`LANES`] (the last group padded with rest states of row 0's
+/// model), row `r` on `model(r)`, checking on the way that inputs, pivots and results are
+/// finite and the pivots positive.
 #[inline(always)]
 // `!(p > 0.0)` is deliberate: NaN must fail.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-fn groups(
-    model: &Model,
+fn groups<'m>(
+    model: impl Fn(usize) -> &'m Model + Copy,
+    lanes: LaneFd<'_>,
     d: &mut AbaBatchData,
     q: &[f64],
     v: &[f64],
     tau: &[f64],
     qdd: &mut [f64],
 ) -> core::result::Result<(), Failure> {
-    let n = model.nv();
+    let first_model = model(0);
+    let n = first_model.nv();
     if n == 0 {
         return Ok(());
     }
     let rows = qdd.len() / n;
     let mut finite = true;
-    let kernel = model.kernel();
-    let lane_kernel = kernel.and_then(|k| k.lanes.get(d.isa));
+    let per_row = matches!(lanes, LaneFd::PerRow(..));
+    // How many inputs the lane kernel takes: a plant kernel's parameters, none for a kernel.
+    let inputs = match lanes {
+        LaneFd::Kernel(_, params) => params.len(),
+        LaneFd::PerRow(_, true) => n * PARAMS_PER_JOINT,
+        LaneFd::PerRow(_, false) | LaneFd::Passes => 0,
+    };
+    if let LaneFd::Kernel(_, params) = lanes {
+        // One model: its inputs in every lane, once per call.
+        for (lane, p) in d.params.iter_mut().zip(params) {
+            *lane = Lanes([*p; LANES]);
+        }
+    }
     // `x · 0` is 0 for a finite x and NaN otherwise: one sum per lane checks everything
     // (and vectorises, where `is_finite` branches did not).
     let mut check = [0.0f64; LANES];
@@ -563,24 +715,63 @@ fn groups(
                 x.0[count..].fill(0.0);
             }
         }
+        // Each lane's model (padding lanes: row 0's).
+        let lane_model = |l: usize| {
+            if l < count {
+                model(first + l)
+            } else {
+                first_model
+            }
+        };
+        if let LaneFd::PerRow(_, true) = lanes {
+            for l in 0..LANES {
+                let params = lane_model(l).fd().map_or(&[][..], |f| f.params());
+                for (lane, p) in d.params.iter_mut().zip(params) {
+                    lane.0[l] = *p;
+                }
+            }
+        }
         for i in 0..n {
-            let act = &model.actuators[i];
-            let (visc, pos, neg) = (act.viscous, act.coulomb_positive, act.coulomb_negative);
+            let (mut visc, mut pos, mut neg) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+            if per_row {
+                for l in 0..LANES {
+                    let act = &lane_model(l).actuators[i];
+                    (visc[l], pos[l], neg[l]) =
+                        (act.viscous, act.coulomb_positive, act.coulomb_negative);
+                }
+            } else {
+                let act = &first_model.actuators[i];
+                visc = [act.viscous; LANES];
+                pos = [act.coulomb_positive; LANES];
+                neg = [act.coulomb_negative; LANES];
+            }
             let (x, y, t) = (d.q[i].0, d.v[i].0, d.tau[i].0);
             let mut applied = [0.0; LANES];
             for l in 0..LANES {
                 check[l] += x[l] * 0.0 + y[l] * 0.0 + t[l] * 0.0;
                 // `Actuator::friction` with two selects (which vectorise): the same bits.
                 let coulomb =
-                    if y[l] > 0.0 { pos } else { 0.0 } + if y[l] < 0.0 { neg } else { 0.0 };
-                applied[l] = t[l] - (visc * y[l] + coulomb);
+                    if y[l] > 0.0 { pos[l] } else { 0.0 } + if y[l] < 0.0 { neg[l] } else { 0.0 };
+                applied[l] = t[l] - (visc[l] * y[l] + coulomb);
             }
             d.tau[i].0 = applied;
         }
-        match lane_kernel {
-            // SAFETY: the lane kernel is compiled for this workspace's ISA, which the CPU has.
-            Some(lanes) => unsafe { lanes(&d.q, &d.v, &d.tau, &mut d.qdd, &mut d.work.pivots) },
-            None => aba_passes(model, &mut d.work, &d.q, &d.v, &d.tau, &mut d.qdd),
+        match lanes {
+            // SAFETY: the lane kernel is compiled for this workspace's ISA, which the CPU has;
+            // its inputs are the model's (`d.params`, as long as the kernel takes).
+            LaneFd::Kernel(k, _) | LaneFd::PerRow(k, _) => unsafe {
+                let params = &d.params[..inputs];
+                k(&d.q, &d.v, &d.tau, params, &mut d.qdd, &mut d.work.pivots)
+            },
+            LaneFd::Passes => aba_passes(
+                first_model,
+                first_model,
+                &mut d.work,
+                &d.q,
+                &d.v,
+                &d.tau,
+                &mut d.qdd,
+            ),
         }
         // Padding lanes hold a rest state, whose pivots are positive. A pivot is good when it
         // is finite (`p · 0 = 0`) and > 0 (the lowest, by selects that vectorise; NaN is
@@ -622,10 +813,13 @@ fn groups(
     }
 }
 
-/// Rows `rows` one state at a time: the model's kernel or the generic passes on `f64`, the
-/// same bits as a lane of [`groups`].
-fn one_by_one(
-    model: &Model,
+/// Rows `rows` one state at a time, row `r` on `model(r)`: the kernel or plant kernel `fd`
+/// (shared by every row's model), or the generic passes on `f64`; the same bits as a lane of
+/// [`groups`].
+#[allow(clippy::too_many_arguments)]
+fn one_by_one<'m>(
+    model: impl Fn(usize) -> &'m Model,
+    fd: Option<Fd<'_>>,
     d: &mut AbaBatchData,
     q: &[f64],
     v: &[f64],
@@ -633,10 +827,11 @@ fn one_by_one(
     qdd: &mut [f64],
     rows: core::ops::Range<usize>,
 ) -> core::result::Result<(), Failure> {
-    let n = model.nv();
     let mut finite = true;
     let (tau_eff, pivots) = (&mut d.scratch, &mut d.pivots);
     for row in rows {
+        let model = model(row);
+        let n = model.nv();
         let s = row * n..(row + 1) * n;
         let (q, v, tau) = (&q[s.clone()], &v[s.clone()], &tau[s.clone()]);
         for i in 0..n {
@@ -644,10 +839,10 @@ fn one_by_one(
         }
         subtract_friction(model, v, tau, tau_eff);
         let out = &mut qdd[s];
-        match model.kernel() {
-            Some(k) => (k.forward_dynamics)(q, v, tau_eff, out, pivots),
+        match fd.and(model.fd()) {
+            Some(fd) => fd.one(q, v, tau_eff, out, pivots),
             None => {
-                aba_passes(model, &mut d.one, q, v, tau_eff, out);
+                aba_passes(model, model, &mut d.one, q, v, tau_eff, out);
                 pivots.copy_from_slice(&d.one.pivots);
             }
         }

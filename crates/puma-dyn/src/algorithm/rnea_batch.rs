@@ -16,6 +16,7 @@ use crate::error::{Error, Result};
 pub use crate::lanes::{sin_cos, Isa, LANES};
 use crate::lanes::{Lanes, Real};
 use crate::model::{JointKind, Model};
+use crate::plant_params::Inertias;
 
 /// Per-body state of the passes: the joint placement `liMi` (rotation column-major, translation)
 /// and the body velocity, acceleration and force (`[linear; angular]`, joint frame).
@@ -170,15 +171,19 @@ pub(crate) fn sub3<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
 
 /// The momentum `I m` of body `i`.
 #[inline(always)]
-pub(crate) fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6] {
-    let inertia = &model.inertias[i];
-    let h = splat3::<S>(&inertia.first_moment);
-    let mass = S::splat(inertia.mass);
+pub(crate) fn mul_inertia<S: Real, P: Inertias<S> + ?Sized>(
+    params: &P,
+    i: usize,
+    m: &[S; 6],
+) -> [S; 6] {
+    let h = params.first_moment(i);
+    let mass = params.mass(i);
     let (lin, ang) = ([m[0], m[1], m[2]], [m[3], m[4], m[5]]);
     let hw = cross(ang, h);
-    let [c0, c1, c2] = inertia.rotational.data.0;
     let rw = |row: usize| {
-        S::splat(c0[row]) * ang[0] + S::splat(c1[row]) * ang[1] + S::splat(c2[row]) * ang[2]
+        params.rotational(i, row, 0) * ang[0]
+            + params.rotational(i, row, 1) * ang[1]
+            + params.rotational(i, row, 2) * ang[2]
     };
     let rw = [rw(0), rw(1), rw(2)];
     let hv = cross(h, lin);
@@ -193,10 +198,12 @@ pub(crate) fn mul_inertia<S: Real>(model: &Model, i: usize, m: &[S; 6]) -> [S; 6
 }
 
 /// The rigid-body RNEA for one state (or one lane group): `q`, `v`, `a` of length `nv`,
-/// torques into `tau`. Gravity enters as the base acceleration `-g`.
+/// torques into `tau`, the inertias from `params` (the model itself, or a plant kernel's
+/// inputs). Gravity enters as the base acceleration `-g`.
 #[inline(always)]
-pub(crate) fn passes<S: Real>(
+pub(crate) fn passes<S: Real, P: Inertias<S> + ?Sized>(
     model: &Model,
+    params: &P,
     w: &mut Work<S>,
     q: &[S],
     v: &[S],
@@ -251,8 +258,8 @@ pub(crate) fn passes<S: Real>(
             }
         };
         // f = I a + v ×* (I v).
-        let ia = mul_inertia(model, i, &ai);
-        let iv = mul_inertia(model, i, &vi);
+        let ia = mul_inertia(params, i, &ai);
+        let iv = mul_inertia(params, i, &vi);
         let (fl, fw) = ([iv[0], iv[1], iv[2]], [iv[3], iv[4], iv[5]]);
         let xl = cross(vw, fl);
         let xw = add3(cross(vw, fw), cross(vl, fl));
@@ -502,7 +509,7 @@ fn groups(
                 }
             }
         }
-        passes(model, &mut d.work, &d.q, &d.v, &d.a, &mut d.tau);
+        passes(model, model, &mut d.work, &d.q, &d.v, &d.a, &mut d.tau);
         add_actuators(model, &d.v, &d.a, &mut d.tau);
         for l in 0..count {
             let k = base + l * n;

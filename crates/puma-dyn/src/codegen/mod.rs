@@ -28,9 +28,13 @@ mod sym;
 
 use crate::algorithm::aba_batch::AbaWork;
 use crate::algorithm::rnea_batch::Work;
-pub use crate::kernel::{fingerprint, fixed, fixed_mut, Eight, Kernel, One};
+pub use crate::kernel::{
+    fingerprint, fixed, fixed_mut, structure, Eight, Kernel, One, PlantKernel, PlantOne,
+};
 pub use crate::lanes::{Lanes, Real, LANES};
 use crate::model::Model;
+use crate::plant_params::Inertias;
+pub use crate::plant_params::{plant_params, PARAMS_PER_JOINT};
 pub use crate::simd::{Body, LaneKernels};
 pub(crate) use passes::{crba_passes, ldl_forward_dynamics, CrbaWork};
 pub use sym::Sym;
@@ -125,19 +129,23 @@ impl Traced {
     }
 }
 
-/// Emits `pub fn name<S: Real>(args…, outputs…)` for the nodes the outputs need.
-fn emit(out: &mut String, doc: &str, name: &str, args: &[&str], n: usize, traced: &Traced) {
+/// Emits `pub fn name<S: Real>(args…, outputs…)` for the nodes the outputs need; `args` are
+/// (name, length).
+fn emit(out: &mut String, doc: &str, name: &str, args: &[(&str, usize)], traced: &Traced) {
     let nodes = &traced.nodes;
     let live = traced.live();
     let value = |k: u32| -> String {
         match nodes[k as usize] {
             Node::Const(bits) => format!("S::splat({:?})", f64::from_bits(bits)),
-            Node::Input(arg, i) => format!("{}[{i}]", args[arg as usize]),
+            Node::Input(arg, i) => format!("{}[{i}]", args[arg as usize].0),
             _ => format!("x{k}"),
         }
     };
     let _ = writeln!(out, "{doc}");
-    let mut sig: Vec<String> = args.iter().map(|a| format!("{a}: &[S; {n}]")).collect();
+    let mut sig: Vec<String> = args
+        .iter()
+        .map(|(a, n)| format!("{a}: &[S; {n}]"))
+        .collect();
     for (o, values) in &traced.outputs {
         sig.push(format!("{o}: &mut [S; {}]", values.len()));
     }
@@ -180,6 +188,123 @@ fn emit(out: &mut String, doc: &str, name: &str, args: &[&str], n: usize, traced
 fn trace(f: impl FnOnce() -> Traced) -> Traced {
     TAPE.with(|t| *t.borrow_mut() = Tape::default());
     f()
+}
+
+/// Forward dynamics traced two ways, the ABA and CRBA + RNEA + `LDLᵀ`, the inertias and
+/// armatures from `params` (the model's constants, or inputs); the one with fewer operations,
+/// and a sentence saying which it is.
+fn forward_dynamics<P: Inertias<Sym> + ?Sized>(model: &Model, params: &P) -> (Traced, String) {
+    let n = model.nv();
+    let inputs = |arg: u8| (0..n).map(|i| Sym::input(arg, i)).collect::<Vec<_>>();
+    let aba = trace(|| {
+        let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
+        let mut w = AbaWork::<Sym>::new(n);
+        let mut qdd = vec![Sym::splat(0.0); n];
+        crate::algorithm::aba_batch::aba_passes(model, params, &mut w, &q, &v, &tau, &mut qdd);
+        Traced::new(vec![("qdd", qdd), ("pivots", w.pivots.clone())])
+    });
+    let ldl = trace(|| {
+        let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
+        let mut qdd = vec![Sym::splat(0.0); n];
+        let mut pivots = vec![Sym::splat(0.0); n];
+        ldl_forward_dynamics(model, params, &q, &v, &tau, &mut qdd, &mut pivots);
+        Traced::new(vec![("qdd", qdd), ("pivots", pivots)])
+    });
+    if ldl.ops() < aba.ops() {
+        let how = format!(
+            "CRBA + RNEA + LDLᵀ solve, {} operations against the ABA's {}; the pivots are LDLᵀ's D",
+            ldl.ops(),
+            aba.ops()
+        );
+        (ldl, how)
+    } else {
+        let how = format!("the ABA, {} operations against CRBA + RNEA + LDLᵀ's {}; the pivots are the articulated D", aba.ops(), ldl.ops());
+        (aba, how)
+    }
+}
+
+/// The parameters of a plant kernel as traced inputs (argument 3), laid out as
+/// [`plant_params`] lays them out. They are recorded on the current tape, so the trace calls it.
+struct TracedParams(usize);
+
+impl Inertias<Sym> for TracedParams {
+    fn mass(&self, i: usize) -> Sym {
+        self.at(i, 0)
+    }
+    fn first_moment(&self, i: usize) -> [Sym; 3] {
+        [self.at(i, 1), self.at(i, 2), self.at(i, 3)]
+    }
+    fn rotational(&self, i: usize, r: usize, c: usize) -> Sym {
+        self.at(i, 4 + 3 * r + c)
+    }
+    fn armature(&self, i: usize) -> Sym {
+        self.at(i, 13)
+    }
+}
+
+impl TracedParams {
+    fn at(&self, i: usize, k: usize) -> Sym {
+        debug_assert!(i < self.0);
+        Sym::input(3, i * PARAMS_PER_JOINT + k)
+    }
+}
+
+/// The generated Rust source of a plant kernel for `model`'s structure ([`structure`]):
+/// `forward_dynamics` over [`Real`] with the inertias and armatures as a fourth input
+/// ([`plant_params`]), and a [`PlantKernel`] named `PLANT_KERNEL`, always with lanes. No size
+/// check (see [`try_generate`]); `name` and `crate_path` as for [`generate`]; deterministic.
+pub fn generate_plant(original: &Model, name: &str, crate_path: &str) -> String {
+    let model = &snapped(original);
+    let n = model.nv();
+    let p = n * PARAMS_PER_JOINT;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "// @generated by puma_dyn::codegen::generate_plant (`fvsc codegen --built-in`) for the structure of {name:?}."
+    );
+    let _ = writeln!(
+        out,
+        "// Do not edit: regenerate it (a test fails while it is stale).\n"
+    );
+    let _ = writeln!(out, "//! Straight-line forward dynamics of the structure of {name:?} ({n} DOF): joint placements, axes and gravity folded, the inertias and armatures inputs (`puma_dyn::codegen::plant_params`).");
+    let _ = writeln!(
+        out,
+        "//! Generic over `Real`: `f64` for one state, `Lanes` for eight (eight plants).\n"
+    );
+    let _ = writeln!(
+        out,
+        "#![allow(clippy::all, unused_parens, unused_variables, dead_code)]"
+    );
+    let _ = writeln!(out, "use {crate_path}::codegen::Real;\n");
+    let _ = writeln!(out, "/// Degrees of freedom.\npub const NV: usize = {n};");
+    let _ = writeln!(
+        out,
+        "/// Parameters (inputs): `NV · PARAMS_PER_JOINT`.\npub const PARAMS: usize = {p};"
+    );
+    let st = structure(original);
+    let _ = writeln!(
+        out,
+        "/// The structure folded in, as bits ([`{crate_path}::codegen::structure`]).\npub const STRUCTURE: [u64; {}] = [",
+        st.len()
+    );
+    for chunk in st.chunks(4) {
+        let row: Vec<String> = chunk.iter().map(|b| format!("0x{b:016x}")).collect();
+        let _ = writeln!(out, "    {},", row.join(", "));
+    }
+    let _ = writeln!(out, "];\n");
+    let (fd, how) = forward_dynamics(model, &TracedParams(n));
+    emit(
+        &mut out,
+        &format!("/// Forward dynamics `qdd = M⁻¹(tau − C v − g)` (tau with the friction already subtracted) of the plant whose inertias and armatures are `p`, and the pivots (all > 0 for a valid state), by {how}."),
+        "forward_dynamics",
+        &[("q", n), ("v", n), ("tau", n), ("p", p)],
+        &fd,
+    );
+    let _ = writeln!(
+        out,
+        "{crate_path}::plant_kernel!(\n    /// The plant kernel of the structure of {name:?}, attached by `Model::specialised`.\n    PLANT_KERNEL, {name:?}, {n}, {p}, STRUCTURE\n);"
+    );
+    out
 }
 
 /// The most joints [`generate`] takes: the straight-line source grows with the square of the
@@ -249,7 +374,7 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
         let (q, v, a) = (inputs(0), inputs(1), inputs(2));
         let mut w = Work::<Sym>::new(n);
         let mut tau = vec![Sym::splat(0.0); n];
-        crate::algorithm::rnea_batch::passes(model, &mut w, &q, &v, &a, &mut tau);
+        crate::algorithm::rnea_batch::passes(model, model, &mut w, &q, &v, &a, &mut tau);
         for i in 0..n {
             // The armature term of `rnea`; friction is added outside (it branches on q̇).
             tau[i] = tau[i] + Sym::splat(model.actuators[i].armature) * a[i];
@@ -260,51 +385,29 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
         &mut out,
         "/// Inverse dynamics without friction: `tau = M(q) a + C(q, v) v + g(q)` (armature included).",
         "rnea",
-        &["q", "v", "a"],
-        n,
+        &[("q", n), ("v", n), ("a", n)],
         &rnea,
     );
     let crba = trace(|| {
         let q = inputs(0);
         let mut m = vec![Sym::splat(0.0); n * n];
-        crba_passes(model, &mut CrbaWork::new(n), &q, &mut m);
+        crba_passes(model, model, &mut CrbaWork::new(n), &q, &mut m);
         Traced::new(vec![("m", m)])
     });
     emit(
         &mut out,
         "/// The mass matrix `M(q)`, row-major (symmetric), armature on the diagonal.",
         "crba",
-        &["q"],
-        n,
+        &[("q", n)],
         &crba,
     );
-    // Forward dynamics two ways; the one with fewer operations is emitted.
-    let aba = trace(|| {
-        let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
-        let mut w = AbaWork::<Sym>::new(n);
-        let mut qdd = vec![Sym::splat(0.0); n];
-        crate::algorithm::aba_batch::aba_passes(model, &mut w, &q, &v, &tau, &mut qdd);
-        Traced::new(vec![("qdd", qdd), ("pivots", w.pivots.clone())])
-    });
-    let ldl = trace(|| {
-        let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
-        let mut qdd = vec![Sym::splat(0.0); n];
-        let mut pivots = vec![Sym::splat(0.0); n];
-        ldl_forward_dynamics(model, &q, &v, &tau, &mut qdd, &mut pivots);
-        Traced::new(vec![("qdd", qdd), ("pivots", pivots)])
-    });
-    let (fd, how) = if ldl.ops() < aba.ops() {
-        (&ldl, format!("CRBA + RNEA + LDLᵀ solve, {} operations against the ABA's {}; the pivots are LDLᵀ's D", ldl.ops(), aba.ops()))
-    } else {
-        (&aba, format!("the ABA, {} operations against CRBA + RNEA + LDLᵀ's {}; the pivots are the articulated D", aba.ops(), ldl.ops()))
-    };
+    let (fd, how) = forward_dynamics(model, model);
     emit(
         &mut out,
         &format!("/// Forward dynamics `qdd = M⁻¹(tau − C v − g)` (tau with the friction already subtracted) and the pivots (all > 0 for a valid state), by {how}."),
         "forward_dynamics",
-        &["q", "v", "tau"],
-        n,
-        fd,
+        &[("q", n), ("v", n), ("tau", n)],
+        &fd,
     );
     let _ = writeln!(
         out,
@@ -337,5 +440,20 @@ pub fn built_in_models() -> Vec<(&'static str, &'static str, Model, bool)> {
             three(false),
             true,
         ),
+    ]
+}
+
+/// The built-in structures that carry plant kernels: `(file under src/generated/, label,
+/// model)`: the PUMA 560, and the PUMA 560 with its wrist locked at 0 (the paper's arm). The
+/// actuated and rigid arms share a structure, so one file serves both, with any payload, link
+/// masses and armatures. `fvsc codegen --built-in` writes them; the staleness
+/// test compares them.
+pub fn built_in_plants() -> Vec<(&'static str, &'static str, Model)> {
+    // cannot fail: locking the built-in arm's wrist at 0 is valid (tested).
+    let three = crate::puma560_three_dof([0.0; 3], true)
+        .unwrap_or_else(|e| unreachable!("the built-in lock is valid: {e}"));
+    vec![
+        ("puma560_plant.rs", "puma560", crate::puma560()),
+        ("puma560_3dof_plant.rs", "puma560_three_dof", three),
     ]
 }

@@ -5,6 +5,7 @@ use crate::algorithm::aba_batch::act_force;
 use crate::algorithm::rnea_batch::{cross, joint_placement, rot_mul, splat3, Work};
 use crate::lanes::Real;
 use crate::model::{JointKind, Model};
+use crate::plant_params::Inertias;
 
 /// about the frame origin (symmetric, row-major).
 #[derive(Clone, Copy, Debug)]
@@ -16,17 +17,16 @@ pub(crate) struct Rigid<S> {
 
 impl<S: Real> Rigid<S> {
     #[inline(always)]
-    fn of(model: &Model, k: usize) -> Self {
-        let inertia = &model.inertias[k];
+    fn of<P: Inertias<S> + ?Sized>(params: &P, k: usize) -> Self {
         let mut i = [[S::splat(0.0); 3]; 3];
         for r in 0..3 {
             for c in 0..3 {
-                i[r][c] = S::splat(inertia.rotational[(r, c)]);
+                i[r][c] = params.rotational(k, r, c);
             }
         }
         Self {
-            m: S::splat(inertia.mass),
-            h: splat3(&inertia.first_moment),
+            m: params.mass(k),
+            h: params.first_moment(k),
             i,
         }
     }
@@ -107,15 +107,21 @@ impl<S: Real> CrbaWork<S> {
 
 /// The composite-rigid-body mass matrix over [`Real`]: `m` row-major `nv × nv`, full and
 /// symmetric, armature on the diagonal; composite inertias as (m, h, I), moved to the parent
-/// by [`Rigid::add_to_parent`]. What [`crate::crba`] runs on one state and the generated
-/// `crba` computes.
+/// by [`Rigid::add_to_parent`]; the inertias and armatures from `params` (the model itself, or
+/// a plant kernel's inputs). What the generated `crba` computes.
 #[inline(always)]
-pub(crate) fn crba_passes<S: Real>(model: &Model, w: &mut CrbaWork<S>, q: &[S], m: &mut [S]) {
+pub(crate) fn crba_passes<S: Real, P: Inertias<S> + ?Sized>(
+    model: &Model,
+    params: &P,
+    w: &mut CrbaWork<S>,
+    q: &[S],
+    m: &mut [S],
+) {
     let n = model.nv();
     let z = S::splat(0.0);
     for i in 0..n {
         w.placements[i] = joint_placement(model, i, q[i]);
-        w.composite[i] = Rigid::of(model, i);
+        w.composite[i] = Rigid::of(params, i);
     }
     for x in m.iter_mut() {
         *x = z;
@@ -130,7 +136,7 @@ pub(crate) fn crba_passes<S: Real>(model: &Model, w: &mut CrbaWork<S>, q: &[S], 
     };
     for i in (0..n).rev() {
         let mut f = w.composite[i].times_axis(model.kinds[i], splat3(&model.axes[i]));
-        m[i * n + i] = project(i, &f) + S::splat(model.actuators[i].armature);
+        m[i * n + i] = project(i, &f) + params.armature(i);
         let mut j = i;
         while let Some(p) = model.parents[j] {
             let (rot, pos) = &w.placements[j];
@@ -152,8 +158,9 @@ pub(crate) fn crba_passes<S: Real>(model: &Model, w: &mut CrbaWork<S>, q: &[S], 
 /// (the RNEA at zero acceleration) and an `LDLᵀ` factorisation (no square roots): `qdd =
 /// M⁻¹(tau − N)`, `pivots = D`. Traced for the kernels when it takes fewer operations than
 /// the ABA (it does on short chains: the two passes share the joint placements). Allocates.
-pub(crate) fn ldl_forward_dynamics<S: Real>(
+pub(crate) fn ldl_forward_dynamics<S: Real, P: Inertias<S> + ?Sized>(
     model: &Model,
+    params: &P,
     q: &[S],
     v: &[S],
     tau: &[S],
@@ -163,9 +170,10 @@ pub(crate) fn ldl_forward_dynamics<S: Real>(
     let n = model.nv();
     let z = S::splat(0.0);
     let mut m = vec![z; n * n];
-    crba_passes(model, &mut CrbaWork::new(n), q, &mut m);
+    crba_passes(model, params, &mut CrbaWork::new(n), q, &mut m);
     let mut nle = vec![z; n];
-    crate::algorithm::rnea_batch::passes(model, &mut Work::new(n), q, v, &vec![z; n], &mut nle);
+    let zero = vec![z; n];
+    crate::algorithm::rnea_batch::passes(model, params, &mut Work::new(n), q, v, &zero, &mut nle);
     // M = L D Lᵀ, L unit lower triangular (row-major in `l`).
     let mut l = vec![z; n * n];
     let d = pivots;
