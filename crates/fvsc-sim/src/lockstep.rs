@@ -1,19 +1,19 @@
-//! Lock-step runs: up to eight runs on the same plant advance together, their plant
-//! integration in SIMD lanes ([`puma_dyn::aba_batch`]), each with its own controller, nominal
-//! model, reference, noise streams, parameters and recorder.
+//! Lock-step runs: up to eight runs advance together, their plant integration in SIMD lanes
+//! ([`puma_dyn::aba_batch_each`]), each with its own plant, controller, nominal model,
+//! reference, noise streams, parameters and recorder.
 //!
 //! Runs share lanes when their plants run the same forward dynamics (equal parameters, or one
 //! generated kernel or plant kernel: the PUMA 560 with any payload, link masses, armatures or
 //! friction, so a Monte Carlo over the plant shares lanes), the same control period and RK4
-//! with the same substeps; other runs (Dormand–Prince, whose steps adapt per run) go one at
-//! a time. A run that diverges or fails drops out of its lane with the error
-//! the one-run simulator gives; the others go on, and lanes whose runs are shorter finish
-//! early. The results are the one-run simulator's bit for bit: the lane arithmetic is the
-//! one-run RK4's ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s and their
-//! plant kernel on AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch_each`] computes the bits of
+//! with the same substeps; other runs (Dormand–Prince, whose steps adapt per run) go one at a
+//! time. A run that diverges or fails drops out of its lane with the error the one-run
+//! simulator gives; the others go on, and lanes whose runs are shorter finish early. The
+//! results are the one-run simulator's bit for bit: the lane arithmetic is the one-run RK4's
+//! ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s and their plant
+//! kernels on AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch_each`] computes the bits of
 //! [`puma_dyn::aba`] row by row, each row on its own plant, and without one the lanes call
-//! [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here on every paper controller). Runs on equal references evaluate them once per
-//! instant.
+//! [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here on every paper controller
+//! and on plants that differ). Runs on equal references evaluate them once per instant.
 //!
 //! ```
 //! use fvsc_sim::lockstep::{run_lockstep, LockstepRun};

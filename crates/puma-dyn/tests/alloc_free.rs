@@ -92,3 +92,39 @@ fn algorithms_do_not_allocate() {
         assert!(count(|| vec![1u8; 64]) > 0);
     }
 }
+
+#[test]
+fn plant_kernels_and_batches_do_not_allocate() {
+    let base = puma_dyn::puma560();
+    let plants: Vec<puma_dyn::Model> = (0..3)
+        .map(|k| {
+            let com = puma_dyn::nalgebra::Vector3::new(0.0, 0.0, 0.05);
+            let inertia = puma_dyn::nalgebra::Matrix3::zeros();
+            base.with_payload(1.0 + k as f64, com, inertia).unwrap()
+        })
+        .collect();
+    assert!(plants[0].plant_kernel().is_some());
+    let rows: Vec<&puma_dyn::Model> = (0..19).map(|r| &plants[r % 3]).collect();
+    let n = base.nv();
+    let (q, v, tau) = (vec![0.3; 19 * n], vec![-0.2; 19 * n], vec![5.0; 19 * n]);
+    let mut qdd = vec![0.0; 19 * n];
+    let mut data = puma_dyn::Data::new(&base);
+    let mut batch = puma_dyn::AbaBatchData::new(&base);
+    let checks = [
+        (
+            "aba (plant kernel)",
+            count(|| puma_dyn::aba(&plants[1], &mut data, &q[..n], &v[..n], &tau[..n]).is_ok()),
+        ),
+        (
+            "aba_batch (plant kernel)",
+            count(|| puma_dyn::aba_batch(&plants[1], &mut batch, &q, &v, &tau, &mut qdd).is_ok()),
+        ),
+        (
+            "aba_batch_each",
+            count(|| puma_dyn::aba_batch_each(&rows, &mut batch, &q, &v, &tau, &mut qdd).is_ok()),
+        ),
+    ];
+    for (name, allocs) in checks {
+        assert_eq!(allocs, 0, "{name} allocated {allocs} times");
+    }
+}

@@ -14,6 +14,10 @@
 //! 0 or ±1 are snapped before tracing ([`snapped`]): kernels equal the generic algorithms to
 //! about 1e-16 relative, not bit for bit.
 //!
+//! [`generate_plant`] traces the forward dynamics with the inertias and armatures as inputs
+//! ([`plant_params`]) instead: a [`PlantKernel`] serves every model of one [`structure`], eight
+//! plants per lane group.
+//!
 //! `fvsc codegen` (the CLI) writes the file for the built-in PUMA 560 or any URDF;
 //! [`Model::with_kernel`] attaches a generated file's [`Kernel`] to its model, and the
 //! built-in ones attach themselves to the models they were generated from
