@@ -91,9 +91,11 @@ fn algorithms_do_not_allocate() {
         // The counter itself works: a Vec allocates.
         assert!(count(|| vec![1u8; 64]) > 0);
     }
+    plant_kernels_and_batches_do_not_allocate();
 }
 
-#[test]
+/// Called from the one test: the counter is global, so a second test running alongside would
+/// count its allocations.
 fn plant_kernels_and_batches_do_not_allocate() {
     let base = puma_dyn::puma560();
     let plants: Vec<puma_dyn::Model> = (0..3)
