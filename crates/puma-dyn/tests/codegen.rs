@@ -161,6 +161,25 @@ fn plants_that_differ_share_lanes_with_the_bits_of_aba_row_by_row() {
     );
 }
 
+/// `aba` on row r of `q`, `v`, `tau` with `models[r]`, the rows stacked.
+fn aba_row_by_row(models: &[&Model], q: &[f64], v: &[f64], tau: &[f64]) -> Vec<f64> {
+    let n = models[0].nv();
+    let mut data = Data::new(models[0]);
+    let mut out = vec![0.0; models.len() * n];
+    for (r, model) in models.iter().enumerate() {
+        let s = r * n..(r + 1) * n;
+        let one = aba(
+            model,
+            &mut data,
+            &q[s.clone()],
+            &v[s.clone()],
+            &tau[s.clone()],
+        );
+        out[s].copy_from_slice(one.unwrap().as_slice());
+    }
+    out
+}
+
 fn plants_in_lanes(pumas: Vec<Model>) {
     let (n, rows) = (pumas[0].nv(), 3 * LANES + 3);
     // Rows cycle through the plants, so every lane group holds several.
@@ -173,20 +192,7 @@ fn plants_in_lanes(pumas: Vec<Model>) {
         gen(&mut seed, 2.0),
         gen(&mut seed, 30.0),
     );
-    let mut data = Data::new(models[0]);
-    let mut alone = vec![0.0; rows * n];
-    for (r, model) in models.iter().enumerate() {
-        let s = r * n..(r + 1) * n;
-        let one = aba(
-            model,
-            &mut data,
-            &q[s.clone()],
-            &v[s.clone()],
-            &tau[s.clone()],
-        )
-        .unwrap();
-        alone[s].copy_from_slice(one.as_slice());
-    }
+    let alone = aba_row_by_row(&models, &q, &v, &tau);
     let mut ran = Vec::new();
     for (isa, label) in [
         (Isa::Portable, "portable"),
@@ -236,18 +242,11 @@ fn plants_in_lanes(pumas: Vec<Model>) {
     let mut qdd = vec![0.0; m];
     let mut batch = AbaBatchData::new(&exact);
     aba_batch_each(&mixed, &mut batch, &q[..m], &v[..m], &tau[..m], &mut qdd).unwrap();
-    for (r, model) in mixed.iter().enumerate() {
-        let s = r * n..(r + 1) * n;
-        let one = aba(
-            model,
-            &mut data,
-            &q[s.clone()],
-            &v[s.clone()],
-            &tau[s.clone()],
-        )
-        .unwrap();
-        assert_eq!(one.as_slice(), &qdd[s], "mixed row {r}");
-    }
+    assert_eq!(
+        qdd,
+        aba_row_by_row(&mixed, &q[..m], &v[..m], &tau[..m]),
+        "mixed rows"
+    );
     // Sizes are checked: one model per row, one joint count.
     let mut out = vec![0.0; 2 * n];
     assert!(matches!(

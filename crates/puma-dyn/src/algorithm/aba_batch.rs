@@ -543,7 +543,7 @@ pub fn aba_batch_each(
     let n = first.nv();
     if let Some(k) = models.iter().position(|m| m.nv() != n) {
         return Err(Error::SizeMismatch {
-            what: "models[k] (dof)",
+            what: "dof of a row's model (every row's must be the first's)",
             expected: n,
             got: models[k].nv(),
         });

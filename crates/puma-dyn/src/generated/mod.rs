@@ -1,5 +1,7 @@
-//! The generated kernels of the built-in models (`fvsc codegen --built-in` writes them from
-//! [`crate::codegen::built_in_models`]; `crates/puma-dyn/tests/codegen.rs` fails while one is stale).
+//! The generated kernels of the built-in models and the plant kernels of their structures
+//! (`fvsc codegen --built-in` writes them from [`crate::codegen::built_in_models`] and
+//! [`crate::codegen::built_in_plants`]; `crates/puma-dyn/tests/codegen.rs` fails while one is
+//! stale).
 
 use crate::codegen::{Kernel, PlantKernel};
 
