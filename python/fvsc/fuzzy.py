@@ -273,7 +273,9 @@ class Engine:
     ``[minimum, maximum]``: ``"clip"`` (the default; as scikit-fuzzy) evaluates at the nearest
     end, ``"warn"`` does the same with a ``RuntimeWarning`` (MATLAB warns), ``"error"`` raises
     ``FuzzyError`` naming the input and the value, ``"ignore"`` evaluates the terms where they
-    are (fuzzylite: outside every term, no rule fires and the output is its no-fire value)."""
+    are (fuzzylite: outside every term, no rule fires and the output is its no-fire value). A
+    non-finite input (±inf, NaN) is not out of range but an error under every policy
+    (``NonFiniteError`` naming it)."""
 
     def __init__(
         self,
@@ -480,7 +482,9 @@ class Engine:
         self._engine()
         assert self._bounds is not None
         lo, hi = self._bounds
-        outside = (a < lo) | (a > hi)
+        # Only finite values are in or out of range: ±inf and NaN go on to the engine, whose
+        # NonFiniteError names them (clipping ±inf would evaluate them silently at an end).
+        outside = ((a < lo) | (a > hi)) & np.isfinite(a)
         if not outside.any():
             return a
         at = np.argwhere(outside)[0]
@@ -494,7 +498,7 @@ class Engine:
             import warnings
 
             warnings.warn(f"{what}: evaluated at the nearest end", RuntimeWarning, stacklevel=3)
-        return np.clip(a, lo, hi)
+        return np.where(np.isfinite(a), np.clip(a, lo, hi), a)
 
     def explain(self, x: Any, *, samples: int = 201) -> "Explanation":
         """What the engine computes at one input vector ``x`` ``(n_inputs,)``: every rule's

@@ -111,16 +111,22 @@ def _default_sigint() -> None:
 
 def test_ctrl_c_stops_a_study_and_writes_nothing(tmp_path):
     out = tmp_path / "r.parquet"
+    # The robustness study with 40x its points (10 000 runs, about two minutes on two cores):
+    # the packaged 250 runs can end before the signal arrives, now that its plants share lanes.
+    study = tmp_path / "long.toml"
+    text = fvsc.data.path("robustness.toml").read_text()
+    assert "\nruns = 50\n" in text
+    study.write_text(text.replace("\nruns = 50\n", "\nruns = 2000\n"))
     # Python installs its Ctrl-C handler only over SIGINT's default action: started from a
     # background job of a non-interactive shell, this test's process (and so the command) would
     # inherit SIGINT as ignored, and the study would rightly run to its end. The signal goes in
     # once the first progress line shows the study running.
-    p = subprocess.Popen([sys.executable, "-m", "fvsc", "study", str(fvsc.data.path("robustness.toml")), "--out",
+    p = subprocess.Popen([sys.executable, "-m", "fvsc", "study", str(study), "--out",
                           str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=_default_sigint)
     try:
         first = p.stderr.readline()
-        assert "/250 runs" in first, first
+        assert "/10000 runs" in first, first
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
     finally:

@@ -177,6 +177,16 @@ ENGINE = fsmc49()
 arrays = junk(2, [(2,), (5, 2), (0, 2)])
 
 
+@pytest.mark.parametrize("policy", ["clip", "warn", "error", "ignore"])
+@pytest.mark.parametrize("bad", [np.inf, -np.inf, np.nan])
+def test_non_finite_inputs_are_errors_under_every_out_of_range_policy(policy, bad):
+    e = fsmc49()
+    e.out_of_range = policy
+    for x in ([bad, 0.0], [[0.1, 0.2], [0.0, bad]]):
+        with pytest.raises(fvsc.NonFiniteError, match="not finite"):
+            e.evaluate(np.array(x))
+
+
 @settings(max_examples=300, deadline=None)
 @given(x=arrays)
 def test_fuzz_evaluate(x):
