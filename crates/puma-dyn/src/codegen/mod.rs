@@ -30,7 +30,7 @@ use std::fmt::Write;
 mod passes;
 mod sym;
 
-use crate::algorithm::aba_batch::AbaWork;
+use crate::algorithm::aba_passes::AbaWork;
 use crate::algorithm::rnea_batch::Work;
 pub use crate::kernel::{
     fingerprint, fixed, fixed_mut, structure, Eight, Kernel, One, PlantKernel, PlantOne,
@@ -204,7 +204,7 @@ fn forward_dynamics<P: Inertias<Sym> + ?Sized>(model: &Model, params: &P) -> (Tr
         let (q, v, tau) = (inputs(0), inputs(1), inputs(2));
         let mut w = AbaWork::<Sym>::new(n);
         let mut qdd = vec![Sym::splat(0.0); n];
-        crate::algorithm::aba_batch::aba_passes(model, params, &mut w, &q, &v, &tau, &mut qdd);
+        crate::algorithm::aba_passes::aba_passes(model, params, &mut w, &q, &v, &tau, &mut qdd);
         Traced::new(vec![("qdd", qdd), ("pivots", w.pivots.clone())])
     });
     let ldl = trace(|| {

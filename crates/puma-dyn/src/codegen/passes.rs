@@ -1,7 +1,7 @@
 //! Passes the generator traces besides the RNEA and the ABA: the composite-rigid-body mass
 //! matrix and forward dynamics by CRBA + RNEA + `LDLᵀ`, over [`Real`].
 
-use crate::algorithm::aba_batch::act_force;
+use crate::algorithm::aba_passes::act_force;
 use crate::algorithm::rnea_batch::{cross, joint_placement, rot_mul, splat3, Work};
 use crate::lanes::Real;
 use crate::model::{JointKind, Model};
