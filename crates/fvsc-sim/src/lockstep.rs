@@ -57,38 +57,15 @@ pub struct LockstepRun<'r, 's, const N: usize> {
 }
 
 /// Whether two runs can share lanes: plants with the same parameters or the same generated
-/// forward dynamics ([`same_code`]), the same control period and RK4 substeps (a run with a
+/// forward dynamics ([`Model::same_code`]), the same control period and RK4 substeps (a run with a
 /// torque loop, [`crate::hardware`], always runs alone).
 pub fn compatible(a: &Simulation<'_>, b: &Simulation<'_>) -> bool {
     rk4_substeps(a).is_some()
         && rk4_substeps(a) == rk4_substeps(b)
         && a.control_dt().to_bits() == b.control_dt().to_bits()
         && (std::ptr::eq(a.plant(), b.plant())
-            || same_code(a.plant(), b.plant())
+            || a.plant().same_code(b.plant())
             || a.plant() == b.plant())
-}
-
-/// Whether two plants' forward dynamics run the same generated code, one kernel or one plant
-/// kernel (perhaps on other parameters), so that [`aba_batch_each`] runs them in one lane
-/// group.
-pub fn same_code(a: &Model, b: &Model) -> bool {
-    match (a.kernel(), b.kernel()) {
-        (Some(x), Some(y)) => std::ptr::eq(x, y),
-        (None, None) => matches!(
-            (a.plant_kernel(), b.plant_kernel()),
-            (Some(x), Some(y)) if std::ptr::eq(x, y)
-        ),
-        _ => false,
-    }
-}
-
-/// Whether `plant`'s kernel or plant kernel has lanes on `isa`.
-fn has_lanes(plant: &Model, isa: Isa) -> bool {
-    match (plant.kernel(), plant.plant_kernel()) {
-        (Some(k), _) => k.lanes.get(isa).is_some(),
-        (None, Some(k)) => k.lanes.get(isa).is_some(),
-        (None, None) => false,
-    }
 }
 
 /// The RK4 substeps of a run, `None` for an adaptive integrator (which cannot share lanes).
@@ -128,7 +105,7 @@ fn lockstep_runs<const N: usize>(
     for (i, run) in runs.into_iter().enumerate() {
         // Without a lane kernel the lanes would call `aba` row by row: no gain, so such runs
         // (and Dormand–Prince ones) go one at a time, with the same results.
-        let lanes = always || has_lanes(run.sim.plant(), isa);
+        let lanes = always || run.sim.plant().has_lane_kernel(isa);
         // A torque loop adds actuator states the lanes do not carry: such runs go alone.
         let torque_loop = run.sim.hardware_spec().is_some_and(|h| h.has_torque_loop());
         if !lanes || rk4_substeps(run.sim).is_none() || torque_loop {
@@ -202,7 +179,7 @@ impl<'a> LanePlant<'a> {
         let model = plants[0];
         let n = model.nv();
         let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
-        let lanes = has_lanes(model, batch.isa());
+        let lanes = model.has_lane_kernel(batch.isa());
         Self {
             row_plants: Vec::with_capacity(plants.len()),
             plants,

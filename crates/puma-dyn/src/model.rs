@@ -307,6 +307,18 @@ impl Model {
     pub fn plant_kernel(&self) -> Option<&'static PlantKernel> {
         self.plant.0.as_ref().map(|(k, _)| *k)
     }
+    /// Whether this model's forward dynamics and `other`'s run the same generated code, one
+    /// kernel or one plant kernel (perhaps on other parameters or friction): then
+    /// [`crate::aba_batch_each`] runs rows of both in one lane group.
+    pub fn same_code(&self, other: &Model) -> bool {
+        matches!((self.fd(), other.fd()), (Some(a), Some(b)) if a.same_code(&b))
+    }
+    /// Whether the kernel or plant kernel [`crate::aba`] runs for this model has lanes on
+    /// `isa` (so [`crate::aba_batch`] and [`crate::aba_batch_each`] run it eight states at a
+    /// time).
+    pub fn has_lane_kernel(&self, isa: crate::Isa) -> bool {
+        self.fd().is_some_and(|f| f.lanes(isa).is_some())
+    }
     /// The generated forward dynamics [`crate::aba`] runs: the kernel, else the plant kernel.
     pub(crate) fn fd(&self) -> Option<Fd<'_>> {
         match (self.kernel.0, &self.plant.0) {

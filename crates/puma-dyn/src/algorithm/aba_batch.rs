@@ -200,12 +200,7 @@ pub fn aba_batch_each(
             got: models[k].nv(),
         });
     }
-    let fd = first.fd();
-    let shared = fd.filter(|f| {
-        models[1..]
-            .iter()
-            .all(|m| m.fd().is_some_and(|g| g.same_code(f)))
-    });
+    let shared = (first.fd()).filter(|_| models[1..].iter().all(|m| m.same_code(first)));
     let lanes =
         shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(data.isa)?, !f.params().is_empty())));
     if lanes.is_some()

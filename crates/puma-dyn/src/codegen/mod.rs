@@ -437,11 +437,6 @@ pub fn generate(original: &Model, name: &str, crate_path: &str, lanes: bool) -> 
 /// model, with the lane kernel)`. `fvsc codegen --built-in` writes them; the staleness test
 /// compares them. Every one gets the lane kernels (a rigid plant shares lanes too).
 pub fn built_in_models() -> Vec<(&'static str, &'static str, Model, bool)> {
-    let three = |actuators| {
-        // cannot fail: locking the built-in arm's wrist at 0 is valid (tested).
-        crate::puma560_three_dof([0.0; 3], actuators)
-            .unwrap_or_else(|e| unreachable!("the built-in lock is valid: {e}"))
-    };
     vec![
         ("puma560.rs", "puma560", crate::puma560(), true),
         (
@@ -466,11 +461,15 @@ pub fn built_in_models() -> Vec<(&'static str, &'static str, Model, bool)> {
 /// masses and armatures. `fvsc codegen --built-in` writes them; the staleness
 /// test compares them.
 pub fn built_in_plants() -> Vec<(&'static str, &'static str, Model)> {
-    // cannot fail: locking the built-in arm's wrist at 0 is valid (tested).
-    let three = crate::puma560_three_dof([0.0; 3], true)
-        .unwrap_or_else(|e| unreachable!("the built-in lock is valid: {e}"));
     vec![
         ("puma560_plant.rs", "puma560", crate::puma560()),
-        ("puma560_3dof_plant.rs", "puma560_three_dof", three),
+        ("puma560_3dof_plant.rs", "puma560_three_dof", three(true)),
     ]
+}
+
+/// The PUMA 560 with its wrist locked at 0, with or without its actuator terms.
+fn three(actuators: bool) -> Model {
+    // cannot fail: locking the built-in arm's wrist at 0 is valid (tested).
+    crate::puma560_three_dof([0.0; 3], actuators)
+        .unwrap_or_else(|e| unreachable!("the built-in lock is valid: {e}"))
 }
