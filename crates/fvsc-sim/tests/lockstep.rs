@@ -247,7 +247,7 @@ fn runs_on_plants_that_differ_share_lanes_and_each_equals_its_run_alone() {
             assert!(compatible(&jobs[0].0, sim), "{ctl}: the plants share lanes");
         }
         assert!(jobs[0].0.plant() != jobs[1].0.plant());
-        for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512, Isa::best()] {
+        for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
             if !isa.available() {
                 continue;
             }
