@@ -4,6 +4,7 @@
 use fvsc_core::control::adaptive_sliding::AdaptiveFuzzySlidingMode;
 use fvsc_core::control::decomposed::FuzzyDecomposed;
 use fvsc_core::control::fuzzy_sliding::FuzzySlidingMode;
+use fvsc_core::control::lanes::LaneLaw;
 use fvsc_core::control::pd::{ComputedTorque, Pd};
 use fvsc_core::control::pd_fvsc::PdFvsc;
 use fvsc_core::control::sliding::SlidingMode;
@@ -53,6 +54,11 @@ macro_rules! any_law {
             fn load_state(&mut self, state: &[f64]) -> fvsc_core::Result<()> {
                 match self {
                     $(AnyLaw::$variant(l) => l.load_state(state),)*
+                }
+            }
+            fn lane_law(&mut self) -> Option<&mut dyn LaneLaw<f64, N>> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.lane_law(),)*
                 }
             }
         }

@@ -1,6 +1,7 @@
 //! What the simulator steps: [`SimController`] (an fvsc-core law, or a fallible closure,
 //! [`FnController`]) and the nominal model it hands over ([`crate::NominalModel`]).
 
+use fvsc_core::control::lanes::LaneLaw;
 use fvsc_core::control::{Controller, ModelTerms, Sample, Terms};
 
 use crate::error::BoxError;
@@ -19,6 +20,10 @@ pub trait SimController<const N: usize> {
     fn reset(&mut self);
     /// Adaptive parameters, flattened (empty for laws that do not adapt).
     fn parameters(&self) -> &[f64];
+    /// The law's lane form ([`Controller::lane_law`]), for lock-step runs; `None` by default.
+    fn lane_law(&mut self) -> Option<&mut dyn LaneLaw<f64, N>> {
+        None
+    }
 }
 
 /// Why one control step failed.
@@ -46,6 +51,9 @@ impl<C: Controller<f64, N>, const N: usize> SimController<N> for C {
     }
     fn parameters(&self) -> &[f64] {
         Controller::parameters(self)
+    }
+    fn lane_law(&mut self) -> Option<&mut dyn LaneLaw<f64, N>> {
+        Controller::lane_law(self)
     }
 }
 

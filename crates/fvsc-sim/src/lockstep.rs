@@ -41,6 +41,9 @@
 use puma_dyn::{aba, aba_batch_each, AbaBatchData, Data, Model};
 use puma_dyn::{Isa, LANES};
 
+use fvsc_core::control::lanes::{PdFvscLanes, LANES as LAW_LANES};
+use fvsc_core::control::{ModelTerms, Sample};
+
 use crate::error::{Result, SimError};
 use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
 use crate::reference::Reference;
@@ -295,6 +298,177 @@ impl<'a> LanePlant<'a> {
     }
 }
 
+// A group of runs fills the controllers' lanes exactly.
+const _: () = assert!(LAW_LANES == LANES);
+
+/// The controllers of a group in lanes ([`PdFvscLanes`]): the group's laws while it runs
+/// (each law takes its state back when its run ends, and before each instant its run records,
+/// whose trace reads the law's parameters).
+struct LaneControl<const N: usize> {
+    laws: Box<PdFvscLanes<f64, N>>,
+    samples: Box<[Sample<f64, N>; LANES]>,
+    active: [bool; LANES],
+    dt: f64,
+    isa: Isa,
+}
+
+impl<const N: usize> LaneControl<N> {
+    /// The lanes of the group's laws, when every running one has a lane form with the others'
+    /// [`fvsc_core::control::lanes::LaneKey`] (and there are two or more).
+    fn new(lanes: &mut [Lane<'_, '_, '_, N>], isa: Isa) -> Option<Self> {
+        let mut laws = Box::new(PdFvscLanes::new());
+        let mut count = 0;
+        let mut dt = None;
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            let Some(st) = lane.state.as_mut() else {
+                continue;
+            };
+            dt = Some(st.sim.control_dt());
+            if !st.lane_law()?.load_lane(&mut laws, l) {
+                return None;
+            }
+            count += 1;
+        }
+        let zero = Sample {
+            q: [0.0; N],
+            qd: [0.0; N],
+            q_des: [0.0; N],
+            qd_des: [0.0; N],
+            qdd_des: [0.0; N],
+        };
+        (count >= 2).then(|| Self {
+            laws,
+            samples: Box::new([zero; LANES]),
+            active: [false; LANES],
+            dt: dt.unwrap_or(0.0),
+            isa,
+        })
+    }
+
+    /// Hands lane `l`'s state back to its law.
+    fn store(&self, st: &mut RunState<'_, '_, '_, N>, l: usize) {
+        if let Some(law) = st.lane_law() {
+            law.store_lane(&self.laws, l);
+        }
+    }
+
+    /// Control instant `k` of every running lane, the laws stepping in lanes; the same bits as
+    /// [`RunState::control_with`] lane by lane.
+    fn instant(
+        &mut self,
+        lanes: &mut [Lane<'_, '_, '_, N>],
+        k: usize,
+        shares: &[usize],
+        desired: &mut [Option<Desired<N>>],
+    ) {
+        self.active = [false; LANES];
+        for (l, (lane, &slot)) in lanes.iter_mut().zip(shares).enumerate() {
+            let Some(st) = lane.state.as_mut() else {
+                continue;
+            };
+            match st.measure(k, &mut desired[slot]) {
+                Ok(sample) => {
+                    self.samples[l] = sample;
+                    self.active[l] = true;
+                }
+                Err(e) => {
+                    self.store(st, l);
+                    lane.fail(e);
+                }
+            }
+        }
+        let stepped = {
+            let mut models: [Option<&mut dyn ModelTerms<f64, N>>; LANES] = Default::default();
+            for (m, lane) in models.iter_mut().zip(lanes.iter_mut()) {
+                *m = lane.state.as_mut().and_then(|st| st.model_terms());
+            }
+            step_laws(
+                &mut self.laws,
+                &self.samples,
+                &self.active,
+                self.dt,
+                &mut models,
+                self.isa,
+            )
+        };
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            let Some(st) = lane.state.as_mut().filter(|_| self.active[l]) else {
+                continue;
+            };
+            let terms = match self.laws.terms(l).filter(|_| stepped[l]) {
+                Some(terms) => *terms,
+                None => {
+                    // The lanes did not take this step (a failure, or a cautious check): the
+                    // law takes it alone, with its own error or terms, and goes back in lanes.
+                    self.store(st, l);
+                    let one = st.step_law(k, &self.samples[l]);
+                    match one {
+                        Ok(terms) => {
+                            if let Some(law) = st.lane_law() {
+                                law.load_lane(&mut self.laws, l);
+                            }
+                            terms
+                        }
+                        Err(e) => {
+                            lane.fail(e);
+                            continue;
+                        }
+                    }
+                }
+            };
+            if st.records(k) {
+                self.store(st, l);
+            }
+            match st.apply(k, &terms) {
+                Ok(true) => {}
+                Ok(false) => {
+                    self.store(st, l);
+                    lane.result = lane.state.take().map(RunState::finish);
+                }
+                Err(e) => {
+                    self.store(st, l);
+                    lane.fail(e);
+                }
+            }
+        }
+    }
+}
+
+/// [`PdFvscLanes::step`] on `isa`'s registers: compiled for AVX2 when `isa` is AVX2 or
+/// AVX-512 (the step is inlined into a function built for it), else for the build's target.
+/// The same operations either way (no fused multiply-add is ever formed), so the same bits.
+fn step_laws<const N: usize>(
+    laws: &mut PdFvscLanes<f64, N>,
+    samples: &[Sample<f64, N>; LANES],
+    active: &[bool; LANES],
+    dt: f64,
+    models: &mut [Option<&mut dyn ModelTerms<f64, N>>],
+    isa: Isa,
+) -> [bool; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        /// # Safety
+        /// The CPU must have AVX2 and FMA.
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn avx2<const N: usize>(
+            laws: &mut PdFvscLanes<f64, N>,
+            samples: &[Sample<f64, N>; LANES],
+            active: &[bool; LANES],
+            dt: f64,
+            models: &mut [Option<&mut dyn ModelTerms<f64, N>>],
+        ) -> [bool; LANES] {
+            laws.step(samples, active, dt, models)
+        }
+        // (The feature check is a cached load.)
+        if isa != Isa::Portable && Isa::Avx2.available() {
+            // SAFETY: this CPU has AVX2 and FMA (checked just above).
+            return unsafe { avx2(laws, samples, active, dt, models) };
+        }
+    }
+    let _ = isa;
+    laws.step(samples, active, dt, models)
+}
+
 /// Whether two runs' references are equal (both there).
 fn same(a: Option<&Reference>, b: Option<&Reference>) -> bool {
     matches!((a, b), (Some(a), Some(b)) if std::ptr::eq(a, b) || a == b)
@@ -342,16 +516,22 @@ fn lock_step<const N: usize>(
         .map(|r| (references.iter()).position(|o| same(*o, *r)).unwrap_or(0))
         .collect();
     let mut desired: Vec<Option<Desired<N>>> = vec![None; lanes.len()];
+    let mut control = LaneControl::new(&mut lanes, isa);
     for k in 0..=last {
         desired.fill(None);
-        for (lane, &slot) in lanes.iter_mut().zip(&shares) {
-            let Some(st) = lane.state.as_mut() else {
-                continue;
-            };
-            match st.control_with(k, &mut desired[slot]) {
-                Ok(true) => {}
-                Ok(false) => lane.result = lane.state.take().map(RunState::finish),
-                Err(e) => lane.fail(e),
+        match control.as_mut() {
+            Some(control) => control.instant(&mut lanes, k, &shares, &mut desired),
+            None => {
+                for (lane, &slot) in lanes.iter_mut().zip(&shares) {
+                    let Some(st) = lane.state.as_mut() else {
+                        continue;
+                    };
+                    match st.control_with(k, &mut desired[slot]) {
+                        Ok(true) => {}
+                        Ok(false) => lane.result = lane.state.take().map(RunState::finish),
+                        Err(e) => lane.fail(e),
+                    }
+                }
             }
         }
         if lanes.iter().all(|l| l.state.is_none()) {

@@ -15,7 +15,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use fvsc_core::control::Sample;
+use fvsc_core::control::lanes::LaneLaw;
+use fvsc_core::control::{ModelTerms, Sample, Terms};
 use puma_dyn::{aba, Data, Model};
 
 pub use crate::controller::{FnController, SimController, StepError};
@@ -483,6 +484,19 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         k: usize,
         desired: &mut Option<Desired<N>>,
     ) -> Result<bool> {
+        let sample = self.measure(k, desired)?;
+        let terms = self.step_law(k, &sample)?;
+        self.apply(k, &terms)
+    }
+
+    /// The first part of control instant `k`: checks the state and the cancel flag, takes the
+    /// reference (from `desired`, as [`RunState::control_with`] does) and measures (noise,
+    /// encoders, velocity estimation).
+    pub(crate) fn measure(
+        &mut self,
+        k: usize,
+        desired: &mut Option<Desired<N>>,
+    ) -> Result<Sample<f64, N>> {
         let (sim, n, x) = (self.sim, self.n, &self.x);
         let t = k as f64 * sim.control_dt;
         if sim.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -532,25 +546,36 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         if let Some(hw) = self.hw.as_mut() {
             hw.measure(&mut s.q, &mut s.qd);
         }
-        let model = &mut self.model;
-        let terms =
-            match self
-                .controller
-                .step(&s, sim.control_dt, model.as_mut().map(|m| m.terms()))
-            {
-                Ok(terms) => terms,
-                Err(StepError::Callback(source)) => {
-                    return Err(SimError::Callback { step: k, t, source })
-                }
-                Err(StepError::Core(source)) => {
-                    let cause = model.as_mut().and_then(|m| m.take_error());
-                    return Err(law_failure(cause, || SimError::Controller {
-                        step: k,
-                        t,
-                        source,
-                    }));
-                }
-            };
+        Ok(s)
+    }
+
+    /// The controller's step at instant `k` on `s`, its failure as the run's error.
+    pub(crate) fn step_law(&mut self, k: usize, s: &Sample<f64, N>) -> Result<Terms<f64, N>> {
+        let (sim, model) = (self.sim, &mut self.model);
+        let t = k as f64 * sim.control_dt;
+        match self
+            .controller
+            .step(s, sim.control_dt, model.as_mut().map(|m| m.terms()))
+        {
+            Ok(terms) => Ok(terms),
+            Err(StepError::Callback(source)) => Err(SimError::Callback { step: k, t, source }),
+            Err(StepError::Core(source)) => {
+                let cause = model.as_mut().and_then(|m| m.take_error());
+                Err(law_failure(cause, || SimError::Controller {
+                    step: k,
+                    t,
+                    source,
+                }))
+            }
+        }
+    }
+
+    /// The rest of control instant `k` with the controller's `terms`: the disturbance, the
+    /// metrics and the trace (which reads the controller's parameters), and the torque held
+    /// until the next instant. `Ok(false)`: that was the last instant.
+    pub(crate) fn apply(&mut self, k: usize, terms: &Terms<f64, N>) -> Result<bool> {
+        let (sim, n, x) = (self.sim, self.n, &self.x);
+        let t = k as f64 * sim.control_dt;
         let mut dist = [0.0; N];
         if let Some(noise) = self.noise.as_mut() {
             dist.copy_from_slice(noise.value(t));
@@ -571,7 +596,7 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
                 t,
                 x,
                 &self.q_des,
-                &terms,
+                terms,
                 &dist,
                 self.controller.parameters(),
             );
@@ -588,6 +613,21 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         }
         self.dist = dist;
         Ok(true)
+    }
+
+    /// Whether instant `k` goes into the trace.
+    pub(crate) fn records(&self, k: usize) -> bool {
+        self.sim.record.keeps(k)
+    }
+
+    /// The controller's lane form, if it has one.
+    pub(crate) fn lane_law(&mut self) -> Option<&mut dyn LaneLaw<f64, N>> {
+        self.controller.lane_law()
+    }
+
+    /// The nominal model as the controller sees it.
+    pub(crate) fn model_terms(&mut self) -> Option<&mut dyn ModelTerms<f64, N>> {
+        self.model.as_mut().map(|m| m.terms())
     }
 
     /// The result, after the last instant.

@@ -3,13 +3,17 @@
 //! bit (the claim is ≤ 1e-9 rad over 10 s; it holds exactly), including when one lane diverges
 //! on purpose and the others go on, and when runs of different lengths share a group.
 
+use fvsc_core::control::adaptive::{AdaptationLaw, AdaptiveFuzzy};
 use fvsc_core::control::pd::Pd;
-use fvsc_core::control::Sample;
+use fvsc_core::control::pd_fvsc::{PdFvsc, Structure};
+use fvsc_core::control::sliding::Switching;
+use fvsc_core::control::{Controller, Sample};
 use fvsc_sim::dyn_law::simulate_all_on;
 use fvsc_sim::lockstep::{compatible, run_lockstep_on, LockstepRun};
 use fvsc_sim::scenario::PAPER_CONTROLLERS;
 use fvsc_sim::{
-    FnController, Integrator, Record, Reference, ScenarioSpec, SimError, SimResult, Simulation,
+    FnController, Integrator, NominalModel, Record, Reference, ScenarioSpec, SimError, SimResult,
+    Simulation,
 };
 use puma_dyn::Isa;
 
@@ -260,6 +264,117 @@ fn runs_on_plants_that_differ_share_lanes_and_each_equals_its_run_alone() {
                     &got.unwrap(),
                     &alone,
                 );
+            }
+        }
+    }
+}
+
+/// The paper's controller with gains, rates, bounds and leak drawn from `k` (the serial
+/// reading with its equivalent control when `serial`); lane 3's rate overflows θ.
+fn pd_fvsc_law(k: usize, serial: bool) -> PdFvsc<f64, 3, 7> {
+    let f = 1.0 + 0.15 * k as f64;
+    let gamma = match (k, serial) {
+        (3, false) => [1e306; 3],
+        (_, false) => [3565.0 * f, 4011.0 / f, 844.8 * f],
+        (_, true) => [0.17 * f, 0.17 / f, 0.2],
+    };
+    let law = AdaptationLaw {
+        projection: match (k % 3, serial) {
+            (0, _) => None,
+            (_, false) => Some((-400.0 * f, 400.0 * f)),
+            (_, true) => Some((-5.0 * f, 5.0 * f)),
+        },
+        sigma: if serial {
+            6.0 * f
+        } else {
+            0.5 * (k % 2) as f64
+        },
+        dead_zone: if k == 5 { 1e-3 } else { 0.0 },
+    };
+    let theta0 = if serial { [[1.0; 7]; 3] } else { [[0.0; 7]; 3] };
+    let est = AdaptiveFuzzy::new([0.3 * f; 3], gamma, theta0, law).unwrap();
+    let structure = if serial {
+        Structure::Serial
+    } else {
+        Structure::Additive
+    };
+    PdFvsc::new(
+        [3565.0 * f, 4011.0, 844.8 / f],
+        [237.67, 267.4 * f, 56.32],
+        [15.0 * f; 3],
+        [6.0 / f, 13.0, 4.0 * f],
+        [0.3; 3],
+        [300.0, 400.0 * f, 200.0],
+        structure,
+        est,
+    )
+    .unwrap()
+    .with_switching(if serial {
+        Switching::Saturation
+    } else {
+        Switching::Sign
+    })
+}
+
+#[test]
+fn the_paper_controllers_in_lanes_each_equal_their_run_alone() {
+    // Eight PD + fuzzy VSC laws whose parameters all differ step as lanes (the additive law
+    // model-free, the serial one with its equivalent control from its own nominal model),
+    // with measurement noise, every instant recorded (θ included), runs of two lengths and
+    // one law whose adaptation overflows: each run equals its run alone, error and final
+    // law state included.
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+    let reference = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0, -0.6, 0.4]).unwrap();
+    // Metrics only, the law's state goes back to it when its run ends; recording every
+    // instant, before each instant too (the trace reads θ).
+    for (serial, record) in [
+        (false, Record::All),
+        (true, Record::All),
+        (false, Record::MetricsOnly),
+        (true, Record::MetricsOnly),
+    ] {
+        let sims: Vec<Simulation<'_>> = (0..8)
+            .map(|k| {
+                Simulation::new(&plant, &reference, if k == 6 { 0.4 } else { 1.0 }, 1e-3)
+                    .integrator(Integrator::Rk4 { substeps: 1 })
+                    .record(record)
+                    .measurement_noise(Some(fvsc_sim::MeasurementNoise {
+                        std_q: vec![1e-4; 3],
+                        std_qd: vec![1e-3; 3],
+                        seed: k as u64,
+                    }))
+            })
+            .collect();
+        let mut laws: Vec<_> = (0..8).map(|k| pd_fvsc_law(k, serial)).collect();
+        let mut models: Vec<_> = (0..8)
+            .map(|_| NominalModel::<3>::new(plant.clone()).unwrap())
+            .collect();
+        let runs = (sims.iter().zip(laws.iter_mut()).zip(models.iter_mut()))
+            .map(|((sim, law), model)| LockstepRun {
+                sim,
+                controller: law,
+                model: serial.then_some(model),
+            })
+            .collect();
+        let got = run_lockstep_on::<3>(runs, Isa::best());
+        for (k, (sim, got)) in sims.iter().zip(got).enumerate() {
+            let what = format!("serial {serial}, {record:?}, lane {k}");
+            let mut law = pd_fvsc_law(k, serial);
+            let mut model = NominalModel::<3>::new(plant.clone()).unwrap();
+            let alone = sim.run::<3>(&mut law, serial.then_some(&mut model));
+            match (got, alone) {
+                (Ok(got), Ok(alone)) => assert_same(&what, &got, &alone),
+                (Err(got), Err(alone)) => {
+                    assert!(k == 3 && !serial, "{what}: {alone}");
+                    assert!(matches!(alone, SimError::Controller { .. }), "{alone}");
+                    assert_eq!(got.to_string(), alone.to_string(), "{what}");
+                }
+                (got, alone) => panic!("{what}: {got:?} against {alone:?}"),
+            }
+            if k != 3 || serial {
+                // The law holds the state its run alone leaves.
+                assert_eq!(laws[k].parameters(), law.parameters(), "{what}: θ");
+                assert_eq!(laws[k].sliding_variable(), law.sliding_variable(), "{what}");
             }
         }
     }

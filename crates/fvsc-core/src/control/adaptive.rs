@@ -8,6 +8,7 @@
 //! classical leakage of Ioannou & Kokotović with `θ(0)` as its prior: with `θ(0) = 0` it is
 //! the textbook `−σθ`) and a dead-zone (no adaptation while `|S| < δ`).
 
+use crate::control::lanes::{Lane, PdFvscLanes};
 use crate::error::{Error, Result};
 use crate::fuzzy::FuzzyBasis;
 use crate::Real;
@@ -309,5 +310,59 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     /// Back to `θ(0)`.
     pub fn reset(&mut self) {
         self.theta = self.theta0;
+    }
+
+    /// Puts the estimator in lane `l` of `lanes` (`l < LANES`, `M <= MAX_TERMS`: the caller's
+    /// checks).
+    pub(crate) fn load_lane(&self, lanes: &mut PdFvscLanes<R, N>, l: usize) {
+        let (lo, hi) = self
+            .law
+            .projection
+            .unwrap_or((R::neg_infinity(), R::infinity()));
+        put(&mut lanes.lo, l, lo);
+        put(&mut lanes.hi, l, hi);
+        put(&mut lanes.sigma, l, self.law.sigma);
+        put(&mut lanes.dead_zone, l, self.law.dead_zone);
+        put_rows(&mut lanes.est_phi, l, &self.phi);
+        put_rows(&mut lanes.gamma, l, &self.gamma);
+        for ((dst0, dst), (src0, src)) in lanes
+            .theta0
+            .iter_mut()
+            .zip(lanes.theta.iter_mut())
+            .zip(self.theta0.iter().zip(&self.theta))
+        {
+            put_rows(dst0, l, src0);
+            put_rows(dst, l, src);
+        }
+    }
+
+    /// Takes θ back from lane `l` of `lanes`.
+    pub(crate) fn store_lane(&mut self, lanes: &PdFvscLanes<R, N>, l: usize) {
+        for (dst, src) in self.theta.iter_mut().zip(&lanes.theta) {
+            take_rows(dst, l, src);
+        }
+    }
+}
+
+/// `lane[l] = v`.
+pub(crate) fn put<R: Real>(lane: &mut Lane<R>, l: usize, v: R) {
+    if let Some(x) = lane.get_mut(l) {
+        *x = v;
+    }
+}
+
+/// `rows[j][l] = v[j]` for every `j` both have.
+pub(crate) fn put_rows<R: Real>(rows: &mut [Lane<R>], l: usize, v: &[R]) {
+    for (row, v) in rows.iter_mut().zip(v) {
+        put(row, l, *v);
+    }
+}
+
+/// `v[j] = rows[j][l]` for every `j` both have.
+pub(crate) fn take_rows<R: Real>(v: &mut [R], l: usize, rows: &[Lane<R>]) {
+    for (v, row) in v.iter_mut().zip(rows) {
+        if let Some(x) = row.get(l) {
+            *v = *x;
+        }
     }
 }

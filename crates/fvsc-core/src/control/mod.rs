@@ -54,6 +54,7 @@ pub mod adaptive;
 pub mod adaptive_sliding;
 pub mod decomposed;
 pub mod fuzzy_sliding;
+pub mod lanes;
 pub mod pd;
 pub mod pd_fvsc;
 pub mod presets;
@@ -221,6 +222,11 @@ pub trait Controller<R: Real, const N: usize> {
     /// checked; non-finite values rejected).
     fn load_state(&mut self, state: &[R]) -> Result<()> {
         expect_len("state", state, 0)
+    }
+    /// The law's lane form, when it can step in lanes with others of its kind
+    /// ([`lanes::PdFvscLanes`]); `None` (the default) for laws that step only alone.
+    fn lane_law(&mut self) -> Option<&mut dyn lanes::LaneLaw<R, N>> {
+        None
     }
 }
 

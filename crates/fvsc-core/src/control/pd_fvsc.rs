@@ -33,7 +33,8 @@
 //! back. Eq. 77 itself places the switching term outside the product
 //! (`U_fuzzy + U_switch × U_PD` with the fuzzy factor on the PD), which is the serial form here.
 
-use crate::control::adaptive::AdaptiveFuzzy;
+use crate::control::adaptive::{put_rows, take_rows, AdaptiveFuzzy};
+use crate::control::lanes::{LaneKey, LaneLaw, PdFvscLanes, LANES, MAX_TERMS};
 use crate::control::sliding::Switching;
 use crate::control::{
     check_gains, check_limits, check_positive, surface_and_equivalent, Controller, ModelTerms,
@@ -179,5 +180,54 @@ impl<R: Real, const N: usize, const M: usize> Controller<R, N> for PdFvsc<R, N, 
         self.terms.finish(&self.limit)?;
         Ok(&self.terms)
     }
+    fn lane_law(&mut self) -> Option<&mut dyn LaneLaw<R, N>> {
+        self.lane_key().map(|_| self as &mut dyn LaneLaw<R, N>)
+    }
     adaptive_state!();
+}
+
+impl<R: Real, const N: usize, const M: usize> LaneLaw<R, N> for PdFvsc<R, N, M> {
+    fn lane_key(&self) -> Option<LaneKey> {
+        (2..=MAX_TERMS).contains(&M).then_some(LaneKey {
+            terms: M,
+            structure: self.structure,
+            switching: self.switching,
+            equivalent: self.equivalent,
+        })
+    }
+    fn load_lane(&self, lanes: &mut PdFvscLanes<R, N>, lane: usize) -> bool {
+        let Some(key) = self.lane_key() else {
+            return false;
+        };
+        if lane >= LANES || lanes.key.is_some_and(|k| k != key) {
+            return false;
+        }
+        lanes.key = Some(key);
+        for (dst, src) in [
+            (&mut lanes.kp, &self.kp),
+            (&mut lanes.kv, &self.kv),
+            (&mut lanes.lambda, &self.lambda),
+            (&mut lanes.k, &self.k),
+            (&mut lanes.phi, &self.phi),
+            (&mut lanes.limit, &self.limit),
+            (&mut lanes.s, &self.s),
+        ] {
+            put_rows(dst, lane, src);
+        }
+        if let Some(t) = lanes.terms.get_mut(lane) {
+            *t = self.terms;
+        }
+        self.estimator.load_lane(lanes, lane);
+        true
+    }
+    fn store_lane(&mut self, lanes: &PdFvscLanes<R, N>, lane: usize) {
+        if lane >= LANES || lanes.key != self.lane_key() {
+            return;
+        }
+        take_rows(&mut self.s, lane, &lanes.s);
+        if let Some(t) = lanes.terms.get(lane) {
+            self.terms = *t;
+        }
+        self.estimator.store_lane(lanes, lane);
+    }
 }
