@@ -366,11 +366,8 @@ impl<const N: usize> LaneControl<N> {
             let Some(st) = lane.state.as_mut() else {
                 continue;
             };
-            match st.measure(k, &mut desired[slot]) {
-                Ok(sample) => {
-                    self.samples[l] = sample;
-                    self.active[l] = true;
-                }
+            match st.measure(k, &mut desired[slot], &mut self.samples[l]) {
+                Ok(()) => self.active[l] = true,
                 Err(e) => {
                     self.store(st, l);
                     lane.fail(e);

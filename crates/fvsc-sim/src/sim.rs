@@ -484,19 +484,28 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         k: usize,
         desired: &mut Option<Desired<N>>,
     ) -> Result<bool> {
-        let sample = self.measure(k, desired)?;
+        let mut sample = Sample {
+            q: [0.0; N],
+            qd: [0.0; N],
+            q_des: [0.0; N],
+            qd_des: [0.0; N],
+            qdd_des: [0.0; N],
+        };
+        self.measure(k, desired, &mut sample)?;
         let terms = self.step_law(k, &sample)?;
         self.apply(k, &terms)
     }
 
     /// The first part of control instant `k`: checks the state and the cancel flag, takes the
     /// reference (from `desired`, as [`RunState::control_with`] does) and measures (noise,
-    /// encoders, velocity estimation).
+    /// encoders, velocity estimation) into `s`.
+    #[inline]
     pub(crate) fn measure(
         &mut self,
         k: usize,
         desired: &mut Option<Desired<N>>,
-    ) -> Result<Sample<f64, N>> {
+        s: &mut Sample<f64, N>,
+    ) -> Result<()> {
         let (sim, n, x) = (self.sim, self.n, &self.x);
         let t = k as f64 * sim.control_dt;
         if sim.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -528,13 +537,7 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
                 *desired = Some((self.q_des, self.qd_des, self.qdd_des));
             }
         }
-        let mut s = Sample {
-            q: [0.0; N],
-            qd: [0.0; N],
-            q_des: self.q_des,
-            qd_des: self.qd_des,
-            qdd_des: self.qdd_des,
-        };
+        (s.q_des, s.qd_des, s.qdd_des) = (self.q_des, self.qd_des, self.qdd_des);
         s.q.copy_from_slice(&x[..N]);
         s.qd.copy_from_slice(&x[N..2 * N]);
         if let Some((m, rng)) = self.meas.as_mut() {
@@ -546,10 +549,11 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         if let Some(hw) = self.hw.as_mut() {
             hw.measure(&mut s.q, &mut s.qd);
         }
-        Ok(s)
+        Ok(())
     }
 
     /// The controller's step at instant `k` on `s`, its failure as the run's error.
+    #[inline]
     pub(crate) fn step_law(&mut self, k: usize, s: &Sample<f64, N>) -> Result<Terms<f64, N>> {
         let (sim, model) = (self.sim, &mut self.model);
         let t = k as f64 * sim.control_dt;
@@ -573,6 +577,7 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// The rest of control instant `k` with the controller's `terms`: the disturbance, the
     /// metrics and the trace (which reads the controller's parameters), and the torque held
     /// until the next instant. `Ok(false)`: that was the last instant.
+    #[inline]
     pub(crate) fn apply(&mut self, k: usize, terms: &Terms<f64, N>) -> Result<bool> {
         let (sim, n, x) = (self.sim, self.n, &self.x);
         let t = k as f64 * sim.control_dt;

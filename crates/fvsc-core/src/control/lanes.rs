@@ -243,15 +243,14 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
             }
         };
         // The terms (eq. 76 and the switching term), then the torque limits.
+        let mut pd = [[zero; LANES]; N];
+        let mut sw = [[zero; LANES]; N];
+        let mut torque = [[zero; LANES]; N];
+        let mut finite = [true; LANES];
         let mut saturated = [false; LANES];
         for j in 0..N {
-            let mut pd = [zero; LANES];
-            let mut sw = [zero; LANES];
-            for l in 0..LANES {
-                pd[l] = scale[j][l] * u_pd[j][l]; // eq. 76 (serial: f̂(S)·U_PD; additive: U_PD)
-            }
-            let x = s[j];
-            let phi = self.phi[j];
+            let (x, phi) = (s[j], self.phi[j]);
+            let sw = &mut sw[j];
             match key.switching {
                 Switching::Sign => {
                     for l in 0..LANES {
@@ -276,34 +275,46 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
                 }
             }
             for l in 0..LANES {
+                pd[j][l] = scale[j][l] * u_pd[j][l]; // eq. 76 (serial: f̂(S)·U_PD; additive: U_PD)
                 sw[l] = f[j][l] + self.k[j][l] * sw[l]; // eq. 65 (additive) + K·sw(S)
-                let raw = pd[l] + tau_eq[j][l] + sw[l];
+                let raw = pd[j][l] + tau_eq[j][l] + sw[l];
                 let limit = self.limit[j][l];
                 let c = raw.max(-limit).min(limit);
-                ok[l] &= raw.is_finite();
+                finite[l] &= raw.is_finite();
                 saturated[l] |= c != raw;
-                let t = &mut self.terms[l];
-                if ok[l] {
-                    t.pd[j] = pd[l];
-                    t.model[j] = tau_eq[j][l];
-                    t.switching[j] = sw[l];
-                    t.torque[j] = c;
-                }
+                torque[j][l] = c;
             }
         }
-        // Commit the lanes that stepped.
         for l in 0..LANES {
+            ok[l] &= finite[l];
+        }
+        // Commit the lanes that stepped: all of them, as a rule.
+        for (l, t) in self.terms.iter_mut().enumerate() {
             if ok[l] {
-                self.terms[l].saturated = saturated[l];
+                for j in 0..N {
+                    t.pd[j] = pd[j][l];
+                    t.model[j] = tau_eq[j][l];
+                    t.switching[j] = sw[j][l];
+                    t.torque[j] = torque[j][l];
+                }
+                t.saturated = saturated[l];
             }
         }
-        for j in 0..N {
-            for l in 0..LANES {
-                self.s[j][l] = if ok[l] { s[j][l] } else { self.s[j][l] };
+        let m = key.terms;
+        if ok == [true; LANES] {
+            self.s = s;
+            for (theta, next) in self.theta.iter_mut().zip(&self.next) {
+                theta[..m].copy_from_slice(&next[..m]);
             }
-            for (theta, next) in self.theta[j].iter_mut().zip(&self.next[j]).take(key.terms) {
+        } else {
+            for j in 0..N {
                 for l in 0..LANES {
-                    theta[l] = if ok[l] { next[l] } else { theta[l] };
+                    if ok[l] {
+                        self.s[j][l] = s[j][l];
+                        for t in 0..m {
+                            self.theta[j][t][l] = self.next[j][t][l];
+                        }
+                    }
                 }
             }
         }
