@@ -15,6 +15,15 @@
 //! [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here on every paper controller
 //! and on plants that differ). Runs on equal references evaluate them once per instant.
 //!
+//! **Controllers in lanes.** When every law of a group has a lane form with one
+//! [`LaneKey`](fvsc_core::control::lanes::LaneKey) (the paper's PD + fuzzy VSC with the same
+//! number of terms, structure, switching and equivalent control; gains, rates, bounds and θ
+//! may differ), the laws step together in [`PdFvscLanes`] (compiled for AVX2 on AVX2 and
+//! AVX-512 machines), with the same bits as each alone; a lane that would fail hands that
+//! step to its own law, which gives the one-run simulator's error. Each law takes its state
+//! back before every instant its run records (the trace reads θ) and when its run ends.
+//! Groups of other laws, or of laws of different kinds, step each law on its own.
+//!
 //! ```
 //! use fvsc_sim::lockstep::{run_lockstep, LockstepRun};
 //! use fvsc_sim::{Reference, Simulation};
