@@ -317,40 +317,34 @@ struct LaneControl<const N: usize> {
     laws: Box<PdFvscLanes<f64, N>>,
     samples: Box<[Sample<f64, N>; LANES]>,
     active: [bool; LANES],
+    /// The group's control period.
     dt: f64,
-    isa: Isa,
+    /// Whether the laws step on AVX2 registers (where the CPU has them).
+    avx2: bool,
 }
 
 impl<const N: usize> LaneControl<N> {
     /// The lanes of the group's laws, when every running one has a lane form with the others'
     /// [`fvsc_core::control::lanes::LaneKey`] (and there are two or more).
-    fn new(lanes: &mut [Lane<'_, '_, '_, N>], isa: Isa) -> Option<Self> {
+    fn new(lanes: &mut [Lane<'_, '_, '_, N>], isa: Isa, dt: f64) -> Option<Self> {
         let mut laws = Box::new(PdFvscLanes::new());
         let mut count = 0;
-        let mut dt = None;
         for (l, lane) in lanes.iter_mut().enumerate() {
             let Some(st) = lane.state.as_mut() else {
                 continue;
             };
-            dt = Some(st.sim.control_dt());
             if !st.lane_law()?.load_lane(&mut laws, l) {
                 return None;
             }
             count += 1;
         }
-        let zero = Sample {
-            q: [0.0; N],
-            qd: [0.0; N],
-            q_des: [0.0; N],
-            qd_des: [0.0; N],
-            qdd_des: [0.0; N],
-        };
         (count >= 2).then(|| Self {
             laws,
-            samples: Box::new([zero; LANES]),
+            samples: Box::new([Sample::default(); LANES]),
             active: [false; LANES],
-            dt: dt.unwrap_or(0.0),
-            isa,
+            dt,
+            // (AVX-512 machines have AVX2.)
+            avx2: isa != Isa::Portable,
         })
     }
 
@@ -394,7 +388,7 @@ impl<const N: usize> LaneControl<N> {
                 &self.active,
                 self.dt,
                 &mut models,
-                self.isa,
+                self.avx2,
             )
         };
         for (l, lane) in lanes.iter_mut().enumerate() {
@@ -440,23 +434,23 @@ impl<const N: usize> LaneControl<N> {
     }
 }
 
-/// [`PdFvscLanes::step`] on `isa`'s registers: compiled for AVX2 when `isa` is AVX2 or
-/// AVX-512 (the step is inlined into a function built for it), else for the build's target.
-/// The same operations either way (no fused multiply-add is ever formed), so the same bits.
+/// [`PdFvscLanes::step`], compiled for AVX2 when `avx2` and this CPU has it (the step is
+/// inlined into a function built for it), else for the build's target. The same operations either way (no fused multiply-add is ever formed), so
+/// the same bits.
 fn step_laws<const N: usize>(
     laws: &mut PdFvscLanes<f64, N>,
     samples: &[Sample<f64, N>; LANES],
     active: &[bool; LANES],
     dt: f64,
     models: &mut [Option<&mut dyn ModelTerms<f64, N>>],
-    isa: Isa,
+    avx2: bool,
 ) -> [bool; LANES] {
     #[cfg(target_arch = "x86_64")]
     {
         /// # Safety
         /// The CPU must have AVX2 and FMA.
         #[target_feature(enable = "avx2,fma")]
-        unsafe fn avx2<const N: usize>(
+        unsafe fn on_avx2<const N: usize>(
             laws: &mut PdFvscLanes<f64, N>,
             samples: &[Sample<f64, N>; LANES],
             active: &[bool; LANES],
@@ -466,12 +460,12 @@ fn step_laws<const N: usize>(
             laws.step(samples, active, dt, models)
         }
         // (The feature check is a cached load.)
-        if isa != Isa::Portable && Isa::Avx2.available() {
+        if avx2 && Isa::Avx2.available() {
             // SAFETY: this CPU has AVX2 and FMA (checked just above).
-            return unsafe { avx2(laws, samples, active, dt, models) };
+            return unsafe { on_avx2(laws, samples, active, dt, models) };
         }
     }
-    let _ = isa;
+    let _ = avx2;
     laws.step(samples, active, dt, models)
 }
 
@@ -522,7 +516,7 @@ fn lock_step<const N: usize>(
         .map(|r| (references.iter()).position(|o| same(*o, *r)).unwrap_or(0))
         .collect();
     let mut desired: Vec<Option<Desired<N>>> = vec![None; lanes.len()];
-    let mut control = LaneControl::new(&mut lanes, isa);
+    let mut control = LaneControl::new(&mut lanes, isa, sim0.control_dt());
     for k in 0..=last {
         desired.fill(None);
         match control.as_mut() {

@@ -484,13 +484,7 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         k: usize,
         desired: &mut Option<Desired<N>>,
     ) -> Result<bool> {
-        let mut sample = Sample {
-            q: [0.0; N],
-            qd: [0.0; N],
-            q_des: [0.0; N],
-            qd_des: [0.0; N],
-            qdd_des: [0.0; N],
-        };
+        let mut sample = Sample::default();
         self.measure(k, desired, &mut sample)?;
         let terms = self.step_law(k, &sample)?;
         self.apply(k, &terms)

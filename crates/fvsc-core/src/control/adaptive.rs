@@ -41,6 +41,12 @@ impl<R: Real> AdaptationLaw<R> {
             dead_zone: R::zero(),
         }
     }
+    /// The projection bounds, `(−inf, inf)` without projection ([`project`] is then the
+    /// identity, to the bit).
+    pub(crate) fn bounds(&self) -> (R, R) {
+        self.projection
+            .unwrap_or((R::neg_infinity(), R::infinity()))
+    }
     fn check(&self) -> Result<()> {
         if let Some((lo, hi)) = self.projection {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
@@ -122,10 +128,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     #[inline]
     fn sparse(&self, j: usize, s: R) -> (usize, R) {
         let phi = self.phi.get(j).copied().unwrap_or(R::one());
-        let last = R::lit((M - 1) as f64);
-        let u = ((s / phi + R::one()) * last / R::lit(2.0))
-            .max(R::zero())
-            .min(last);
+        let u = position(s, phi, M);
         let i = u.floor();
         let idx = i.to_usize().unwrap_or(0).min(M.saturating_sub(2));
         (idx, u - R::lit(idx as f64))
@@ -135,6 +138,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     /// scale `r` (see [`Self::adapt`]): one pass, O(1) per joint without σ-modification.
     pub fn estimate_and_adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) -> Result<[R; N]> {
         let mut out = [R::zero(); N];
+        let (lo, hi) = self.law.bounds();
         for j in 0..N {
             let (Some(sj), Some(rj), Some(gj), Some(o)) = (
                 s.get(j).copied(),
@@ -158,23 +162,18 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             }
             let g = dt * gj * sj * rj; // eq. 70
             let leak = dt * gj * self.law.sigma;
-            // NaN passes through (for `check_theta`): `max`/`min` would turn it into a bound.
-            let clamp = |x: R| match self.law.projection {
-                Some((lo, hi)) if !x.is_nan() => x.max(lo).min(hi),
-                _ => x,
-            };
             if leak > R::zero() {
                 for (t, t0) in th.iter_mut().zip(th0) {
-                    *t = clamp(*t - leak * (*t - *t0));
+                    *t = project(*t - leak * (*t - *t0), lo, hi);
                 }
                 // The leak used θ(k); the gradient terms below add to it
                 // (θ(k) − leak (θ(k) − θ(0)) + g ζ).
             }
             if let Some(t) = th.get_mut(i) {
-                *t = clamp(*t + g * (R::one() - w));
+                *t = project(*t + g * (R::one() - w), lo, hi);
             }
             if let Some(t) = th.get_mut(i + 1) {
-                *t = clamp(*t + g * w);
+                *t = project(*t + g * w, lo, hi);
             }
             // Only the two updated entries can have overflowed (all of them with a leak).
             let updated = if leak > R::zero() {
@@ -212,6 +211,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     /// projection, where `r_j` scales the regressor (1 for eq. 70; the PD action for the serial
     /// compensator). Skipped for joints inside the dead-zone.
     pub fn adapt(&mut self, s: &[R; N], r: &[R; N], dt: R) {
+        let (lo, hi) = self.law.bounds();
         for j in 0..N {
             let (Some(sj), Some(rj), Some(gj)) = (s.get(j), r.get(j), self.gamma.get(j)) else {
                 continue;
@@ -225,11 +225,8 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
             };
             for ((t, zi), t0) in th.iter_mut().zip(&z).zip(th0) {
                 // eq. 70 (+ σ-modification)
-                let mut next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * (*t - *t0));
-                if let (Some((lo, hi)), false) = (self.law.projection, next.is_nan()) {
-                    next = next.max(lo).min(hi);
-                }
-                *t = next;
+                let next = *t + dt * *gj * (*sj * *rj * *zi - self.law.sigma * (*t - *t0));
+                *t = project(next, lo, hi);
             }
         }
     }
@@ -315,10 +312,7 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
     /// Puts the estimator in lane `l` of `lanes` (`l < LANES`, `M <= MAX_TERMS`: the caller's
     /// checks).
     pub(crate) fn load_lane(&self, lanes: &mut PdFvscLanes<R, N>, l: usize) {
-        let (lo, hi) = self
-            .law
-            .projection
-            .unwrap_or((R::neg_infinity(), R::infinity()));
+        let (lo, hi) = self.law.bounds();
         put(&mut lanes.lo, l, lo);
         put(&mut lanes.hi, l, hi);
         put(&mut lanes.sigma, l, self.law.sigma);
@@ -341,6 +335,27 @@ impl<R: Real, const N: usize, const M: usize> AdaptiveFuzzy<R, N, M> {
         for (dst, src) in self.theta.iter_mut().zip(&lanes.theta) {
             take_rows(dst, l, src);
         }
+    }
+}
+
+/// Where `S/φ` falls on the `m`-term partition of `[-1, 1]`: `u` in `[0, m − 1]`, between
+/// peaks `floor(u)` and `floor(u) + 1` (eq. 66's two active terms).
+#[inline(always)]
+pub(crate) fn position<R: Real>(s: R, phi: R, m: usize) -> R {
+    let last = R::lit((m - 1) as f64);
+    ((s / phi + R::one()) * last / R::lit(2.0))
+        .max(R::zero())
+        .min(last)
+}
+
+/// `x` projected onto `[lo, hi]`; NaN passes through (for `check_theta`: `max`/`min` would
+/// turn it into a bound).
+#[inline(always)]
+pub(crate) fn project<R: Real>(x: R, lo: R, hi: R) -> R {
+    if x.is_nan() {
+        x
+    } else {
+        x.max(lo).min(hi)
     }
 }
 

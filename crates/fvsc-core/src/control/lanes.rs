@@ -46,6 +46,7 @@
 // bounds by construction, and written as indices so that the compiler vectorises the lanes.
 #![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 
+use crate::control::adaptive::{position, project};
 use crate::control::pd_fvsc::Structure;
 use crate::control::sliding::Switching;
 use crate::control::{check_dt, inverse_dynamics, surface_acceleration, ModelTerms, Sample, Terms};
@@ -115,17 +116,6 @@ pub struct PdFvscLanes<R: Real, const N: usize> {
 impl<R: Real, const N: usize> Default for PdFvscLanes<R, N> {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-/// `x` clamped to `[lo, hi]`, NaN passed through: the law's projection.
-#[inline(always)]
-fn clamp<R: Real>(x: R, lo: R, hi: R) -> R {
-    let c = x.max(lo).min(hi);
-    if x.is_nan() {
-        x
-    } else {
-        c
     }
 }
 
@@ -249,31 +239,10 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
         let mut finite = [true; LANES];
         let mut saturated = [false; LANES];
         for j in 0..N {
-            let (x, phi) = (s[j], self.phi[j]);
-            let sw = &mut sw[j];
-            match key.switching {
-                Switching::Sign => {
-                    for l in 0..LANES {
-                        sw[l] = if x[l] > zero {
-                            one
-                        } else if x[l] < zero {
-                            -one
-                        } else {
-                            zero
-                        };
-                    }
-                }
-                Switching::Saturation => {
-                    for l in 0..LANES {
-                        sw[l] = (x[l] / phi[l]).max(-one).min(one);
-                    }
-                }
-                Switching::Tanh => {
-                    for l in 0..LANES {
-                        sw[l] = (x[l] / phi[l]).libm_tanh();
-                    }
-                }
+            for l in 0..LANES {
+                sw[j][l] = key.switching.apply(s[j][l], self.phi[j][l]);
             }
+            let sw = &mut sw[j];
             for l in 0..LANES {
                 pd[j][l] = scale[j][l] * u_pd[j][l]; // eq. 76 (serial: f̂(S)·U_PD; additive: U_PD)
                 sw[l] = f[j][l] + self.k[j][l] * sw[l]; // eq. 65 (additive) + K·sw(S)
@@ -337,16 +306,12 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
     ) -> [Lane<R>; N] {
         let zero = R::zero();
         let one = R::one();
-        let two = R::lit(2.0);
-        let last = R::lit((m - 1) as f64);
         let mut out = [[zero; LANES]; N];
         for j in 0..N {
             // x = S/φ falls between peaks i and i + 1 with weights 1 − w and w (eq. 66).
             let mut u = [zero; LANES];
             for l in 0..LANES {
-                u[l] = ((s[j][l] / self.est_phi[j][l] + one) * last / two)
-                    .max(zero)
-                    .min(last);
+                u[l] = position(s[j][l], self.est_phi[j][l], m);
             }
             // i = min(floor(u), m − 2), counted (u is in [0, m − 1]).
             let mut i = [zero; LANES];
@@ -382,11 +347,11 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
                 let leaks = leak[l] > zero;
                 if leaks {
                     for (t, t0) in next[..m].iter_mut().zip(&self.theta0[j][..m]) {
-                        t[l] = clamp(t[l] - leak[l] * (t[l] - t0[l]), lo, hi);
+                        t[l] = project(t[l] - leak[l] * (t[l] - t0[l]), lo, hi);
                     }
                 }
-                next[k][l] = clamp(next[k][l] + g[l] * (one - w[l]), lo, hi);
-                next[k + 1][l] = clamp(next[k + 1][l] + g[l] * w[l], lo, hi);
+                next[k][l] = project(next[k][l] + g[l] * (one - w[l]), lo, hi);
+                next[k + 1][l] = project(next[k + 1][l] + g[l] * w[l], lo, hi);
                 let finite = if leaks {
                     next[..m].iter().all(|t| t[l].is_finite())
                 } else {

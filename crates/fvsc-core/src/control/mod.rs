@@ -78,6 +78,20 @@ pub struct Sample<R: Real, const N: usize> {
     pub qdd_des: [R; N],
 }
 
+impl<R: Real, const N: usize> Default for Sample<R, N> {
+    /// All zeros.
+    fn default() -> Self {
+        let z = [R::zero(); N];
+        Self {
+            q: z,
+            qd: z,
+            q_des: z,
+            qd_des: z,
+            qdd_des: z,
+        }
+    }
+}
+
 impl<R: Real, const N: usize> Sample<R, N> {
     /// Errors `e = q_d − q` and `ė = q̇_d − q̇`; fails on the first non-finite field.
     pub fn errors(&self) -> Result<([R; N], [R; N])> {
