@@ -142,18 +142,23 @@ fn mul_rot_tr<S: Real>(rot: &[S; 9], x: &M3<S>) -> M3<S> {
     xrt
 }
 
-/// `R X Rᵀ` for a column-major rotation `R`.
+/// The matrix whose column `c` is `f(column c of x)`.
 #[inline(always)]
-fn rotate<S: Real>(rot: &[S; 9], x: &M3<S>) -> M3<S> {
-    let xrt = mul_rot_tr(rot, x);
+fn map_columns<S: Real>(x: &M3<S>, f: impl Fn([S; 3]) -> [S; 3]) -> M3<S> {
     let mut out = [[S::splat(0.0); 3]; 3];
     for c in 0..3 {
-        let col = rot_mul(rot, [xrt[0][c], xrt[1][c], xrt[2][c]]);
+        let col = f([x[0][c], x[1][c], x[2][c]]);
         for r in 0..3 {
             out[r][c] = col[r];
         }
     }
     out
+}
+
+/// `R X Rᵀ` for a column-major rotation `R`.
+#[inline(always)]
+fn rotate<S: Real>(rot: &[S; 9], x: &M3<S>) -> M3<S> {
+    map_columns(&mul_rot_tr(rot, x), |col| rot_mul(rot, col))
 }
 
 /// `R X Rᵀ` for a symmetric `X`: the upper triangle computed, the lower mirrored.
@@ -175,14 +180,7 @@ fn rotate_sym<S: Real>(rot: &[S; 9], x: &M3<S>) -> M3<S> {
 /// `[p]× X`: each column crossed with `p`.
 #[inline(always)]
 fn skew_mul<S: Real>(p: [S; 3], x: &M3<S>) -> M3<S> {
-    let mut out = [[S::splat(0.0); 3]; 3];
-    for c in 0..3 {
-        let col = cross(p, [x[0][c], x[1][c], x[2][c]]);
-        for r in 0..3 {
-            out[r][c] = col[r];
-        }
-    }
-    out
+    map_columns(x, |col| cross(p, col))
 }
 
 /// `X [p]×`: each row `r` becomes `r × p`.
