@@ -33,7 +33,8 @@ mod sym;
 use crate::algorithm::aba_passes::AbaWork;
 use crate::algorithm::rnea_batch::Work;
 pub use crate::kernel::{
-    fingerprint, fixed, fixed_mut, structure, Eight, Kernel, One, PlantKernel, PlantOne,
+    fingerprint, fixed, fixed_mut, one_state_avx2, structure, Eight, Kernel, One, PlantKernel,
+    PlantOne,
 };
 pub use crate::lanes::{Lanes, Real, LANES};
 use crate::model::Model;
