@@ -379,3 +379,78 @@ fn the_paper_controllers_in_lanes_each_equal_their_run_alone() {
         }
     }
 }
+
+#[test]
+fn metrics_in_lanes_equal_each_runs_own_whatever_its_options() {
+    // A group's metrics are added in lanes, each run's sums in its own order: runs with
+    // different transients (the windowed metrics start at different instants), lengths (the
+    // last 10 % starts at different instants), references (a step's metrics stay out of the
+    // lanes) and record modes (a recorded run's torque columns stay out too), under laws
+    // in lanes and laws that are not, with noise that makes every lane's signals differ: each
+    // run's metrics are its run alone's, bit for bit.
+    use fvsc_sim::MetricsOptions;
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+    let sine = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0, -0.6, 0.4]).unwrap();
+    // (Mirrored, so that some joints' torques peak negative.)
+    let mirrored = Reference::sine(&[0.5; 3], &[0.3; 3], &[1.0; 3], &[0.0, 0.6, -0.4]).unwrap();
+    let step = Reference::Step {
+        initial: vec![0.0, -0.6, 0.4],
+        target: vec![0.3, -0.2, 0.1],
+        time: 0.1,
+    };
+    let sims: Vec<Simulation<'_>> = (0..8)
+        .map(|k| {
+            let reference = match k {
+                5 => &step,
+                1 | 4 | 7 => &mirrored,
+                _ => &sine,
+            };
+            let duration = [1.0, 0.7, 1.0, 0.35, 1.0, 0.8, 1.0, 0.5][k];
+            Simulation::new(&plant, reference, duration, 1e-3)
+                .integrator(Integrator::Rk4 { substeps: 1 })
+                .record(if k == 2 {
+                    Record::All
+                } else {
+                    Record::MetricsOnly
+                })
+                .metrics(MetricsOptions {
+                    transient: [0.0, 0.25, 0.1, 0.0, 0.6, 0.2, 2.0, 0.05][k],
+                    ..MetricsOptions::default()
+                })
+                .measurement_noise(Some(fvsc_sim::MeasurementNoise {
+                    std_q: vec![1e-4; 3],
+                    std_qd: vec![1e-3; 3],
+                    seed: k as u64,
+                }))
+        })
+        .collect();
+    // PD laws (no lane form: the group steps them one by one).
+    let got = same_in_lanes_as_alone("pd, metrics in lanes", &sims, pd);
+    assert!(
+        got[5].metrics[0].settling_time.is_some(),
+        "the step run's step metrics"
+    );
+    assert!(
+        got[2].metrics[0].high_frequency_share.is_some(),
+        "the recorded run's"
+    );
+    assert!(got[0].metrics[0].high_frequency_share.is_none());
+    // PD + fuzzy VSC laws in lanes.
+    let mut laws: Vec<_> = (0..8).map(|k| pd_fvsc_law(k, false)).collect();
+    let runs = (sims.iter().zip(laws.iter_mut()))
+        .map(|(sim, law)| LockstepRun {
+            sim,
+            controller: law,
+            model: None,
+        })
+        .collect();
+    let got = run_lockstep_on::<3>(runs, Isa::best());
+    for (k, (sim, got)) in sims.iter().zip(got).enumerate() {
+        let alone = sim.run::<3>(&mut pd_fvsc_law(k, false), None);
+        match (got, alone) {
+            (Ok(got), Ok(alone)) => assert_same(&format!("pd_fvsc, lane {k}"), &got, &alone),
+            (Err(got), Err(alone)) => assert_eq!(got.to_string(), alone.to_string()),
+            (got, alone) => panic!("lane {k}: {got:?} against {alone:?}"),
+        }
+    }
+}
