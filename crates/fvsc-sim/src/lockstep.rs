@@ -55,7 +55,6 @@ use fvsc_core::control::{ModelTerms, Sample};
 
 use crate::error::{Result, SimError};
 use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
-use crate::metrics::{MetricsLanes, METRICS_LANES};
 use crate::reference::Reference;
 use crate::sim::{Desired, NominalModel, RunState, SimController, SimResult, Simulation};
 
@@ -310,8 +309,6 @@ impl<'a> LanePlant<'a> {
 
 // A group of runs fills the controllers' lanes exactly.
 const _: () = assert!(LAW_LANES == LANES);
-// And the metrics' lanes.
-const _: () = assert!(METRICS_LANES == LANES);
 
 /// The controllers of a group in lanes ([`PdFvscLanes`]): the group's laws while it runs
 /// (each law takes its state back when its run ends, and before each instant its run records,
@@ -360,17 +357,12 @@ impl<const N: usize> LaneControl<N> {
 
     /// Control instant `k` of every running lane, the laws stepping in lanes; the same bits as
     /// [`RunState::control_with`] lane by lane.
-    ///
-    /// The instant's metrics go into `metrics`; a lane whose run ended at this instant is
-    /// marked in `ended` (its law's state handed back), for the group to finish it.
     fn instant(
         &mut self,
         lanes: &mut [Lane<'_, '_, '_, N>],
         k: usize,
         shares: &[usize],
         desired: &mut [Option<Desired<N>>],
-        metrics: &mut MetricsLanes<N>,
-        ended: &mut [bool; LANES],
     ) {
         self.active = [false; LANES];
         for (l, (lane, &slot)) in lanes.iter_mut().zip(shares).enumerate() {
@@ -427,11 +419,11 @@ impl<const N: usize> LaneControl<N> {
             if st.records(k) {
                 self.store(st, l);
             }
-            match st.apply(k, &terms, Some((metrics, l))) {
+            match st.apply(k, &terms) {
                 Ok(true) => {}
                 Ok(false) => {
                     self.store(st, l);
-                    ended[l] = true;
+                    lane.result = lane.state.take().map(RunState::finish);
                 }
                 Err(e) => {
                     self.store(st, l);
@@ -525,47 +517,21 @@ fn lock_step<const N: usize>(
         .collect();
     let mut desired: Vec<Option<Desired<N>>> = vec![None; lanes.len()];
     let mut control = LaneControl::new(&mut lanes, isa, sim0.control_dt());
-    // The runs' metrics in lanes (those whose metrics are the tracking sums alone).
-    let mut metrics = Box::new(MetricsLanes::<N>::new());
-    for (l, lane) in lanes.iter_mut().enumerate() {
-        if let Some(st) = lane.state.as_mut() {
-            metrics.load(l, st.metrics());
-        }
-    }
     for k in 0..=last {
         desired.fill(None);
-        let mut ended = [false; LANES];
         match control.as_mut() {
-            Some(control) => control.instant(
-                &mut lanes,
-                k,
-                &shares,
-                &mut desired,
-                &mut metrics,
-                &mut ended,
-            ),
+            Some(control) => control.instant(&mut lanes, k, &shares, &mut desired),
             None => {
-                for (l, (lane, &slot)) in lanes.iter_mut().zip(&shares).enumerate() {
+                for (lane, &slot) in lanes.iter_mut().zip(&shares) {
                     let Some(st) = lane.state.as_mut() else {
                         continue;
                     };
-                    match st.control_with(k, &mut desired[slot], Some((&mut metrics, l))) {
+                    match st.control_with(k, &mut desired[slot]) {
                         Ok(true) => {}
-                        Ok(false) => ended[l] = true,
+                        Ok(false) => lane.result = lane.state.take().map(RunState::finish),
                         Err(e) => lane.fail(e),
                     }
                 }
-            }
-        }
-        // (The instant's time as every run computes it: the group shares its control period.)
-        metrics.push(k, k as f64 * sim0.control_dt());
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if !ended[l] {
-                continue;
-            }
-            if let Some(mut st) = lane.state.take() {
-                metrics.store(l, st.metrics());
-                lane.result = Some(st.finish());
             }
         }
         if lanes.iter().all(|l| l.state.is_none()) {

@@ -9,9 +9,6 @@
 
 use serde::Serialize;
 
-mod lanes;
-pub(crate) use lanes::{MetricsLanes, LANES as METRICS_LANES};
-
 /// Metrics of one joint, SI units (rad, N m, s).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct JointMetrics {

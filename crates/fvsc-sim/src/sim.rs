@@ -24,7 +24,7 @@ use crate::disturbance::{BandLimitedWhiteNoise, Normal};
 use crate::error::{law_failure, Result, SimError};
 use crate::hardware::{Hardware, HardwareState};
 use crate::integrator::{dormand_prince, rk4_step, Integrator, Stages};
-use crate::metrics::{MetricsAccumulator, MetricsLanes, MetricsOptions};
+use crate::metrics::{MetricsAccumulator, MetricsOptions};
 pub use crate::model_terms::NominalModel;
 pub use crate::record::{Record, SimResult, Trace, TABLES};
 use crate::reference::Reference;
@@ -473,23 +473,21 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// Control instant `k` at the state in `x`. `Ok(true)`: hold `applied` and integrate to
     /// the next instant; `Ok(false)`: that was the last instant.
     pub(crate) fn control(&mut self, k: usize) -> Result<bool> {
-        self.control_with(k, &mut None, None)
+        self.control_with(k, &mut None)
     }
 
     /// [`RunState::control`] with the reference at instant `k` shared: taken from `desired`
     /// when it holds it (evaluated by another run on an equal reference), else evaluated and
     /// left there. The same bits either way.
-    /// `lanes` as in [`RunState::apply`].
     pub(crate) fn control_with(
         &mut self,
         k: usize,
         desired: &mut Option<Desired<N>>,
-        lanes: Option<(&mut MetricsLanes<N>, usize)>,
     ) -> Result<bool> {
         let mut sample = Sample::default();
         self.measure(k, desired, &mut sample)?;
         let terms = self.step_law(k, &sample)?;
-        self.apply(k, &terms, lanes)
+        self.apply(k, &terms)
     }
 
     /// The first part of control instant `k`: checks the state and the cancel flag, takes the
@@ -573,17 +571,8 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// The rest of control instant `k` with the controller's `terms`: the disturbance, the
     /// metrics and the trace (which reads the controller's parameters), and the torque held
     /// until the next instant. `Ok(false)`: that was the last instant.
-    ///
-    /// `lanes`: the lock-step group's metrics and this run's lane there. When that lane holds
-    /// this run's sums ([`MetricsLanes::holds`]), the instant goes into it (and the group adds
-    /// it with the other lanes'); otherwise into the run's own accumulator.
     #[inline]
-    pub(crate) fn apply(
-        &mut self,
-        k: usize,
-        terms: &Terms<f64, N>,
-        lanes: Option<(&mut MetricsLanes<N>, usize)>,
-    ) -> Result<bool> {
+    pub(crate) fn apply(&mut self, k: usize, terms: &Terms<f64, N>) -> Result<bool> {
         let (sim, n, x) = (self.sim, self.n, &self.x);
         let t = k as f64 * sim.control_dt;
         let mut dist = [0.0; N];
@@ -600,12 +589,7 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
                 }
             }
         }
-        match lanes {
-            Some((lanes, l)) if lanes.holds(l) => {
-                lanes.take(l, &x[..n], &self.q_des, &terms.torque)
-            }
-            _ => self.acc.push(k, t, &x[..n], &self.q_des, &terms.torque),
-        }
+        self.acc.push(k, t, &x[..n], &self.q_des, &terms.torque);
         if sim.record.keeps(k) {
             self.trace.push(
                 t,
@@ -643,11 +627,6 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
     /// The nominal model as the controller sees it.
     pub(crate) fn model_terms(&mut self) -> Option<&mut dyn ModelTerms<f64, N>> {
         self.model.as_mut().map(|m| m.terms())
-    }
-
-    /// The run's own metrics accumulator.
-    pub(crate) fn metrics(&mut self) -> &mut MetricsAccumulator {
-        &mut self.acc
     }
 
     /// The result, after the last instant.

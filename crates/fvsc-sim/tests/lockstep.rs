@@ -381,11 +381,11 @@ fn the_paper_controllers_in_lanes_each_equal_their_run_alone() {
 }
 
 #[test]
-fn metrics_in_lanes_equal_each_runs_own_whatever_its_options() {
-    // A group's metrics are added in lanes, each run's sums in its own order: runs with
-    // different transients (the windowed metrics start at different instants), lengths (the
-    // last 10 % starts at different instants), references (a step's metrics stay out of the
-    // lanes) and record modes (a recorded run's torque columns stay out too), under laws
+fn metrics_in_lock_step_equal_each_runs_own_whatever_its_options() {
+    // Runs in one group whose metrics differ in their windows and kinds: runs with different
+    // transients (the windowed metrics start at different instants), lengths (the
+    // last 10 % starts at different instants), references (a step has step metrics) and
+    // record modes (a recorded run keeps its torque columns), under laws
     // in lanes and laws that are not, with noise that makes every lane's signals differ: each
     // run's metrics are its run alone's, bit for bit.
     use fvsc_sim::MetricsOptions;
@@ -425,7 +425,7 @@ fn metrics_in_lanes_equal_each_runs_own_whatever_its_options() {
         })
         .collect();
     // PD laws (no lane form: the group steps them one by one).
-    let got = same_in_lanes_as_alone("pd, metrics in lanes", &sims, pd);
+    let got = same_in_lanes_as_alone("pd, metrics in lock-step", &sims, pd);
     assert!(
         got[5].metrics[0].settling_time.is_some(),
         "the step run's step metrics"
