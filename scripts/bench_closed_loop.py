@@ -11,7 +11,15 @@ one plant step per control period (40 000 forward-dynamics calls), metrics only.
 `pin.abaInParallel(1, pool, q, v, tau)` call on 40 000 random states of the same URDF. The
 machine is noisy, so the two alternate (one round = fvsc, then Pinocchio) and every figure is a
 median over rounds; the ratio is the median of the per-round ratios. Prints a Markdown table
-and the instruction set fvsc ran on."""
+and the instruction set fvsc ran on.
+
+Neither side calls BLAS, but numpy's OpenBLAS threads, started at import, spin on this 2-core
+machine and took the fvsc run from about 16 to 28 ms in half of the rounds: the script runs
+with one BLAS thread (`OPENBLAS_NUM_THREADS=1`, set before numpy is imported), for both."""
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import argparse
 import pathlib
 import platform
