@@ -67,7 +67,7 @@ pub struct Kernel {
 /// (used by [`crate::kernel!`] and [`crate::plant_kernel!`]). The copy runs where
 /// [`crate::Isa::best`] is AVX2 or AVX-512: the same operations (Rust forms no fused
 /// multiply-add), so the same bits, with three-operand instructions and fewer register moves.
-/// A 10 s closed loop of the 6-DOF PUMA ran 11 % faster with it on an AVX2 machine
+/// A 10 s closed loop of the 6-DOF PUMA ran 9 % faster with it on an AVX2 machine
 /// (`cargo bench --bench sim`). `FVSC_ISA=portable` runs the baseline body.
 #[doc(hidden)]
 #[macro_export]
@@ -83,7 +83,8 @@ macro_rules! one_state {
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn avx2($($arg: $ty),*) $body
                 if $crate::codegen::one_state_avx2() {
-                    // SAFETY: `one_state_avx2` is true only on a CPU with AVX2 and FMA.
+                    // SAFETY: `Isa::best` names only an instruction set this CPU has, and a
+                    // CPU with AVX-512F/DQ has AVX2 and FMA (as the AVX-512 lanes assume).
                     return unsafe { avx2($($arg),*) };
                 }
             }
@@ -92,14 +93,13 @@ macro_rules! one_state {
     };
 }
 
-/// Whether [`crate::one_state!`]'s functions run their AVX2 copy: [`crate::Isa::best`] is
-/// AVX2 or AVX-512, and the CPU has AVX2 and FMA. Decided once.
+/// Whether [`crate::one_state!`]'s functions run their AVX2 copy: [`crate::Isa::best`] (which
+/// names only an instruction set this CPU has, and is resolved once) is AVX2 or AVX-512, whose
+/// builds here enable AVX2 and FMA too.
 #[doc(hidden)]
 #[inline]
 pub fn one_state_avx2() -> bool {
-    use crate::Isa;
-    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *AVX2.get_or_init(|| matches!(Isa::best(), Isa::Avx2 | Isa::Avx512) && Isa::Avx2.available())
+    matches!(crate::Isa::best(), crate::Isa::Avx2 | crate::Isa::Avx512)
 }
 
 /// Builds a generated file's `KERNEL` from its `rnea`, `crba` and `forward_dynamics` (used by the
