@@ -109,7 +109,7 @@ pub struct PdFvscLanes<R: Real, const N: usize> {
     pub(crate) theta: [[Lane<R>; MAX_TERMS]; N],
     pub(crate) s: [Lane<R>; N],
     pub(crate) terms: [Terms<R, N>; LANES],
-    /// The next θ, committed for the lanes that succeed.
+    /// The next θ of lanes with a leak, committed for the lanes that succeed.
     next: [[Lane<R>; MAX_TERMS]; N],
 }
 
@@ -222,13 +222,15 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
                 u_pd[j][l] = self.kp[j][l] * e[j][l] + self.kv[j][l] * ed[j][l];
             }
         }
+        let mut updates = [[Update::Keep; LANES]; N];
         let (scale, f) = match key.structure {
             Structure::Additive => {
-                let f = self.estimate_and_adapt(key.terms, &s, &[[one; LANES]; N], dt, &mut ok);
+                let r = [[one; LANES]; N];
+                let f = self.estimate_and_adapt(key.terms, &s, &r, dt, &mut ok, &mut updates);
                 ([[one; LANES]; N], f)
             }
             Structure::Serial => {
-                let f = self.estimate_and_adapt(key.terms, &s, &u_pd, dt, &mut ok);
+                let f = self.estimate_and_adapt(key.terms, &s, &u_pd, dt, &mut ok, &mut updates);
                 (f, [[zero; LANES]; N])
             }
         };
@@ -270,16 +272,19 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
             }
         }
         let m = key.terms;
-        if ok == [true; LANES] {
-            self.s = s;
-            for (theta, next) in self.theta.iter_mut().zip(&self.next) {
-                theta[..m].copy_from_slice(&next[..m]);
-            }
-        } else {
-            for j in 0..N {
-                for l in 0..LANES {
-                    if ok[l] {
-                        self.s[j][l] = s[j][l];
+        for j in 0..N {
+            for l in 0..LANES {
+                if !ok[l] {
+                    continue;
+                }
+                self.s[j][l] = s[j][l];
+                match updates[j][l] {
+                    Update::Keep => {}
+                    Update::Pair(k, a, b) => {
+                        self.theta[j][k][l] = a;
+                        self.theta[j][k + 1][l] = b;
+                    }
+                    Update::All => {
                         for t in 0..m {
                             self.theta[j][t][l] = self.next[j][t][l];
                         }
@@ -291,10 +296,12 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
     }
 
     /// The estimator of [`AdaptiveFuzzy::estimate_and_adapt`](crate::control::adaptive::AdaptiveFuzzy::estimate_and_adapt)
-    /// in lanes: returns `K_j = θ_jᵀζ_j(S_j)` with the current θ and writes the adapted θ into
-    /// `next`; clears `ok` for a lane whose θ would not be finite. Where ζ's two active terms
-    /// are (an index per lane), θ is read and updated lane by lane, as the law alone does:
-    /// O(1) per joint without a leak, O(M) with one.
+    /// in lanes: returns `K_j = θ_jᵀζ_j(S_j)` with the current θ and writes how each lane's θ
+    /// would adapt into `updates` (the two active terms' new values, or, with a leak, every
+    /// term's in `next`), committed by the caller for the lanes that step; clears `ok` for a
+    /// lane whose θ would not be finite. Where ζ's two active terms are (an index per lane), θ
+    /// is read and updated lane by lane, as the law alone does: O(1) per joint without a leak,
+    /// O(M) with one.
     #[inline(always)]
     fn estimate_and_adapt(
         &mut self,
@@ -303,6 +310,7 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
         r: &[Lane<R>; N],
         dt: R,
         ok: &mut [bool; LANES],
+        updates: &mut [[Update<R>; LANES]; N],
     ) -> [Lane<R>; N] {
         let zero = R::zero();
         let one = R::one();
@@ -335,7 +343,6 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
             }
             let theta = &self.theta[j];
             let next = &mut self.next[j];
-            next[..m].copy_from_slice(&theta[..m]);
             for l in 0..LANES {
                 let k = i[l].to_usize().unwrap_or(0).min(m - 2);
                 let (a, b) = (theta[k][l], theta[k + 1][l]);
@@ -344,22 +351,34 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
                     continue;
                 }
                 let (lo, hi) = (self.lo[l], self.hi[l]);
-                let leaks = leak[l] > zero;
-                if leaks {
-                    for (t, t0) in next[..m].iter_mut().zip(&self.theta0[j][..m]) {
-                        t[l] = project(t[l] - leak[l] * (t[l] - t0[l]), lo, hi);
+                if leak[l] > zero {
+                    for t in 0..m {
+                        let (x, x0) = (theta[t][l], self.theta0[j][t][l]);
+                        next[t][l] = project(x - leak[l] * (x - x0), lo, hi);
                     }
-                }
-                next[k][l] = project(next[k][l] + g[l] * (one - w[l]), lo, hi);
-                next[k + 1][l] = project(next[k + 1][l] + g[l] * w[l], lo, hi);
-                let finite = if leaks {
-                    next[..m].iter().all(|t| t[l].is_finite())
+                    next[k][l] = project(next[k][l] + g[l] * (one - w[l]), lo, hi);
+                    next[k + 1][l] = project(next[k + 1][l] + g[l] * w[l], lo, hi);
+                    ok[l] &= next[..m].iter().all(|t| t[l].is_finite());
+                    updates[j][l] = Update::All;
                 } else {
-                    next[k][l].is_finite() && next[k + 1][l].is_finite()
-                };
-                ok[l] &= finite;
+                    let a = project(a + g[l] * (one - w[l]), lo, hi);
+                    let b = project(b + g[l] * w[l], lo, hi);
+                    ok[l] &= a.is_finite() && b.is_finite();
+                    updates[j][l] = Update::Pair(k, a, b);
+                }
             }
         }
         out
     }
+}
+
+/// How one lane's θ of one joint changes in a step ([`PdFvscLanes::step`]).
+#[derive(Clone, Copy)]
+enum Update<R> {
+    /// Not at all (inside the dead-zone).
+    Keep,
+    /// Terms `k` and `k + 1` become the two values (no leak).
+    Pair(usize, R, R),
+    /// Every term becomes the lane's `next` (a leak).
+    All,
 }
