@@ -43,6 +43,27 @@ impl Real for f64 {
 #[repr(C, align(64))]
 pub struct Lanes(pub [f64; LANES]);
 
+impl Lanes {
+    /// The lanes of `x` one after the other as `f64`s: lane `l` of `x[i]` at `i · LANES + l`
+    /// (for element-wise arithmetic over lane buffers).
+    #[inline(always)]
+    pub fn flat(x: &[Lanes]) -> &[f64] {
+        // SAFETY: `Lanes` is `repr(C)` over `[f64; LANES]` and its size is that array's (64
+        // bytes, its alignment), so a slice of them is `x.len() · LANES` contiguous `f64`s.
+        unsafe { core::slice::from_raw_parts(x.as_ptr().cast::<f64>(), x.len() * LANES) }
+    }
+
+    /// [`Lanes::flat`], mutable.
+    #[inline(always)]
+    pub fn flat_mut(x: &mut [Lanes]) -> &mut [f64] {
+        // SAFETY: as in `flat`; the borrow is unique.
+        unsafe { core::slice::from_raw_parts_mut(x.as_mut_ptr().cast::<f64>(), x.len() * LANES) }
+    }
+}
+
+// `flat` relies on it.
+const _: () = assert!(core::mem::size_of::<Lanes>() == LANES * core::mem::size_of::<f64>());
+
 macro_rules! lane_op {
     ($tr:ident, $f:ident, $op:tt) => {
         impl $tr for Lanes {

@@ -23,7 +23,7 @@ mod urdf;
 mod xml;
 
 pub use algorithm::aba::aba;
-pub use algorithm::aba_batch::{aba_batch, aba_batch_each, AbaBatchData};
+pub use algorithm::aba_batch::{aba_batch, aba_batch_each, aba_lanes, AbaBatchData};
 pub use algorithm::cholesky::forward_dynamics;
 pub use algorithm::coriolis::coriolis_matrix;
 pub use algorithm::crba::crba;
@@ -33,7 +33,7 @@ pub use algorithm::rnea::{gravity, nonlinear_effects, rnea};
 pub use algorithm::rnea_batch::{rnea_batch, RneaBatchData};
 pub use data::Data;
 pub use error::{Error, Result};
-pub use lanes::{sin_cos, Isa, ISA_ENV, LANES};
+pub use lanes::{sin_cos, Isa, Lanes, ISA_ENV, LANES};
 pub use model::{
     Actuator, ConsistencyIssue, Frame, JointKind, JointLimits, JointSpec, Model, ModelBuilder,
 };

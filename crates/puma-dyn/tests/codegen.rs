@@ -161,6 +161,92 @@ fn plants_that_differ_share_lanes_with_the_bits_of_aba_row_by_row() {
     );
 }
 
+#[test]
+fn aba_lanes_equals_aba_lane_by_lane_on_every_isa_and_fails_as_it_does() {
+    let pumas: Vec<Model> = other_pumas().into_iter().map(|(_, m)| m).collect();
+    let n = pumas[0].nv();
+    let generic = pumas[0].generic();
+    let exact = puma560();
+    let sets: [(&str, Vec<&Model>); 4] = [
+        (
+            "plants that differ",
+            (0..LANES).map(|l| &pumas[l % pumas.len()]).collect(),
+        ),
+        ("one plant", vec![&pumas[1]; LANES]),
+        ("the generic passes", vec![&generic; LANES]),
+        (
+            "mixed code",
+            (0..LANES)
+                .map(|l| [&exact, &pumas[0], &generic][l % 3])
+                .collect(),
+        ),
+    ];
+    let mut seed = 21;
+    let mut gen = |s: f64| -> Vec<f64> { (0..LANES * n).map(|_| lcg(&mut seed) * s).collect() };
+    let (q, v, tau) = (gen(3.0), gen(2.0), gen(30.0));
+    // Row `l` of the stacked rows is lane `l`.
+    let in_lanes = |x: &[f64]| -> Vec<Lanes> {
+        (0..n)
+            .map(|i| Lanes(std::array::from_fn(|l| x[l * n + i])))
+            .collect()
+    };
+    let (ql, vl, tl) = (in_lanes(&q), in_lanes(&v), in_lanes(&tau));
+    for (isa, label) in [
+        (Isa::Portable, "portable"),
+        (Isa::Avx2, "avx2"),
+        (Isa::Avx512, "avx512"),
+    ] {
+        let Some(mut batch) = AbaBatchData::with_isa(&pumas[0], isa) else {
+            continue;
+        };
+        for (what, models) in &sets {
+            let mut qdd = vec![Lanes([f64::NAN; LANES]); n];
+            aba_lanes(models, &mut batch, &ql, &vl, &tl, &mut qdd).unwrap();
+            assert_eq!(
+                Lanes::flat(&qdd).to_vec(),
+                Lanes::flat(&in_lanes(&aba_row_by_row(models, &q, &v, &tau))).to_vec(),
+                "{label}: {what}"
+            );
+        }
+        // A lane that fails: the lanes' error is that lane's own `aba` error.
+        let models = &sets[0].1;
+        let mut bad = ql.clone();
+        bad[2].0[5] = f64::NAN;
+        let mut qdd = vec![Lanes::default(); n];
+        let got = aba_lanes(models, &mut batch, &bad, &vl, &tl, &mut qdd).unwrap_err();
+        let mut data = Data::new(models[5]);
+        let s = 5 * n..6 * n;
+        let mut q5 = q[s.clone()].to_vec();
+        q5[2] = f64::NAN;
+        let want = aba(models[5], &mut data, &q5, &v[s.clone()], &tau[s]).unwrap_err();
+        assert_eq!(got.to_string(), want.to_string(), "{label}");
+        // Sizes are checked: one model per lane, one joint count, `nv` entries each.
+        assert!(matches!(
+            aba_lanes(&models[..3], &mut batch, &ql, &vl, &tl, &mut qdd),
+            Err(Error::SizeMismatch {
+                expected: LANES,
+                got: 3,
+                ..
+            })
+        ));
+        assert!(matches!(
+            aba_lanes(models, &mut batch, &ql[..2], &vl, &tl, &mut qdd),
+            Err(Error::SizeMismatch {
+                what: "q",
+                got: 2,
+                ..
+            })
+        ));
+        let three = puma560_three_dof([0.0; 3], true).unwrap();
+        let mut wrong = models.clone();
+        wrong[4] = &three;
+        assert!(matches!(
+            aba_lanes(&wrong, &mut batch, &ql, &vl, &tl, &mut qdd),
+            Err(Error::SizeMismatch { got: 3, .. })
+        ));
+    }
+}
+
 /// `aba` on row r of `q`, `v`, `tau` with `models[r]`, the rows stacked.
 fn aba_row_by_row(models: &[&Model], q: &[f64], v: &[f64], tau: &[f64]) -> Vec<f64> {
     let n = models[0].nv();

@@ -21,12 +21,16 @@ pub struct AbaBatchData {
     work: AbaWork<Lanes>,
     q: Vec<Lanes>,
     v: Vec<Lanes>,
+    /// The gathered torques (`tau` holds them less friction, what the kernels take).
+    tau_in: Vec<Lanes>,
     tau: Vec<Lanes>,
     qdd: Vec<Lanes>,
     /// A plant kernel's inputs, one plant per lane.
     params: Vec<Lanes>,
     scratch: Vec<f64>,
     pivots: Vec<f64>,
+    /// One lane's `q`, `qd` and `tau` for [`aba_lanes`] lane by lane.
+    row: Vec<f64>,
     one: AbaWork<f64>,
     /// For [`aba_batch_each`]'s rows one at a time.
     data: Data,
@@ -56,11 +60,13 @@ impl AbaBatchData {
             work: AbaWork::new(n),
             q: vec![z; n],
             v: vec![z; n],
+            tau_in: vec![z; n],
             tau: vec![z; n],
             qdd: vec![z; n],
             params: vec![z; n * PARAMS_PER_JOINT],
             scratch: vec![0.0; n],
             pivots: vec![0.0; n],
+            row: vec![0.0; 3 * n],
             one: AbaWork::new(n),
             data: Data::new(model),
         }
@@ -258,16 +264,22 @@ fn in_lanes<'m>(
     };
     let m = (rows - tail) * n;
     let (q1, qd1, t1) = (&q[..m], &qd[..m], &tau[..m]);
-    let ok = match (lanes, data.isa) {
+    let ok = match lanes {
         _ if m == 0 => Ok(()),
-        (None, _) => Ok(()),
-        // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
-        #[cfg(target_arch = "x86_64")]
-        (Some(l), Isa::Avx512) => unsafe { avx512(model, l, data, q1, qd1, t1, &mut qdd[..m]) },
-        // SAFETY: as above.
-        #[cfg(target_arch = "x86_64")]
-        (Some(l), Isa::Avx2) => unsafe { avx2(model, l, data, q1, qd1, t1, &mut qdd[..m]) },
-        (Some(l), _) => groups(model, l, data, q1, qd1, t1, &mut qdd[..m]),
+        None => Ok(()),
+        Some(lanes) => {
+            let isa = data.isa;
+            let job = Rows {
+                model,
+                lanes,
+                d: data,
+                q: q1,
+                v: qd1,
+                tau: t1,
+                qdd: &mut qdd[..m],
+            };
+            on_isa(isa, job)
+        }
     };
     ok.and_then(|()| one_by_one(model, fd, data, q, qd, tau, qdd, rows - tail..rows))
 }
@@ -276,40 +288,62 @@ fn in_lanes<'m>(
 /// finite.
 type Failure = Option<(usize, f64)>;
 
+/// A lane computation that the ISA wrappers below compile for their instruction set: its
+/// `run` is inlined into them.
+trait LaneJob {
+    fn run(self) -> core::result::Result<(), Failure>;
+}
+
+/// `job` on this workspace's instruction set.
+#[inline(always)]
+fn on_isa(isa: Isa, job: impl LaneJob) -> core::result::Result<(), Failure> {
+    match isa {
+        // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { avx512(job) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { avx2(job) },
+        _ => job.run(),
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-fn avx512<'m>(
-    m: impl Fn(usize) -> &'m Model + Copy,
-    l: LaneFd<'_>,
-    d: &mut AbaBatchData,
-    q: &[f64],
-    v: &[f64],
-    t: &[f64],
-    a: &mut [f64],
-) -> core::result::Result<(), Failure> {
-    groups(m, l, d, q, v, t, a)
+fn avx512(job: impl LaneJob) -> core::result::Result<(), Failure> {
+    job.run()
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn avx2<'m>(
-    m: impl Fn(usize) -> &'m Model + Copy,
-    l: LaneFd<'_>,
-    d: &mut AbaBatchData,
-    q: &[f64],
-    v: &[f64],
-    t: &[f64],
-    a: &mut [f64],
-) -> core::result::Result<(), Failure> {
-    groups(m, l, d, q, v, t, a)
+fn avx2(job: impl LaneJob) -> core::result::Result<(), Failure> {
+    job.run()
+}
+
+/// [`groups`] as a [`LaneJob`].
+struct Rows<'a, 'p, F> {
+    model: F,
+    lanes: LaneFd<'p>,
+    d: &'a mut AbaBatchData,
+    q: &'a [f64],
+    v: &'a [f64],
+    tau: &'a [f64],
+    qdd: &'a mut [f64],
+}
+
+impl<'m, F: Fn(usize) -> &'m Model + Copy> LaneJob for Rows<'_, '_, F> {
+    #[inline(always)]
+    fn run(self) -> core::result::Result<(), Failure> {
+        groups(
+            self.model, self.lanes, self.d, self.q, self.v, self.tau, self.qdd,
+        )
+    }
 }
 
 /// The rows in groups of [`LANES`] (the last group padded with rest states of row 0's
 /// model), row `r` on `model(r)`, checking on the way that inputs, pivots and results are
 /// finite and the pivots positive.
 #[inline(always)]
-// `!(p > 0.0)` is deliberate: NaN must fail.
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn groups<'m>(
     model: impl Fn(usize) -> &'m Model + Copy,
     lanes: LaneFd<'_>,
@@ -325,14 +359,6 @@ fn groups<'m>(
         return Ok(());
     }
     let rows = qdd.len() / n;
-    let mut finite = true;
-    let per_row = matches!(lanes, LaneFd::PerRow(..));
-    // How many inputs the lane kernel takes: a plant kernel's parameters, none for a kernel.
-    let inputs = match lanes {
-        LaneFd::Kernel(_, params) => params.len(),
-        LaneFd::PerRow(_, true) => n * PARAMS_PER_JOINT,
-        LaneFd::PerRow(_, false) | LaneFd::Passes => 0,
-    };
     if let LaneFd::Kernel(_, params) = lanes {
         // One model: its inputs in every lane, once per call.
         for (lane, p) in d.params.iter_mut().zip(params) {
@@ -346,9 +372,13 @@ fn groups<'m>(
         let count = LANES.min(rows - first);
         let base = first * n;
         // Row `l` of the group into lane `l` (padding lanes: a rest state).
-        let group = base..base + count * n;
-        let (qs, vs, ts) = (&q[group.clone()], &v[group.clone()], &tau[group.clone()]);
-        let (dq, dv, dt) = (&mut d.q[..n], &mut d.v[..n], &mut d.tau[..n]);
+        let group_rows = base..base + count * n;
+        let (qs, vs, ts) = (
+            &q[group_rows.clone()],
+            &v[group_rows.clone()],
+            &tau[group_rows.clone()],
+        );
+        let (dq, dv, dt) = (&mut d.q[..n], &mut d.v[..n], &mut d.tau_in[..n]);
         for (l, ((qr, vr), tr)) in (qs.chunks_exact(n).zip(vs.chunks_exact(n)))
             .zip(ts.chunks_exact(n))
             .enumerate()
@@ -370,94 +400,283 @@ fn groups<'m>(
                 first_model
             }
         };
-        if let LaneFd::PerRow(_, true) = lanes {
-            for l in 0..LANES {
-                let params = lane_model(l).fd().map_or(&[][..], |f| f.params());
-                for (lane, p) in d.params.iter_mut().zip(params) {
-                    lane.0[l] = *p;
-                }
-            }
-        }
-        for i in 0..n {
-            let (mut visc, mut pos, mut neg) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-            if per_row {
-                for l in 0..LANES {
-                    let act = &lane_model(l).actuators[i];
-                    (visc[l], pos[l], neg[l]) =
-                        (act.viscous, act.coulomb_positive, act.coulomb_negative);
-                }
-            } else {
-                let act = &first_model.actuators[i];
-                visc = [act.viscous; LANES];
-                pos = [act.coulomb_positive; LANES];
-                neg = [act.coulomb_negative; LANES];
-            }
-            let (x, y, t) = (d.q[i].0, d.v[i].0, d.tau[i].0);
-            let mut applied = [0.0; LANES];
-            for l in 0..LANES {
-                check[l] += x[l] * 0.0 + y[l] * 0.0 + t[l] * 0.0;
-                // `Actuator::friction` with two selects (which vectorise): the same bits.
-                let coulomb =
-                    if y[l] > 0.0 { pos[l] } else { 0.0 } + if y[l] < 0.0 { neg[l] } else { 0.0 };
-                applied[l] = t[l] - (visc[l] * y[l] + coulomb);
-            }
-            d.tau[i].0 = applied;
-        }
-        match lanes {
-            // SAFETY: the lane kernel is compiled for this workspace's ISA, which the CPU has;
-            // its inputs are the model's (`d.params`, as long as the kernel takes).
-            LaneFd::Kernel(k, _) | LaneFd::PerRow(k, _) => unsafe {
-                let params = &d.params[..inputs];
-                k(&d.q, &d.v, &d.tau, params, &mut d.qdd, &mut d.work.pivots)
-            },
-            LaneFd::Passes => aba_passes(
-                first_model,
-                first_model,
-                &mut d.work,
-                &d.q,
-                &d.v,
-                &d.tau,
-                &mut d.qdd,
-            ),
-        }
-        // Padding lanes hold a rest state, whose pivots are positive. A pivot is good when it
-        // is finite (`p · 0 = 0`) and > 0 (the lowest, by selects that vectorise; NaN is
-        // caught by the first test).
-        let (mut finite_pivots, mut lowest) = ([0.0f64; LANES], [f64::INFINITY; LANES]);
-        for pivot in &d.work.pivots {
-            for l in 0..LANES {
-                let p = pivot.0[l];
-                finite_pivots[l] += p * 0.0;
-                lowest[l] = if p < lowest[l] { p } else { lowest[l] };
-            }
-        }
-        let bad = (0..LANES).fold(false, |bad, l| {
-            bad | (finite_pivots[l] != 0.0) | !(lowest[l] > 0.0)
-        });
-        if bad {
-            for (i, pivot) in d.work.pivots.iter().enumerate() {
-                if let Some(&value) = pivot.0[..count]
-                    .iter()
-                    .find(|p| !(**p > 0.0 && p.is_finite()))
-                {
-                    return Err(Some((i, value)));
-                }
-            }
-        }
+        let AbaBatchData {
+            q: dq,
+            v: dv,
+            tau_in,
+            tau: applied,
+            qdd: dqdd,
+            params,
+            work,
+            ..
+        } = &mut *d;
+        let ws = GroupWork {
+            params,
+            applied,
+            work,
+        };
+        group(
+            lane_model, lanes, count, ws, dq, dv, tau_in, dqdd, &mut check,
+        )
+        .map_err(Some)?;
         let lanes_out = &d.qdd[..n];
-        for (l, out) in qdd[group].chunks_exact_mut(n).enumerate() {
+        for (l, out) in qdd[group_rows].chunks_exact_mut(n).enumerate() {
             for (x, lane) in out.iter_mut().zip(lanes_out) {
                 *x = lane.0[l];
-                check[l] += *x * 0.0;
             }
         }
     }
-    finite &= check.iter().all(|c| *c == 0.0);
-    if finite {
+    if check.iter().all(|c| *c == 0.0) {
         Ok(())
     } else {
         Err(None)
     }
+}
+
+/// The buffers of one lane group: a plant kernel's inputs, the torques less friction, and
+/// the passes' workspace (which holds the pivots).
+struct GroupWork<'a> {
+    params: &'a mut [Lanes],
+    applied: &'a mut [Lanes],
+    work: &'a mut AbaWork<Lanes>,
+}
+
+/// One lane group, lane `l` on `lane_model(l)`: friction, then the lane kernel or plant
+/// kernel (or the generic passes) into `qdd`. Adds `x · 0` of every input and result to
+/// `check` (a lane's sum stays 0 when all of them are finite); fails on the first pivot
+/// `(joint, value)` of the first `count` lanes that is not finite and > 0.
+#[inline(always)]
+// `!(p > 0.0)` is deliberate: NaN must fail.
+#[allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
+fn group<'m>(
+    lane_model: impl Fn(usize) -> &'m Model + Copy,
+    lanes: LaneFd<'_>,
+    count: usize,
+    ws: GroupWork<'_>,
+    q: &[Lanes],
+    v: &[Lanes],
+    tau: &[Lanes],
+    qdd: &mut [Lanes],
+    check: &mut [f64; LANES],
+) -> core::result::Result<(), (usize, f64)> {
+    let first_model = lane_model(0);
+    let n = first_model.nv();
+    let per_row = matches!(lanes, LaneFd::PerRow(..));
+    // How many inputs the lane kernel takes: a plant kernel's parameters, none for a kernel.
+    let inputs = match lanes {
+        LaneFd::Kernel(_, params) => params.len(),
+        LaneFd::PerRow(_, true) => n * PARAMS_PER_JOINT,
+        LaneFd::PerRow(_, false) | LaneFd::Passes => 0,
+    };
+    if let LaneFd::PerRow(_, true) = lanes {
+        for l in 0..LANES {
+            let params = lane_model(l).fd().map_or(&[][..], |f| f.params());
+            for (lane, p) in ws.params.iter_mut().zip(params) {
+                lane.0[l] = *p;
+            }
+        }
+    }
+    for i in 0..n {
+        let (mut visc, mut pos, mut neg) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        if per_row {
+            for l in 0..LANES {
+                let act = &lane_model(l).actuators[i];
+                (visc[l], pos[l], neg[l]) =
+                    (act.viscous, act.coulomb_positive, act.coulomb_negative);
+            }
+        } else {
+            let act = &first_model.actuators[i];
+            visc = [act.viscous; LANES];
+            pos = [act.coulomb_positive; LANES];
+            neg = [act.coulomb_negative; LANES];
+        }
+        let (x, y, t) = (q[i].0, v[i].0, tau[i].0);
+        let mut applied = [0.0; LANES];
+        for l in 0..LANES {
+            check[l] += x[l] * 0.0 + y[l] * 0.0 + t[l] * 0.0;
+            // `Actuator::friction` with two selects (which vectorise): the same bits.
+            let coulomb =
+                if y[l] > 0.0 { pos[l] } else { 0.0 } + if y[l] < 0.0 { neg[l] } else { 0.0 };
+            applied[l] = t[l] - (visc[l] * y[l] + coulomb);
+        }
+        ws.applied[i].0 = applied;
+    }
+    match lanes {
+        // SAFETY: the lane kernel is compiled for this workspace's ISA, which the CPU has;
+        // its inputs are the model's (`params`, as long as the kernel takes).
+        LaneFd::Kernel(k, _) | LaneFd::PerRow(k, _) => unsafe {
+            let params = &ws.params[..inputs];
+            k(q, v, ws.applied, params, qdd, &mut ws.work.pivots)
+        },
+        LaneFd::Passes => aba_passes(first_model, first_model, ws.work, q, v, ws.applied, qdd),
+    }
+    // Padding lanes hold a rest state, whose pivots are positive. A pivot is good when it
+    // is finite (`p · 0 = 0`) and > 0 (the lowest, by selects that vectorise; NaN is
+    // caught by the first test).
+    let (mut finite_pivots, mut lowest) = ([0.0f64; LANES], [f64::INFINITY; LANES]);
+    for pivot in &ws.work.pivots {
+        for l in 0..LANES {
+            let p = pivot.0[l];
+            finite_pivots[l] += p * 0.0;
+            lowest[l] = if p < lowest[l] { p } else { lowest[l] };
+        }
+    }
+    let bad = (0..LANES).fold(false, |bad, l| {
+        bad | (finite_pivots[l] != 0.0) | !(lowest[l] > 0.0)
+    });
+    if bad {
+        for (i, pivot) in ws.work.pivots.iter().enumerate() {
+            if let Some(&value) = pivot.0[..count]
+                .iter()
+                .find(|p| !(**p > 0.0 && p.is_finite()))
+            {
+                return Err((i, value));
+            }
+        }
+    }
+    for out in &qdd[..n] {
+        for l in 0..LANES {
+            check[l] += out.0[l] * 0.0;
+        }
+    }
+    Ok(())
+}
+
+/// [`group`] on the caller's lanes as a [`LaneJob`].
+struct InLanes<'a, 'p, 'm> {
+    models: &'a [&'m Model],
+    lanes: LaneFd<'p>,
+    ws: GroupWork<'a>,
+    q: &'a [Lanes],
+    v: &'a [Lanes],
+    tau: &'a [Lanes],
+    qdd: &'a mut [Lanes],
+}
+
+impl LaneJob for InLanes<'_, '_, '_> {
+    #[inline(always)]
+    fn run(self) -> core::result::Result<(), Failure> {
+        let mut check = [0.0f64; LANES];
+        let models = self.models;
+        group(
+            |l| models[l],
+            self.lanes,
+            LANES,
+            self.ws,
+            self.q,
+            self.v,
+            self.tau,
+            self.qdd,
+            &mut check,
+        )
+        .map_err(Some)?;
+        if check.iter().all(|c| *c == 0.0) {
+            Ok(())
+        } else {
+            Err(None)
+        }
+    }
+}
+
+/// Forward dynamics of [`LANES`] states held in lanes, lane `l` on `models[l]`:
+/// [`crate::aba`] lane by lane, bit for bit. For callers that keep their states in lanes (a
+/// lock-step integrator): with the inputs and outputs in the kernels' layout there is no
+/// copy into it and back. The lanes run one lane kernel when every model runs the same
+/// generated code with lanes on this workspace's instruction set (as in [`aba_batch_each`]);
+/// otherwise, and when a lane fails, each lane calls [`crate::aba`].
+///
+/// Arguments: `models` has [`LANES`] entries of one joint count `nv` (the workspace's); `q`,
+/// `qd` (= q̇), `tau` and `qdd` have `nv` entries, entry `i` holding joint `i` of every lane
+/// (`q[i].0[l]`). A lane without a state of its own should hold one its model can take (a
+/// rest state: zeros). An error is the first failing lane's [`crate::aba`] error (the lanes
+/// before it are written).
+pub fn aba_lanes(
+    models: &[&Model],
+    data: &mut AbaBatchData,
+    q: &[Lanes],
+    qd: &[Lanes],
+    tau: &[Lanes],
+    qdd: &mut [Lanes],
+) -> Result<()> {
+    if models.len() != LANES {
+        return Err(Error::SizeMismatch {
+            what: "models (one per lane)",
+            expected: LANES,
+            got: models.len(),
+        });
+    }
+    let first = models[0];
+    let n = first.nv();
+    if data.work.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "batch data (dof)",
+            expected: n,
+            got: data.work.len(),
+        });
+    }
+    if let Some(k) = models.iter().position(|m| m.nv() != n) {
+        return Err(Error::SizeMismatch {
+            what: "dof of a lane's model (every lane's must be the first's)",
+            expected: n,
+            got: models[k].nv(),
+        });
+    }
+    for (what, len) in [
+        ("q", q.len()),
+        ("qd", qd.len()),
+        ("tau", tau.len()),
+        ("qdd", qdd.len()),
+    ] {
+        if len != n {
+            return Err(Error::SizeMismatch {
+                what,
+                expected: n,
+                got: len,
+            });
+        }
+    }
+    let shared = (first.fd()).filter(|_| models[1..].iter().all(|m| m.same_code(first)));
+    let lanes =
+        shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(data.isa)?, !f.params().is_empty())));
+    if let Some(lanes) = lanes {
+        let isa = data.isa;
+        let AbaBatchData {
+            tau: applied,
+            params,
+            work,
+            ..
+        } = &mut *data;
+        let ws = GroupWork {
+            params,
+            applied,
+            work,
+        };
+        let job = InLanes {
+            models,
+            lanes,
+            ws,
+            q,
+            v: qd,
+            tau,
+            qdd: &mut *qdd,
+        };
+        if on_isa(isa, job).is_ok() {
+            return Ok(());
+        }
+    }
+    let (row, one) = (&mut data.row, &mut data.data);
+    for (l, model) in models.iter().enumerate() {
+        let (rq, rest) = row.split_at_mut(n);
+        let (rv, rt) = rest.split_at_mut(n);
+        for i in 0..n {
+            (rq[i], rv[i], rt[i]) = (q[i].0[l], qd[i].0[l], tau[i].0[l]);
+        }
+        let out = crate::aba(model, one, rq, rv, rt)?;
+        for (x, a) in qdd.iter_mut().zip(out.iter()) {
+            x.0[l] = *a;
+        }
+    }
+    Ok(())
 }
 
 /// Rows `rows` one state at a time, row `r` on `model(r)`: the kernel or plant kernel `fd`
