@@ -1,5 +1,5 @@
 //! Lock-step runs: up to eight runs advance together, their plant integration in SIMD lanes
-//! ([`puma_dyn::aba_batch_each`]), each with its own plant, controller, nominal model,
+//! ([`puma_dyn::aba_lanes`], the RK4 state held in lanes), each with its own plant, controller, nominal model,
 //! reference, noise streams, parameters and recorder.
 //!
 //! Runs share lanes when their plants run the same forward dynamics (equal parameters, or one
@@ -10,9 +10,9 @@
 //! simulator gives; the others go on, and lanes whose runs are shorter finish early. The
 //! results are the one-run simulator's bit for bit: the lane arithmetic is the one-run RK4's
 //! ([`crate::integrator`]); with a lane kernel (the built-in PUMA 560s and their plant
-//! kernels on AVX-512, AVX2 or NEON) [`puma_dyn::aba_batch_each`] computes the bits of
-//! [`puma_dyn::aba`] row by row, each row on its own plant, and without one the lanes call
-//! [`puma_dyn::aba`] itself row by row (tested in puma-dyn and here on every paper controller
+//! kernels on AVX-512, AVX2 or NEON) [`puma_dyn::aba_lanes`] computes the bits of
+//! [`puma_dyn::aba`] lane by lane, each lane on its own plant, and without one the lanes call
+//! [`puma_dyn::aba`] itself lane by lane (tested in puma-dyn and here on every paper controller
 //! and on plants that differ). Runs on equal references evaluate them once per instant.
 //!
 //! **Controllers in lanes.** When every law of a group has a lane form with one
@@ -47,14 +47,14 @@
 //! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
 //! ```
 
-use puma_dyn::{aba, aba_batch_each, AbaBatchData, Data, Model};
+use puma_dyn::{aba, aba_lanes, AbaBatchData, Data, Lanes, Model};
 use puma_dyn::{Isa, LANES};
 
 use fvsc_core::control::lanes::{PdFvscLanes, LANES as LAW_LANES};
 use fvsc_core::control::{ModelTerms, Sample};
 
 use crate::error::{Result, SimError};
-use crate::integrator::{rk4_combine, rk4_point, Integrator, Stages, RK4_NODES};
+use crate::integrator::{rk4_combine, rk4_point, Integrator, RK4_NODES};
 use crate::reference::Reference;
 use crate::sim::{Desired, NominalModel, RunState, SimController, SimResult, Simulation};
 
@@ -152,10 +152,9 @@ fn lockstep_runs<const N: usize>(
     results.into_iter().flatten().collect()
 }
 
-/// A lane: its run (while it goes on), its RK4 stages, and its result once it ends.
+/// A lane: its run (while it goes on) and its result once it ends.
 struct Lane<'r, 's, 'c, const N: usize> {
     state: Option<RunState<'r, 's, 'c, N>>,
-    stages: Stages,
     result: Option<Result<SimResult>>,
 }
 
@@ -166,143 +165,178 @@ impl<const N: usize> Lane<'_, '_, '_, N> {
     }
 }
 
-/// The lane buffers of one group's plants: inputs and outputs of [`aba_batch_each`] for up to
-/// eight rows, and a one-state workspace to find a failing row.
+/// The plants of one group and their RK4 in lanes: lane `l` holds run `l`'s state (a rest
+/// state, zeros, once the run has ended), every buffer in the layout of the lane kernels
+/// ([`aba_lanes`]), so a stage copies nothing and RK4's arithmetic runs on all lanes at once.
 struct LanePlant<'a> {
-    /// Each lane's plant.
+    /// Each lane's plant (lanes past the group's: the first one's).
     plants: Vec<&'a Model>,
-    /// The plant of each row of the last stage.
-    row_plants: Vec<&'a Model>,
     batch: AbaBatchData,
     one: Data,
-    q: Vec<f64>,
-    v: Vec<f64>,
-    tau: Vec<f64>,
-    qdd: Vec<f64>,
-    /// The lane of each row of the last stage.
-    rows: Vec<usize>,
+    /// The state, positions and velocities (taken from the runs before the substeps of an
+    /// instant, given back after them).
+    xq: Vec<Lanes>,
+    xv: Vec<Lanes>,
+    /// The held torques.
+    tau: Vec<Lanes>,
+    /// RK4's points `x + c h k` of stages 2 to 4, positions and velocities.
+    tq: [Vec<Lanes>; 3],
+    tv: [Vec<Lanes>; 3],
+    /// The accelerations of stages 1 to 4 (the stages' slopes are `(v, qdd)`).
+    qdd: [Vec<Lanes>; 4],
+    /// The lanes whose run goes on in this instant's substeps.
+    running: [bool; LANES],
     /// Whether the plants' kernel has lanes on this ISA.
     lanes: bool,
 }
 
 impl<'a> LanePlant<'a> {
     /// The lanes of `plants` (one per lane, all [`compatible`]).
-    fn new(plants: Vec<&'a Model>, isa: Isa) -> Self {
+    fn new(mut plants: Vec<&'a Model>, isa: Isa) -> Self {
         let model = plants[0];
         let n = model.nv();
+        plants.resize(LANES, model);
         let batch = AbaBatchData::with_isa(model, isa).unwrap_or_else(|| AbaBatchData::new(model));
         let lanes = model.has_lane_kernel(batch.isa());
+        let buffer = || vec![Lanes::default(); n];
         Self {
-            row_plants: Vec::with_capacity(plants.len()),
             plants,
             lanes,
             batch,
             one: Data::new(model),
-            q: vec![0.0; LANES * n],
-            v: vec![0.0; LANES * n],
-            tau: vec![0.0; LANES * n],
-            qdd: vec![0.0; LANES * n],
-            rows: Vec::with_capacity(LANES),
+            xq: buffer(),
+            xv: buffer(),
+            tau: buffer(),
+            tq: std::array::from_fn(|_| buffer()),
+            tv: std::array::from_fn(|_| buffer()),
+            qdd: std::array::from_fn(|_| buffer()),
+            running: [false; LANES],
         }
     }
 
-    /// RK4 stage `s` of the lanes still running: `k[s] = f(x)` for `s = 0`, else `f(tmp)`.
-    /// Lanes whose dynamics fail drop out.
-    fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], s: usize) {
-        // Every running lane's plant has `N` joints (`RunState::new` checks it), so the copies
-        // below have a length known when compiling (no `memcpy` call per row).
-        let n = N;
-        debug_assert_eq!(n, self.plants[0].nv());
-        self.rows.clear();
-        self.row_plants.clear();
-        for (l, lane) in lanes.iter().enumerate() {
-            let Lane {
-                state: Some(st),
-                stages,
-                ..
-            } = lane
-            else {
-                continue;
-            };
-            let r = self.rows.len();
-            self.rows.push(l);
-            self.row_plants.push(self.plants[l]);
-            let input: &[f64] = if s == 0 { &st.x } else { &stages.tmp };
-            self.q[r * n..(r + 1) * n].copy_from_slice(&input[..n]);
-            self.v[r * n..(r + 1) * n].copy_from_slice(&input[n..2 * n]);
-            self.tau[r * n..(r + 1) * n].copy_from_slice(&st.applied);
+    /// `substeps` RK4 steps of size `h` for the lanes still running, the one-run
+    /// [`crate::integrator`] arithmetic (its own functions, over all lanes at once: each
+    /// element is computed as the one-run RK4 computes it). Lanes whose dynamics fail drop
+    /// out.
+    fn integrate<const N: usize>(
+        &mut self,
+        lanes: &mut [Lane<'_, '_, '_, N>],
+        substeps: usize,
+        h: f64,
+    ) {
+        // Every running lane's plant has `N` joints (`RunState::new` checks it).
+        debug_assert_eq!(N, self.plants[0].nv());
+        for l in 0..LANES {
+            let st = lanes.get(l).and_then(|lane| lane.state.as_ref());
+            self.running[l] = st.is_some();
+            for i in 0..N {
+                (self.xq[i].0[l], self.xv[i].0[l], self.tau[i].0[l]) = match st {
+                    Some(st) => (st.x[i], st.x[N + i], st.applied[i]),
+                    None => (0.0, 0.0, 0.0),
+                };
+            }
         }
-        let m = self.rows.len() * n;
-        // Lanes only with a lane kernel (it computes the one-state kernel's bits); otherwise
-        // `aba` row by row, which is what the one-run simulator calls.
-        let batch = if self.lanes {
-            aba_batch_each(
-                &self.row_plants,
-                &mut self.batch,
-                &self.q[..m],
-                &self.v[..m],
-                &self.tau[..m],
-                &mut self.qdd[..m],
-            )
-            .is_ok()
-        } else {
-            false
-        };
-        for (r, &l) in self.rows.iter().enumerate() {
-            let row = r * n..(r + 1) * n;
-            if !batch {
-                // Which rows failed, one at a time (the same bits as the batch).
-                let one = aba(
-                    self.plants[l],
-                    &mut self.one,
-                    &self.q[row.clone()],
-                    &self.v[row.clone()],
-                    &self.tau[row.clone()],
+        let flat = Lanes::flat;
+        for _ in 0..substeps {
+            self.stage::<N>(lanes, 0);
+            for s in 1..4 {
+                // The slope of stage `s`: velocities of its input, its accelerations.
+                let v = if s == 1 { &self.xv } else { &self.tv[s - 2] };
+                let c = RK4_NODES[s - 1];
+                rk4_point(
+                    flat(&self.xq),
+                    flat(v),
+                    c,
+                    h,
+                    Lanes::flat_mut(&mut self.tq[s - 1]),
                 );
-                match one {
-                    Ok(qdd) => self.qdd[row.clone()].copy_from_slice(qdd.as_slice()),
-                    Err(e) => {
-                        lanes[l].fail(e.into());
-                        continue;
+                let a = flat(&self.qdd[s - 1]);
+                rk4_point(
+                    flat(&self.xv),
+                    a,
+                    c,
+                    h,
+                    Lanes::flat_mut(&mut self.tv[s - 1]),
+                );
+                self.rest(|p| [&mut p.tq[s - 1], &mut p.tv[s - 1]]);
+                self.stage::<N>(lanes, s);
+            }
+            // Positions first: their slopes include the velocities before the step.
+            let [v2, v3, v4] = &self.tv;
+            let slopes = [flat(&self.xv), flat(v2), flat(v3), flat(v4)];
+            rk4_combine(Lanes::flat_mut(&mut self.xq), slopes, h);
+            let [a1, a2, a3, a4] = &self.qdd;
+            let slopes = [flat(a1), flat(a2), flat(a3), flat(a4)];
+            rk4_combine(Lanes::flat_mut(&mut self.xv), slopes, h);
+            self.rest(|p| [&mut p.xq, &mut p.xv]);
+        }
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if let Some(st) = lane.state.as_mut() {
+                for i in 0..N {
+                    st.x[i] = self.xq[i].0[l];
+                    st.x[N + i] = self.xv[i].0[l];
+                }
+            }
+        }
+    }
+
+    /// A rest state in the lanes of the buffers `which` picks for every lane not running (its
+    /// torques are zeros already), so the others go on in the same kernel call.
+    fn rest(&mut self, which: impl Fn(&mut Self) -> [&mut Vec<Lanes>; 2]) {
+        if self.running == [true; LANES] {
+            return;
+        }
+        let running = self.running;
+        let [a, b] = which(self);
+        for x in a.iter_mut().chain(b.iter_mut()) {
+            for (x, r) in x.0.iter_mut().zip(running) {
+                *x = if r { *x } else { 0.0 };
+            }
+        }
+    }
+
+    /// RK4 stage `s` of the running lanes: their accelerations into `qdd[s]`, at the state
+    /// for `s = 0`, else at the point `s`. Lanes whose dynamics fail drop out (their run
+    /// fails).
+    fn stage<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], s: usize) {
+        let (q, v) = match s {
+            0 => (&self.xq, &self.xv),
+            _ => (&self.tq[s - 1], &self.tv[s - 1]),
+        };
+        let qdd = &mut self.qdd[s];
+        let count = self.running.iter().filter(|r| **r).count();
+        // Lanes only with a lane kernel (it computes the one-state kernel's bits) and more
+        // than half of them running (else one state at a time is faster); otherwise `aba`
+        // lane by lane, which is what the one-run simulator calls.
+        let batch = self.lanes
+            && 2 * count > LANES
+            && aba_lanes(&self.plants, &mut self.batch, q, v, &self.tau, qdd).is_ok();
+        if batch {
+            return;
+        }
+        // Which lanes fail, one at a time (the same bits as the lanes).
+        for l in 0..LANES {
+            if !self.running[l] {
+                continue;
+            }
+            let (mut ql, mut vl, mut tl) = ([0.0; N], [0.0; N], [0.0; N]);
+            for i in 0..N {
+                (ql[i], vl[i], tl[i]) = (q[i].0[l], v[i].0[l], self.tau[i].0[l]);
+            }
+            match aba(self.plants[l], &mut self.one, &ql, &vl, &tl) {
+                Ok(a) => {
+                    for (x, a) in qdd.iter_mut().zip(a.iter()) {
+                        x.0[l] = *a;
+                    }
+                }
+                Err(e) => {
+                    lanes[l].fail(e.into());
+                    self.running[l] = false;
+                    for t in self.tau.iter_mut() {
+                        t.0[l] = 0.0;
                     }
                 }
             }
-            let Lane { stages, .. } = &mut lanes[l];
-            let k = &mut stages.k[s];
-            k[..n].copy_from_slice(&self.v[row.clone()]);
-            k[n..].copy_from_slice(&self.qdd[row]);
-        }
-    }
-
-    /// One RK4 step of size `h` for the lanes still running, the one-run
-    /// [`crate::integrator`] arithmetic lane by lane.
-    fn rk4<const N: usize>(&mut self, lanes: &mut [Lane<'_, '_, '_, N>], h: f64) {
-        self.stage(lanes, 0);
-        for s in 1..4 {
-            for lane in lanes.iter_mut() {
-                let Lane {
-                    state: Some(st),
-                    stages: Stages { k, tmp, .. },
-                    ..
-                } = lane
-                else {
-                    continue;
-                };
-                rk4_point(&st.x, &k[s - 1], RK4_NODES[s - 1], h, tmp);
-            }
-            self.stage(lanes, s);
-        }
-        for lane in lanes.iter_mut() {
-            let Lane {
-                state: Some(st),
-                stages,
-                ..
-            } = lane
-            else {
-                continue;
-            };
-            let [k1, k2, k3, k4, ..] = &stages.k;
-            rk4_combine(&mut st.x, [k1, k2, k3, k4], h);
         }
     }
 }
@@ -486,7 +520,6 @@ fn lock_step<const N: usize>(
     // Only RK4 runs are grouped ([`compatible`]); 1 is never used otherwise.
     let substeps = rk4_substeps(sim0).unwrap_or(1);
     let h = sim0.control_dt() / substeps as f64;
-    let n = sim0.plant().nv();
     let mut plant = LanePlant::new(runs.iter().map(|r| r.sim.plant()).collect(), isa);
     let mut lanes: Vec<Lane<'_, '_, '_, N>> = runs
         .into_iter()
@@ -495,11 +528,7 @@ fn lock_step<const N: usize>(
                 Ok(st) => (Some(st), None),
                 Err(e) => (None, Some(Err(e))),
             };
-            Lane {
-                state,
-                stages: Stages::new(2 * n),
-                result,
-            }
+            Lane { state, result }
         })
         .collect();
     let last = lanes
@@ -537,9 +566,7 @@ fn lock_step<const N: usize>(
         if lanes.iter().all(|l| l.state.is_none()) {
             break;
         }
-        for _ in 0..substeps {
-            plant.rk4(&mut lanes, h);
-        }
+        plant.integrate(&mut lanes, substeps, h);
     }
     // Every lane ends with a result: at its last instant, or when it fails.
     lanes.into_iter().filter_map(|l| l.result).collect()

@@ -454,3 +454,61 @@ fn metrics_in_lock_step_equal_each_runs_own_whatever_its_options() {
         }
     }
 }
+
+#[test]
+fn a_lane_whose_dynamics_fail_inside_a_step_drops_out_and_the_others_go_on() {
+    let plant = puma_dyn::puma560_three_dof([0.0; 3], true).unwrap();
+    let reference = Reference::sine(&[0.5; 3], &[0.2; 3], &[0.0; 3], &[0.0, -0.6, 0.4]).unwrap();
+    let sims: Vec<Simulation<'_>> = (0..4)
+        .map(|_| {
+            Simulation::new(&plant, &reference, 1.0, 1e-3)
+                .integrator(Integrator::Rk4 { substeps: 2 })
+        })
+        .collect();
+    // From 0.3 s a torque so large that a stage point of the next step overflows: the
+    // forward dynamics fail inside the step, after its first stage.
+    let kick = |lane: usize| {
+        let mut instant = 0usize;
+        FnController::<_, 3>::new(move |s: &Sample<f64, 3>, _dt: f64| {
+            instant += 1;
+            let huge = if lane == 1 && instant > 300 {
+                1e300
+            } else {
+                0.0
+            };
+            Ok([
+                900.0 * (s.q_des[0] - s.q[0]),
+                1600.0 * (s.q_des[1] - s.q[1]) + huge,
+                700.0 * (s.q_des[2] - s.q[2]),
+            ])
+        })
+    };
+    for isa in [Isa::best(), Isa::Portable] {
+        let mut ctrls: Vec<_> = (0..4).map(kick).collect();
+        let runs = (sims.iter())
+            .zip(ctrls.iter_mut())
+            .map(|(sim, c)| LockstepRun {
+                sim,
+                controller: c,
+                model: None,
+            })
+            .collect();
+        let got = run_lockstep_on::<3>(runs, isa);
+        for (k, (sim, got)) in sims.iter().zip(&got).enumerate() {
+            let alone = sim.run::<3>(&mut kick(k), None);
+            match (got, &alone) {
+                (Ok(g), Ok(w)) => assert_same(&format!("{isa:?} lane {k}"), g, w),
+                (Err(e), Err(f)) => {
+                    assert_eq!(k, 1, "{isa:?}: only lane 1 fails: {e}");
+                    assert_eq!(e.to_string(), f.to_string(), "{isa:?}");
+                    assert!(
+                        matches!(e, SimError::Dynamics { .. }),
+                        "{isa:?}: the dynamics fail, not the state check: {e}"
+                    );
+                }
+                other => panic!("{isa:?} lane {k}: {other:?}"),
+            }
+        }
+        assert!(got[1].is_err(), "{isa:?}: lane 1 fails");
+    }
+}
