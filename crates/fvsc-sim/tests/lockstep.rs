@@ -50,6 +50,21 @@ fn pd() -> Pd<f64, 3> {
     .unwrap()
 }
 
+/// One lock-step run per simulation, run `k` with `controllers[k]` and no nominal model.
+fn runs<'r, 's, C: fvsc_sim::SimController<3> + 'r>(
+    sims: &'r [Simulation<'s>],
+    controllers: &'r mut [C],
+) -> Vec<LockstepRun<'r, 's, 3>> {
+    (sims.iter())
+        .zip(controllers.iter_mut())
+        .map(|(sim, c)| LockstepRun {
+            sim,
+            controller: c,
+            model: None,
+        })
+        .collect()
+}
+
 /// Runs `sims` in lock-step, each with its own `pd()`, and checks every result against the
 /// same run alone; returns the lock-step results.
 fn same_in_lanes_as_alone(
@@ -58,15 +73,7 @@ fn same_in_lanes_as_alone(
     pd: impl Fn() -> Pd<f64, 3>,
 ) -> Vec<SimResult> {
     let mut ctrls: Vec<Pd<f64, 3>> = sims.iter().map(|_| pd()).collect();
-    let runs = (sims.iter())
-        .zip(ctrls.iter_mut())
-        .map(|(sim, c)| LockstepRun {
-            sim,
-            controller: c,
-            model: None,
-        })
-        .collect();
-    let got = run_lockstep_on::<3>(runs, Isa::best());
+    let got = run_lockstep_on::<3>(runs(sims, &mut ctrls), Isa::best());
     let mut out = Vec::new();
     for (k, (sim, got)) in sims.iter().zip(got).enumerate() {
         let (got, alone) = (got.unwrap(), sim.run::<3>(&mut pd(), None).unwrap());
@@ -437,14 +444,7 @@ fn metrics_in_lock_step_equal_each_runs_own_whatever_its_options() {
     assert!(got[0].metrics[0].high_frequency_share.is_none());
     // PD + fuzzy VSC laws in lanes.
     let mut laws: Vec<_> = (0..8).map(|k| pd_fvsc_law(k, false)).collect();
-    let runs = (sims.iter().zip(laws.iter_mut()))
-        .map(|(sim, law)| LockstepRun {
-            sim,
-            controller: law,
-            model: None,
-        })
-        .collect();
-    let got = run_lockstep_on::<3>(runs, Isa::best());
+    let got = run_lockstep_on::<3>(runs(&sims, &mut laws), Isa::best());
     for (k, (sim, got)) in sims.iter().zip(got).enumerate() {
         let alone = sim.run::<3>(&mut pd_fvsc_law(k, false), None);
         match (got, alone) {
@@ -485,15 +485,7 @@ fn a_lane_whose_dynamics_fail_inside_a_step_drops_out_and_the_others_go_on() {
     };
     for isa in [Isa::best(), Isa::Portable] {
         let mut ctrls: Vec<_> = (0..4).map(kick).collect();
-        let runs = (sims.iter())
-            .zip(ctrls.iter_mut())
-            .map(|(sim, c)| LockstepRun {
-                sim,
-                controller: c,
-                model: None,
-            })
-            .collect();
-        let got = run_lockstep_on::<3>(runs, isa);
+        let got = run_lockstep_on::<3>(runs(&sims, &mut ctrls), isa);
         for (k, (sim, got)) in sims.iter().zip(&got).enumerate() {
             let alone = sim.run::<3>(&mut kick(k), None);
             match (got, &alone) {
