@@ -153,6 +153,10 @@ fn sample<R: Real>(rng: &mut Rng) -> Sample<R, N> {
     if rng.chance(0.001) {
         s.q_des[1] = R::infinity();
     }
+    // Read only by the equivalent control, yet the law alone fails on it.
+    if rng.chance(0.001) {
+        s.qdd_des[2] = R::neg_infinity();
+    }
     s
 }
 

@@ -182,26 +182,35 @@ impl<R: Real, const N: usize> PdFvscLanes<R, N> {
         let zero = R::zero();
         let one = R::one();
         let mut ok = *active;
-        // The errors, and the equivalent control lane by lane (the law's own arithmetic).
+        // The errors `e = q_d − q` and `ė = q̇_d − q̇` of every lane (eq. 40, as
+        // `Sample::errors` computes them), and whether each lane's sample is finite: `x · 0`
+        // is 0 for a finite x and NaN otherwise, so one sum per lane checks it without a
+        // branch. A lane with a non-finite sample does not step (its law gives the error).
         let mut e = [[zero; LANES]; N];
         let mut ed = [[zero; LANES]; N];
-        let mut tau_eq = [[zero; LANES]; N];
-        let mut models = models.iter_mut();
-        for l in 0..LANES {
-            let model = models.next().and_then(|m| m.as_deref_mut());
-            if !ok[l] {
-                continue;
-            }
-            let sample = &samples[l];
-            let Ok((el, edl)) = sample.errors() else {
-                ok[l] = false;
-                continue;
-            };
+        let mut check = [zero; LANES];
+        for (l, sample) in samples.iter().enumerate() {
             for j in 0..N {
-                e[j][l] = el[j];
-                ed[j][l] = edl[j];
+                e[j][l] = sample.q_des[j] - sample.q[j]; // eq. 40
+                ed[j][l] = sample.qd_des[j] - sample.qd[j];
+                let zeros = sample.q[j] * zero + sample.qd[j] * zero + sample.q_des[j] * zero;
+                check[l] = check[l] + zeros + sample.qd_des[j] * zero + sample.qdd_des[j] * zero;
             }
-            if key.equivalent {
+        }
+        for l in 0..LANES {
+            ok[l] &= check[l] == zero;
+        }
+        // The equivalent control lane by lane (the law's own arithmetic).
+        let mut tau_eq = [[zero; LANES]; N];
+        if key.equivalent {
+            let mut models = models.iter_mut();
+            for l in 0..LANES {
+                let model = models.next().and_then(|m| m.as_deref_mut());
+                if !ok[l] {
+                    continue;
+                }
+                let sample = &samples[l];
+                let edl: [R; N] = core::array::from_fn(|j| ed[j][l]);
                 let lambda: [R; N] = core::array::from_fn(|j| self.lambda[j][l]);
                 let qdd_r = surface_acceleration(sample, &edl, &lambda);
                 let mut out = [zero; N];
