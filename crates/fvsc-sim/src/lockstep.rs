@@ -218,6 +218,7 @@ impl<'a> LanePlant<'a> {
     /// [`crate::integrator`] arithmetic (its own functions, over all lanes at once: each
     /// element is computed as the one-run RK4 computes it). Lanes whose dynamics fail drop
     /// out.
+    #[inline(always)]
     fn integrate<const N: usize>(
         &mut self,
         lanes: &mut [Lane<'_, '_, '_, N>],
@@ -391,6 +392,7 @@ impl<const N: usize> LaneControl<N> {
 
     /// Control instant `k` of every running lane, the laws stepping in lanes; the same bits as
     /// [`RunState::control_with`] lane by lane.
+    #[inline(always)]
     fn instant(
         &mut self,
         lanes: &mut [Lane<'_, '_, '_, N>],
@@ -508,8 +510,38 @@ fn same(a: Option<&Reference>, b: Option<&Reference>) -> bool {
     matches!((a, b), (Some(a), Some(b)) if std::ptr::eq(a, b) || a == b)
 }
 
-/// One compatible group of at most eight runs, in lock-step.
+/// One compatible group of at most eight runs, in lock-step: compiled for AVX2 when the lanes
+/// are not portable and this CPU has it (the group's loop, its RK4 arithmetic over the lanes
+/// and the laws' step are inlined into a function built for it), else for the build's
+/// target. The same operations either way (no fused multiply-add is ever formed), so the
+/// same bits.
 fn lock_step<const N: usize>(
+    runs: Vec<LockstepRun<'_, '_, N>>,
+    isa: Isa,
+) -> Vec<Result<SimResult>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        /// # Safety
+        /// The CPU must have AVX2 and FMA.
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn on_avx2<const N: usize>(
+            runs: Vec<LockstepRun<'_, '_, N>>,
+            isa: Isa,
+        ) -> Vec<Result<SimResult>> {
+            lock_step_on(runs, isa)
+        }
+        // (AVX-512 machines have AVX2; the feature check is a cached load.)
+        if isa != Isa::Portable && Isa::Avx2.available() {
+            // SAFETY: this CPU has AVX2 and FMA (checked just above).
+            return unsafe { on_avx2(runs, isa) };
+        }
+    }
+    lock_step_on(runs, isa)
+}
+
+/// [`lock_step`]'s body.
+#[inline(always)]
+fn lock_step_on<const N: usize>(
     runs: Vec<LockstepRun<'_, '_, N>>,
     isa: Isa,
 ) -> Vec<Result<SimResult>> {

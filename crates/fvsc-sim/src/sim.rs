@@ -403,6 +403,37 @@ pub(crate) struct RunState<'r, 's, 'c, const N: usize> {
     qdd_des: [f64; N],
 }
 
+/// Why the state `(q, v)` at time `t` cannot go on: the first joint whose position or speed
+/// is not finite, or whose speed is beyond `limit`.
+#[cold]
+fn diverged(t: f64, q: &[f64], v: &[f64], limit: f64) -> SimError {
+    for (j, (&q, &v)) in q.iter().zip(v).enumerate() {
+        if !q.is_finite() || !v.is_finite() {
+            return SimError::Diverged {
+                t,
+                joint: j,
+                reason: "non-finite state",
+                value: if q.is_finite() { v } else { q },
+            };
+        }
+        if v.abs() > limit {
+            return SimError::Diverged {
+                t,
+                joint: j,
+                reason: "joint speed beyond the limit",
+                value: v,
+            };
+        }
+    }
+    // (Only called when some joint fails one of the tests above.)
+    SimError::Diverged {
+        t,
+        joint: 0,
+        reason: "non-finite state",
+        value: f64::NAN,
+    }
+}
+
 /// The reference at one instant: `(q_des, qd_des, qdd_des)`.
 pub(crate) type Desired<const N: usize> = ([f64; N], [f64; N], [f64; N]);
 
@@ -505,23 +536,15 @@ impl<'r, 's, 'c, const N: usize> RunState<'r, 's, 'c, N> {
         if sim.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(SimError::Cancelled { t });
         }
-        for j in 0..n {
-            if !x[j].is_finite() || !x[n + j].is_finite() {
-                return Err(SimError::Diverged {
-                    t,
-                    joint: j,
-                    reason: "non-finite state",
-                    value: if x[j].is_finite() { x[n + j] } else { x[j] },
-                });
-            }
-            if x[n + j].abs() > sim.speed_limit {
-                return Err(SimError::Diverged {
-                    t,
-                    joint: j,
-                    reason: "joint speed beyond the limit",
-                    value: x[n + j],
-                });
-            }
+        // Every joint at once, without a branch per joint (they hold at nearly every
+        // instant); which joint failed, and why, only when one did.
+        let (q, v) = (&x[..N], &x[N..2 * N]);
+        let mut good = true;
+        for j in 0..N {
+            good &= q[j].is_finite() & v[j].is_finite() & (v[j].abs() <= sim.speed_limit);
+        }
+        if !good {
+            return Err(diverged(t, q, v, sim.speed_limit));
         }
         match desired {
             Some(d) => (self.q_des, self.qd_des, self.qdd_des) = *d,
