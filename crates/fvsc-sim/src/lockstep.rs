@@ -47,7 +47,7 @@
 //! assert_eq!(results[1].as_ref().unwrap().trace.q, alone.trace.q);
 //! ```
 
-use puma_dyn::{aba, aba_lanes, AbaBatchData, Data, Lanes, Model};
+use puma_dyn::{aba_lane, aba_lanes, AbaBatchData, Lanes, Model};
 use puma_dyn::{Isa, LANES};
 
 use fvsc_core::control::lanes::{PdFvscLanes, LANES as LAW_LANES};
@@ -172,7 +172,6 @@ struct LanePlant<'a> {
     /// Each lane's plant (lanes past the group's: the first one's).
     plants: Vec<&'a Model>,
     batch: AbaBatchData,
-    one: Data,
     /// The state, positions and velocities (taken from the runs before the substeps of an
     /// instant, given back after them).
     xq: Vec<Lanes>,
@@ -203,7 +202,6 @@ impl<'a> LanePlant<'a> {
             plants,
             lanes,
             batch,
-            one: Data::new(model),
             xq: buffer(),
             xv: buffer(),
             tau: buffer(),
@@ -259,7 +257,7 @@ impl<'a> LanePlant<'a> {
                     h,
                     Lanes::flat_mut(&mut self.tv[s - 1]),
                 );
-                self.rest(|p| [&mut p.tq[s - 1], &mut p.tv[s - 1]]);
+                rest(self.running, [&mut self.tq[s - 1], &mut self.tv[s - 1]]);
                 self.stage::<N>(lanes, s);
             }
             // Positions first: their slopes include the velocities before the step.
@@ -269,7 +267,7 @@ impl<'a> LanePlant<'a> {
             let [a1, a2, a3, a4] = &self.qdd;
             let slopes = [flat(a1), flat(a2), flat(a3), flat(a4)];
             rk4_combine(Lanes::flat_mut(&mut self.xv), slopes, h);
-            self.rest(|p| [&mut p.xq, &mut p.xv]);
+            rest(self.running, [&mut self.xq, &mut self.xv]);
         }
         for (l, lane) in lanes.iter_mut().enumerate() {
             if let Some(st) = lane.state.as_mut() {
@@ -277,21 +275,6 @@ impl<'a> LanePlant<'a> {
                     st.x[i] = self.xq[i].0[l];
                     st.x[N + i] = self.xv[i].0[l];
                 }
-            }
-        }
-    }
-
-    /// A rest state in the lanes of the buffers `which` picks for every lane not running (its
-    /// torques are zeros already), so the others go on in the same kernel call.
-    fn rest(&mut self, which: impl Fn(&mut Self) -> [&mut Vec<Lanes>; 2]) {
-        if self.running == [true; LANES] {
-            return;
-        }
-        let running = self.running;
-        let [a, b] = which(self);
-        for x in a.iter_mut().chain(b.iter_mut()) {
-            for (x, r) in x.0.iter_mut().zip(running) {
-                *x = if r { *x } else { 0.0 };
             }
         }
     }
@@ -320,24 +303,27 @@ impl<'a> LanePlant<'a> {
             if !self.running[l] {
                 continue;
             }
-            let (mut ql, mut vl, mut tl) = ([0.0; N], [0.0; N], [0.0; N]);
-            for i in 0..N {
-                (ql[i], vl[i], tl[i]) = (q[i].0[l], v[i].0[l], self.tau[i].0[l]);
-            }
-            match aba(self.plants[l], &mut self.one, &ql, &vl, &tl) {
-                Ok(a) => {
-                    for (x, a) in qdd.iter_mut().zip(a.iter()) {
-                        x.0[l] = *a;
-                    }
-                }
-                Err(e) => {
-                    lanes[l].fail(e.into());
-                    self.running[l] = false;
-                    for t in self.tau.iter_mut() {
-                        t.0[l] = 0.0;
-                    }
+            let one = aba_lane(self.plants[l], &mut self.batch, l, q, v, &self.tau, qdd);
+            if let Err(e) = one {
+                lanes[l].fail(e.into());
+                self.running[l] = false;
+                for t in self.tau.iter_mut() {
+                    t.0[l] = 0.0;
                 }
             }
+        }
+    }
+}
+
+/// A rest state in `buffers` for every lane not `running` (its torques are zeros already), so
+/// the others go on in the same kernel call.
+fn rest(running: [bool; LANES], buffers: [&mut [Lanes]; 2]) {
+    if running == [true; LANES] {
+        return;
+    }
+    for x in buffers.into_iter().flatten() {
+        for (x, r) in x.0.iter_mut().zip(running) {
+            *x = if r { *x } else { 0.0 };
         }
     }
 }
@@ -354,14 +340,12 @@ struct LaneControl<const N: usize> {
     active: [bool; LANES],
     /// The group's control period.
     dt: f64,
-    /// Whether the laws step on AVX2 registers (where the CPU has them).
-    avx2: bool,
 }
 
 impl<const N: usize> LaneControl<N> {
     /// The lanes of the group's laws, when every running one has a lane form with the others'
     /// [`fvsc_core::control::lanes::LaneKey`] (and there are two or more).
-    fn new(lanes: &mut [Lane<'_, '_, '_, N>], isa: Isa, dt: f64) -> Option<Self> {
+    fn new(lanes: &mut [Lane<'_, '_, '_, N>], dt: f64) -> Option<Self> {
         let mut laws = Box::new(PdFvscLanes::new());
         let mut count = 0;
         for (l, lane) in lanes.iter_mut().enumerate() {
@@ -378,8 +362,6 @@ impl<const N: usize> LaneControl<N> {
             samples: Box::new([Sample::default(); LANES]),
             active: [false; LANES],
             dt,
-            // (AVX-512 machines have AVX2.)
-            avx2: isa != Isa::Portable,
         })
     }
 
@@ -418,14 +400,8 @@ impl<const N: usize> LaneControl<N> {
             for (m, lane) in models.iter_mut().zip(lanes.iter_mut()) {
                 *m = lane.state.as_mut().and_then(|st| st.model_terms());
             }
-            step_laws(
-                &mut self.laws,
-                &self.samples,
-                &self.active,
-                self.dt,
-                &mut models,
-                self.avx2,
-            )
+            // Inlined ([`PdFvscLanes::step`] is): compiled for AVX2 with the group's loop.
+            (self.laws).step(&self.samples, &self.active, self.dt, &mut models)
         };
         for (l, lane) in lanes.iter_mut().enumerate() {
             let Some(st) = lane.state.as_mut().filter(|_| self.active[l]) else {
@@ -468,41 +444,6 @@ impl<const N: usize> LaneControl<N> {
             }
         }
     }
-}
-
-/// [`PdFvscLanes::step`], compiled for AVX2 when `avx2` and this CPU has it (the step is
-/// inlined into a function built for it), else for the build's target. The same operations either way (no fused multiply-add is ever formed), so
-/// the same bits.
-fn step_laws<const N: usize>(
-    laws: &mut PdFvscLanes<f64, N>,
-    samples: &[Sample<f64, N>; LANES],
-    active: &[bool; LANES],
-    dt: f64,
-    models: &mut [Option<&mut dyn ModelTerms<f64, N>>],
-    avx2: bool,
-) -> [bool; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        /// # Safety
-        /// The CPU must have AVX2 and FMA.
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn on_avx2<const N: usize>(
-            laws: &mut PdFvscLanes<f64, N>,
-            samples: &[Sample<f64, N>; LANES],
-            active: &[bool; LANES],
-            dt: f64,
-            models: &mut [Option<&mut dyn ModelTerms<f64, N>>],
-        ) -> [bool; LANES] {
-            laws.step(samples, active, dt, models)
-        }
-        // (The feature check is a cached load.)
-        if avx2 && Isa::Avx2.available() {
-            // SAFETY: this CPU has AVX2 and FMA (checked just above).
-            return unsafe { on_avx2(laws, samples, active, dt, models) };
-        }
-    }
-    let _ = avx2;
-    laws.step(samples, active, dt, models)
 }
 
 /// Whether two runs' references are equal (both there).
@@ -577,7 +518,7 @@ fn lock_step_on<const N: usize>(
         .map(|r| (references.iter()).position(|o| same(*o, *r)).unwrap_or(0))
         .collect();
     let mut desired: Vec<Option<Desired<N>>> = vec![None; lanes.len()];
-    let mut control = LaneControl::new(&mut lanes, isa, sim0.control_dt());
+    let mut control = LaneControl::new(&mut lanes, sim0.control_dt());
     for k in 0..=last {
         desired.fill(None);
         match control.as_mut() {

@@ -23,7 +23,8 @@ mod urdf;
 mod xml;
 
 pub use algorithm::aba::aba;
-pub use algorithm::aba_batch::{aba_batch, aba_batch_each, aba_lanes, AbaBatchData};
+pub use algorithm::aba_batch::{aba_batch, aba_batch_each, AbaBatchData};
+pub use algorithm::aba_lanes::{aba_lane, aba_lanes};
 pub use algorithm::cholesky::forward_dynamics;
 pub use algorithm::coriolis::coriolis_matrix;
 pub use algorithm::crba::crba;

@@ -237,6 +237,10 @@ fn aba_lanes_equals_aba_lane_by_lane_on_every_isa_and_fails_as_it_does() {
                 ..
             })
         ));
+        assert!(matches!(
+            aba_lane(models[0], &mut batch, LANES, &ql, &vl, &tl, &mut qdd),
+            Err(Error::SizeMismatch { got: LANES, .. })
+        ));
         let three = puma560_three_dof([0.0; 3], true).unwrap();
         let mut wrong = models.clone();
         wrong[4] = &three;

@@ -17,23 +17,23 @@ use crate::plant_params::PARAMS_PER_JOINT;
 /// thread); it serves every model with the same joint count.
 #[derive(Clone, Debug)]
 pub struct AbaBatchData {
-    isa: Isa,
-    work: AbaWork<Lanes>,
+    pub(super) isa: Isa,
+    pub(super) work: AbaWork<Lanes>,
     q: Vec<Lanes>,
     v: Vec<Lanes>,
     /// The gathered torques (`tau` holds them less friction, what the kernels take).
     tau_in: Vec<Lanes>,
-    tau: Vec<Lanes>,
+    pub(super) tau: Vec<Lanes>,
     qdd: Vec<Lanes>,
     /// A plant kernel's inputs, one plant per lane.
-    params: Vec<Lanes>,
+    pub(super) params: Vec<Lanes>,
     scratch: Vec<f64>,
     pivots: Vec<f64>,
-    /// One lane's `q`, `qd` and `tau` for [`aba_lanes`] lane by lane.
-    row: Vec<f64>,
+    /// One lane's `q`, `qd` and `tau` for [`crate::aba_lane`].
+    pub(super) row: Vec<f64>,
     one: AbaWork<f64>,
-    /// For [`aba_batch_each`]'s rows one at a time.
-    data: Data,
+    /// For [`aba_batch_each`]'s rows one at a time and [`crate::aba_lane`].
+    pub(super) data: Data,
 }
 
 impl AbaBatchData {
@@ -206,9 +206,7 @@ pub fn aba_batch_each(
             got: models[k].nv(),
         });
     }
-    let shared = (first.fd()).filter(|_| models[1..].iter().all(|m| m.same_code(first)));
-    let lanes =
-        shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(data.isa)?, !f.params().is_empty())));
+    let (shared, lanes) = shared_code(models, data.isa);
     if lanes.is_some()
         && in_lanes(|r| models[r], shared, lanes, data, q, qd, tau, qdd, rows).is_ok()
     {
@@ -228,9 +226,21 @@ pub fn aba_batch_each(
     Ok(())
 }
 
+/// The forward dynamics every one of `models` runs (`models[0]`'s, when all share its
+/// generated code), and its lanes on `isa` (each lane on its own model's parameters).
+pub(super) fn shared_code<'m>(
+    models: &[&'m Model],
+    isa: Isa,
+) -> (Option<Fd<'m>>, Option<LaneFd<'m>>) {
+    let first = models[0];
+    let shared = (first.fd()).filter(|_| models[1..].iter().all(|m| m.same_code(first)));
+    let lanes = shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(isa)?, !f.params().is_empty())));
+    (shared, lanes)
+}
+
 /// What the lane groups run.
 #[derive(Clone, Copy)]
-enum LaneFd<'p> {
+pub(super) enum LaneFd<'p> {
     /// One model's kernel or plant kernel, with its inputs (empty for a kernel).
     Kernel(Eight, &'p [f64]),
     /// A kernel or plant kernel on each row's model (`true`: a plant kernel, whose inputs are
@@ -286,17 +296,17 @@ fn in_lanes<'m>(
 
 /// Why a group failed: a non-positive pivot `(joint, value)`, or (`None`) something not
 /// finite.
-type Failure = Option<(usize, f64)>;
+pub(super) type Failure = Option<(usize, f64)>;
 
 /// A lane computation that the ISA wrappers below compile for their instruction set: its
 /// `run` is inlined into them.
-trait LaneJob {
+pub(super) trait LaneJob {
     fn run(self) -> core::result::Result<(), Failure>;
 }
 
 /// `job` on this workspace's instruction set.
 #[inline(always)]
-fn on_isa(isa: Isa, job: impl LaneJob) -> core::result::Result<(), Failure> {
+pub(super) fn on_isa(isa: Isa, job: impl LaneJob) -> core::result::Result<(), Failure> {
     match isa {
         // SAFETY: `AbaBatchData` only holds an `Isa` this CPU has (`Isa::available`).
         #[cfg(target_arch = "x86_64")]
@@ -426,6 +436,12 @@ fn groups<'m>(
             }
         }
     }
+    finite(&check)
+}
+
+/// `Ok` when every lane's `x · 0` sum ([`group`]'s `check`) is 0: all of its inputs and results
+/// were finite.
+pub(super) fn finite(check: &[f64; LANES]) -> core::result::Result<(), Failure> {
     if check.iter().all(|c| *c == 0.0) {
         Ok(())
     } else {
@@ -435,10 +451,10 @@ fn groups<'m>(
 
 /// The buffers of one lane group: a plant kernel's inputs, the torques less friction, and
 /// the passes' workspace (which holds the pivots).
-struct GroupWork<'a> {
-    params: &'a mut [Lanes],
-    applied: &'a mut [Lanes],
-    work: &'a mut AbaWork<Lanes>,
+pub(super) struct GroupWork<'a> {
+    pub(super) params: &'a mut [Lanes],
+    pub(super) applied: &'a mut [Lanes],
+    pub(super) work: &'a mut AbaWork<Lanes>,
 }
 
 /// One lane group, lane `l` on `lane_model(l)`: friction, then the lane kernel or plant
@@ -448,7 +464,7 @@ struct GroupWork<'a> {
 #[inline(always)]
 // `!(p > 0.0)` is deliberate: NaN must fail.
 #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
-fn group<'m>(
+pub(super) fn group<'m>(
     lane_model: impl Fn(usize) -> &'m Model + Copy,
     lanes: LaneFd<'_>,
     count: usize,
@@ -537,143 +553,6 @@ fn group<'m>(
     for out in &qdd[..n] {
         for l in 0..LANES {
             check[l] += out.0[l] * 0.0;
-        }
-    }
-    Ok(())
-}
-
-/// [`group`] on the caller's lanes as a [`LaneJob`].
-struct InLanes<'a, 'p, 'm> {
-    models: &'a [&'m Model],
-    lanes: LaneFd<'p>,
-    ws: GroupWork<'a>,
-    q: &'a [Lanes],
-    v: &'a [Lanes],
-    tau: &'a [Lanes],
-    qdd: &'a mut [Lanes],
-}
-
-impl LaneJob for InLanes<'_, '_, '_> {
-    #[inline(always)]
-    fn run(self) -> core::result::Result<(), Failure> {
-        let mut check = [0.0f64; LANES];
-        let models = self.models;
-        group(
-            |l| models[l],
-            self.lanes,
-            LANES,
-            self.ws,
-            self.q,
-            self.v,
-            self.tau,
-            self.qdd,
-            &mut check,
-        )
-        .map_err(Some)?;
-        if check.iter().all(|c| *c == 0.0) {
-            Ok(())
-        } else {
-            Err(None)
-        }
-    }
-}
-
-/// Forward dynamics of [`LANES`] states held in lanes, lane `l` on `models[l]`:
-/// [`crate::aba`] lane by lane, bit for bit. For callers that keep their states in lanes (a
-/// lock-step integrator): with the inputs and outputs in the kernels' layout there is no
-/// copy into it and back. The lanes run one lane kernel when every model runs the same
-/// generated code with lanes on this workspace's instruction set (as in [`aba_batch_each`]);
-/// otherwise, and when a lane fails, each lane calls [`crate::aba`].
-///
-/// Arguments: `models` has [`LANES`] entries of one joint count `nv` (the workspace's); `q`,
-/// `qd` (= q̇), `tau` and `qdd` have `nv` entries, entry `i` holding joint `i` of every lane
-/// (`q[i].0[l]`). A lane without a state of its own should hold one its model can take (a
-/// rest state: zeros). An error is the first failing lane's [`crate::aba`] error (the lanes
-/// before it are written).
-pub fn aba_lanes(
-    models: &[&Model],
-    data: &mut AbaBatchData,
-    q: &[Lanes],
-    qd: &[Lanes],
-    tau: &[Lanes],
-    qdd: &mut [Lanes],
-) -> Result<()> {
-    if models.len() != LANES {
-        return Err(Error::SizeMismatch {
-            what: "models (one per lane)",
-            expected: LANES,
-            got: models.len(),
-        });
-    }
-    let first = models[0];
-    let n = first.nv();
-    if data.work.len() != n {
-        return Err(Error::SizeMismatch {
-            what: "batch data (dof)",
-            expected: n,
-            got: data.work.len(),
-        });
-    }
-    if let Some(k) = models.iter().position(|m| m.nv() != n) {
-        return Err(Error::SizeMismatch {
-            what: "dof of a lane's model (every lane's must be the first's)",
-            expected: n,
-            got: models[k].nv(),
-        });
-    }
-    for (what, len) in [
-        ("q", q.len()),
-        ("qd", qd.len()),
-        ("tau", tau.len()),
-        ("qdd", qdd.len()),
-    ] {
-        if len != n {
-            return Err(Error::SizeMismatch {
-                what,
-                expected: n,
-                got: len,
-            });
-        }
-    }
-    let shared = (first.fd()).filter(|_| models[1..].iter().all(|m| m.same_code(first)));
-    let lanes =
-        shared.and_then(|f| Some(LaneFd::PerRow(f.lanes(data.isa)?, !f.params().is_empty())));
-    if let Some(lanes) = lanes {
-        let isa = data.isa;
-        let AbaBatchData {
-            tau: applied,
-            params,
-            work,
-            ..
-        } = &mut *data;
-        let ws = GroupWork {
-            params,
-            applied,
-            work,
-        };
-        let job = InLanes {
-            models,
-            lanes,
-            ws,
-            q,
-            v: qd,
-            tau,
-            qdd: &mut *qdd,
-        };
-        if on_isa(isa, job).is_ok() {
-            return Ok(());
-        }
-    }
-    let (row, one) = (&mut data.row, &mut data.data);
-    for (l, model) in models.iter().enumerate() {
-        let (rq, rest) = row.split_at_mut(n);
-        let (rv, rt) = rest.split_at_mut(n);
-        for i in 0..n {
-            (rq[i], rv[i], rt[i]) = (q[i].0[l], qd[i].0[l], tau[i].0[l]);
-        }
-        let out = crate::aba(model, one, rq, rv, rt)?;
-        for (x, a) in qdd.iter_mut().zip(out.iter()) {
-            x.0[l] = *a;
         }
     }
     Ok(())

@@ -3,6 +3,7 @@
 
 pub mod aba;
 pub mod aba_batch;
+pub mod aba_lanes;
 pub(crate) mod aba_passes;
 pub mod cholesky;
 pub mod coriolis;
